@@ -1,0 +1,27 @@
+//! # dem-contacts
+//!
+//! [`dem_core::Contact`] plug-ins for granular crystals:
+//!
+//! * [`HertzSphereSphere`]: `F = k δ^{3/2}`, `k = (4/3) E* √(R₁R₂/(R₁+R₂))` (Leonard et al. eq. 1);
+//! * [`HertzSphereCylinder`]: elliptic Hertz contact of a sphere on the curved surface of a cylinder
+//!   whose axis is perpendicular to the plane (eq. 2), eccentricity solved from the curvature ratio;
+//! * [`HertzSphereWall`]: a sphere on a flat wall, `k = (4/3) E* √R`;
+//! * [`Hertz`]: picks one of the three by the shapes of the two bodies;
+//! * [`LinearSpring`]: `F = k δ` (exact solutions for integrator tests);
+//! * [`TensionCutoff`]: wraps any law so that it only pushes (zero force and energy for `δ ≤ 0`).
+//!
+//! All Hertz laws share one kernel, [`HertzParams`] with a per-contact `k` computed at assembly.
+//! Without the cut-off a Hertz law is extended to negative overlaps as the odd function
+//! `F = k δ |δ|^{1/2}` with `U = (2/5) k |δ|^{5/2}` (a smooth "bonded" law, still `F = dU/dδ`);
+//! physical granular contacts use `TensionCutoff<Hertz…>`.
+#![warn(missing_docs)]
+
+mod hertz;
+mod linear;
+mod stiffness;
+
+pub use hertz::{Hertz, HertzParams, HertzSphereCylinder, HertzSphereSphere, HertzSphereWall};
+pub use linear::{LinearSpring, TensionCutoff};
+pub use stiffness::{
+    EllipticError, k_sphere_cylinder, k_sphere_flat, k_sphere_sphere, sphere_cylinder_eccentricity,
+};

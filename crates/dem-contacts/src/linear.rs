@@ -1,0 +1,92 @@
+use dem_core::{Body, Contact, DemError, Result};
+
+/// A linear spring `F = k δ`, `U = ½ k δ²`, the same `k` for every pair. Pulls for `δ < 0`
+/// (a bonded spring) unless wrapped in [`TensionCutoff`]. Its exact harmonic solutions make it the
+/// reference for integrator order tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearSpring {
+    k: f64,
+}
+
+impl LinearSpring {
+    /// A spring of stiffness `k` (N/m), finite and > 0.
+    pub fn new(k: f64) -> Result<Self> {
+        if k.is_finite() && k > 0.0 {
+            Ok(LinearSpring { k })
+        } else {
+            Err(DemError::invalid(
+                "linear spring k",
+                k,
+                "must be finite and > 0 N/m",
+            ))
+        }
+    }
+    /// The stiffness, N/m.
+    pub fn k(&self) -> f64 {
+        self.k
+    }
+}
+
+impl Contact for LinearSpring {
+    type Params = f64;
+    fn name(&self) -> &'static str {
+        "linear spring"
+    }
+    fn pair_params(&self, _a: &Body, _b: &Body) -> Result<f64> {
+        Ok(self.k)
+    }
+    #[inline(always)]
+    fn force(&self, k: &f64, overlap: f64) -> f64 {
+        k * overlap
+    }
+    #[inline(always)]
+    fn energy(&self, k: &f64, overlap: f64) -> f64 {
+        0.5 * k * overlap * overlap
+    }
+    #[inline(always)]
+    fn stiffness(&self, k: &f64, _overlap: f64) -> f64 {
+        *k
+    }
+}
+
+/// Makes any law compressive only: zero force, energy and stiffness for `δ ≤ 0`
+/// (granular contacts carry no tension).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TensionCutoff<C>(pub C);
+
+impl<C: Contact> Contact for TensionCutoff<C> {
+    type Params = C::Params;
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+    fn pair_params(&self, a: &Body, b: &Body) -> Result<C::Params> {
+        self.0.pair_params(a, b)
+    }
+    fn contact_distance(&self, a: &Body, b: &Body) -> f64 {
+        self.0.contact_distance(a, b)
+    }
+    #[inline(always)]
+    fn force(&self, p: &C::Params, overlap: f64) -> f64 {
+        if overlap > 0.0 {
+            self.0.force(p, overlap)
+        } else {
+            0.0
+        }
+    }
+    #[inline(always)]
+    fn energy(&self, p: &C::Params, overlap: f64) -> f64 {
+        if overlap > 0.0 {
+            self.0.energy(p, overlap)
+        } else {
+            0.0
+        }
+    }
+    #[inline(always)]
+    fn stiffness(&self, p: &C::Params, overlap: f64) -> f64 {
+        if overlap > 0.0 {
+            self.0.stiffness(p, overlap)
+        } else {
+            0.0
+        }
+    }
+}

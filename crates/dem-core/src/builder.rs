@@ -1,0 +1,163 @@
+use crate::{
+    Body, Contact, ContactList, DemError, ForceModel, ForceTerm, Lattice, Material, Result, Site,
+    State, Vec2, Wall, WallList,
+};
+use std::collections::HashSet;
+
+/// Assembles a system: particles (from lattices or one by one), contact lists (one per law),
+/// walls and other force terms. Everything is validated here, so that the kernels stay infallible.
+#[derive(Debug, Clone, Default)]
+pub struct SystemBuilder {
+    bodies: Vec<Body>,
+    pos: Vec<Vec2>,
+    vel: Vec<Vec2>,
+    species: Vec<u32>,
+    model: ForceModel,
+    pairs_seen: HashSet<(usize, usize)>,
+}
+
+fn check_vec(field: &'static str, index: usize, v: Vec2) -> Result<()> {
+    if v.x.is_finite() && v.y.is_finite() {
+        Ok(())
+    } else {
+        Err(DemError::NonFiniteVector {
+            field,
+            index,
+            x: v.x,
+            y: v.y,
+        })
+    }
+}
+
+impl SystemBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of particles so far.
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// True when no particle was added.
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+
+    /// The bodies, indexed like the particles.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Positions so far.
+    pub fn positions(&self) -> &[Vec2] {
+        &self.pos
+    }
+
+    /// Adds one particle and returns its index.
+    pub fn add_particle(
+        &mut self,
+        body: Body,
+        position: Vec2,
+        velocity: Vec2,
+        species: u32,
+    ) -> Result<usize> {
+        body.validate()?;
+        if matches!(body.shape, crate::Shape::Wall) {
+            return Err(DemError::invalid(
+                "particle.mass",
+                body.mass,
+                "a wall cannot be a particle; use add_walls",
+            ));
+        }
+        let index = self.bodies.len();
+        check_vec("position", index, position)?;
+        check_vec("velocity", index, velocity)?;
+        self.bodies.push(body);
+        self.pos.push(position);
+        self.vel.push(velocity);
+        self.species.push(species);
+        Ok(index)
+    }
+
+    /// Adds every site of `lattice` at rest, translated by `origin`, with the body `body_of(site)`
+    /// (which may change the radius, e.g. for disorder). Returns the index of the first site:
+    /// site `s` becomes particle `offset + s`.
+    pub fn add_lattice<L: Lattice + ?Sized>(
+        &mut self,
+        lattice: &L,
+        origin: Vec2,
+        mut body_of: impl FnMut(usize, &Site) -> Result<Body>,
+    ) -> Result<usize> {
+        let offset = self.len();
+        for (s, site) in lattice.sites().iter().enumerate() {
+            let body = body_of(s, site)?;
+            self.add_particle(body, origin + site.position, Vec2::zeros(), site.species)?;
+        }
+        Ok(offset)
+    }
+
+    /// Sets the velocity of particle `index`.
+    pub fn set_velocity(&mut self, index: usize, velocity: Vec2) -> Result<()> {
+        let count = self.len();
+        let v = self.vel.get_mut(index).ok_or(DemError::IndexOutOfRange {
+            field: "velocity",
+            index,
+            count,
+        })?;
+        check_vec("velocity", index, velocity)?;
+        *v = velocity;
+        Ok(())
+    }
+
+    /// Adds a contact list governed by `law`. Pairs are checked for range, self-contacts and
+    /// duplicates, within this list and against every list added before.
+    pub fn add_contacts<C: Contact>(&mut self, law: C, pairs: &[[usize; 2]]) -> Result<()> {
+        let list = ContactList::new(law, &self.bodies, pairs)?;
+        for &[a, b] in pairs {
+            if !self.pairs_seen.insert((a.min(b), a.max(b))) {
+                return Err(DemError::DuplicateContact { a, b });
+            }
+        }
+        self.model.push(Box::new(list));
+        Ok(())
+    }
+
+    /// Adds fixed walls of `wall_material`, each acting on every particle in `particles` through `law`.
+    pub fn add_walls<C: Contact>(
+        &mut self,
+        law: C,
+        walls: Vec<Wall>,
+        wall_material: Material,
+        particles: &[usize],
+    ) -> Result<()> {
+        let wall = Body::wall(wall_material)?;
+        let list = WallList::new(law, &self.bodies, walls, &wall, particles)?;
+        self.model.push(Box::new(list));
+        Ok(())
+    }
+
+    /// Adds any other force term (a body force, a damping, a user's own term).
+    pub fn add_term(&mut self, term: Box<dyn ForceTerm>) {
+        self.model.push(term);
+    }
+
+    /// Masses of all particles so far, kg (for body forces and damping).
+    pub fn masses(&self) -> Vec<f64> {
+        self.bodies.iter().map(|b| b.mass).collect()
+    }
+
+    /// Finishes: the state (at time 0) and the force model.
+    pub fn build(self) -> (State, ForceModel) {
+        let state = State {
+            time: 0.0,
+            inv_mass: self.bodies.iter().map(|b| 1.0 / b.mass).collect(),
+            radius: self.bodies.iter().map(|b| b.radius).collect(),
+            species: self.species,
+            pos: self.pos,
+            vel: self.vel,
+        };
+        (state, self.model)
+    }
+}

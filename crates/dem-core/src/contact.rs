@@ -1,0 +1,342 @@
+use crate::force::ForceTerm;
+use crate::{Body, DemError, Result, Vec2};
+use std::fmt::Debug;
+
+/// A normal contact force law on the overlap `δ = d_c − |x_j − x_i|`, where `d_c` is the contact
+/// distance (the sum of radii for two bodies in the plane).
+///
+/// Per-pair parameters are built once, at assembly, from the two bodies ([`Contact::pair_params`],
+/// which may fail); [`Contact::force`] and [`Contact::energy`] are then plain infallible kernels.
+/// The force is the repulsive magnitude `F(δ) = dU/dδ` (positive pushes apart).
+///
+/// A law is defined for negative overlaps too (e.g. a bonded spring pulls); wrap it in a tension
+/// cut-off (see `dem-contacts`) for a contact that only pushes.
+pub trait Contact: Clone + Send + Sync + Debug + 'static {
+    /// Per-pair constants (e.g. the stiffness `k`).
+    type Params: Copy + Send + Sync + Debug + 'static;
+
+    /// A short name for messages.
+    fn name(&self) -> &'static str;
+
+    /// Builds the per-pair constants from two bodies, once.
+    fn pair_params(&self, a: &Body, b: &Body) -> Result<Self::Params>;
+
+    /// The centre distance at which the bodies start to touch. The default, the sum of radii,
+    /// is right for spheres, cylinders with parallel axes and walls (radius 0).
+    fn contact_distance(&self, a: &Body, b: &Body) -> f64 {
+        a.radius + b.radius
+    }
+
+    /// Repulsive force magnitude at overlap `overlap` (m), N.
+    fn force(&self, params: &Self::Params, overlap: f64) -> f64;
+
+    /// Potential energy at overlap `overlap`, J, with `force = d(energy)/d(overlap)`.
+    fn energy(&self, params: &Self::Params, overlap: f64) -> f64;
+
+    /// Tangent stiffness `dF/dδ` at `overlap`, N/m (for choosing time steps).
+    fn stiffness(&self, params: &Self::Params, overlap: f64) -> f64;
+}
+
+/// A fixed list of pair contacts, all governed by one law: the hot loop of a lattice simulation.
+///
+/// Stored as structure of arrays: particle pairs, contact distances and law parameters, each
+/// computed once when the list is built.
+#[derive(Debug, Clone)]
+pub struct ContactList<C: Contact> {
+    law: C,
+    pairs: Vec<[u32; 2]>,
+    contact_distance: Vec<f64>,
+    params: Vec<C::Params>,
+}
+
+impl<C: Contact> ContactList<C> {
+    /// Builds the list; `bodies[i]` describes particle `i`. Checks indices and self-contacts
+    /// (duplicates across lists are checked by [`crate::SystemBuilder`]).
+    pub fn new(law: C, bodies: &[Body], pairs: &[[usize; 2]]) -> Result<Self> {
+        let n = bodies.len();
+        if n > u32::MAX as usize {
+            return Err(DemError::invalid(
+                "particle count",
+                n as f64,
+                "at most 2^32 - 1 particles",
+            ));
+        }
+        let mut out = ContactList {
+            law,
+            pairs: Vec::with_capacity(pairs.len()),
+            contact_distance: Vec::with_capacity(pairs.len()),
+            params: Vec::with_capacity(pairs.len()),
+        };
+        let mut seen = std::collections::HashSet::with_capacity(pairs.len());
+        for (c, &[a, b]) in pairs.iter().enumerate() {
+            for idx in [a, b] {
+                if idx >= n {
+                    return Err(DemError::IndexOutOfRange {
+                        field: "contact",
+                        index: idx,
+                        count: n,
+                    });
+                }
+            }
+            if a == b {
+                return Err(DemError::SelfContact {
+                    contact: c,
+                    particle: a,
+                });
+            }
+            if !seen.insert((a.min(b), a.max(b))) {
+                return Err(DemError::DuplicateContact { a, b });
+            }
+            let (ba, bb) = (&bodies[a], &bodies[b]);
+            out.params.push(out.law.pair_params(ba, bb)?);
+            let d = out.law.contact_distance(ba, bb);
+            if !(d.is_finite() && d > 0.0) {
+                return Err(DemError::invalid(
+                    format!("contact distance of pair ({a}, {b})"),
+                    d,
+                    "must be finite and > 0",
+                ));
+            }
+            out.contact_distance.push(d);
+            out.pairs.push([a as u32, b as u32]);
+        }
+        Ok(out)
+    }
+
+    /// The law.
+    pub fn law(&self) -> &C {
+        &self.law
+    }
+    /// The particle pairs.
+    pub fn pairs(&self) -> &[[u32; 2]] {
+        &self.pairs
+    }
+    /// Per-contact parameters, in the order of [`ContactList::pairs`].
+    pub fn params(&self) -> &[C::Params] {
+        &self.params
+    }
+    /// Per-contact contact distances, m.
+    pub fn contact_distances(&self) -> &[f64] {
+        &self.contact_distance
+    }
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+    /// True when the list is empty.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// Overlap of contact `c` at positions `pos`, m.
+    #[inline]
+    pub fn overlap(&self, c: usize, pos: &[Vec2]) -> f64 {
+        let [a, b] = self.pairs[c];
+        self.contact_distance[c] - (pos[b as usize] - pos[a as usize]).norm()
+    }
+
+    /// Calls `visit(a, b, force_on_b)` for every contact carrying a non-zero force.
+    #[inline]
+    pub fn for_each_force(&self, pos: &[Vec2], mut visit: impl FnMut(usize, usize, Vec2)) {
+        for ((&[a, b], &dc), p) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let (a, b) = (a as usize, b as usize);
+            let d = pos[b] - pos[a];
+            let dist_sq = d.norm_squared();
+            // Only one sqrt per contact for the distance; the law adds its own for δ^{3/2}.
+            let dist = dist_sq.sqrt();
+            let f = self.law.force(p, dc - dist);
+            if f != 0.0 {
+                visit(a, b, d * (f / dist));
+            }
+        }
+    }
+}
+
+impl<C: Contact> ForceTerm for ContactList<C> {
+    fn name(&self) -> &str {
+        self.law.name()
+    }
+
+    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
+        self.for_each_force(pos, |a, b, f| {
+            out[a] -= f;
+            out[b] += f;
+        });
+    }
+
+    fn potential_energy(&self, pos: &[Vec2]) -> f64 {
+        (0..self.len())
+            .map(|c| self.law.energy(&self.params[c], self.overlap(c, pos)))
+            .sum()
+    }
+
+    fn accumulate_force_squares(&self, pos: &[Vec2], out: &mut [f64]) {
+        self.for_each_force(pos, |a, b, f| {
+            let s = f.norm_squared();
+            out[a] += s;
+            out[b] += s;
+        });
+    }
+
+    fn contact_pairs(&self) -> Vec<[usize; 2]> {
+        self.pairs
+            .iter()
+            .map(|&[a, b]| [a as usize, b as usize])
+            .collect()
+    }
+
+    fn clone_box(&self) -> Box<dyn ForceTerm> {
+        Box::new(self.clone())
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
+
+/// A fixed flat wall: the half-plane `(x − point)·normal ≥ 0` is inside.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    /// A point on the wall, m.
+    pub point: Vec2,
+    /// Unit normal pointing into the domain.
+    pub normal: Vec2,
+}
+
+impl Wall {
+    /// A wall through `point` with inward normal `normal` (normalised here; must be non-zero and finite).
+    pub fn new(point: Vec2, normal: Vec2) -> Result<Self> {
+        let len = normal.norm();
+        if !(point.x.is_finite() && point.y.is_finite()) {
+            return Err(DemError::NonFiniteVector {
+                field: "wall.point",
+                index: 0,
+                x: point.x,
+                y: point.y,
+            });
+        }
+        if !(len.is_finite() && len > 0.0) {
+            return Err(DemError::invalid(
+                "wall.normal length",
+                len,
+                "must be finite and > 0",
+            ));
+        }
+        Ok(Wall {
+            point,
+            normal: normal / len,
+        })
+    }
+}
+
+/// Particle–wall contacts, all with one law. Walls are fixed and exert no reaction on anything.
+#[derive(Debug, Clone)]
+pub struct WallList<C: Contact> {
+    law: C,
+    walls: Vec<Wall>,
+    /// (particle, wall) pairs.
+    pairs: Vec<[u32; 2]>,
+    contact_distance: Vec<f64>,
+    params: Vec<C::Params>,
+}
+
+impl<C: Contact> WallList<C> {
+    /// Every particle in `particles` against every wall in `walls` (a wall of material `wall_body`).
+    pub fn new(
+        law: C,
+        bodies: &[Body],
+        walls: Vec<Wall>,
+        wall_body: &Body,
+        particles: &[usize],
+    ) -> Result<Self> {
+        let mut out = WallList {
+            law,
+            walls,
+            pairs: Vec::new(),
+            contact_distance: Vec::new(),
+            params: Vec::new(),
+        };
+        for &p in particles {
+            if p >= bodies.len() {
+                return Err(DemError::IndexOutOfRange {
+                    field: "wall contact",
+                    index: p,
+                    count: bodies.len(),
+                });
+            }
+            for w in 0..out.walls.len() {
+                out.params.push(out.law.pair_params(&bodies[p], wall_body)?);
+                out.contact_distance
+                    .push(out.law.contact_distance(&bodies[p], wall_body));
+                out.pairs.push([p as u32, w as u32]);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    #[inline]
+    fn for_each_force(&self, pos: &[Vec2], mut visit: impl FnMut(usize, Vec2)) {
+        for ((&[p, w], &dc), prm) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let wall = &self.walls[w as usize];
+            let gap = (pos[p as usize] - wall.point).dot(&wall.normal);
+            let f = self.law.force(prm, dc - gap);
+            if f != 0.0 {
+                visit(p as usize, wall.normal * f);
+            }
+        }
+    }
+}
+
+impl<C: Contact> ForceTerm for WallList<C> {
+    fn name(&self) -> &str {
+        "walls"
+    }
+
+    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
+        self.for_each_force(pos, |p, f| out[p] += f);
+    }
+
+    fn potential_energy(&self, pos: &[Vec2]) -> f64 {
+        self.pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+            .map(|((&[p, w], &dc), prm)| {
+                let wall = &self.walls[w as usize];
+                let gap = (pos[p as usize] - wall.point).dot(&wall.normal);
+                self.law.energy(prm, dc - gap)
+            })
+            .sum()
+    }
+
+    fn accumulate_force_squares(&self, pos: &[Vec2], out: &mut [f64]) {
+        self.for_each_force(pos, |p, f| out[p] += f.norm_squared());
+    }
+
+    fn external(&self) -> bool {
+        true
+    }
+
+    fn clone_box(&self) -> Box<dyn ForceTerm> {
+        Box::new(self.clone())
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

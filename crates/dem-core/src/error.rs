@@ -1,0 +1,114 @@
+use crate::body::Shape;
+
+/// Every error the framework reports. Fields name the offending value so that callers can
+/// match on them and users see what was wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DemError {
+    /// A scalar parameter is out of its allowed range or not finite.
+    #[error("{field} = {value} is invalid: {allowed}")]
+    InvalidParameter {
+        /// Which field (e.g. `"material.poisson_ratio"`).
+        field: String,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A vector (position, velocity, normal) has a non-finite component.
+    #[error("{field} of particle {index} is not finite: ({x}, {y})")]
+    NonFiniteVector {
+        /// Which field.
+        field: &'static str,
+        /// Particle (or wall) index.
+        index: usize,
+        /// x component.
+        x: f64,
+        /// y component.
+        y: f64,
+    },
+    /// A contact joins a particle to itself.
+    #[error("contact {contact} joins particle {particle} to itself")]
+    SelfContact {
+        /// Index of the contact in its list.
+        contact: usize,
+        /// The particle.
+        particle: usize,
+    },
+    /// The same pair appears twice (in one list or across lists).
+    #[error("contact between particles {a} and {b} is listed twice")]
+    DuplicateContact {
+        /// First particle.
+        a: usize,
+        /// Second particle.
+        b: usize,
+    },
+    /// A particle index beyond the number of particles.
+    #[error("{field} refers to particle {index}, but there are only {count} particles")]
+    IndexOutOfRange {
+        /// Which field.
+        field: &'static str,
+        /// The index given.
+        index: usize,
+        /// Number of particles.
+        count: usize,
+    },
+    /// A contact law was asked for parameters of a pair of shapes it does not describe.
+    #[error("contact law {law} does not apply to a {a:?}-{b:?} pair")]
+    IncompatibleShapes {
+        /// The law's name.
+        law: &'static str,
+        /// Shape of the first body.
+        a: Shape,
+        /// Shape of the second body.
+        b: Shape,
+    },
+    /// The state turned non-finite during a run.
+    #[error("{quantity} of particle {particle} became non-finite at step {step} (t = {time:e} s)")]
+    NonFiniteState {
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time.
+        time: f64,
+        /// The first offending particle.
+        particle: usize,
+        /// `"position"` or `"velocity"`.
+        quantity: &'static str,
+    },
+    /// Total energy grew past the tolerance during a run.
+    #[error(
+        "energy grew by {relative_error:e} (relative, tolerance {tolerance:e}) at step {step} (t = {time:e} s); fastest particle {particle}"
+    )]
+    EnergyGrowth {
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time.
+        time: f64,
+        /// (E - E0) / E0.
+        relative_error: f64,
+        /// The tolerance in force.
+        tolerance: f64,
+        /// The particle with the largest speed at that step.
+        particle: usize,
+    },
+}
+
+impl DemError {
+    /// Shorthand for [`DemError::InvalidParameter`].
+    pub fn invalid(field: impl Into<String>, value: f64, allowed: &'static str) -> Self {
+        DemError::InvalidParameter {
+            field: field.into(),
+            value,
+            allowed,
+        }
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn require_positive(field: &str, value: f64) -> crate::Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(DemError::invalid(field, value, "must be finite and > 0"))
+    }
+}

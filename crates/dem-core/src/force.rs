@@ -1,0 +1,266 @@
+use crate::{State, Vec2};
+use std::fmt::Debug;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// One additive contribution to the forces: a contact list, a set of walls, a body force, a damping.
+///
+/// A [`ForceModel`] calls each term once per force evaluation through `dyn`, so the cost of dynamic
+/// dispatch is paid once per list, never once per contact: implementations loop over their
+/// own homogeneous data with static dispatch inside.
+pub trait ForceTerm: Send + Sync + Debug {
+    /// A short name for messages.
+    fn name(&self) -> &str;
+
+    /// Adds this term's force on every particle to `out`.
+    fn accumulate(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]);
+
+    /// Potential energy stored in this term, J (0 for terms that store none).
+    fn potential_energy(&self, pos: &[Vec2]) -> f64;
+
+    /// Adds, per particle, the sum of squared magnitudes of this term's individual contact forces
+    /// (the total compressive force of eq. 3 of Leonard et al. is the square root of the total).
+    /// Body forces add nothing.
+    fn accumulate_force_squares(&self, _pos: &[Vec2], _out: &mut [f64]) {}
+
+    /// The particle pairs this term couples (empty for one-body terms).
+    fn contact_pairs(&self) -> Vec<[usize; 2]> {
+        Vec::new()
+    }
+
+    /// True when the force depends on velocity (damping).
+    fn velocity_dependent(&self) -> bool {
+        false
+    }
+
+    /// True when the term acts from outside the particle system (walls, fields), so that the
+    /// particles' total momentum is not conserved.
+    fn external(&self) -> bool {
+        false
+    }
+
+    /// Clones into a box (a model must be cheap to clone for parallel sweeps).
+    fn clone_box(&self) -> Box<dyn ForceTerm>;
+
+    /// For downcasting to the concrete term (e.g. to read a [`crate::ContactList`]'s parameters).
+    fn as_any(&self) -> &dyn std::any::Any;
+}
+
+impl Clone for Box<dyn ForceTerm> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// Something that gives the total force on every particle: what an [`crate::Integrator`] needs.
+pub trait ForceEval {
+    /// Overwrites `out` with the total force on every particle at time `t`, N.
+    fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]);
+}
+
+/// The sum of all force terms of a system.
+#[derive(Debug, Clone, Default)]
+pub struct ForceModel {
+    terms: Vec<Box<dyn ForceTerm>>,
+}
+
+impl ForceModel {
+    /// An empty model (no forces).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a term.
+    pub fn push(&mut self, term: Box<dyn ForceTerm>) {
+        self.terms.push(term);
+    }
+
+    /// The terms.
+    pub fn terms(&self) -> &[Box<dyn ForceTerm>] {
+        &self.terms
+    }
+
+    /// The first term of concrete type `T`, if any.
+    pub fn find<T: 'static>(&self) -> Option<&T> {
+        self.terms
+            .iter()
+            .find_map(|t| t.as_any().downcast_ref::<T>())
+    }
+
+    /// Total potential energy, J.
+    pub fn potential_energy(&self, state: &State) -> f64 {
+        self.terms
+            .iter()
+            .map(|t| t.potential_energy(state.pos()))
+            .sum()
+    }
+
+    /// Kinetic plus potential energy, J.
+    pub fn total_energy(&self, state: &State) -> f64 {
+        state.kinetic_energy() + self.potential_energy(state)
+    }
+
+    /// Total compressive force per particle (eq. 3 of Leonard et al. 2012):
+    /// `F_i = sqrt(Σ_j |F_ij|²)` over its contacts, N.
+    pub fn compressive_force(&self, state: &State) -> Vec<f64> {
+        let mut sq = vec![0.0; state.len()];
+        for t in &self.terms {
+            t.accumulate_force_squares(state.pos(), &mut sq);
+        }
+        sq.iter_mut().for_each(|s| *s = s.sqrt());
+        sq
+    }
+
+    /// True when some term depends on velocity.
+    pub fn velocity_dependent(&self) -> bool {
+        self.terms.iter().any(|t| t.velocity_dependent())
+    }
+
+    /// True when some term acts from outside (walls, fields, damping).
+    pub fn has_external(&self) -> bool {
+        self.terms.iter().any(|t| t.external())
+    }
+}
+
+impl ForceEval for ForceModel {
+    fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        out.fill(Vec2::zeros());
+        for term in &self.terms {
+            term.accumulate(t, pos, vel, out);
+        }
+    }
+}
+
+/// Wraps a [`ForceEval`] and counts how often it is called (to pin an integrator's cost per step).
+#[derive(Debug, Default)]
+pub struct CountingForces<F> {
+    inner: F,
+    calls: AtomicU64,
+}
+
+impl<F> CountingForces<F> {
+    /// Wraps `inner`.
+    pub fn new(inner: F) -> Self {
+        CountingForces {
+            inner,
+            calls: AtomicU64::new(0),
+        }
+    }
+    /// Number of evaluations so far.
+    pub fn calls(&self) -> u64 {
+        self.calls.load(Ordering::Relaxed)
+    }
+    /// The wrapped evaluator.
+    pub fn inner(&self) -> &F {
+        &self.inner
+    }
+}
+
+impl<F: ForceEval> ForceEval for CountingForces<F> {
+    fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        self.inner.eval_forces(t, pos, vel, out);
+    }
+}
+
+/// A linear ramp-down of a field's strength: 1 until `start`, 0 after `end`, linear between.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ramp {
+    /// Start of the ramp-down, s.
+    pub start: f64,
+    /// End of the ramp-down, s.
+    pub end: f64,
+}
+
+impl Ramp {
+    /// Full strength for ever.
+    pub const NONE: Ramp = Ramp {
+        start: f64::INFINITY,
+        end: f64::INFINITY,
+    };
+
+    /// Strength factor at time `t`.
+    pub fn scale(&self, t: f64) -> f64 {
+        if t <= self.start {
+            1.0
+        } else if t >= self.end {
+            0.0
+        } else {
+            1.0 - (t - self.start) / (self.end - self.start)
+        }
+    }
+}
+
+/// A uniform acceleration field (gravity): force `m·g·s(t)` on every particle with a mass entry
+/// (0 for those the field does not act on).
+#[derive(Debug, Clone)]
+pub struct UniformAcceleration {
+    /// Acceleration, m/s².
+    pub acceleration: Vec2,
+    /// Masses of all particles, kg.
+    pub mass: Vec<f64>,
+    /// How the strength decays in time.
+    pub ramp: Ramp,
+}
+
+impl ForceTerm for UniformAcceleration {
+    fn name(&self) -> &str {
+        "uniform acceleration"
+    }
+    fn accumulate(&self, t: f64, _pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
+        let g = self.acceleration * self.ramp.scale(t);
+        for (o, m) in out.iter_mut().zip(&self.mass) {
+            *o += g * *m;
+        }
+    }
+    /// Time-dependent field: no conserved potential is reported.
+    fn potential_energy(&self, _pos: &[Vec2]) -> f64 {
+        0.0
+    }
+    fn external(&self) -> bool {
+        true
+    }
+    fn clone_box(&self) -> Box<dyn ForceTerm> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
+
+/// Viscous damping `−c·s(t)·m·v`: a rate `c` in 1/s, so that all particles relax alike.
+#[derive(Debug, Clone)]
+pub struct ViscousDamping {
+    /// Damping rate, 1/s.
+    pub rate: f64,
+    /// Masses, kg.
+    pub mass: Vec<f64>,
+    /// How the strength decays in time.
+    pub ramp: Ramp,
+}
+
+impl ForceTerm for ViscousDamping {
+    fn name(&self) -> &str {
+        "viscous damping"
+    }
+    fn accumulate(&self, t: f64, _pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        let c = self.rate * self.ramp.scale(t);
+        for ((o, v), m) in out.iter_mut().zip(vel).zip(&self.mass) {
+            *o -= v * (c * m);
+        }
+    }
+    fn potential_energy(&self, _pos: &[Vec2]) -> f64 {
+        0.0
+    }
+    fn velocity_dependent(&self) -> bool {
+        true
+    }
+    fn external(&self) -> bool {
+        true
+    }
+    fn clone_box(&self) -> Box<dyn ForceTerm> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

@@ -1,0 +1,44 @@
+use crate::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// One site of a lattice: where a particle sits, its nominal radius and which species it is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Site {
+    /// Centre, m.
+    pub position: Vec2,
+    /// Nominal radius, m.
+    pub radius: f64,
+    /// Species id, an index into [`Lattice::species_names`].
+    pub species: u32,
+}
+
+/// A geometry: sites and the candidate contacts between them (the pairs that can touch).
+///
+/// For a lattice the topology is known, so the force loop walks these fixed lists and never
+/// searches for neighbours. Implement this in your own crate to add a geometry.
+pub trait Lattice {
+    /// Names of the species, indexed by [`Site::species`].
+    fn species_names(&self) -> Vec<String>;
+
+    /// All sites.
+    fn sites(&self) -> Vec<Site>;
+
+    /// Candidate contacts as pairs of site indices, each unordered pair once.
+    fn contacts(&self) -> Vec<[usize; 2]>;
+
+    /// Candidate contacts grouped by the (sorted) species pair of their ends, e.g. to give
+    /// sphere–sphere and sphere–cylinder contacts different laws.
+    fn contacts_by_species(&self) -> Vec<((u32, u32), Vec<[usize; 2]>)> {
+        let sites = self.sites();
+        let mut groups: Vec<((u32, u32), Vec<[usize; 2]>)> = Vec::new();
+        for pair in self.contacts() {
+            let (a, b) = (sites[pair[0]].species, sites[pair[1]].species);
+            let key = (a.min(b), a.max(b));
+            match groups.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, v)) => v.push(pair),
+                None => groups.push((key, vec![pair])),
+            }
+        }
+        groups
+    }
+}

@@ -1,0 +1,256 @@
+use crate::{DemError, ForceModel, Integrator, Observer, Result, State, Vec2};
+
+/// Safety checks made during a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Checks {
+    /// Check positions and velocities for non-finite values every this many steps (0: never).
+    pub finite_every: u64,
+    /// Compute the total energy every this many steps (0: never) ...
+    pub energy_every: u64,
+    /// ... and stop when it has grown by more than this, relative to the first value.
+    pub energy_tolerance: f64,
+}
+
+impl Default for Checks {
+    /// Finiteness every step; energy every 100 steps with a tolerance of 1 % (a blow-up guard,
+    /// not an accuracy target: accuracy is measured with [`RunStats::max_energy_error`]).
+    fn default() -> Self {
+        Checks {
+            finite_every: 1,
+            energy_every: 100,
+            energy_tolerance: 1e-2,
+        }
+    }
+}
+
+/// What a run measured.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunStats {
+    /// Steps taken by this simulation so far.
+    pub steps: u64,
+    /// Energy at the first check, J.
+    pub initial_energy: Option<f64>,
+    /// Largest `|E − E₀| / |E₀|` seen at the energy checks.
+    pub max_energy_error: f64,
+}
+
+/// The time loop: a state, its force model, an integrator and a fixed time step.
+#[derive(Debug, Clone)]
+pub struct Simulation<I: Integrator> {
+    state: State,
+    model: ForceModel,
+    integrator: I,
+    dt: f64,
+    start_time: f64,
+    steps_at_start: u64,
+    steps: u64,
+    checks: Checks,
+    stats: RunStats,
+}
+
+fn validate_dt(dt: f64) -> Result<f64> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(dt)
+    } else {
+        Err(DemError::invalid("dt", dt, "must be finite and > 0 s"))
+    }
+}
+
+impl<I: Integrator> Simulation<I> {
+    /// A simulation with default [`Checks`]. Fails if `dt` is not finite and positive.
+    pub fn new(state: State, model: ForceModel, integrator: I, dt: f64) -> Result<Self> {
+        let dt = validate_dt(dt)?;
+        let mut sim = Simulation {
+            start_time: state.time(),
+            steps_at_start: 0,
+            state,
+            model,
+            integrator,
+            dt,
+            steps: 0,
+            checks: Checks::default(),
+            stats: RunStats::default(),
+        };
+        sim.integrator.invalidate();
+        Ok(sim)
+    }
+
+    /// Replaces the checks; the energy tolerance must be finite and > 0.
+    pub fn with_checks(mut self, checks: Checks) -> Result<Self> {
+        if !(checks.energy_tolerance.is_finite() && checks.energy_tolerance > 0.0) {
+            return Err(DemError::invalid(
+                "energy_tolerance",
+                checks.energy_tolerance,
+                "must be finite and > 0",
+            ));
+        }
+        self.checks = checks;
+        Ok(self)
+    }
+
+    /// The state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    /// The force model.
+    pub fn model(&self) -> &ForceModel {
+        &self.model
+    }
+    /// The integrator.
+    pub fn integrator(&self) -> &I {
+        &self.integrator
+    }
+    /// The time step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Statistics so far.
+    pub fn stats(&self) -> RunStats {
+        self.stats
+    }
+
+    /// Changes the time step.
+    pub fn set_dt(&mut self, dt: f64) -> Result<()> {
+        self.dt = validate_dt(dt)?;
+        self.start_time = self.state.time();
+        self.steps_at_start = self.steps;
+        Ok(())
+    }
+
+    /// Sets particle `index`'s velocity (e.g. a new impact): forgets cached forces and restarts
+    /// the energy reference.
+    pub fn set_velocity(&mut self, index: usize, velocity: Vec2) -> Result<()> {
+        let count = self.state.len();
+        if index >= count {
+            return Err(DemError::IndexOutOfRange {
+                field: "velocity",
+                index,
+                count,
+            });
+        }
+        if !(velocity.x.is_finite() && velocity.y.is_finite()) {
+            return Err(DemError::NonFiniteVector {
+                field: "velocity",
+                index,
+                x: velocity.x,
+                y: velocity.y,
+            });
+        }
+        self.state.vel[index] = velocity;
+        self.integrator.invalidate();
+        self.stats.initial_energy = None;
+        Ok(())
+    }
+
+    /// Total energy (kinetic + potential), J.
+    pub fn energy(&self) -> f64 {
+        self.model.total_energy(&self.state)
+    }
+
+    /// The forces at the current state, N.
+    pub fn current_forces(&mut self) -> &[Vec2] {
+        self.integrator.current_forces(&self.model, &self.state)
+    }
+
+    /// One step, then the checks that are due.
+    pub fn step(&mut self) -> Result<()> {
+        self.integrator.step(&self.model, &mut self.state, self.dt);
+        self.steps += 1;
+        // Time from the step count, so that it does not drift by accumulated rounding.
+        self.state.time = self.start_time + (self.steps - self.steps_at_start) as f64 * self.dt;
+        self.check()
+    }
+
+    fn check(&mut self) -> Result<()> {
+        let s = self.steps;
+        if self.checks.finite_every > 0 && s % self.checks.finite_every == 0 {
+            if let Some((particle, quantity)) = self.state.first_non_finite() {
+                return Err(DemError::NonFiniteState {
+                    step: s,
+                    time: self.state.time(),
+                    particle,
+                    quantity,
+                });
+            }
+        }
+        if self.checks.energy_every > 0 && s % self.checks.energy_every == 0 {
+            self.check_energy()?;
+        }
+        Ok(())
+    }
+
+    fn check_energy(&mut self) -> Result<()> {
+        let e = self.energy();
+        let Some(e0) = self.stats.initial_energy else {
+            self.stats.initial_energy = Some(e);
+            return Ok(());
+        };
+        if e0 == 0.0 {
+            return Ok(());
+        }
+        let rel = (e - e0) / e0.abs();
+        // A NaN energy also stops the run.
+        if rel.is_nan() || rel > self.checks.energy_tolerance {
+            return Err(DemError::EnergyGrowth {
+                step: self.steps,
+                time: self.state.time(),
+                relative_error: rel,
+                tolerance: self.checks.energy_tolerance,
+                particle: self.state.fastest_particle(),
+            });
+        }
+        self.stats.max_energy_error = self.stats.max_energy_error.max(rel.abs());
+        Ok(())
+    }
+
+    /// Takes `n_steps` steps, showing the observer every step it wants (and the initial state,
+    /// if no step was taken yet). Stops with an error, before anything non-finite is observed,
+    /// if a check fails.
+    pub fn run<O: Observer + ?Sized>(
+        &mut self,
+        n_steps: u64,
+        observer: &mut O,
+    ) -> Result<RunStats> {
+        if self.stats.initial_energy.is_none() && self.checks.energy_every > 0 {
+            self.check_energy()?;
+        }
+        if self.steps == 0 && observer.wants(0) {
+            self.observe(observer);
+        }
+        for _ in 0..n_steps {
+            self.step()?;
+            if observer.wants(self.steps) {
+                self.observe(observer);
+            }
+        }
+        self.stats.steps = self.steps;
+        Ok(self.stats)
+    }
+
+    /// Runs until the time reaches `t_end` (s), to within half a step.
+    pub fn run_until<O: Observer + ?Sized>(
+        &mut self,
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<RunStats> {
+        if !t_end.is_finite() {
+            return Err(DemError::invalid("t_end", t_end, "must be finite"));
+        }
+        let remaining = ((t_end - self.state.time()) / self.dt).round();
+        self.run(remaining.max(0.0) as u64, observer)
+    }
+
+    fn observe<O: Observer + ?Sized>(&mut self, observer: &mut O) {
+        let forces = self.integrator.current_forces(&self.model, &self.state);
+        observer.observe(self.steps, &self.state, forces, &self.model);
+    }
+
+    /// Gives back the state and the model.
+    pub fn into_parts(self) -> (State, ForceModel, I) {
+        (self.state, self.model, self.integrator)
+    }
+}

@@ -1,0 +1,97 @@
+use crate::Vec2;
+
+/// Particle state in structure-of-arrays form.
+///
+/// Positions and velocities change during a run; inverse masses, radii and species are fixed at
+/// assembly (contact parameters were derived from them), so they are read-only here.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub(crate) time: f64,
+    pub(crate) pos: Vec<Vec2>,
+    pub(crate) vel: Vec<Vec2>,
+    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) radius: Vec<f64>,
+    pub(crate) species: Vec<u32>,
+}
+
+impl State {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Positions, m.
+    pub fn pos(&self) -> &[Vec2] {
+        &self.pos
+    }
+    /// Velocities, m/s.
+    pub fn vel(&self) -> &[Vec2] {
+        &self.vel
+    }
+    /// Inverse masses, 1/kg.
+    pub fn inv_mass(&self) -> &[f64] {
+        &self.inv_mass
+    }
+    /// Radii, m.
+    pub fn radius(&self) -> &[f64] {
+        &self.radius
+    }
+    /// Species ids (as given at assembly).
+    pub fn species(&self) -> &[u32] {
+        &self.species
+    }
+
+    /// Mutable views for integrators: `(time, positions, velocities, inverse masses)`.
+    pub fn kinematics_mut(&mut self) -> (&mut f64, &mut [Vec2], &mut [Vec2], &[f64]) {
+        (&mut self.time, &mut self.pos, &mut self.vel, &self.inv_mass)
+    }
+
+    /// Kinetic energy `Σ ½ m v²`, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.vel
+            .iter()
+            .zip(&self.inv_mass)
+            .map(|(v, im)| 0.5 * v.norm_squared() / im)
+            .sum()
+    }
+
+    /// Total linear momentum `Σ m v`, kg·m/s.
+    pub fn momentum(&self) -> Vec2 {
+        self.vel
+            .iter()
+            .zip(&self.inv_mass)
+            .fold(Vec2::zeros(), |acc, (v, im)| acc + v / *im)
+    }
+
+    /// Index of the first particle whose position or velocity is not finite, with which one it was.
+    pub fn first_non_finite(&self) -> Option<(usize, &'static str)> {
+        for (i, (x, v)) in self.pos.iter().zip(&self.vel).enumerate() {
+            if !(x.x.is_finite() && x.y.is_finite()) {
+                return Some((i, "position"));
+            }
+            if !(v.x.is_finite() && v.y.is_finite()) {
+                return Some((i, "velocity"));
+            }
+        }
+        None
+    }
+
+    /// Index of the fastest particle.
+    pub fn fastest_particle(&self) -> usize {
+        let mut best = (0, -1.0);
+        for (i, v) in self.vel.iter().enumerate() {
+            let s = v.norm_squared();
+            if s > best.1 {
+                best = (i, s);
+            }
+        }
+        best.0
+    }
+}

@@ -1,0 +1,236 @@
+//! # dem-integrators
+//!
+//! [`dem_core::Integrator`] plug-ins:
+//!
+//! * [`VelocityVerlet`]: symplectic, second order, **one** force evaluation per step (the forces at
+//!   the end of a step are those at the start of the next);
+//! * [`RungeKutta4`]: classic fourth-order Runge–Kutta on `(x, v)`, **four** evaluations per step
+//!   (the first stage reuses forces already evaluated at the current state, e.g. for an observer).
+//!
+//! Neither allocates per step: buffers are sized on the first step and kept.
+#![warn(missing_docs)]
+
+use dem_core::{ForceEval, Integrator, State, Vec2};
+
+/// Velocity Verlet (kick–drift–kick).
+///
+/// With velocity-dependent forces (damping) the second force evaluation sees the half-step
+/// velocity, which keeps one evaluation per step and is first-order in the damping term only;
+/// damping is used for settling, where that is harmless.
+#[derive(Debug, Clone, Default)]
+pub struct VelocityVerlet {
+    forces: Vec<Vec2>,
+    valid: bool,
+}
+
+impl VelocityVerlet {
+    /// A new integrator (buffers are sized on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn ensure<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) {
+        if !self.valid || self.forces.len() != state.len() {
+            self.forces.resize(state.len(), Vec2::zeros());
+            f.eval_forces(state.time(), state.pos(), state.vel(), &mut self.forces);
+            self.valid = true;
+        }
+    }
+}
+
+impl Integrator for VelocityVerlet {
+    fn name(&self) -> &'static str {
+        "verlet"
+    }
+    fn order(&self) -> u32 {
+        2
+    }
+    fn evaluations_per_step(&self) -> u32 {
+        1
+    }
+
+    fn step<F: ForceEval + ?Sized>(&mut self, f: &F, state: &mut State, dt: f64) {
+        self.ensure(f, state);
+        let half = 0.5 * dt;
+        let (time, pos, vel, inv_mass) = state.kinematics_mut();
+        for (((x, v), a), im) in pos
+            .iter_mut()
+            .zip(vel.iter_mut())
+            .zip(&self.forces)
+            .zip(inv_mass)
+        {
+            *v += a * (half * im);
+            *x += *v * dt;
+        }
+        *time += dt;
+        f.eval_forces(*time, pos, vel, &mut self.forces);
+        for ((v, a), im) in vel.iter_mut().zip(&self.forces).zip(inv_mass) {
+            *v += a * (half * im);
+        }
+    }
+
+    fn current_forces<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) -> &[Vec2] {
+        self.ensure(f, state);
+        &self.forces
+    }
+
+    fn invalidate(&mut self) {
+        self.valid = false;
+    }
+}
+
+/// Classic fourth-order Runge–Kutta on positions and velocities.
+#[derive(Debug, Clone, Default)]
+pub struct RungeKutta4 {
+    /// Forces at the current state (first stage), cached between steps when valid.
+    f0: Vec<Vec2>,
+    f0_valid: bool,
+    /// Stage state and stage forces.
+    xs: Vec<Vec2>,
+    vs: Vec<Vec2>,
+    fs: Vec<Vec2>,
+    /// Weighted sums of stage slopes.
+    sum_x: Vec<Vec2>,
+    sum_v: Vec<Vec2>,
+}
+
+impl RungeKutta4 {
+    /// A new integrator (buffers are sized on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn resize(&mut self, n: usize) {
+        if self.xs.len() != n {
+            for b in [
+                &mut self.f0,
+                &mut self.xs,
+                &mut self.vs,
+                &mut self.fs,
+                &mut self.sum_x,
+                &mut self.sum_v,
+            ] {
+                b.resize(n, Vec2::zeros());
+            }
+            self.f0_valid = false;
+        }
+    }
+
+    fn ensure_f0<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) {
+        self.resize(state.len());
+        if !self.f0_valid {
+            f.eval_forces(state.time(), state.pos(), state.vel(), &mut self.f0);
+            self.f0_valid = true;
+        }
+    }
+}
+
+impl Integrator for RungeKutta4 {
+    fn name(&self) -> &'static str {
+        "rk4"
+    }
+    fn order(&self) -> u32 {
+        4
+    }
+    fn evaluations_per_step(&self) -> u32 {
+        4
+    }
+
+    fn step<F: ForceEval + ?Sized>(&mut self, f: &F, state: &mut State, dt: f64) {
+        self.ensure_f0(f, state);
+        let h2 = 0.5 * dt;
+        let (time, pos, vel, inv_mass) = state.kinematics_mut();
+        let t0 = *time;
+        // Stage 1: slopes (v, a(x, v)).
+        for i in 0..pos.len() {
+            let a1 = self.f0[i] * inv_mass[i];
+            self.sum_x[i] = vel[i];
+            self.sum_v[i] = a1;
+            self.xs[i] = pos[i] + vel[i] * h2;
+            self.vs[i] = vel[i] + a1 * h2;
+        }
+        // Stages 2 and 3 (weight 2 each); the next stage starts from x + c·h·slope.
+        for c in [h2, dt] {
+            f.eval_forces(t0 + h2, &self.xs, &self.vs, &mut self.fs);
+            for i in 0..pos.len() {
+                let kx = self.vs[i];
+                let kv = self.fs[i] * inv_mass[i];
+                self.sum_x[i] += kx * 2.0;
+                self.sum_v[i] += kv * 2.0;
+                self.xs[i] = pos[i] + kx * c;
+                self.vs[i] = vel[i] + kv * c;
+            }
+        }
+        // Stage 4.
+        f.eval_forces(t0 + dt, &self.xs, &self.vs, &mut self.fs);
+        let h6 = dt / 6.0;
+        for i in 0..pos.len() {
+            pos[i] += (self.sum_x[i] + self.vs[i]) * h6;
+            vel[i] += (self.sum_v[i] + self.fs[i] * inv_mass[i]) * h6;
+        }
+        *time = t0 + dt;
+        self.f0_valid = false;
+    }
+
+    fn current_forces<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) -> &[Vec2] {
+        self.ensure_f0(f, state);
+        &self.f0
+    }
+
+    fn invalidate(&mut self) {
+        self.f0_valid = false;
+    }
+}
+
+/// A run-time choice between the integrators of this crate, for command lines and scene files.
+/// Each variant keeps its own statically dispatched step.
+#[derive(Debug, Clone)]
+pub enum AnyIntegrator {
+    /// Velocity Verlet.
+    Verlet(VelocityVerlet),
+    /// Classic RK4.
+    Rk4(RungeKutta4),
+}
+
+impl AnyIntegrator {
+    /// By name: `"verlet"` or `"rk4"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "verlet" | "velocity-verlet" => Some(AnyIntegrator::Verlet(VelocityVerlet::new())),
+            "rk4" => Some(AnyIntegrator::Rk4(RungeKutta4::new())),
+            _ => None,
+        }
+    }
+    /// The names [`AnyIntegrator::from_name`] accepts.
+    pub const NAMES: [&'static str; 2] = ["verlet", "rk4"];
+}
+
+macro_rules! dispatch {
+    ($self:ident, $i:ident => $e:expr) => {
+        match $self {
+            AnyIntegrator::Verlet($i) => $e,
+            AnyIntegrator::Rk4($i) => $e,
+        }
+    };
+}
+
+impl Integrator for AnyIntegrator {
+    fn name(&self) -> &'static str {
+        dispatch!(self, i => i.name())
+    }
+    fn order(&self) -> u32 {
+        dispatch!(self, i => i.order())
+    }
+    fn evaluations_per_step(&self) -> u32 {
+        dispatch!(self, i => i.evaluations_per_step())
+    }
+    fn step<F: ForceEval + ?Sized>(&mut self, f: &F, state: &mut State, dt: f64) {
+        dispatch!(self, i => i.step(f, state, dt))
+    }
+    fn current_forces<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) -> &[Vec2] {
+        dispatch!(self, i => i.current_forces(f, state))
+    }
+    fn invalidate(&mut self) {
+        dispatch!(self, i => i.invalidate())
+    }
+}
