@@ -1,6 +1,9 @@
 use crate::Vec2;
 use serde::{Deserialize, Serialize};
 
+/// Contacts grouped by the sorted species pair of their ends.
+pub type ContactGroups = Vec<((u32, u32), Vec<[usize; 2]>)>;
+
 /// One site of a lattice: where a particle sits, its nominal radius and which species it is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Site {
@@ -28,9 +31,9 @@ pub trait Lattice {
 
     /// Candidate contacts grouped by the (sorted) species pair of their ends, e.g. to give
     /// sphere–sphere and sphere–cylinder contacts different laws.
-    fn contacts_by_species(&self) -> Vec<((u32, u32), Vec<[usize; 2]>)> {
+    fn contacts_by_species(&self) -> ContactGroups {
         let sites = self.sites();
-        let mut groups: Vec<((u32, u32), Vec<[usize; 2]>)> = Vec::new();
+        let mut groups: ContactGroups = Vec::new();
         for pair in self.contacts() {
             let (a, b) = (sites[pair[0]].species, sites[pair[1]].species);
             let key = (a.min(b), a.max(b));

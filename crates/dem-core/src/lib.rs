@@ -36,7 +36,7 @@ pub use force::{
     CountingForces, ForceEval, ForceModel, ForceTerm, Ramp, UniformAcceleration, ViscousDamping,
 };
 pub use integrator::Integrator;
-pub use lattice::{Lattice, Site};
+pub use lattice::{ContactGroups, Lattice, Site};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer};
 pub use sim::{Checks, RunStats, Simulation};
 pub use state::State;

@@ -140,7 +140,7 @@ impl AccelerationSensors {
 
 impl Observer for AccelerationSensors {
     fn wants(&self, step: u64) -> bool {
-        step % self.interval == 0
+        step.is_multiple_of(self.interval)
     }
     fn observe(&mut self, _step: u64, state: &State, forces: &[Vec2], _model: &ForceModel) {
         self.times.push(state.time());
@@ -188,7 +188,7 @@ impl EnergyTrace {
 
 impl Observer for EnergyTrace {
     fn wants(&self, step: u64) -> bool {
-        step % self.interval == 0
+        step.is_multiple_of(self.interval)
     }
     fn observe(&mut self, _step: u64, state: &State, _forces: &[Vec2], model: &ForceModel) {
         self.times.push(state.time());

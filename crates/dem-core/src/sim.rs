@@ -167,17 +167,18 @@ impl<I: Integrator> Simulation<I> {
 
     fn check(&mut self) -> Result<()> {
         let s = self.steps;
-        if self.checks.finite_every > 0 && s % self.checks.finite_every == 0 {
-            if let Some((particle, quantity)) = self.state.first_non_finite() {
-                return Err(DemError::NonFiniteState {
-                    step: s,
-                    time: self.state.time(),
-                    particle,
-                    quantity,
-                });
-            }
+        if self.checks.finite_every > 0
+            && s.is_multiple_of(self.checks.finite_every)
+            && let Some((particle, quantity)) = self.state.first_non_finite()
+        {
+            return Err(DemError::NonFiniteState {
+                step: s,
+                time: self.state.time(),
+                particle,
+                quantity,
+            });
         }
-        if self.checks.energy_every > 0 && s % self.checks.energy_every == 0 {
+        if self.checks.energy_every > 0 && s.is_multiple_of(self.checks.energy_every) {
             self.check_energy()?;
         }
         Ok(())
