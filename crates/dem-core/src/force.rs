@@ -38,6 +38,13 @@ pub trait ForceTerm: Send + Sync + Debug {
         false
     }
 
+    /// True when the term conserves energy together with the particles' kinetic energy
+    /// (contacts, walls); false for driving or dissipative terms (time-dependent fields, damping),
+    /// which switch off the energy-growth check of [`crate::Simulation`].
+    fn conservative(&self) -> bool {
+        true
+    }
+
     /// Clones into a box (a model must be cheap to clone for parallel sweeps).
     fn clone_box(&self) -> Box<dyn ForceTerm>;
 
@@ -113,6 +120,11 @@ impl ForceModel {
     /// True when some term depends on velocity.
     pub fn velocity_dependent(&self) -> bool {
         self.terms.iter().any(|t| t.velocity_dependent())
+    }
+
+    /// True when every term conserves energy (see [`ForceTerm::conservative`]).
+    pub fn conservative(&self) -> bool {
+        self.terms.iter().all(|t| t.conservative())
     }
 
     /// True when some term acts from outside (walls, fields, damping).
@@ -219,6 +231,9 @@ impl ForceTerm for UniformAcceleration {
     fn external(&self) -> bool {
         true
     }
+    fn conservative(&self) -> bool {
+        false
+    }
     fn clone_box(&self) -> Box<dyn ForceTerm> {
         Box::new(self.clone())
     }
@@ -256,6 +271,9 @@ impl ForceTerm for ViscousDamping {
     }
     fn external(&self) -> bool {
         true
+    }
+    fn conservative(&self) -> bool {
+        false
     }
     fn clone_box(&self) -> Box<dyn ForceTerm> {
         Box::new(self.clone())

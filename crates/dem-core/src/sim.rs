@@ -5,7 +5,8 @@ use crate::{DemError, ForceModel, Integrator, Observer, Result, State, Vec2};
 pub struct Checks {
     /// Check positions and velocities for non-finite values every this many steps (0: never).
     pub finite_every: u64,
-    /// Compute the total energy every this many steps (0: never) ...
+    /// Compute the total energy every this many steps (0: never; skipped for models that are not
+    /// conservative, see [`crate::ForceTerm::conservative`]) ...
     pub energy_every: u64,
     /// ... and stop when it has grown by more than this, relative to the first value.
     pub energy_tolerance: f64,
@@ -178,7 +179,10 @@ impl<I: Integrator> Simulation<I> {
                 quantity,
             });
         }
-        if self.checks.energy_every > 0 && s.is_multiple_of(self.checks.energy_every) {
+        if self.checks.energy_every > 0
+            && s.is_multiple_of(self.checks.energy_every)
+            && self.model.conservative()
+        {
             self.check_energy()?;
         }
         Ok(())
@@ -216,7 +220,10 @@ impl<I: Integrator> Simulation<I> {
         n_steps: u64,
         observer: &mut O,
     ) -> Result<RunStats> {
-        if self.stats.initial_energy.is_none() && self.checks.energy_every > 0 {
+        if self.stats.initial_energy.is_none()
+            && self.checks.energy_every > 0
+            && self.model.conservative()
+        {
             self.check_energy()?;
         }
         if self.steps == 0 && observer.wants(0) {
