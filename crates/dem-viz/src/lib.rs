@@ -1,1 +1,174 @@
-//! placeholder
+//! Figures (SVG and PNG) and trajectory files (extended XYZ, LAMMPS dump) for DEM runs.
+//!
+//! The crate is deliberately generic: it takes plain `f64` slices (x and y separately) and
+//! knows nothing about any particular simulation, so it does not depend on `dem-core`.
+//!
+//! Every figure function takes a *stem* path and writes `<stem>.svg` and `<stem>.png`,
+//! returning both paths. Every file is first written to a temporary file in the same
+//! directory and then renamed over the target, so a failed or interrupted run never leaves
+//! a half-written file in place of a good one.
+//!
+//! PNG text is rasterised with an embedded copy of DejaVu Sans (see
+//! `assets/LICENSE-DejaVu.txt`), so no system font libraries are needed.
+//!
+//! Input data are validated before anything is drawn: empty series, mismatched lengths and
+//! non-finite values are reported as [`VizError`] naming the series/field and the index.
+
+use std::path::PathBuf;
+
+mod field;
+mod io;
+mod plots;
+mod style;
+pub mod trajectory;
+
+pub use field::{ParticleField, particle_field, particle_field_panels};
+pub use plots::{ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors};
+pub use style::{format_tick, viridis};
+
+/// One named curve: `y[i]` against `x[i]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// Legend entry (or trace label for [`offset_traces`]); an empty label gets no legend entry.
+    pub label: String,
+    /// Abscissae, in the units named in [`Axes::x_label`].
+    pub x: Vec<f64>,
+    /// Ordinates, same length as `x`.
+    pub y: Vec<f64>,
+}
+
+impl Series {
+    /// Convenience constructor.
+    pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self { label: label.into(), x, y }
+    }
+}
+
+/// Title and axis labels of a 2-D chart. Put the units in the labels, e.g. `"time (µs)"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Axes {
+    /// Figure title (may be empty: no title line is drawn then).
+    pub title: String,
+    /// Horizontal axis label, with units.
+    pub x_label: String,
+    /// Vertical axis label, with units.
+    pub y_label: String,
+}
+
+impl Axes {
+    /// Convenience constructor.
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+        Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into() }
+    }
+}
+
+/// Everything that can go wrong while making a figure or a trajectory file.
+#[derive(Debug, thiserror::Error)]
+pub enum VizError {
+    /// A file-system operation failed on `path`.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file or directory concerned.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The plotting backend failed (message from plotters).
+    #[error("drawing {path} failed: {message}")]
+    Drawing {
+        /// The figure file being drawn.
+        path: PathBuf,
+        /// Backend error text.
+        message: String,
+    },
+    /// The embedded font could not be registered (should never happen with the shipped TTF).
+    #[error("embedded font could not be loaded")]
+    Font,
+    /// A series or field has no data points, or no series was given.
+    #[error("{what} is empty: at least one data point is required")]
+    EmptyData {
+        /// Which input, e.g. `series 'sensor 1A'` or `field.x`.
+        what: String,
+    },
+    /// A value is NaN or infinite; such values are never drawn or written.
+    #[error("{what}[{index}] = {value} is not finite: only finite numbers are allowed")]
+    NonFinite {
+        /// Which input, e.g. `series 'sensor 1A' y`.
+        what: String,
+        /// Position of the offending value.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// Two slices that must be parallel have different lengths.
+    #[error("{what} has length {found}, expected {expected} (same length as {reference})")]
+    LengthMismatch {
+        /// The slice with the wrong length.
+        what: String,
+        /// Its length.
+        found: usize,
+        /// The required length.
+        expected: usize,
+        /// The slice it must match.
+        reference: String,
+    },
+    /// An argument is outside its allowed domain.
+    #[error("invalid {what} = {value}: {allowed}")]
+    InvalidArgument {
+        /// Argument name.
+        what: String,
+        /// The value given, formatted.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A trajectory file could not be parsed back.
+    #[error("parse error in {path} line {line}: {message}")]
+    Parse {
+        /// The file being read.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What was wrong.
+        message: String,
+    },
+}
+
+/// Checks that every value of `values` is finite; `what` names the slice in the error.
+pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<(), VizError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(VizError::NonFinite { what: what.to_string(), index, value: values[index] }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that `values` has `expected` entries.
+pub(crate) fn check_len(what: &str, values: usize, expected: usize, reference: &str) -> Result<(), VizError> {
+    if values != expected {
+        return Err(VizError::LengthMismatch {
+            what: what.to_string(),
+            found: values,
+            expected,
+            reference: reference.to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// Validates a set of series: non-empty list, each series non-empty, parallel x/y, finite.
+pub(crate) fn check_series(series: &[Series]) -> Result<(), VizError> {
+    if series.is_empty() {
+        return Err(VizError::EmptyData { what: "series list".into() });
+    }
+    for (k, s) in series.iter().enumerate() {
+        let name = if s.label.is_empty() { format!("series #{k}") } else { format!("series '{}'", s.label) };
+        if s.x.is_empty() {
+            return Err(VizError::EmptyData { what: name });
+        }
+        check_len(&format!("{name} y"), s.y.len(), s.x.len(), &format!("{name} x"))?;
+        check_finite(&format!("{name} x"), &s.x)?;
+        check_finite(&format!("{name} y"), &s.y)?;
+    }
+    Ok(())
+}

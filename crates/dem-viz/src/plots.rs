@@ -1,0 +1,318 @@
+//! Line-type charts: plain lines with legend, profiles with markers and error bars/bands,
+//! and vertically offset traces.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::style::{
+    LABEL_PX, LEGEND_PX, LINE_FIG, TICK_PX, TITLE_PX, Figure, de, padded_range, render, series_color, text,
+    tick_formatter,
+};
+use crate::{Axes, Series, VizError, check_finite, check_len, check_series};
+
+/// Lower and upper bounds of a series' uncertainty, in the same units as its `y`
+/// (absolute values, e.g. mean − std and mean + std, or min and max over realizations).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ErrorBand {
+    /// Lower bound at each `x` of the series; must be ≤ `upper`.
+    pub lower: Vec<f64>,
+    /// Upper bound at each `x` of the series.
+    pub upper: Vec<f64>,
+}
+
+/// How [`profile_plot_with_errors`] draws an [`ErrorBand`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ErrorStyle {
+    /// A vertical bar with caps at each point.
+    #[default]
+    Bars,
+    /// A translucent shaded band between the bounds.
+    Band,
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`; returns both paths. Lines with legend.
+///
+/// Series with an empty label are drawn but get no legend entry. The legend goes to the
+/// corner of the plot with the fewest data points.
+pub fn line_plot(stem: &Path, axes: &Axes, series: &[Series]) -> Result<Vec<PathBuf>, VizError> {
+    check_series(series)?;
+    render(stem, &LineFigure { axes, series, kind: Kind::Lines })
+}
+
+/// Line plot with markers and optional error bars/bands (for peak acceleration vs position
+/// along a line). With `markers == false` this is [`line_plot`].
+pub fn profile_plot(stem: &Path, axes: &Axes, series: &[Series], markers: bool) -> Result<Vec<PathBuf>, VizError> {
+    check_series(series)?;
+    render(stem, &LineFigure { axes, series, kind: Kind::Profile { markers, errors: &[], style: ErrorStyle::Bars } })
+}
+
+/// [`profile_plot`] with an uncertainty per series: `errors[k]` belongs to `series[k]`
+/// (`None` for a series without one; `errors` may be shorter than `series`).
+pub fn profile_plot_with_errors(
+    stem: &Path,
+    axes: &Axes,
+    series: &[Series],
+    errors: &[Option<ErrorBand>],
+    style: ErrorStyle,
+    markers: bool,
+) -> Result<Vec<PathBuf>, VizError> {
+    check_series(series)?;
+    if errors.len() > series.len() {
+        return Err(VizError::InvalidArgument {
+            what: "errors.len()".into(),
+            value: errors.len().to_string(),
+            allowed: format!("at most one error band per series ({} series)", series.len()),
+        });
+    }
+    for (k, band) in errors.iter().enumerate() {
+        let Some(band) = band else { continue };
+        let s = &series[k];
+        let name = format!("error band of series '{}'", s.label);
+        check_len(&format!("{name} lower"), band.lower.len(), s.x.len(), "the series x")?;
+        check_len(&format!("{name} upper"), band.upper.len(), s.x.len(), "the series x")?;
+        check_finite(&format!("{name} lower"), &band.lower)?;
+        check_finite(&format!("{name} upper"), &band.upper)?;
+        if let Some(i) = (0..band.lower.len()).find(|&i| band.lower[i] > band.upper[i]) {
+            return Err(VizError::InvalidArgument {
+                what: format!("{name} at index {i}"),
+                value: format!("lower {} > upper {}", band.lower[i], band.upper[i]),
+                allowed: "lower <= upper".into(),
+            });
+        }
+    }
+    render(stem, &LineFigure { axes, series, kind: Kind::Profile { markers, errors, style } })
+}
+
+/// Stacked traces, each shifted by k*offset (Fig. 7a style of the paper: acceleration–time
+/// at several sensors), labelled at the right of each trace with its series label.
+///
+/// Trace `k` is drawn at `y + k * offset`; a thin grey baseline marks each `k * offset`, and
+/// the y axis keeps its numeric ticks (as in the paper, where traces are "shifted by
+/// 1000, 2000, 3000 m/s²"). A negative `offset` stacks downwards.
+pub fn offset_traces(stem: &Path, axes: &Axes, series: &[Series], offset: f64) -> Result<Vec<PathBuf>, VizError> {
+    check_series(series)?;
+    check_finite("offset", &[offset])?;
+    render(stem, &LineFigure { axes, series, kind: Kind::Offset { offset } })
+}
+
+enum Kind<'a> {
+    Lines,
+    Profile { markers: bool, errors: &'a [Option<ErrorBand>], style: ErrorStyle },
+    Offset { offset: f64 },
+}
+
+struct LineFigure<'a> {
+    axes: &'a Axes,
+    series: &'a [Series],
+    kind: Kind<'a>,
+}
+
+/// Rough pixel width of `s` in the sans font at `px` (DejaVu Sans averages ~0.6 em per glyph);
+/// only used to reserve margins, so over-estimating slightly is harmless.
+fn text_width(s: &str, px: u32) -> u32 {
+    (s.chars().count() as f64 * px as f64 * 0.62).ceil() as u32
+}
+
+impl LineFigure<'_> {
+    fn shift(&self, k: usize) -> f64 {
+        match self.kind {
+            Kind::Offset { offset } => k as f64 * offset,
+            _ => 0.0,
+        }
+    }
+
+    fn band(&self, k: usize) -> Option<&ErrorBand> {
+        match &self.kind {
+            Kind::Profile { errors, .. } => errors.get(k).and_then(|b| b.as_ref()),
+            _ => None,
+        }
+    }
+
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let (mut xlo, mut xhi, mut ylo, mut yhi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for (k, s) in self.series.iter().enumerate() {
+            let d = self.shift(k);
+            for (&x, &y) in s.x.iter().zip(&s.y) {
+                xlo = xlo.min(x);
+                xhi = xhi.max(x);
+                ylo = ylo.min(y + d);
+                yhi = yhi.max(y + d);
+            }
+            if let Some(b) = self.band(k) {
+                for (&l, &u) in b.lower.iter().zip(&b.upper) {
+                    ylo = ylo.min(l);
+                    yhi = yhi.max(u);
+                }
+            }
+            if matches!(self.kind, Kind::Offset { .. }) {
+                ylo = ylo.min(d);
+                yhi = yhi.max(d);
+            }
+        }
+        // Markers and error-bar caps would be cut at the frame: pad x for profiles only.
+        let xpad = if matches!(self.kind, Kind::Profile { .. }) { 0.04 } else { 0.0 };
+        (padded_range(xlo, xhi, xpad), padded_range(ylo, yhi, 0.06))
+    }
+
+    /// The corner holding the fewest data points, so the legend hides as little as possible.
+    fn legend_corner(&self, (xlo, xhi): (f64, f64), (ylo, yhi): (f64, f64)) -> SeriesLabelPosition {
+        let corners = [
+            SeriesLabelPosition::UpperRight,
+            SeriesLabelPosition::UpperLeft,
+            SeriesLabelPosition::LowerRight,
+            SeriesLabelPosition::LowerLeft,
+        ];
+        let mut counts = [0usize; 4];
+        for s in self.series {
+            for (&x, &y) in s.x.iter().zip(&s.y) {
+                let u = (x - xlo) / (xhi - xlo);
+                let v = (y - ylo) / (yhi - ylo);
+                let right = u > 0.6;
+                let left = u < 0.4;
+                let top = v > 0.65;
+                let bottom = v < 0.35;
+                counts[0] += (right && top) as usize;
+                counts[1] += (left && top) as usize;
+                counts[2] += (right && bottom) as usize;
+                counts[3] += (left && bottom) as usize;
+            }
+        }
+        let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+        corners[best].clone()
+    }
+}
+
+impl Figure for LineFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        LINE_FIG
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let area = if self.axes.title.is_empty() {
+            root.clone()
+        } else {
+            root.titled(&self.axes.title, text(TITLE_PX)).map_err(de)?
+        };
+        let ((xlo, xhi), (ylo, yhi)) = self.ranges();
+        let (nx, ny) = (10, 8);
+        let xf = tick_formatter(xlo, xhi, nx);
+        let yf = tick_formatter(ylo, yhi, ny);
+
+        // Reserve room for the widest y tick label plus the rotated axis title.
+        let y_ticks: Vec<String> = {
+            use plotters::coord::ranged1d::Ranged;
+            let r: plotters::coord::types::RangedCoordf64 = (ylo..yhi).into();
+            r.key_points(ny).iter().map(&yf).collect()
+        };
+        let widest = y_ticks.iter().map(|s| text_width(s, TICK_PX)).max().unwrap_or(0);
+        let y_area = widest + LABEL_PX + 30;
+        let right = match self.kind {
+            Kind::Offset { .. } => {
+                self.series.iter().map(|s| text_width(&s.label, LEGEND_PX)).max().unwrap_or(0) + 30
+            }
+            _ => 40,
+        };
+
+        let mut chart = ChartBuilder::on(&area)
+            .margin_top(16)
+            .margin_left(16)
+            .margin_bottom(10)
+            .margin_right(right)
+            .x_label_area_size(LABEL_PX + TICK_PX + 36)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(xlo..xhi, ylo..yhi)
+            .map_err(de)?;
+
+        chart
+            .configure_mesh()
+            .x_labels(nx)
+            .y_labels(ny)
+            .x_label_formatter(&xf)
+            .y_label_formatter(&yf)
+            .label_style(text(TICK_PX))
+            .axis_desc_style(text(LABEL_PX))
+            .x_desc(self.axes.x_label.as_str())
+            .y_desc(self.axes.y_label.as_str())
+            .bold_line_style(RGBColor(220, 220, 220))
+            .light_line_style(RGBColor(242, 242, 242))
+            .axis_style(BLACK.stroke_width(2))
+            .draw()
+            .map_err(de)?;
+
+        let markers = matches!(self.kind, Kind::Profile { markers: true, .. });
+        let mut any_label = false;
+        for (k, s) in self.series.iter().enumerate() {
+            let color = series_color(k);
+            let d = self.shift(k);
+
+            if let Kind::Offset { .. } = self.kind {
+                let grey = RGBColor(170, 170, 170);
+                chart.draw_series(LineSeries::new([(xlo, d), (xhi, d)], grey.stroke_width(1))).map_err(de)?;
+            }
+            if let (Some(b), Kind::Profile { style, .. }) = (self.band(k), &self.kind) {
+                match style {
+                    ErrorStyle::Band => {
+                        let mut poly: Vec<(f64, f64)> = s.x.iter().copied().zip(b.upper.iter().copied()).collect();
+                        poly.extend(s.x.iter().copied().zip(b.lower.iter().copied()).rev());
+                        chart.draw_series(std::iter::once(Polygon::new(poly, color.mix(0.2).filled()))).map_err(de)?;
+                    }
+                    ErrorStyle::Bars => {
+                        chart
+                            .draw_series((0..s.x.len()).map(|i| {
+                                ErrorBar::new_vertical(s.x[i], b.lower[i], s.y[i], b.upper[i], color.stroke_width(2), 14)
+                            }))
+                            .map_err(de)?;
+                    }
+                }
+            }
+
+            let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
+            let anno = chart.draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(3))).map_err(de)?;
+            if !s.label.is_empty() && !matches!(self.kind, Kind::Offset { .. }) {
+                any_label = true;
+                if markers {
+                    anno.label(s.label.as_str()).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(-4, 0), (28, 0)], color.stroke_width(3))
+                            + Circle::new((12, 0), 6, color.filled())
+                    });
+                } else {
+                    anno.label(s.label.as_str())
+                        .legend(move |(x, y)| PathElement::new(vec![(x - 4, y), (x + 28, y)], color.stroke_width(3)));
+                }
+            }
+            if markers {
+                chart
+                    .draw_series(pts.iter().map(|&p| {
+                        EmptyElement::at(p) + Circle::new((0, 0), 7, color.filled()) + Circle::new((0, 0), 7, WHITE.stroke_width(1))
+                    }))
+                    .map_err(de)?;
+            }
+            if let Kind::Offset { .. } = self.kind
+                && !s.label.is_empty()
+            {
+                let (px, py) = chart.backend_coord(&(xhi, d));
+                let style = text(LEGEND_PX).color(&color).pos(Pos::new(HPos::Left, VPos::Center));
+                root.draw(&Text::new(s.label.clone(), (px + 10, py), style)).map_err(de)?;
+            }
+        }
+
+        if any_label {
+            let corner = self.legend_corner((xlo, xhi), (ylo, yhi));
+            chart
+                .configure_series_labels()
+                .position(corner)
+                .margin(14)
+                .legend_area_size(40)
+                .label_font(text(LEGEND_PX))
+                .background_style(WHITE.mix(0.9))
+                .border_style(RGBColor(120, 120, 120))
+                .draw()
+                .map_err(de)?;
+        }
+        Ok(())
+    }
+}

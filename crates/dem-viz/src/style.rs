@@ -1,0 +1,269 @@
+//! Shared look: embedded font, colours, tick formatting, and the SVG+PNG renderer.
+
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::Ranged;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+
+use crate::VizError;
+use crate::io::{check_parent, commit, temp_path_for, with_suffix};
+
+/// The font family name the figures use; the embedded DejaVu Sans is registered under it.
+pub(crate) const FONT: &str = "sans-serif";
+static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT_ONCE: Once = Once::new();
+static FONT_OK: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Registers the embedded TTF with plotters' ab_glyph text renderer, once per process.
+/// Both backends need it: the SVG backend too asks the font for text extents (legend boxes,
+/// label alignment), even though the SVG itself only names the family.
+pub(crate) fn ensure_font() -> Result<(), VizError> {
+    FONT_ONCE.call_once(|| {
+        let ok = register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
+            && register_font(FONT, FontStyle::Bold, FONT_BYTES).is_ok();
+        FONT_OK.store(ok, std::sync::atomic::Ordering::SeqCst);
+    });
+    if FONT_OK.load(std::sync::atomic::Ordering::SeqCst) { Ok(()) } else { Err(VizError::Font) }
+}
+
+/// Font sizes (pixels) tuned for a ~1200×800 figure that is shrunk to a column width.
+pub(crate) const TITLE_PX: u32 = 34;
+pub(crate) const LABEL_PX: u32 = 28;
+pub(crate) const TICK_PX: u32 = 22;
+pub(crate) const LEGEND_PX: u32 = 22;
+
+/// Default figure size for the line-type charts.
+pub(crate) const LINE_FIG: (u32, u32) = (1200, 800);
+
+/// Colour-blind-friendly qualitative palette (Okabe–Ito, with black moved last).
+const PALETTE: [(u8, u8, u8); 8] = [
+    (0, 114, 178),   // blue
+    (213, 94, 0),    // vermillion
+    (0, 158, 115),   // bluish green
+    (204, 121, 167), // reddish purple
+    (230, 159, 0),   // orange
+    (86, 180, 233),  // sky blue
+    (120, 120, 120), // grey (instead of the yellow, which is unreadable on white)
+    (0, 0, 0),       // black
+];
+
+/// The `k`-th line colour (cycles).
+pub(crate) fn series_color(k: usize) -> RGBColor {
+    let (r, g, b) = PALETTE[k % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+/// Viridis colour map (perceptually uniform, readable in grey-scale print), sampled from
+/// matplotlib's table at 17 evenly spaced points and linearly interpolated.
+const VIRIDIS: [(u8, u8, u8); 17] = [
+    (68, 1, 84),
+    (72, 26, 108),
+    (71, 47, 125),
+    (65, 68, 135),
+    (57, 86, 140),
+    (49, 104, 142),
+    (42, 120, 142),
+    (35, 137, 142),
+    (31, 152, 139),
+    (34, 168, 132),
+    (53, 183, 121),
+    (84, 197, 104),
+    (122, 209, 81),
+    (165, 219, 54),
+    (210, 226, 27),
+    (236, 229, 27),
+    (253, 231, 37),
+];
+
+/// Viridis colour for `t` in `[0, 1]` (clamped; NaN maps to the low end) as RGB bytes.
+pub fn viridis(t: f64) -> (u8, u8, u8) {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    let pos = t * (VIRIDIS.len() - 1) as f64;
+    let i = (pos.floor() as usize).min(VIRIDIS.len() - 2);
+    let f = pos - i as f64;
+    let lerp = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
+    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+pub(crate) fn viridis_color(t: f64) -> RGBColor {
+    let (r, g, b) = viridis(t);
+    RGBColor(r, g, b)
+}
+
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if n < 0 {
+        s.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        s.push(DIGITS[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+/// Formats a tick value `v` on an axis whose ticks are `step` apart and whose largest
+/// magnitude is `scale`.
+///
+/// Plain decimals with just enough digits to tell neighbouring ticks apart when
+/// `1e-2 <= scale < 1e4`; otherwise scientific notation `m×10ⁿ` (e.g. `2.5×10³`,
+/// `1×10⁻⁴`), again with just enough mantissa digits. Zero is always `0`.
+pub fn format_tick(v: f64, step: f64, scale: f64) -> String {
+    if !v.is_finite() {
+        return String::new();
+    }
+    let step = step.abs();
+    // Snap values that are zero up to rounding noise of the tick generator.
+    if v == 0.0 || (step > 0.0 && v.abs() < step * 1e-9) {
+        return "0".into();
+    }
+    let step_exp = if step > 0.0 && step.is_finite() { step.log10().floor() as i32 } else { 0 };
+    let scale = scale.abs();
+    if (1e-2..1e4).contains(&scale) {
+        let decimals = (-step_exp).max(0) as usize;
+        // A step like 0.25 needs one more digit than its exponent suggests.
+        let decimals = if step > 0.0 && (step / 10f64.powi(step_exp) - (step / 10f64.powi(step_exp)).round()).abs() > 1e-6 {
+            decimals + 1
+        } else {
+            decimals
+        };
+        return format!("{v:.decimals$}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    let mut m = v / 10f64.powi(e);
+    let mut e = e;
+    let mut decimals = (e - step_exp).max(0) as usize;
+    if step > 0.0 {
+        let frac = step / 10f64.powi(step_exp);
+        if (frac - frac.round()).abs() > 1e-6 {
+            decimals += 1;
+        }
+    }
+    decimals = decimals.min(6);
+    // Rounding may carry the mantissa to 10 (9.99 → 10.0): renormalise.
+    let rounded: f64 = format!("{m:.decimals$}").parse().unwrap_or(m);
+    if rounded.abs() >= 10.0 {
+        m = rounded / 10.0;
+        e += 1;
+        decimals = decimals.saturating_sub(1);
+    }
+    let mut ms = format!("{m:.decimals$}");
+    if ms.contains('.') {
+        ms = ms.trim_end_matches('0').trim_end_matches('.').to_string();
+    }
+    format!("{ms}×10{}", superscript(e))
+}
+
+/// A tick formatter for the axis range `lo..hi` with about `n` ticks, matching the tick
+/// positions plotters will choose.
+pub(crate) fn tick_formatter(lo: f64, hi: f64, n: usize) -> impl Fn(&f64) -> String {
+    let range: RangedCoordf64 = (lo..hi).into();
+    let pts = range.key_points(n);
+    let step = if pts.len() >= 2 { (pts[1] - pts[0]).abs() } else { (hi - lo).abs() };
+    let scale = lo.abs().max(hi.abs());
+    move |v: &f64| format_tick(*v, step, scale)
+}
+
+/// `(lo, hi)` of all values, padded by `pad` of the span; a zero span is widened so the
+/// axis is still drawable.
+pub(crate) fn padded_range(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
+    let span = hi - lo;
+    if span <= 0.0 || !span.is_finite() {
+        let w = if lo.abs() > 0.0 { lo.abs() * 0.1 } else { 1.0 };
+        return (lo - w, hi + w);
+    }
+    (lo - pad * span, hi + pad * span)
+}
+
+pub(crate) fn text(px: u32) -> TextStyle<'static> {
+    (FONT, px).into_font().color(&BLACK)
+}
+
+/// Converts any displayable error to the string the renderer reports.
+pub(crate) fn de<E: Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// A figure that can be drawn onto any plotters backend.
+pub(crate) trait Figure {
+    /// Pixel size of both outputs.
+    fn size(&self) -> (u32, u32);
+    /// Draws the whole figure onto `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Draws `fig` to `<stem>.svg` and `<stem>.png` (both atomically) and returns their paths.
+pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, VizError> {
+    ensure_font()?;
+    let svg_path = with_suffix(stem, "svg");
+    let png_path = with_suffix(stem, "png");
+    check_parent(&svg_path)?;
+    let size = fig.size();
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        let drawn = root.fill(&WHITE).map_err(de).and_then(|_| fig.draw(&root)).and_then(|_| root.present().map_err(de));
+        drawn.map_err(|message| VizError::Drawing { path: svg_path.clone(), message })?;
+    }
+    crate::io::atomic_write(&svg_path, svg.as_bytes())?;
+
+    // The PNG encoder chooses the format from the extension, so the temp file ends in .png.
+    let tmp = temp_path_for(&png_path, Some("png"));
+    let drawn = {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(de).and_then(|_| fig.draw(&root)).and_then(|_| root.present().map_err(de))
+    };
+    if let Err(message) = drawn {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(VizError::Drawing { path: png_path, message });
+    }
+    commit(&tmp, &png_path)?;
+    Ok(vec![svg_path, png_path])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_plain_and_scientific() {
+        assert_eq!(format_tick(0.0, 0.5, 2.0), "0");
+        assert_eq!(format_tick(1.5, 0.5, 2.0), "1.5");
+        assert_eq!(format_tick(0.25, 0.25, 2.0), "0.25");
+        assert_eq!(format_tick(200.0, 100.0, 1000.0), "200");
+        assert_eq!(format_tick(2000.0, 1000.0, 1e4), "2×10³");
+        assert_eq!(format_tick(15000.0, 5000.0, 2e4), "1.5×10⁴");
+        assert_eq!(format_tick(1e-4, 5e-5, 3e-4), "1×10⁻⁴");
+        assert_eq!(format_tick(1.5e-4, 5e-5, 3e-4), "1.5×10⁻⁴");
+        assert_eq!(format_tick(-3e5, 1e5, 5e5), "-3×10⁵");
+        // Rounding noise of the tick generator must not print as a tiny number.
+        assert_eq!(format_tick(1e-20, 0.1, 1.0), "0");
+    }
+
+    #[test]
+    fn viridis_ends_and_clamping() {
+        assert_eq!(viridis(0.0), (68, 1, 84));
+        assert_eq!(viridis(1.0), (253, 231, 37));
+        assert_eq!(viridis(-3.0), viridis(0.0));
+        assert_eq!(viridis(7.0), viridis(1.0));
+        // Midpoint between two table entries is their average.
+        let mid = viridis(0.5 / 16.0);
+        assert_eq!(mid, (70, 14, 96));
+    }
+
+    #[test]
+    fn padded_range_handles_degenerate_span() {
+        assert_eq!(padded_range(0.0, 10.0, 0.1), (-1.0, 11.0));
+        let (lo, hi) = padded_range(5.0, 5.0, 0.1);
+        assert!(lo < 5.0 && hi > 5.0);
+        let (lo, hi) = padded_range(0.0, 0.0, 0.1);
+        assert!(lo < 0.0 && hi > 0.0);
+    }
+}

@@ -1,0 +1,511 @@
+//! Trajectory files that OVITO (and other viewers) read: extended XYZ and LAMMPS text dumps.
+//!
+//! Both writers have the same shape: `new(path)` opens a temporary file next to `path`,
+//! [`write_frame`](ExtXyzWriter::write_frame) appends one [`Frame`], and `finish()` flushes,
+//! syncs and renames the temporary file over `path`. A writer dropped without `finish()`
+//! (e.g. after an error) deletes its temporary file and leaves any existing `path` intact.
+//!
+//! Numbers are written with Rust's shortest round-trip exponent format (`{:e}`), so the
+//! readers here ([`read_ext_xyz`], [`read_lammps_dump`]) recover them bit for bit.
+//! The simulation is 2-D: z and vz are written as 0.
+
+use std::fs::{self, File};
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::io::{check_parent, commit, temp_path_for};
+use crate::{VizError, check_finite, check_len};
+
+/// One snapshot of a 2-D particle system, as parallel slices (particle `i` is index `i` of
+/// every slice).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame<'a> {
+    /// Integration step number (LAMMPS `TIMESTEP`; `Step=` in extended XYZ).
+    pub step: u64,
+    /// Simulation time (s).
+    pub time: f64,
+    /// Species index of each particle into `species_names`.
+    pub species: &'a [usize],
+    /// Species names (no whitespace), e.g. `["delrin", "ptfe"]`. In the LAMMPS dump species
+    /// `k` is written as atom type `k + 1`.
+    pub species_names: &'a [&'a str],
+    /// Positions (m).
+    pub x: &'a [f64],
+    /// Positions (m).
+    pub y: &'a [f64],
+    /// Velocities (m/s).
+    pub vx: &'a [f64],
+    /// Velocities (m/s).
+    pub vy: &'a [f64],
+    /// Radii (m).
+    pub radius: &'a [f64],
+    /// Per-particle compressive force (N), e.g. the sum of contact-force magnitudes.
+    pub force: &'a [f64],
+    /// Simulation box `[xlo, xhi, ylo, yhi]` (m); `None` uses the bounding box of the discs.
+    pub bounds: Option<[f64; 4]>,
+}
+
+impl Frame<'_> {
+    fn validate(&self) -> Result<(), VizError> {
+        let n = self.x.len();
+        check_len("frame.y", self.y.len(), n, "frame.x")?;
+        check_len("frame.vx", self.vx.len(), n, "frame.x")?;
+        check_len("frame.vy", self.vy.len(), n, "frame.x")?;
+        check_len("frame.radius", self.radius.len(), n, "frame.x")?;
+        check_len("frame.force", self.force.len(), n, "frame.x")?;
+        check_len("frame.species", self.species.len(), n, "frame.x")?;
+        check_finite("frame.time", &[self.time])?;
+        for (name, v) in [
+            ("frame.x", self.x),
+            ("frame.y", self.y),
+            ("frame.vx", self.vx),
+            ("frame.vy", self.vy),
+            ("frame.radius", self.radius),
+            ("frame.force", self.force),
+        ] {
+            check_finite(name, v)?;
+        }
+        if let Some(b) = self.bounds {
+            check_finite("frame.bounds", &b)?;
+            if !(b[0] < b[1] && b[2] < b[3]) {
+                return Err(VizError::InvalidArgument {
+                    what: "frame.bounds".into(),
+                    value: format!("{b:?}"),
+                    allowed: "[xlo, xhi, ylo, yhi] with xlo < xhi and ylo < yhi".into(),
+                });
+            }
+        }
+        for (k, name) in self.species_names.iter().enumerate() {
+            if name.is_empty() || name.chars().any(|c| c.is_whitespace() || c == '"') {
+                return Err(VizError::InvalidArgument {
+                    what: format!("frame.species_names[{k}]"),
+                    value: format!("{name:?}"),
+                    allowed: "a non-empty name without whitespace or quotes".into(),
+                });
+            }
+        }
+        if let Some(i) = self.species.iter().position(|&s| s >= self.species_names.len()) {
+            return Err(VizError::InvalidArgument {
+                what: format!("frame.species[{i}]"),
+                value: self.species[i].to_string(),
+                allowed: format!("an index below species_names.len() = {}", self.species_names.len()),
+            });
+        }
+        Ok(())
+    }
+
+    /// `[xlo, xhi, ylo, yhi, zlo, zhi]`; z spans ±max radius so the box is not degenerate.
+    fn box6(&self) -> [f64; 6] {
+        let rmax = self.radius.iter().copied().fold(0.0, f64::max);
+        let rz = if rmax > 0.0 { rmax } else { 1.0 };
+        let [xlo, xhi, ylo, yhi] = self.bounds.unwrap_or_else(|| {
+            let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            for i in 0..self.x.len() {
+                let r = self.radius[i];
+                b = [b[0].min(self.x[i] - r), b[1].max(self.x[i] + r), b[2].min(self.y[i] - r), b[3].max(self.y[i] + r)];
+            }
+            if self.x.is_empty() { [-rz, rz, -rz, rz] } else { b }
+        });
+        [xlo, xhi, ylo, yhi, -rz, rz]
+    }
+}
+
+/// A temporary file that becomes `target` on `finish` and disappears if dropped.
+#[derive(Debug)]
+struct AtomicFile {
+    target: PathBuf,
+    tmp: PathBuf,
+    out: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    fn create(target: &Path) -> Result<Self, VizError> {
+        check_parent(target)?;
+        let tmp = temp_path_for(target, None);
+        let f = File::create(&tmp).map_err(|source| VizError::Io { path: target.to_path_buf(), source })?;
+        Ok(Self { target: target.to_path_buf(), tmp, out: Some(BufWriter::new(f)) })
+    }
+
+    fn write_str(&mut self, s: &str) -> Result<(), VizError> {
+        let out = self.out.as_mut().ok_or_else(|| VizError::Io {
+            path: self.target.clone(),
+            source: std::io::Error::other("writer already finished"),
+        })?;
+        out.write_all(s.as_bytes()).map_err(|source| VizError::Io { path: self.target.clone(), source })
+    }
+
+    fn finish(mut self) -> Result<PathBuf, VizError> {
+        let out = self.out.take().expect("AtomicFile::out is only taken here");
+        let f = out.into_inner().map_err(|e| VizError::Io { path: self.target.clone(), source: e.into_error() })?;
+        f.sync_all().map_err(|source| VizError::Io { path: self.target.clone(), source })?;
+        drop(f);
+        commit(&self.tmp, &self.target)?;
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.out.is_some() {
+            // Not finished: never let a partial file replace the target.
+            self.out = None;
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Extended XYZ (OVITO reads it): per frame, N, a comment line with
+/// Lattice/Origin/Properties/Time/Step/pbc, then per particle: species name, x y z(=0),
+/// vx vy vz(=0), radius, compressive_force.
+#[derive(Debug)]
+pub struct ExtXyzWriter {
+    file: AtomicFile,
+    frames: usize,
+}
+
+/// The `Properties=` value the writer emits and the reader expects.
+pub const EXT_XYZ_PROPERTIES: &str = "species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1";
+
+impl ExtXyzWriter {
+    /// Starts a trajectory that will become `path` on [`finish`](Self::finish).
+    pub fn new(path: impl AsRef<Path>) -> Result<Self, VizError> {
+        Ok(Self { file: AtomicFile::create(path.as_ref())?, frames: 0 })
+    }
+
+    /// Appends one frame (validated first: nothing is written for an invalid frame).
+    pub fn write_frame(&mut self, frame: &Frame) -> Result<(), VizError> {
+        frame.validate()?;
+        let b = frame.box6();
+        let mut s = String::with_capacity(64 + frame.x.len() * 160);
+        use std::fmt::Write as _;
+        let _ = writeln!(s, "{}", frame.x.len());
+        let _ = writeln!(
+            s,
+            "Lattice=\"{:e} 0 0 0 {:e} 0 0 0 {:e}\" Origin=\"{:e} {:e} {:e}\" Properties={} Time={:e} Step={} pbc=\"F F F\"",
+            b[1] - b[0],
+            b[3] - b[2],
+            b[5] - b[4],
+            b[0],
+            b[2],
+            b[4],
+            EXT_XYZ_PROPERTIES,
+            frame.time,
+            frame.step
+        );
+        for i in 0..frame.x.len() {
+            let _ = writeln!(
+                s,
+                "{} {:e} {:e} 0 {:e} {:e} 0 {:e} {:e}",
+                frame.species_names[frame.species[i]],
+                frame.x[i],
+                frame.y[i],
+                frame.vx[i],
+                frame.vy[i],
+                frame.radius[i],
+                frame.force[i]
+            );
+        }
+        self.file.write_str(&s)?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Flushes and atomically moves the file into place; returns its path.
+    pub fn finish(self) -> Result<PathBuf, VizError> {
+        self.file.finish()
+    }
+}
+
+/// LAMMPS dump text (ITEM: TIME / TIMESTEP / NUMBER OF ATOMS / BOX BOUNDS / ATOMS id type x y z
+/// vx vy vz radius fcomp) — OVITO reads it too. Atom ids are 1-based, types are species + 1.
+#[derive(Debug)]
+pub struct LammpsDumpWriter {
+    file: AtomicFile,
+    frames: usize,
+}
+
+impl LammpsDumpWriter {
+    /// Starts a dump that will become `path` on [`finish`](Self::finish).
+    pub fn new(path: impl AsRef<Path>) -> Result<Self, VizError> {
+        Ok(Self { file: AtomicFile::create(path.as_ref())?, frames: 0 })
+    }
+
+    /// Appends one frame (validated first: nothing is written for an invalid frame).
+    pub fn write_frame(&mut self, frame: &Frame) -> Result<(), VizError> {
+        frame.validate()?;
+        let b = frame.box6();
+        let mut s = String::with_capacity(256 + frame.x.len() * 160);
+        use std::fmt::Write as _;
+        let _ = writeln!(s, "ITEM: TIME\n{:e}", frame.time);
+        let _ = writeln!(s, "ITEM: TIMESTEP\n{}", frame.step);
+        let _ = writeln!(s, "ITEM: NUMBER OF ATOMS\n{}", frame.x.len());
+        let _ = writeln!(s, "ITEM: BOX BOUNDS ff ff ff");
+        for k in 0..3 {
+            let _ = writeln!(s, "{:e} {:e}", b[2 * k], b[2 * k + 1]);
+        }
+        let _ = writeln!(s, "ITEM: ATOMS id type x y z vx vy vz radius fcomp");
+        for i in 0..frame.x.len() {
+            let _ = writeln!(
+                s,
+                "{} {} {:e} {:e} 0 {:e} {:e} 0 {:e} {:e}",
+                i + 1,
+                frame.species[i] + 1,
+                frame.x[i],
+                frame.y[i],
+                frame.vx[i],
+                frame.vy[i],
+                frame.radius[i],
+                frame.force[i]
+            );
+        }
+        self.file.write_str(&s)?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Flushes and atomically moves the file into place; returns its path.
+    pub fn finish(self) -> Result<PathBuf, VizError> {
+        self.file.finish()
+    }
+}
+
+/// A frame read back from a trajectory file (owned data, z components included).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TrajFrame {
+    /// Step number.
+    pub step: u64,
+    /// Time (s).
+    pub time: f64,
+    /// Per-particle species: the name (extended XYZ) or the LAMMPS type number as text.
+    pub species: Vec<String>,
+    /// Positions.
+    pub x: Vec<f64>,
+    /// Positions.
+    pub y: Vec<f64>,
+    /// Positions.
+    pub z: Vec<f64>,
+    /// Velocities.
+    pub vx: Vec<f64>,
+    /// Velocities.
+    pub vy: Vec<f64>,
+    /// Velocities.
+    pub vz: Vec<f64>,
+    /// Radii.
+    pub radius: Vec<f64>,
+    /// Compressive force.
+    pub force: Vec<f64>,
+    /// `[xlo, xhi, ylo, yhi, zlo, zhi]`.
+    pub bounds: [f64; 6],
+}
+
+struct Lines {
+    path: PathBuf,
+    inner: std::io::Lines<BufReader<File>>,
+    line: usize,
+}
+
+impl Lines {
+    fn open(path: &Path) -> Result<Self, VizError> {
+        let f = File::open(path).map_err(|source| VizError::Io { path: path.to_path_buf(), source })?;
+        Ok(Self { path: path.to_path_buf(), inner: BufReader::new(f).lines(), line: 0 })
+    }
+    fn next(&mut self) -> Result<Option<String>, VizError> {
+        self.line += 1;
+        match self.inner.next() {
+            None => Ok(None),
+            Some(Ok(l)) => Ok(Some(l)),
+            Some(Err(source)) => Err(VizError::Io { path: self.path.clone(), source }),
+        }
+    }
+    fn need(&mut self, what: &str) -> Result<String, VizError> {
+        self.next()?.ok_or_else(|| self.err(format!("unexpected end of file, expected {what}")))
+    }
+    /// The next line, parsed as one number.
+    fn need_num<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, VizError> {
+        let l = self.need(what)?;
+        self.num(Some(l.trim()), what)
+    }
+    fn err(&self, message: String) -> VizError {
+        VizError::Parse { path: self.path.clone(), line: self.line, message }
+    }
+    fn num<T: std::str::FromStr>(&self, tok: Option<&str>, what: &str) -> Result<T, VizError> {
+        let tok = tok.ok_or_else(|| self.err(format!("missing {what}")))?;
+        tok.parse().map_err(|_| self.err(format!("{what}: cannot parse {tok:?}")))
+    }
+}
+
+/// Splits an extended-XYZ comment line into `key=value` pairs (values may be double-quoted).
+fn ext_xyz_pairs(line: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut chars = line.chars().peekable();
+    loop {
+        while chars.peek().is_some_and(|c| c.is_whitespace()) {
+            chars.next();
+        }
+        if chars.peek().is_none() {
+            break;
+        }
+        let key: String = std::iter::from_fn(|| chars.next_if(|&c| c != '=' && !c.is_whitespace())).collect();
+        let mut value = String::new();
+        if chars.next_if_eq(&'=').is_some() {
+            if chars.next_if_eq(&'"').is_some() {
+                value = std::iter::from_fn(|| chars.next_if(|&c| c != '"')).collect();
+                chars.next();
+            } else {
+                value = std::iter::from_fn(|| chars.next_if(|&c| !c.is_whitespace())).collect();
+            }
+        }
+        out.push((key, value));
+    }
+    out
+}
+
+/// Reads an extended XYZ file written by [`ExtXyzWriter`] (columns as in
+/// [`EXT_XYZ_PROPERTIES`]).
+pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> {
+    let mut lines = Lines::open(path.as_ref())?;
+    let mut frames = Vec::new();
+    while let Some(first) = lines.next()? {
+        if first.trim().is_empty() {
+            continue;
+        }
+        let n: usize = lines.num(Some(first.trim()), "particle count")?;
+        let comment = lines.need("comment line")?;
+        let mut fr = TrajFrame::default();
+        let (mut lattice, mut origin) = (None, None);
+        for (k, v) in ext_xyz_pairs(&comment) {
+            match k.as_str() {
+                "Properties" if v != EXT_XYZ_PROPERTIES => {
+                    return Err(lines.err(format!("Properties={v} is not the supported {EXT_XYZ_PROPERTIES}")));
+                }
+                "Time" => fr.time = lines.num(Some(&v), "Time")?,
+                "Step" => fr.step = lines.num(Some(&v), "Step")?,
+                "Lattice" => {
+                    let t: Result<Vec<f64>, _> = v.split_whitespace().map(|t| lines.num(Some(t), "Lattice")).collect();
+                    lattice = Some(t?);
+                }
+                "Origin" => {
+                    let t: Result<Vec<f64>, _> = v.split_whitespace().map(|t| lines.num(Some(t), "Origin")).collect();
+                    origin = Some(t?);
+                }
+                _ => {}
+            }
+        }
+        match (lattice, origin) {
+            (Some(l), Some(o)) if l.len() == 9 && o.len() == 3 => {
+                fr.bounds = [o[0], o[0] + l[0], o[1], o[1] + l[4], o[2], o[2] + l[8]];
+            }
+            _ => return Err(lines.err("comment line needs a 9-number Lattice and a 3-number Origin".into())),
+        }
+        for _ in 0..n {
+            let l = lines.need("a particle line")?;
+            let mut t = l.split_whitespace();
+            fr.species.push(t.next().ok_or_else(|| lines.err("missing species".into()))?.to_string());
+            for v in [&mut fr.x, &mut fr.y, &mut fr.z, &mut fr.vx, &mut fr.vy, &mut fr.vz, &mut fr.radius, &mut fr.force] {
+                v.push(lines.num(t.next(), "particle column")?);
+            }
+            if t.next().is_some() {
+                return Err(lines.err("too many columns".into()));
+            }
+        }
+        frames.push(fr);
+    }
+    Ok(frames)
+}
+
+/// Reads a LAMMPS text dump with at least the columns `id type x y z vx vy vz radius fcomp`
+/// (in any order); atoms are returned sorted by `id`.
+pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> {
+    let mut lines = Lines::open(path.as_ref())?;
+    let mut frames = Vec::new();
+    let mut fr = TrajFrame::default();
+    while let Some(l) = lines.next()? {
+        let l = l.trim();
+        if l.is_empty() {
+            continue;
+        }
+        match l {
+            "ITEM: TIME" => fr.time = lines.need_num("TIME")?,
+            "ITEM: TIMESTEP" => fr.step = lines.need_num("TIMESTEP")?,
+            "ITEM: NUMBER OF ATOMS" => {
+                let n: usize = lines.need_num("NUMBER OF ATOMS")?;
+                fr.x = Vec::with_capacity(n);
+                fr.species = vec![String::new(); n];
+            }
+            _ if l.starts_with("ITEM: BOX BOUNDS") => {
+                for k in 0..3 {
+                    let b = lines.need("box bounds")?;
+                    let mut t = b.split_whitespace();
+                    fr.bounds[2 * k] = lines.num(t.next(), "box lo")?;
+                    fr.bounds[2 * k + 1] = lines.num(t.next(), "box hi")?;
+                }
+            }
+            _ if l.starts_with("ITEM: ATOMS") => {
+                let cols: Vec<&str> = l["ITEM: ATOMS".len()..].split_whitespace().collect();
+                let col = |name: &str| {
+                    cols.iter().position(|c| *c == name).ok_or_else(|| lines.err(format!("ATOMS has no column {name}")))
+                };
+                let idx = [
+                    col("x")?,
+                    col("y")?,
+                    col("z")?,
+                    col("vx")?,
+                    col("vy")?,
+                    col("vz")?,
+                    col("radius")?,
+                    col("fcomp")?,
+                ];
+                let (id_col, type_col) = (col("id")?, col("type")?);
+                let n = fr.species.len();
+                let mut rows: Vec<(usize, String, [f64; 8])> = Vec::with_capacity(n);
+                for _ in 0..n {
+                    let row = lines.need("an atom line")?;
+                    let t: Vec<&str> = row.split_whitespace().collect();
+                    if t.len() != cols.len() {
+                        return Err(lines.err(format!("{} columns, header names {}", t.len(), cols.len())));
+                    }
+                    let id: usize = lines.num(Some(t[id_col]), "id")?;
+                    let mut vals = [0.0; 8];
+                    for (v, &c) in vals.iter_mut().zip(&idx) {
+                        *v = lines.num(Some(t[c]), cols[c])?;
+                    }
+                    rows.push((id, t[type_col].to_string(), vals));
+                }
+                rows.sort_by_key(|r| r.0);
+                let mut done = std::mem::take(&mut fr);
+                done.species.clear();
+                for (_, ty, v) in rows {
+                    done.species.push(ty);
+                    for (dst, val) in [
+                        &mut done.x,
+                        &mut done.y,
+                        &mut done.z,
+                        &mut done.vx,
+                        &mut done.vy,
+                        &mut done.vz,
+                        &mut done.radius,
+                        &mut done.force,
+                    ]
+                    .into_iter()
+                    .zip(v)
+                    {
+                        dst.push(val);
+                    }
+                }
+                frames.push(done);
+            }
+            other => return Err(lines.err(format!("unexpected line {other:?}"))),
+        }
+    }
+    Ok(frames)
+}
