@@ -6,7 +6,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::style::{
-    LABEL_PX, TICK_PX, TITLE_PX, Figure, de, padded_range, render, text, tick_formatter, viridis_color,
+    Figure, LABEL_PX, Sc, TICK_PX, TITLE_PX, de, padded_range, render, text_width, tick_formatter,
+    title_strip, viridis_color,
 };
 use crate::{VizError, check_finite, check_len};
 
@@ -28,11 +29,23 @@ impl ParticleField<'_> {
     fn validate(&self, name: &str) -> Result<(), VizError> {
         let n = self.x.len();
         if n == 0 {
-            return Err(VizError::EmptyData { what: format!("{name}.x") });
+            return Err(VizError::EmptyData {
+                what: format!("{name}.x"),
+            });
         }
         check_len(&format!("{name}.y"), self.y.len(), n, &format!("{name}.x"))?;
-        check_len(&format!("{name}.radius"), self.radius.len(), n, &format!("{name}.x"))?;
-        check_len(&format!("{name}.value"), self.value.len(), n, &format!("{name}.x"))?;
+        check_len(
+            &format!("{name}.radius"),
+            self.radius.len(),
+            n,
+            &format!("{name}.x"),
+        )?;
+        check_len(
+            &format!("{name}.value"),
+            self.value.len(),
+            n,
+            &format!("{name}.x"),
+        )?;
         check_finite(&format!("{name}.x"), self.x)?;
         check_finite(&format!("{name}.y"), self.y)?;
         check_finite(&format!("{name}.radius"), self.radius)?;
@@ -49,16 +62,30 @@ impl ParticleField<'_> {
 
     /// Bounding box of the discs in mm: `(xlo, xhi, ylo, yhi)`.
     fn bbox_mm(&self) -> (f64, f64, f64, f64) {
-        let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let mut b = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for i in 0..self.x.len() {
             let (x, y, r) = (self.x[i] * 1e3, self.y[i] * 1e3, self.radius[i] * 1e3);
-            b = (b.0.min(x - r), b.1.max(x + r), b.2.min(y - r), b.3.max(y + r));
+            b = (
+                b.0.min(x - r),
+                b.1.max(x + r),
+                b.2.min(y - r),
+                b.3.max(y + r),
+            );
         }
         b
     }
 
     fn value_range(&self) -> (f64, f64) {
-        self.value.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+        self.value
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
     }
 }
 
@@ -73,7 +100,13 @@ pub fn particle_field(
     field: &ParticleField,
     range: Option<(f64, f64)>,
 ) -> Result<Vec<PathBuf>, VizError> {
-    particle_field_panels(stem, &[title.to_string()], value_label, std::slice::from_ref(field), range)
+    particle_field_panels(
+        stem,
+        &[title.to_string()],
+        value_label,
+        std::slice::from_ref(field),
+        range,
+    )
 }
 
 /// Several particle fields side by side (snapshots at a few times), one shared colour bar.
@@ -87,7 +120,9 @@ pub fn particle_field_panels(
     range: Option<(f64, f64)>,
 ) -> Result<Vec<PathBuf>, VizError> {
     if fields.is_empty() {
-        return Err(VizError::EmptyData { what: "fields".into() });
+        return Err(VizError::EmptyData {
+            what: "fields".into(),
+        });
     }
     if titles.len() > fields.len() {
         return Err(VizError::InvalidArgument {
@@ -97,7 +132,11 @@ pub fn particle_field_panels(
         });
     }
     for (k, f) in fields.iter().enumerate() {
-        f.validate(&if fields.len() == 1 { "field".to_string() } else { format!("fields[{k}]") })?;
+        f.validate(&if fields.len() == 1 {
+            "field".to_string()
+        } else {
+            format!("fields[{k}]")
+        })?;
     }
     let (vlo, vhi) = match range {
         Some((lo, hi)) => {
@@ -114,16 +153,48 @@ pub fn particle_field_panels(
             let (lo, hi) = fields
                 .iter()
                 .map(|f| f.value_range())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| (a.0.min(b.0), a.1.max(b.1)));
-            if lo < hi { (lo, hi) } else { padded_range(lo, hi, 0.0) }
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+                    (a.0.min(b.0), a.1.max(b.1))
+                });
+            if lo < hi {
+                (lo, hi)
+            } else {
+                padded_range(lo, hi, 0.0)
+            }
         }
     };
     // One bounding box for all panels, so equal lengths look equal in every panel.
     let bbox = fields.iter().map(|f| f.bbox_mm()).fold(
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
         |a, b| (a.0.min(b.0), a.1.max(b.1), a.2.min(b.2), a.3.max(b.3)),
     );
-    let fig = FieldFigure { titles, value_label, fields, vrange: (vlo, vhi), bbox, layout: Layout::new(fields.len(), bbox) };
+    // Colour-bar label area: widest tick label plus the rotated value label.
+    let bar_labels = {
+        use plotters::coord::ranged1d::Ranged;
+        let r: plotters::coord::types::RangedCoordf64 = (vlo..vhi).into();
+        let f = tick_formatter(vlo, vhi, BAR_TICKS);
+        r.key_points(BAR_TICKS)
+            .iter()
+            .map(|v| text_width(&f(v), TICK_PX))
+            .max()
+            .unwrap_or(0)
+            + LABEL_PX
+            + 36
+    };
+    let layout = Layout::new(fields.len(), bbox, bar_labels);
+    let fig = FieldFigure {
+        titles,
+        value_label,
+        fields,
+        vrange: (vlo, vhi),
+        bbox,
+        layout,
+    };
     render(stem, &fig)
 }
 
@@ -133,7 +204,11 @@ struct Layout {
     panel_h: u32,
     n: u32,
     bar_w: u32,
+    bar_labels: u32,
 }
+
+const BAR_TICKS: usize = 8;
+const BAR_W: u32 = 40;
 
 const Y_AREA: u32 = 100;
 const X_AREA: u32 = LABEL_PX + TICK_PX + 36;
@@ -141,7 +216,7 @@ const MARGIN: u32 = 18;
 const TITLE_H: u32 = TITLE_PX + 26;
 
 impl Layout {
-    fn new(n: usize, (xlo, xhi, ylo, yhi): (f64, f64, f64, f64)) -> Self {
+    fn new(n: usize, (xlo, xhi, ylo, yhi): (f64, f64, f64, f64), bar_labels: u32) -> Self {
         let aspect = ((xhi - xlo) / (yhi - ylo)).clamp(0.2, 5.0);
         // Plot-area height: large for one panel, smaller per panel for several.
         let ph = if n == 1 { 760.0 } else { 560.0 };
@@ -149,7 +224,13 @@ impl Layout {
         let ph = (pw / aspect).clamp(200.0, ph);
         let panel_w = pw as u32 + Y_AREA + 2 * MARGIN;
         let panel_h = ph as u32 + X_AREA + 2 * MARGIN + TITLE_H;
-        Self { panel_w, panel_h, n: n as u32, bar_w: 230 }
+        Self {
+            panel_w,
+            panel_h,
+            n: n as u32,
+            bar_w: BAR_W + bar_labels + 30,
+            bar_labels,
+        }
     }
 }
 
@@ -168,12 +249,13 @@ impl FieldFigure<'_> {
         area: &DrawingArea<DB, Shift>,
         title: &str,
         field: &ParticleField,
+        sc: Sc,
     ) -> Result<(), String> {
-        let area = area.titled(title, text(TITLE_PX - 4)).map_err(de)?;
+        let area = title_strip(area, title, TITLE_PX - 4, TITLE_H, sc)?;
         let (w, h) = area.dim_in_pixel();
         // Plot area in pixels, known exactly because margins and label areas are fixed.
-        let pw = w.saturating_sub(Y_AREA + 2 * MARGIN).max(1) as f64;
-        let ph = h.saturating_sub(X_AREA + 2 * MARGIN).max(1) as f64;
+        let pw = w.saturating_sub(sc.px(Y_AREA + 2 * MARGIN)).max(1) as f64;
+        let ph = h.saturating_sub(sc.px(X_AREA + 2 * MARGIN)).max(1) as f64;
         let (bx0, bx1, by0, by1) = self.bbox;
         let pad = 0.03 * (bx1 - bx0).max(by1 - by0);
         let (bx0, bx1, by0, by1) = (bx0 - pad, bx1 + pad, by0 - pad, by1 + pad);
@@ -184,9 +266,9 @@ impl FieldFigure<'_> {
         let (xlo, xhi, ylo, yhi) = (cx - hw, cx + hw, cy - hh, cy + hh);
 
         let mut chart = ChartBuilder::on(&area)
-            .margin(MARGIN)
-            .x_label_area_size(X_AREA)
-            .y_label_area_size(Y_AREA)
+            .margin(sc.px(MARGIN))
+            .x_label_area_size(sc.px(X_AREA))
+            .y_label_area_size(sc.px(Y_AREA))
             .build_cartesian_2d(xlo..xhi, ylo..yhi)
             .map_err(de)?;
         let xf = tick_formatter(xlo, xhi, 8);
@@ -198,16 +280,18 @@ impl FieldFigure<'_> {
             .y_labels(8)
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
-            .label_style(text(TICK_PX))
-            .axis_desc_style(text(LABEL_PX))
+            .label_style(sc.text(TICK_PX))
+            .axis_desc_style(sc.text(LABEL_PX))
             .x_desc("x (mm)")
             .y_desc("y (mm)")
-            .axis_style(BLACK.stroke_width(2))
+            .axis_style(BLACK.stroke_width(sc.px(2)))
+            .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
 
         let (vlo, vhi) = self.vrange;
-        let outline = scale * field.radius.iter().copied().fold(f64::INFINITY, f64::min) * 1e3 >= 4.0;
+        let outline =
+            scale * field.radius.iter().copied().fold(f64::INFINITY, f64::min) * 1e3 >= sc.f(4.0);
         chart
             .draw_series((0..field.x.len()).map(|i| {
                 let t = (field.value[i] - vlo) / (vhi - vlo);
@@ -215,24 +299,36 @@ impl FieldFigure<'_> {
                 let c = (field.x[i] * 1e3, field.y[i] * 1e3);
                 EmptyElement::at(c)
                     + Circle::new((0, 0), r_px, viridis_color(t).filled())
-                    + Circle::new((0, 0), r_px, if outline { RGBColor(40, 40, 40).stroke_width(1) } else { TRANSPARENT.stroke_width(0) })
+                    + Circle::new(
+                        (0, 0),
+                        r_px,
+                        if outline {
+                            RGBColor(40, 40, 40).stroke_width(sc.px(1))
+                        } else {
+                            TRANSPARENT.stroke_width(sc.px(0))
+                        },
+                    )
             }))
             .map_err(de)?;
         Ok(())
     }
 
-    fn draw_colorbar<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw_colorbar<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        sc: Sc,
+    ) -> Result<(), String> {
         let (vlo, vhi) = self.vrange;
         // Align the bar with the panels' plot areas (title strip on top, x-label area below).
         let mut chart = ChartBuilder::on(area)
-            .margin_top(MARGIN + TITLE_H)
-            .margin_bottom(MARGIN + X_AREA)
-            .margin_left(10)
-            .margin_right(10)
-            .set_label_area_size(LabelAreaPosition::Right, 170)
+            .margin_top(sc.px(MARGIN + TITLE_H))
+            .margin_bottom(sc.px(MARGIN + X_AREA))
+            .margin_left(sc.px(10))
+            .margin_right(sc.px(20))
+            .set_label_area_size(LabelAreaPosition::Right, sc.px(self.layout.bar_labels))
             .build_cartesian_2d(0.0..1.0, vlo..vhi)
             .map_err(de)?;
-        let yf = tick_formatter(vlo, vhi, 8);
+        let yf = tick_formatter(vlo, vhi, BAR_TICKS);
         let steps = 256;
         chart
             .draw_series((0..steps).map(|i| {
@@ -243,17 +339,21 @@ impl FieldFigure<'_> {
             }))
             .map_err(de)?;
         chart
-            .draw_series(std::iter::once(Rectangle::new([(0.0, vlo), (1.0, vhi)], BLACK.stroke_width(1))))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(0.0, vlo), (1.0, vhi)],
+                BLACK.stroke_width(sc.px(1)),
+            )))
             .map_err(de)?;
         chart
             .configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_labels(8)
+            .y_labels(BAR_TICKS)
             .y_label_formatter(&yf)
-            .label_style(text(TICK_PX))
-            .axis_desc_style(text(LABEL_PX))
+            .label_style(sc.text(TICK_PX))
+            .axis_desc_style(sc.text(LABEL_PX))
             .y_desc(self.value_label)
+            .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
         Ok(())
@@ -266,16 +366,20 @@ impl Figure for FieldFigure<'_> {
         (l.n * l.panel_w + l.bar_w, l.panel_h)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        sc: Sc,
+    ) -> Result<(), String> {
         let l = &self.layout;
-        let (panels, bar) = root.split_horizontally(l.n * l.panel_w);
+        let (panels, bar) = root.split_horizontally(sc.px(l.n * l.panel_w));
         for (k, field) in self.fields.iter().enumerate() {
-            let x0 = k as u32 * l.panel_w;
+            let x0 = sc.px(k as u32 * l.panel_w);
             let (_, rest) = panels.split_horizontally(x0);
-            let (panel, _) = rest.split_horizontally(l.panel_w);
+            let (panel, _) = rest.split_horizontally(sc.px(l.panel_w));
             let title = self.titles.get(k).map(String::as_str).unwrap_or("");
-            self.draw_panel(&panel, title, field)?;
+            self.draw_panel(&panel, title, field, sc)?;
         }
-        self.draw_colorbar(&bar)
+        self.draw_colorbar(&bar, sc)
     }
 }

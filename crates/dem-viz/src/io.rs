@@ -24,7 +24,10 @@ pub(crate) fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
 /// encoders (the PNG writer) pick the format from the extension.
 pub(crate) fn temp_path_for(target: &Path, keep_ext: Option<&str>) -> PathBuf {
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let name = target.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = target
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let mut tmp = format!(".{name}.tmp-{}-{n}", std::process::id());
     if let Some(ext) = keep_ext {
         tmp.push('.');
@@ -54,7 +57,10 @@ pub(crate) fn check_parent(target: &Path) -> Result<(), VizError> {
 pub(crate) fn commit(tmp: &Path, target: &Path) -> Result<(), VizError> {
     fs::rename(tmp, target).map_err(|source| {
         let _ = fs::remove_file(tmp);
-        VizError::Io { path: target.to_path_buf(), source }
+        VizError::Io {
+            path: target.to_path_buf(),
+            source,
+        }
     })
 }
 
@@ -69,7 +75,10 @@ pub(crate) fn atomic_write(target: &Path, bytes: &[u8]) -> Result<(), VizError> 
     })();
     if let Err(source) = result {
         let _ = fs::remove_file(&tmp);
-        return Err(VizError::Io { path: target.to_path_buf(), source });
+        return Err(VizError::Io {
+            path: target.to_path_buf(),
+            source,
+        });
     }
     commit(&tmp, target)
 }

@@ -23,7 +23,9 @@ mod style;
 pub mod trajectory;
 
 pub use field::{ParticleField, particle_field, particle_field_panels};
-pub use plots::{ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors};
+pub use plots::{
+    ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors,
+};
 pub use style::{format_tick, viridis};
 
 /// One named curve: `y[i]` against `x[i]`.
@@ -40,7 +42,11 @@ pub struct Series {
 impl Series {
     /// Convenience constructor.
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y }
+        Self {
+            label: label.into(),
+            x,
+            y,
+        }
     }
 }
 
@@ -57,8 +63,16 @@ pub struct Axes {
 
 impl Axes {
     /// Convenience constructor.
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
-        Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into() }
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+        }
     }
 }
 
@@ -138,13 +152,22 @@ pub enum VizError {
 /// Checks that every value of `values` is finite; `what` names the slice in the error.
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<(), VizError> {
     match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(VizError::NonFinite { what: what.to_string(), index, value: values[index] }),
+        Some(index) => Err(VizError::NonFinite {
+            what: what.to_string(),
+            index,
+            value: values[index],
+        }),
         None => Ok(()),
     }
 }
 
 /// Checks that `values` has `expected` entries.
-pub(crate) fn check_len(what: &str, values: usize, expected: usize, reference: &str) -> Result<(), VizError> {
+pub(crate) fn check_len(
+    what: &str,
+    values: usize,
+    expected: usize,
+    reference: &str,
+) -> Result<(), VizError> {
     if values != expected {
         return Err(VizError::LengthMismatch {
             what: what.to_string(),
@@ -159,14 +182,25 @@ pub(crate) fn check_len(what: &str, values: usize, expected: usize, reference: &
 /// Validates a set of series: non-empty list, each series non-empty, parallel x/y, finite.
 pub(crate) fn check_series(series: &[Series]) -> Result<(), VizError> {
     if series.is_empty() {
-        return Err(VizError::EmptyData { what: "series list".into() });
+        return Err(VizError::EmptyData {
+            what: "series list".into(),
+        });
     }
     for (k, s) in series.iter().enumerate() {
-        let name = if s.label.is_empty() { format!("series #{k}") } else { format!("series '{}'", s.label) };
+        let name = if s.label.is_empty() {
+            format!("series #{k}")
+        } else {
+            format!("series '{}'", s.label)
+        };
         if s.x.is_empty() {
             return Err(VizError::EmptyData { what: name });
         }
-        check_len(&format!("{name} y"), s.y.len(), s.x.len(), &format!("{name} x"))?;
+        check_len(
+            &format!("{name} y"),
+            s.y.len(),
+            s.x.len(),
+            &format!("{name} x"),
+        )?;
         check_finite(&format!("{name} x"), &s.x)?;
         check_finite(&format!("{name} y"), &s.y)?;
     }

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::style::{
-    LABEL_PX, LEGEND_PX, LINE_FIG, TICK_PX, TITLE_PX, Figure, de, padded_range, render, series_color, text,
-    tick_formatter,
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, padded_range, render,
+    series_color, text_width, tick_formatter, title_strip,
 };
 use crate::{Axes, Series, VizError, check_finite, check_len, check_series};
 
@@ -39,14 +39,37 @@ pub enum ErrorStyle {
 /// corner of the plot with the fewest data points.
 pub fn line_plot(stem: &Path, axes: &Axes, series: &[Series]) -> Result<Vec<PathBuf>, VizError> {
     check_series(series)?;
-    render(stem, &LineFigure { axes, series, kind: Kind::Lines })
+    render(
+        stem,
+        &LineFigure {
+            axes,
+            series,
+            kind: Kind::Lines,
+        },
+    )
 }
 
 /// Line plot with markers and optional error bars/bands (for peak acceleration vs position
 /// along a line). With `markers == false` this is [`line_plot`].
-pub fn profile_plot(stem: &Path, axes: &Axes, series: &[Series], markers: bool) -> Result<Vec<PathBuf>, VizError> {
+pub fn profile_plot(
+    stem: &Path,
+    axes: &Axes,
+    series: &[Series],
+    markers: bool,
+) -> Result<Vec<PathBuf>, VizError> {
     check_series(series)?;
-    render(stem, &LineFigure { axes, series, kind: Kind::Profile { markers, errors: &[], style: ErrorStyle::Bars } })
+    render(
+        stem,
+        &LineFigure {
+            axes,
+            series,
+            kind: Kind::Profile {
+                markers,
+                errors: &[],
+                style: ErrorStyle::Bars,
+            },
+        },
+    )
 }
 
 /// [`profile_plot`] with an uncertainty per series: `errors[k]` belongs to `series[k]`
@@ -64,15 +87,28 @@ pub fn profile_plot_with_errors(
         return Err(VizError::InvalidArgument {
             what: "errors.len()".into(),
             value: errors.len().to_string(),
-            allowed: format!("at most one error band per series ({} series)", series.len()),
+            allowed: format!(
+                "at most one error band per series ({} series)",
+                series.len()
+            ),
         });
     }
     for (k, band) in errors.iter().enumerate() {
         let Some(band) = band else { continue };
         let s = &series[k];
         let name = format!("error band of series '{}'", s.label);
-        check_len(&format!("{name} lower"), band.lower.len(), s.x.len(), "the series x")?;
-        check_len(&format!("{name} upper"), band.upper.len(), s.x.len(), "the series x")?;
+        check_len(
+            &format!("{name} lower"),
+            band.lower.len(),
+            s.x.len(),
+            "the series x",
+        )?;
+        check_len(
+            &format!("{name} upper"),
+            band.upper.len(),
+            s.x.len(),
+            "the series x",
+        )?;
         check_finite(&format!("{name} lower"), &band.lower)?;
         check_finite(&format!("{name} upper"), &band.upper)?;
         if let Some(i) = (0..band.lower.len()).find(|&i| band.lower[i] > band.upper[i]) {
@@ -83,7 +119,18 @@ pub fn profile_plot_with_errors(
             });
         }
     }
-    render(stem, &LineFigure { axes, series, kind: Kind::Profile { markers, errors, style } })
+    render(
+        stem,
+        &LineFigure {
+            axes,
+            series,
+            kind: Kind::Profile {
+                markers,
+                errors,
+                style,
+            },
+        },
+    )
 }
 
 /// Stacked traces, each shifted by k*offset (Fig. 7a style of the paper: acceleration–time
@@ -92,28 +139,40 @@ pub fn profile_plot_with_errors(
 /// Trace `k` is drawn at `y + k * offset`; a thin grey baseline marks each `k * offset`, and
 /// the y axis keeps its numeric ticks (as in the paper, where traces are "shifted by
 /// 1000, 2000, 3000 m/s²"). A negative `offset` stacks downwards.
-pub fn offset_traces(stem: &Path, axes: &Axes, series: &[Series], offset: f64) -> Result<Vec<PathBuf>, VizError> {
+pub fn offset_traces(
+    stem: &Path,
+    axes: &Axes,
+    series: &[Series],
+    offset: f64,
+) -> Result<Vec<PathBuf>, VizError> {
     check_series(series)?;
     check_finite("offset", &[offset])?;
-    render(stem, &LineFigure { axes, series, kind: Kind::Offset { offset } })
+    render(
+        stem,
+        &LineFigure {
+            axes,
+            series,
+            kind: Kind::Offset { offset },
+        },
+    )
 }
 
 enum Kind<'a> {
     Lines,
-    Profile { markers: bool, errors: &'a [Option<ErrorBand>], style: ErrorStyle },
-    Offset { offset: f64 },
+    Profile {
+        markers: bool,
+        errors: &'a [Option<ErrorBand>],
+        style: ErrorStyle,
+    },
+    Offset {
+        offset: f64,
+    },
 }
 
 struct LineFigure<'a> {
     axes: &'a Axes,
     series: &'a [Series],
     kind: Kind<'a>,
-}
-
-/// Rough pixel width of `s` in the sans font at `px` (DejaVu Sans averages ~0.6 em per glyph);
-/// only used to reserve margins, so over-estimating slightly is harmless.
-fn text_width(s: &str, px: u32) -> u32 {
-    (s.chars().count() as f64 * px as f64 * 0.62).ceil() as u32
 }
 
 impl LineFigure<'_> {
@@ -132,7 +191,12 @@ impl LineFigure<'_> {
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let (mut xlo, mut xhi, mut ylo, mut yhi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut xlo, mut xhi, mut ylo, mut yhi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for (k, s) in self.series.iter().enumerate() {
             let d = self.shift(k);
             for (&x, &y) in s.x.iter().zip(&s.y) {
@@ -153,7 +217,11 @@ impl LineFigure<'_> {
             }
         }
         // Markers and error-bar caps would be cut at the frame: pad x for profiles only.
-        let xpad = if matches!(self.kind, Kind::Profile { .. }) { 0.04 } else { 0.0 };
+        let xpad = if matches!(self.kind, Kind::Profile { .. }) {
+            0.04
+        } else {
+            0.0
+        };
         (padded_range(xlo, xhi, xpad), padded_range(ylo, yhi, 0.06))
     }
 
@@ -190,11 +258,15 @@ impl Figure for LineFigure<'_> {
         LINE_FIG
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        sc: Sc,
+    ) -> Result<(), String> {
         let area = if self.axes.title.is_empty() {
             root.clone()
         } else {
-            root.titled(&self.axes.title, text(TITLE_PX)).map_err(de)?
+            title_strip(root, &self.axes.title, TITLE_PX, TITLE_PX * 2, sc)?
         };
         let ((xlo, xhi), (ylo, yhi)) = self.ranges();
         let (nx, ny) = (10, 8);
@@ -207,22 +279,31 @@ impl Figure for LineFigure<'_> {
             let r: plotters::coord::types::RangedCoordf64 = (ylo..yhi).into();
             r.key_points(ny).iter().map(&yf).collect()
         };
-        let widest = y_ticks.iter().map(|s| text_width(s, TICK_PX)).max().unwrap_or(0);
+        let widest = y_ticks
+            .iter()
+            .map(|s| text_width(s, TICK_PX))
+            .max()
+            .unwrap_or(0);
         let y_area = widest + LABEL_PX + 30;
         let right = match self.kind {
             Kind::Offset { .. } => {
-                self.series.iter().map(|s| text_width(&s.label, LEGEND_PX)).max().unwrap_or(0) + 30
+                self.series
+                    .iter()
+                    .map(|s| text_width(&s.label, LEGEND_PX))
+                    .max()
+                    .unwrap_or(0)
+                    + 30
             }
             _ => 40,
         };
 
         let mut chart = ChartBuilder::on(&area)
-            .margin_top(16)
-            .margin_left(16)
-            .margin_bottom(10)
-            .margin_right(right)
-            .x_label_area_size(LABEL_PX + TICK_PX + 36)
-            .y_label_area_size(y_area)
+            .margin_top(sc.px(16))
+            .margin_left(sc.px(16))
+            .margin_bottom(sc.px(10))
+            .margin_right(sc.px(right))
+            .x_label_area_size(sc.px(LABEL_PX + TICK_PX + 36))
+            .y_label_area_size(sc.px(y_area))
             .build_cartesian_2d(xlo..xhi, ylo..yhi)
             .map_err(de)?;
 
@@ -232,62 +313,99 @@ impl Figure for LineFigure<'_> {
             .y_labels(ny)
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
-            .label_style(text(TICK_PX))
-            .axis_desc_style(text(LABEL_PX))
+            .label_style(sc.text(TICK_PX))
+            .axis_desc_style(sc.text(LABEL_PX))
             .x_desc(self.axes.x_label.as_str())
             .y_desc(self.axes.y_label.as_str())
             .bold_line_style(RGBColor(220, 220, 220))
             .light_line_style(RGBColor(242, 242, 242))
-            .axis_style(BLACK.stroke_width(2))
+            .axis_style(BLACK.stroke_width(sc.px(2)))
+            .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
 
         let markers = matches!(self.kind, Kind::Profile { markers: true, .. });
         let mut any_label = false;
+        // Backgrounds first (baselines, error bars/bands), so no band covers another series' line.
         for (k, s) in self.series.iter().enumerate() {
             let color = series_color(k);
             let d = self.shift(k);
 
             if let Kind::Offset { .. } = self.kind {
                 let grey = RGBColor(170, 170, 170);
-                chart.draw_series(LineSeries::new([(xlo, d), (xhi, d)], grey.stroke_width(1))).map_err(de)?;
+                chart
+                    .draw_series(LineSeries::new(
+                        [(xlo, d), (xhi, d)],
+                        grey.stroke_width(sc.px(1)),
+                    ))
+                    .map_err(de)?;
             }
             if let (Some(b), Kind::Profile { style, .. }) = (self.band(k), &self.kind) {
                 match style {
                     ErrorStyle::Band => {
-                        let mut poly: Vec<(f64, f64)> = s.x.iter().copied().zip(b.upper.iter().copied()).collect();
+                        let mut poly: Vec<(f64, f64)> =
+                            s.x.iter().copied().zip(b.upper.iter().copied()).collect();
                         poly.extend(s.x.iter().copied().zip(b.lower.iter().copied()).rev());
-                        chart.draw_series(std::iter::once(Polygon::new(poly, color.mix(0.2).filled()))).map_err(de)?;
+                        chart
+                            .draw_series(std::iter::once(Polygon::new(
+                                poly,
+                                color.mix(0.2).filled(),
+                            )))
+                            .map_err(de)?;
                     }
                     ErrorStyle::Bars => {
                         chart
                             .draw_series((0..s.x.len()).map(|i| {
-                                ErrorBar::new_vertical(s.x[i], b.lower[i], s.y[i], b.upper[i], color.stroke_width(2), 14)
+                                ErrorBar::new_vertical(
+                                    s.x[i],
+                                    b.lower[i],
+                                    s.y[i],
+                                    b.upper[i],
+                                    color.stroke_width(sc.px(2)),
+                                    sc.px(14),
+                                )
                             }))
                             .map_err(de)?;
                     }
                 }
             }
-
+        }
+        for (k, s) in self.series.iter().enumerate() {
+            let color = series_color(k);
+            let d = self.shift(k);
             let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
-            let anno = chart.draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(3))).map_err(de)?;
+            let anno = chart
+                .draw_series(LineSeries::new(
+                    pts.iter().copied(),
+                    color.stroke_width(sc.px(3)),
+                ))
+                .map_err(de)?;
             if !s.label.is_empty() && !matches!(self.kind, Kind::Offset { .. }) {
                 any_label = true;
                 if markers {
                     anno.label(s.label.as_str()).legend(move |(x, y)| {
                         EmptyElement::at((x, y))
-                            + PathElement::new(vec![(-4, 0), (28, 0)], color.stroke_width(3))
-                            + Circle::new((12, 0), 6, color.filled())
+                            + PathElement::new(
+                                vec![(sc.i(-4), 0), (sc.i(28), 0)],
+                                color.stroke_width(sc.px(3)),
+                            )
+                            + Circle::new((sc.i(12), 0), sc.px(6), color.filled())
                     });
                 } else {
-                    anno.label(s.label.as_str())
-                        .legend(move |(x, y)| PathElement::new(vec![(x - 4, y), (x + 28, y)], color.stroke_width(3)));
+                    anno.label(s.label.as_str()).legend(move |(x, y)| {
+                        PathElement::new(
+                            vec![(x - sc.i(4), y), (x + sc.i(28), y)],
+                            color.stroke_width(sc.px(3)),
+                        )
+                    });
                 }
             }
             if markers {
                 chart
                     .draw_series(pts.iter().map(|&p| {
-                        EmptyElement::at(p) + Circle::new((0, 0), 7, color.filled()) + Circle::new((0, 0), 7, WHITE.stroke_width(1))
+                        EmptyElement::at(p)
+                            + Circle::new((0, 0), sc.px(7), color.filled())
+                            + Circle::new((0, 0), sc.px(7), WHITE.stroke_width(sc.px(1)))
                     }))
                     .map_err(de)?;
             }
@@ -295,8 +413,12 @@ impl Figure for LineFigure<'_> {
                 && !s.label.is_empty()
             {
                 let (px, py) = chart.backend_coord(&(xhi, d));
-                let style = text(LEGEND_PX).color(&color).pos(Pos::new(HPos::Left, VPos::Center));
-                root.draw(&Text::new(s.label.clone(), (px + 10, py), style)).map_err(de)?;
+                let style = sc
+                    .text(LEGEND_PX)
+                    .color(&color)
+                    .pos(Pos::new(HPos::Left, VPos::Center));
+                root.draw(&Text::new(s.label.clone(), (px + sc.i(10), py), style))
+                    .map_err(de)?;
             }
         }
 
@@ -305,9 +427,9 @@ impl Figure for LineFigure<'_> {
             chart
                 .configure_series_labels()
                 .position(corner)
-                .margin(14)
-                .legend_area_size(40)
-                .label_font(text(LEGEND_PX))
+                .margin(sc.px(14))
+                .legend_area_size(sc.px(40))
+                .label_font(sc.text(LEGEND_PX))
                 .background_style(WHITE.mix(0.9))
                 .border_style(RGBColor(120, 120, 120))
                 .draw()

@@ -8,6 +8,7 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, register_font};
 
 use crate::VizError;
@@ -28,7 +29,11 @@ pub(crate) fn ensure_font() -> Result<(), VizError> {
             && register_font(FONT, FontStyle::Bold, FONT_BYTES).is_ok();
         FONT_OK.store(ok, std::sync::atomic::Ordering::SeqCst);
     });
-    if FONT_OK.load(std::sync::atomic::Ordering::SeqCst) { Ok(()) } else { Err(VizError::Font) }
+    if FONT_OK.load(std::sync::atomic::Ordering::SeqCst) {
+        Ok(())
+    } else {
+        Err(VizError::Font)
+    }
 }
 
 /// Font sizes (pixels) tuned for a ~1200×800 figure that is shrunk to a column width.
@@ -112,7 +117,7 @@ fn superscript(n: i32) -> String {
 /// magnitude is `scale`.
 ///
 /// Plain decimals with just enough digits to tell neighbouring ticks apart when
-/// `1e-2 <= scale < 1e4`; otherwise scientific notation `m×10ⁿ` (e.g. `2.5×10³`,
+/// `1e-3 <= scale < 1e5`; otherwise scientific notation `m×10ⁿ` (e.g. `2.5×10³`,
 /// `1×10⁻⁴`), again with just enough mantissa digits. Zero is always `0`.
 pub fn format_tick(v: f64, step: f64, scale: f64) -> String {
     if !v.is_finite() {
@@ -123,12 +128,18 @@ pub fn format_tick(v: f64, step: f64, scale: f64) -> String {
     if v == 0.0 || (step > 0.0 && v.abs() < step * 1e-9) {
         return "0".into();
     }
-    let step_exp = if step > 0.0 && step.is_finite() { step.log10().floor() as i32 } else { 0 };
+    let step_exp = if step > 0.0 && step.is_finite() {
+        step.log10().floor() as i32
+    } else {
+        0
+    };
     let scale = scale.abs();
-    if (1e-2..1e4).contains(&scale) {
+    if (1e-3..1e5).contains(&scale) {
         let decimals = (-step_exp).max(0) as usize;
         // A step like 0.25 needs one more digit than its exponent suggests.
-        let decimals = if step > 0.0 && (step / 10f64.powi(step_exp) - (step / 10f64.powi(step_exp)).round()).abs() > 1e-6 {
+        let decimals = if step > 0.0
+            && (step / 10f64.powi(step_exp) - (step / 10f64.powi(step_exp)).round()).abs() > 1e-6
+        {
             decimals + 1
         } else {
             decimals
@@ -165,7 +176,11 @@ pub fn format_tick(v: f64, step: f64, scale: f64) -> String {
 pub(crate) fn tick_formatter(lo: f64, hi: f64, n: usize) -> impl Fn(&f64) -> String {
     let range: RangedCoordf64 = (lo..hi).into();
     let pts = range.key_points(n);
-    let step = if pts.len() >= 2 { (pts[1] - pts[0]).abs() } else { (hi - lo).abs() };
+    let step = if pts.len() >= 2 {
+        (pts[1] - pts[0]).abs()
+    } else {
+        (hi - lo).abs()
+    };
     let scale = lo.abs().max(hi.abs());
     move |v: &f64| format_tick(*v, step, scale)
 }
@@ -181,8 +196,87 @@ pub(crate) fn padded_range(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     (lo - pad * span, hi + pad * span)
 }
 
-pub(crate) fn text(px: u32) -> TextStyle<'static> {
-    (FONT, px).into_font().color(&BLACK)
+/// Drawing scale: 1 for SVG, [`SUPERSAMPLE`] for the PNG, which is drawn large and then
+/// box-filtered down because plotters' bitmap backend does not anti-alias lines.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Sc(pub u32);
+
+impl Sc {
+    /// `v` base pixels at this scale.
+    pub(crate) fn px(self, v: u32) -> u32 {
+        v * self.0
+    }
+    /// `v` base pixels at this scale, signed.
+    pub(crate) fn i(self, v: i32) -> i32 {
+        v * self.0 as i32
+    }
+    /// `v` base pixels at this scale, fractional.
+    pub(crate) fn f(self, v: f64) -> f64 {
+        v * self.0 as f64
+    }
+    /// The figure font at `px` base pixels.
+    pub(crate) fn text(self, px: u32) -> TextStyle<'static> {
+        (FONT, self.px(px)).into_font().color(&BLACK)
+    }
+}
+
+/// PNG supersampling factor (each output pixel averages SUPERSAMPLE² drawn pixels).
+pub(crate) const SUPERSAMPLE: u32 = 2;
+
+/// Box-filters an RGB buffer of `(w*k) × (h*k)` pixels down to `w × h`.
+fn downsample(src: &[u8], (w, h): (u32, u32), k: u32) -> Vec<u8> {
+    let (w, h, k) = (w as usize, h as usize, k as usize);
+    let sw = w * k;
+    let mut out = vec![0u8; w * h * 3];
+    let n = (k * k) as u32;
+    for y in 0..h {
+        for x in 0..w {
+            let mut acc = [0u32; 3];
+            for dy in 0..k {
+                let row = (y * k + dy) * sw;
+                for dx in 0..k {
+                    let p = (row + x * k + dx) * 3;
+                    acc[0] += src[p] as u32;
+                    acc[1] += src[p + 1] as u32;
+                    acc[2] += src[p + 2] as u32;
+                }
+            }
+            let o = (y * w + x) * 3;
+            for c in 0..3 {
+                out[o + c] = ((acc[c] + n / 2) / n) as u8;
+            }
+        }
+    }
+    out
+}
+
+/// Splits a strip of `strip` base pixels off the top of `area`, writes `title` centred in it
+/// (plotters' own `titled` hugs the top edge so tall glyphs get clipped), and returns the rest.
+pub(crate) fn title_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    px: u32,
+    strip: u32,
+    sc: Sc,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (top, rest) = area.split_vertically(sc.px(strip));
+    if !title.is_empty() {
+        let (w, h) = top.dim_in_pixel();
+        let style = sc.text(px).pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw(&Text::new(
+            title.to_string(),
+            ((w / 2) as i32, (h / 2 + sc.px(4)) as i32),
+            style,
+        ))
+        .map_err(de)?;
+    }
+    Ok(rest)
+}
+
+/// Rough pixel width of `s` in the sans font at `px` (DejaVu Sans averages ~0.6 em per glyph);
+/// only used to reserve margins, so over-estimating slightly is harmless.
+pub(crate) fn text_width(s: &str, px: u32) -> u32 {
+    (s.chars().count() as f64 * px as f64 * 0.62).ceil() as u32
 }
 
 /// Converts any displayable error to the string the renderer reports.
@@ -195,7 +289,8 @@ pub(crate) trait Figure {
     /// Pixel size of both outputs.
     fn size(&self) -> (u32, u32);
     /// Draws the whole figure onto `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, sc: Sc)
+    -> Result<(), String>;
 }
 
 /// Draws `fig` to `<stem>.svg` and `<stem>.png` (both atomically) and returns their paths.
@@ -209,20 +304,50 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Viz
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        let drawn = root.fill(&WHITE).map_err(de).and_then(|_| fig.draw(&root)).and_then(|_| root.present().map_err(de));
-        drawn.map_err(|message| VizError::Drawing { path: svg_path.clone(), message })?;
+        let drawn = root
+            .fill(&WHITE)
+            .map_err(de)
+            .and_then(|_| fig.draw(&root, Sc(1)))
+            .and_then(|_| root.present().map_err(de));
+        drawn.map_err(|message| VizError::Drawing {
+            path: svg_path.clone(),
+            message,
+        })?;
     }
     crate::io::atomic_write(&svg_path, svg.as_bytes())?;
 
-    // The PNG encoder chooses the format from the extension, so the temp file ends in .png.
+    // Draw large into memory, shrink, then hand the pixels to the PNG encoder. The encoder
+    // chooses the format from the extension, so the temp file ends in .png.
+    let k = SUPERSAMPLE;
+    let mut big = vec![0u8; (size.0 * k) as usize * (size.1 * k) as usize * 3];
+    let drawn = {
+        let root =
+            BitMapBackend::with_buffer(&mut big, (size.0 * k, size.1 * k)).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(de)
+            .and_then(|_| fig.draw(&root, Sc(k)))
+            .and_then(|_| root.present().map_err(de))
+    };
+    drawn.map_err(|message| VizError::Drawing {
+        path: png_path.clone(),
+        message,
+    })?;
+    let small = downsample(&big, size, k);
+    drop(big);
     let tmp = temp_path_for(&png_path, Some("png"));
     let drawn = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE).map_err(de).and_then(|_| fig.draw(&root)).and_then(|_| root.present().map_err(de))
+        let mut backend = BitMapBackend::new(&tmp, size);
+        backend
+            .blit_bitmap((0, 0), size, &small)
+            .map_err(de)
+            .and_then(|_| backend.present().map_err(de))
     };
     if let Err(message) = drawn {
         let _ = std::fs::remove_file(&tmp);
-        return Err(VizError::Drawing { path: png_path, message });
+        return Err(VizError::Drawing {
+            path: png_path,
+            message,
+        });
     }
     commit(&tmp, &png_path)?;
     Ok(vec![svg_path, png_path])
@@ -238,8 +363,9 @@ mod tests {
         assert_eq!(format_tick(1.5, 0.5, 2.0), "1.5");
         assert_eq!(format_tick(0.25, 0.25, 2.0), "0.25");
         assert_eq!(format_tick(200.0, 100.0, 1000.0), "200");
-        assert_eq!(format_tick(2000.0, 1000.0, 1e4), "2×10³");
-        assert_eq!(format_tick(15000.0, 5000.0, 2e4), "1.5×10⁴");
+        assert_eq!(format_tick(2000.0, 1000.0, 1e4), "2000");
+        assert_eq!(format_tick(2e5, 1e5, 1e6), "2×10⁵");
+        assert_eq!(format_tick(1.5e5, 5e4, 2e5), "1.5×10⁵");
         assert_eq!(format_tick(1e-4, 5e-5, 3e-4), "1×10⁻⁴");
         assert_eq!(format_tick(1.5e-4, 5e-5, 3e-4), "1.5×10⁻⁴");
         assert_eq!(format_tick(-3e5, 1e5, 5e5), "-3×10⁵");

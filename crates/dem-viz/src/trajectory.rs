@@ -84,11 +84,18 @@ impl Frame<'_> {
                 });
             }
         }
-        if let Some(i) = self.species.iter().position(|&s| s >= self.species_names.len()) {
+        if let Some(i) = self
+            .species
+            .iter()
+            .position(|&s| s >= self.species_names.len())
+        {
             return Err(VizError::InvalidArgument {
                 what: format!("frame.species[{i}]"),
                 value: self.species[i].to_string(),
-                allowed: format!("an index below species_names.len() = {}", self.species_names.len()),
+                allowed: format!(
+                    "an index below species_names.len() = {}",
+                    self.species_names.len()
+                ),
             });
         }
         Ok(())
@@ -99,12 +106,26 @@ impl Frame<'_> {
         let rmax = self.radius.iter().copied().fold(0.0, f64::max);
         let rz = if rmax > 0.0 { rmax } else { 1.0 };
         let [xlo, xhi, ylo, yhi] = self.bounds.unwrap_or_else(|| {
-            let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            let mut b = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
             for i in 0..self.x.len() {
                 let r = self.radius[i];
-                b = [b[0].min(self.x[i] - r), b[1].max(self.x[i] + r), b[2].min(self.y[i] - r), b[3].max(self.y[i] + r)];
+                b = [
+                    b[0].min(self.x[i] - r),
+                    b[1].max(self.x[i] + r),
+                    b[2].min(self.y[i] - r),
+                    b[3].max(self.y[i] + r),
+                ];
             }
-            if self.x.is_empty() { [-rz, rz, -rz, rz] } else { b }
+            if self.x.is_empty() {
+                [-rz, rz, -rz, rz]
+            } else {
+                b
+            }
         });
         [xlo, xhi, ylo, yhi, -rz, rz]
     }
@@ -122,8 +143,15 @@ impl AtomicFile {
     fn create(target: &Path) -> Result<Self, VizError> {
         check_parent(target)?;
         let tmp = temp_path_for(target, None);
-        let f = File::create(&tmp).map_err(|source| VizError::Io { path: target.to_path_buf(), source })?;
-        Ok(Self { target: target.to_path_buf(), tmp, out: Some(BufWriter::new(f)) })
+        let f = File::create(&tmp).map_err(|source| VizError::Io {
+            path: target.to_path_buf(),
+            source,
+        })?;
+        Ok(Self {
+            target: target.to_path_buf(),
+            tmp,
+            out: Some(BufWriter::new(f)),
+        })
     }
 
     fn write_str(&mut self, s: &str) -> Result<(), VizError> {
@@ -131,13 +159,22 @@ impl AtomicFile {
             path: self.target.clone(),
             source: std::io::Error::other("writer already finished"),
         })?;
-        out.write_all(s.as_bytes()).map_err(|source| VizError::Io { path: self.target.clone(), source })
+        out.write_all(s.as_bytes()).map_err(|source| VizError::Io {
+            path: self.target.clone(),
+            source,
+        })
     }
 
     fn finish(mut self) -> Result<PathBuf, VizError> {
         let out = self.out.take().expect("AtomicFile::out is only taken here");
-        let f = out.into_inner().map_err(|e| VizError::Io { path: self.target.clone(), source: e.into_error() })?;
-        f.sync_all().map_err(|source| VizError::Io { path: self.target.clone(), source })?;
+        let f = out.into_inner().map_err(|e| VizError::Io {
+            path: self.target.clone(),
+            source: e.into_error(),
+        })?;
+        f.sync_all().map_err(|source| VizError::Io {
+            path: self.target.clone(),
+            source,
+        })?;
         drop(f);
         commit(&self.tmp, &self.target)?;
         Ok(self.target.clone())
@@ -164,12 +201,16 @@ pub struct ExtXyzWriter {
 }
 
 /// The `Properties=` value the writer emits and the reader expects.
-pub const EXT_XYZ_PROPERTIES: &str = "species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1";
+pub const EXT_XYZ_PROPERTIES: &str =
+    "species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1";
 
 impl ExtXyzWriter {
     /// Starts a trajectory that will become `path` on [`finish`](Self::finish).
     pub fn new(path: impl AsRef<Path>) -> Result<Self, VizError> {
-        Ok(Self { file: AtomicFile::create(path.as_ref())?, frames: 0 })
+        Ok(Self {
+            file: AtomicFile::create(path.as_ref())?,
+            frames: 0,
+        })
     }
 
     /// Appends one frame (validated first: nothing is written for an invalid frame).
@@ -232,7 +273,10 @@ pub struct LammpsDumpWriter {
 impl LammpsDumpWriter {
     /// Starts a dump that will become `path` on [`finish`](Self::finish).
     pub fn new(path: impl AsRef<Path>) -> Result<Self, VizError> {
-        Ok(Self { file: AtomicFile::create(path.as_ref())?, frames: 0 })
+        Ok(Self {
+            file: AtomicFile::create(path.as_ref())?,
+            frames: 0,
+        })
     }
 
     /// Appends one frame (validated first: nothing is written for an invalid frame).
@@ -316,19 +360,30 @@ struct Lines {
 
 impl Lines {
     fn open(path: &Path) -> Result<Self, VizError> {
-        let f = File::open(path).map_err(|source| VizError::Io { path: path.to_path_buf(), source })?;
-        Ok(Self { path: path.to_path_buf(), inner: BufReader::new(f).lines(), line: 0 })
+        let f = File::open(path).map_err(|source| VizError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            inner: BufReader::new(f).lines(),
+            line: 0,
+        })
     }
     fn next(&mut self) -> Result<Option<String>, VizError> {
         self.line += 1;
         match self.inner.next() {
             None => Ok(None),
             Some(Ok(l)) => Ok(Some(l)),
-            Some(Err(source)) => Err(VizError::Io { path: self.path.clone(), source }),
+            Some(Err(source)) => Err(VizError::Io {
+                path: self.path.clone(),
+                source,
+            }),
         }
     }
     fn need(&mut self, what: &str) -> Result<String, VizError> {
-        self.next()?.ok_or_else(|| self.err(format!("unexpected end of file, expected {what}")))
+        self.next()?
+            .ok_or_else(|| self.err(format!("unexpected end of file, expected {what}")))
     }
     /// The next line, parsed as one number.
     fn need_num<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, VizError> {
@@ -336,11 +391,16 @@ impl Lines {
         self.num(Some(l.trim()), what)
     }
     fn err(&self, message: String) -> VizError {
-        VizError::Parse { path: self.path.clone(), line: self.line, message }
+        VizError::Parse {
+            path: self.path.clone(),
+            line: self.line,
+            message,
+        }
     }
     fn num<T: std::str::FromStr>(&self, tok: Option<&str>, what: &str) -> Result<T, VizError> {
         let tok = tok.ok_or_else(|| self.err(format!("missing {what}")))?;
-        tok.parse().map_err(|_| self.err(format!("{what}: cannot parse {tok:?}")))
+        tok.parse()
+            .map_err(|_| self.err(format!("{what}: cannot parse {tok:?}")))
     }
 }
 
@@ -355,7 +415,8 @@ fn ext_xyz_pairs(line: &str) -> Vec<(String, String)> {
         if chars.peek().is_none() {
             break;
         }
-        let key: String = std::iter::from_fn(|| chars.next_if(|&c| c != '=' && !c.is_whitespace())).collect();
+        let key: String =
+            std::iter::from_fn(|| chars.next_if(|&c| c != '=' && !c.is_whitespace())).collect();
         let mut value = String::new();
         if chars.next_if_eq(&'=').is_some() {
             if chars.next_if_eq(&'"').is_some() {
@@ -386,16 +447,24 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
         for (k, v) in ext_xyz_pairs(&comment) {
             match k.as_str() {
                 "Properties" if v != EXT_XYZ_PROPERTIES => {
-                    return Err(lines.err(format!("Properties={v} is not the supported {EXT_XYZ_PROPERTIES}")));
+                    return Err(lines.err(format!(
+                        "Properties={v} is not the supported {EXT_XYZ_PROPERTIES}"
+                    )));
                 }
                 "Time" => fr.time = lines.num(Some(&v), "Time")?,
                 "Step" => fr.step = lines.num(Some(&v), "Step")?,
                 "Lattice" => {
-                    let t: Result<Vec<f64>, _> = v.split_whitespace().map(|t| lines.num(Some(t), "Lattice")).collect();
+                    let t: Result<Vec<f64>, _> = v
+                        .split_whitespace()
+                        .map(|t| lines.num(Some(t), "Lattice"))
+                        .collect();
                     lattice = Some(t?);
                 }
                 "Origin" => {
-                    let t: Result<Vec<f64>, _> = v.split_whitespace().map(|t| lines.num(Some(t), "Origin")).collect();
+                    let t: Result<Vec<f64>, _> = v
+                        .split_whitespace()
+                        .map(|t| lines.num(Some(t), "Origin"))
+                        .collect();
                     origin = Some(t?);
                 }
                 _ => {}
@@ -405,13 +474,30 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
             (Some(l), Some(o)) if l.len() == 9 && o.len() == 3 => {
                 fr.bounds = [o[0], o[0] + l[0], o[1], o[1] + l[4], o[2], o[2] + l[8]];
             }
-            _ => return Err(lines.err("comment line needs a 9-number Lattice and a 3-number Origin".into())),
+            _ => {
+                return Err(
+                    lines.err("comment line needs a 9-number Lattice and a 3-number Origin".into())
+                );
+            }
         }
         for _ in 0..n {
             let l = lines.need("a particle line")?;
             let mut t = l.split_whitespace();
-            fr.species.push(t.next().ok_or_else(|| lines.err("missing species".into()))?.to_string());
-            for v in [&mut fr.x, &mut fr.y, &mut fr.z, &mut fr.vx, &mut fr.vy, &mut fr.vz, &mut fr.radius, &mut fr.force] {
+            fr.species.push(
+                t.next()
+                    .ok_or_else(|| lines.err("missing species".into()))?
+                    .to_string(),
+            );
+            for v in [
+                &mut fr.x,
+                &mut fr.y,
+                &mut fr.z,
+                &mut fr.vx,
+                &mut fr.vy,
+                &mut fr.vz,
+                &mut fr.radius,
+                &mut fr.force,
+            ] {
                 v.push(lines.num(t.next(), "particle column")?);
             }
             if t.next().is_some() {
@@ -453,7 +539,9 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
             _ if l.starts_with("ITEM: ATOMS") => {
                 let cols: Vec<&str> = l["ITEM: ATOMS".len()..].split_whitespace().collect();
                 let col = |name: &str| {
-                    cols.iter().position(|c| *c == name).ok_or_else(|| lines.err(format!("ATOMS has no column {name}")))
+                    cols.iter()
+                        .position(|c| *c == name)
+                        .ok_or_else(|| lines.err(format!("ATOMS has no column {name}")))
                 };
                 let idx = [
                     col("x")?,
@@ -472,7 +560,11 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
                     let row = lines.need("an atom line")?;
                     let t: Vec<&str> = row.split_whitespace().collect();
                     if t.len() != cols.len() {
-                        return Err(lines.err(format!("{} columns, header names {}", t.len(), cols.len())));
+                        return Err(lines.err(format!(
+                            "{} columns, header names {}",
+                            t.len(),
+                            cols.len()
+                        )));
                     }
                     let id: usize = lines.num(Some(t[id_col]), "id")?;
                     let mut vals = [0.0; 8];
