@@ -124,3 +124,36 @@ pub fn proptest_config(cases: u32, file: &'static str) -> proptest::test_runner:
         ..proptest::test_runner::Config::default()
     }
 }
+
+/// `I = ∫₀¹ dx / √(1 − x^{5/2})`, the integral of the Hertz collision time
+/// `t_c = 2 (δ_max / v) I`, by composite Simpson after the substitution `x = 1 − s²`
+/// (which removes the inverse-square-root singularity at `x = 1`; the integrand
+/// `2s / √(1 − (1 − s²)^{5/2})` is then bounded, tending to `2/√(5/2)` at `s = 0`).
+pub fn hertz_collision_integral(intervals: usize) -> f64 {
+    let n = intervals + intervals % 2;
+    let f = |s: f64| {
+        if s == 0.0 {
+            2.0 / 2.5f64.sqrt()
+        } else {
+            2.0 * s / (1.0 - (1.0 - s * s).powf(2.5)).sqrt()
+        }
+    };
+    let h = 1.0 / n as f64;
+    let mut sum = f(0.0) + f(1.0);
+    for i in 1..n {
+        let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+        sum += w * f(i as f64 * h);
+    }
+    sum * h / 3.0
+}
+
+/// Least-squares slope of `log(err)` against `log(dt)`: the observed order over several steps.
+pub fn fitted_order(dts: &[f64], errs: &[f64]) -> f64 {
+    let xs: Vec<f64> = dts.iter().map(|d| d.ln()).collect();
+    let ys: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
+    let n = xs.len() as f64;
+    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
