@@ -162,9 +162,11 @@ fn energy_error_orders_on_the_compressed_box() {
     for p in &pv {
         assert!((1.8..=2.2).contains(p), "Verlet energy order {p}");
     }
+    // RK4 is not symplectic: its energy error is a drift, O(dt⁵) per unit time on an oscillator
+    // (per step |R(iωdt)|² = 1 − (ωdt)⁶/72), one order above its O(dt⁴) state error.
     for p in &p4 {
         assert!(
-            (3.5..=4.5).contains(p),
+            (4.5..=5.5).contains(p),
             "RK4 energy order on a smooth system {p}"
         );
     }
