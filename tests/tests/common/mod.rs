@@ -135,7 +135,8 @@ pub fn hertz_collision_integral(intervals: usize) -> f64 {
         if s == 0.0 {
             2.0 / 2.5f64.sqrt()
         } else {
-            2.0 * s / (1.0 - (1.0 - s * s).powf(2.5)).sqrt()
+            // 1 − (1 − s²)^{5/2} without cancellation at small s.
+            2.0 * s / (-(2.5 * (-s * s).ln_1p()).exp_m1()).sqrt()
         }
     };
     let h = 1.0 / n as f64;
