@@ -354,16 +354,24 @@ impl Figure for LineFigure<'_> {
                             .map_err(de)?;
                     }
                     ErrorStyle::Bars => {
+                        // Plotters' ErrorBar also draws a ring at the mean; draw the bar and
+                        // its caps only, so that `markers` alone decides about point symbols.
+                        let style = color.stroke_width(sc.px(2));
+                        let cap = sc.i(7);
                         chart
                             .draw_series((0..s.x.len()).map(|i| {
-                                ErrorBar::new_vertical(
-                                    s.x[i],
-                                    b.lower[i],
-                                    s.y[i],
-                                    b.upper[i],
-                                    color.stroke_width(sc.px(2)),
-                                    sc.px(14),
+                                PathElement::new(
+                                    vec![(s.x[i], b.lower[i]), (s.x[i], b.upper[i])],
+                                    style,
                                 )
+                            }))
+                            .map_err(de)?;
+                        chart
+                            .draw_series((0..s.x.len()).flat_map(|i| {
+                                [b.lower[i], b.upper[i]].map(|yv| {
+                                    EmptyElement::at((s.x[i], yv))
+                                        + PathElement::new(vec![(-cap, 0), (cap, 0)], style)
+                                })
                             }))
                             .map_err(de)?;
                     }
