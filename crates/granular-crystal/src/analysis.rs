@@ -1,0 +1,233 @@
+//! Leading-pulse analysis of sensor traces and the wave-front shape.
+//!
+//! Definitions (all on the magnitude `m(t) = |a(t)| = √(a_x² + a_y²)` of a sensor's acceleration):
+//! * **Leading pulse**: the first local maximum of `m` (in time) that reaches at least
+//!   [`LEAD_FRACTION`] of the largest `m` in the record. Smaller earlier bumps (precursors, ripples)
+//!   are passed over; later, larger reflections do not hide an earlier distinct pulse.
+//! * **Peak acceleration** and **peak time**: that maximum refined by a parabola through the
+//!   sample and its two neighbours (removes most of the sampling error of a discrete record).
+//! * **Arrival time**: on the leading pulse's rising edge, the last time before the peak at which
+//!   `m` crosses [`ARRIVAL_FRACTION`] of the peak, linearly interpolated between samples.
+//!
+//! Wave-front shape along X1, from the leading-pulse peaks `p(Y)` of the X8 column (the paper's
+//! X1 sensor line, Fig. 4), each row averaged with its mirror row. With `c` the centre row
+//! (`Y = ny/2`, X8Y10 on 20 × 20), `e = c − 6` (X8Y4) and `h = c − 3` (X8Y7):
+//! * `r_max = max_{e ≤ Y < c} p(Y)/p(c)`, `r_mid = p(h)/p(c)`, `r_edge = p(e)/p(c)`;
+//! * **squared** if `r_edge > 1` (the paper: "the largest amplitudes are now located close to the
+//!   crystal edges and the smallest amplitudes at the center");
+//! * else **directional** if `r_mid < 0.25` (the central rows dominate; three rows out the
+//!   amplitude is below a quarter);
+//! * else **circular** if `r_edge ≥ 0.5` (comparable amplitudes across the line);
+//! * else **triangular** (a gradual decrease from the centre towards the edges).
+//!
+//! The thresholds follow the paper's verbal descriptions. (A first version called a front squared
+//! when *any* off-centre row exceeded the centre by 10 % (`r_max > 1.1`); that is not the paper's
+//! criterion and it would call the ideal steel–steel crystal squared, `r_max` = 1.18, because rows
+//! Y8–Y9 peak above Y10. `r_max` is still reported.)
+use serde::Serialize;
+
+/// A local maximum must reach this fraction of the record's largest magnitude to count as the
+/// leading pulse.
+pub const LEAD_FRACTION: f64 = 0.5;
+/// The arrival time is where the rising edge crosses this fraction of the leading peak.
+pub const ARRIVAL_FRACTION: f64 = 0.1;
+
+/// The leading pulse of one trace.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Pulse {
+    /// Peak of `|a|`, m/s².
+    pub peak: f64,
+    /// Time of the peak, s.
+    pub peak_time: f64,
+    /// Arrival time, s.
+    pub arrival_time: f64,
+}
+
+/// `|a|` of a trace given as `ax, ay` pairs.
+pub fn magnitude(ax: &[f64], ay: &[f64]) -> Vec<f64> {
+    ax.iter().zip(ay).map(|(x, y)| x.hypot(*y)).collect()
+}
+
+/// The leading pulse of `m(t)` sampled at times `t` (uniform spacing), or `None` when the record
+/// is silent or the pulse has no sample on both sides.
+pub fn leading_pulse(t: &[f64], m: &[f64]) -> Option<Pulse> {
+    let n = m.len().min(t.len());
+    if n < 3 {
+        return None;
+    }
+    let global = m[..n].iter().cloned().fold(0.0, f64::max);
+    if !(global > 0.0 && global.is_finite()) {
+        return None;
+    }
+    let level = LEAD_FRACTION * global;
+    let i = (1..n - 1).find(|&i| m[i] >= level && m[i] >= m[i - 1] && m[i] > m[i + 1])?;
+    let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
+    let h = t[i + 1] - t[i];
+    let denom = a - 2.0 * b + c;
+    let (shift, peak) = if denom < 0.0 {
+        let s = 0.5 * (a - c) / denom;
+        (s, b - 0.25 * (a - c) * s)
+    } else {
+        (0.0, b)
+    };
+    let peak_time = t[i] + shift * h;
+    let thr = ARRIVAL_FRACTION * peak;
+    let mut arrival_time = t[0];
+    for j in (0..i).rev() {
+        if m[j] < thr {
+            let f = (thr - m[j]) / (m[j + 1] - m[j]);
+            arrival_time = t[j] + f * (t[j + 1] - t[j]);
+            break;
+        }
+    }
+    Some(Pulse {
+        peak,
+        peak_time,
+        arrival_time,
+    })
+}
+
+/// The wave-front classes of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrontShape {
+    /// Central rows dominate.
+    Directional,
+    /// Gradual decrease from the centre.
+    Triangular,
+    /// Comparable amplitudes.
+    Circular,
+    /// Edges larger than the centre.
+    Squared,
+    /// Not enough rows or no pulse at the centre.
+    Undetermined,
+}
+
+impl FrontShape {
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            FrontShape::Directional => "directional",
+            FrontShape::Triangular => "triangular",
+            FrontShape::Circular => "circular",
+            FrontShape::Squared => "squared",
+            FrontShape::Undetermined => "undetermined",
+        }
+    }
+}
+
+/// The metric behind a front-shape decision.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FrontMetric {
+    /// The decision.
+    pub shape: FrontShape,
+    /// Largest off-centre peak over the centre peak (rows `e..c`).
+    pub r_max: f64,
+    /// Peak three rows out over the centre peak.
+    pub r_mid: f64,
+    /// Peak six rows out over the centre peak.
+    pub r_edge: f64,
+    /// Rows used: centre, mid, edge (1-based).
+    pub rows: [usize; 3],
+    /// Coefficient of determination of a straight-line fit of `p(Y)/p(c)` over rows `e..=c`
+    /// (information only: near 1 for a linear, triangular decay).
+    pub linearity_r2: f64,
+}
+
+/// Classifies the front from the X8 column peaks `p[Y−1]`, `Y = 1..=ny`.
+pub fn front_shape(p: &[f64]) -> FrontMetric {
+    let ny = p.len();
+    let c = ny / 2;
+    let undetermined = FrontMetric {
+        shape: FrontShape::Undetermined,
+        r_max: f64::NAN,
+        r_mid: f64::NAN,
+        r_edge: f64::NAN,
+        rows: [c, 0, 0],
+        linearity_r2: f64::NAN,
+    };
+    if ny < 4 {
+        return undetermined;
+    }
+    // Row Y averaged with its mirror row ny + 1 − Y.
+    let sym = |y: usize| 0.5 * (p[y - 1] + p[ny - y]);
+    let e = if c > 6 { c - 6 } else { 1 };
+    let h = c - (c - e).div_ceil(2);
+    let pc = sym(c);
+    if !(pc > 0.0 && pc.is_finite()) {
+        return undetermined;
+    }
+    let r = |y: usize| sym(y) / pc;
+    let r_max = (e..c).map(r).fold(0.0, f64::max);
+    let (r_mid, r_edge) = (r(h), r(e));
+    let shape = if r_edge > 1.0 {
+        FrontShape::Squared
+    } else if r_mid < 0.25 {
+        FrontShape::Directional
+    } else if r_edge >= 0.5 {
+        FrontShape::Circular
+    } else {
+        FrontShape::Triangular
+    };
+    let xs: Vec<f64> = (e..=c).map(|y| y as f64).collect();
+    let ys: Vec<f64> = (e..=c).map(r).collect();
+    FrontMetric {
+        shape,
+        r_max,
+        r_mid,
+        r_edge,
+        rows: [c, h, e],
+        linearity_r2: r_squared(&xs, &ys),
+    }
+}
+
+fn r_squared(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let syy: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+    if sxx == 0.0 || syy == 0.0 {
+        return f64::NAN;
+    }
+    sxy * sxy / (sxx * syy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parabolic_peak_of_a_sampled_gaussian() {
+        // A Gaussian pulse sampled coarsely: the refined peak is far closer than the best sample.
+        let t: Vec<f64> = (0..200).map(|i| i as f64 * 1e-6).collect();
+        let m: Vec<f64> = t.iter().map(|&s| 5.0 * (-((s - 1.0037e-4) / 1e-5).powi(2)).exp()).collect();
+        let p = leading_pulse(&t, &m).unwrap();
+        assert!((p.peak - 5.0).abs() < 5.0 * 1e-4, "{p:?}");
+        assert!((p.peak_time - 1.0037e-4).abs() < 2e-8, "{p:?}");
+        // Rising edge at 10 %: exp(-u²) = 0.1 → u = √ln10.
+        let expect = 1.0037e-4 - 1e-5 * (10f64.ln()).sqrt();
+        assert!((p.arrival_time - expect).abs() < 1e-7, "{} vs {expect}", p.arrival_time);
+    }
+
+    #[test]
+    fn small_precursor_is_skipped_and_later_larger_pulse_is_not_leading() {
+        let t: Vec<f64> = (0..400).map(|i| i as f64).collect();
+        let g = |s: f64, c: f64, a: f64| a * (-((s - c) / 5.0).powi(2)).exp();
+        let m: Vec<f64> = t.iter().map(|&s| g(s, 50.0, 0.2) + g(s, 150.0, 0.8) + g(s, 300.0, 1.0)).collect();
+        let p = leading_pulse(&t, &m).unwrap();
+        assert!((p.peak_time - 150.0).abs() < 0.5, "{p:?}");
+    }
+
+    #[test]
+    fn front_classes() {
+        let col = |f: &dyn Fn(f64) -> f64| -> Vec<f64> {
+            (1..=20).map(|y| f((y as f64 - 10.5).abs() - 0.5)).collect()
+        };
+        assert_eq!(front_shape(&col(&|d| (-d).exp() * 10.0)).shape, FrontShape::Directional);
+        assert_eq!(front_shape(&col(&|d| 1.0 - 0.1 * d)).shape, FrontShape::Triangular);
+        assert_eq!(front_shape(&col(&|d| 1.0 - 0.02 * d)).shape, FrontShape::Circular);
+        assert_eq!(front_shape(&col(&|d| 1.0 + 0.1 * d)).shape, FrontShape::Squared);
+        assert!((front_shape(&col(&|d| 1.0 - 0.1 * d)).linearity_r2 - 1.0).abs() < 1e-12);
+    }
+}

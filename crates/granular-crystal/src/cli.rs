@@ -1,0 +1,467 @@
+//! The command line.
+use crate::chain::{ChainSpec, run_chain};
+use crate::error::{AppError, AppResult, positive};
+use crate::figures::{TrajectorySink, comparison_figures, crystal_figures};
+use crate::materials::{MaterialTable, default_striker_speed};
+use crate::output::{OutDir, chain_csv, chain_summary, crystal_summary, force_field_csv, sensors_csv};
+use crate::runner::{CrystalRun, FrameSink, run_crystal};
+use crate::scene::{IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, parse_sensor, system_names};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+const AFTER_HELP: &str = "\
+Time step (automatic unless --dt): for every contact, the binary Hertz collision at the striker \
+speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
+w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
+dt = min(0.05 / w_max, t_c,min / 100). Safety factors 0.05 and 100 were chosen so that halving dt \
+changes every sensor peak by < 1e-3 (relative) for all four systems with both integrators.
+
+End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
+pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
+maximum, after that maximum exceeded 1e-4 of the striker's peak acceleration; hard cap 0.05 s.
+
+Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
+
+/// `granular-crystal`: the experiment-like simulations of Leonard, Daraio, Awasthi, Geubelle (PRE 2012).
+///
+/// With no subcommand, reproduces the paper's ideal-crystal runs (all four systems) into ./results/.
+#[derive(Debug, Parser)]
+#[command(name = "granular-crystal", version, after_long_help = AFTER_HELP, allow_negative_numbers = true)]
+pub struct Cli {
+    /// No progress bars and no table.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// The subcommand (default: `paper`).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// One of the paper's four systems, ideal crystal, struck at the mid-line.
+    Crystal(CrystalArgs),
+    /// A straight chain of N spheres struck at one end: the solitary wave.
+    Chain(ChainArgs),
+    /// Any scene from a TOML file.
+    Run(RunArgs),
+    /// The paper's runs (all four systems) with a table; the default.
+    Paper(PaperArgs),
+}
+
+/// Options of `crystal`.
+#[derive(Debug, Args)]
+pub struct CrystalArgs {
+    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel (sphere–cylinder materials).
+    #[arg(long)]
+    pub system: String,
+    /// verlet or rk4.
+    #[arg(long, default_value = "verlet")]
+    pub integrator: String,
+    /// Time step, s (default: automatic; see below).
+    #[arg(long, value_name = "SECONDS")]
+    pub dt: Option<f64>,
+    /// End time, s (default: automatic; see below).
+    #[arg(long, value_name = "SECONDS")]
+    pub t_end: Option<f64>,
+    /// Output folder (default: results/<system>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Striker speed, m/s (default 0.73 for steel spheres, 0.92 for delrin).
+    #[arg(long, value_name = "M_PER_S")]
+    pub striker_velocity: Option<f64>,
+    /// Columns of spheres (default 20).
+    #[arg(long)]
+    pub nx: Option<usize>,
+    /// Rows of spheres, even (default 20).
+    #[arg(long)]
+    pub ny: Option<usize>,
+    /// Confine the crystal in a box of flat walls (sides and far end).
+    #[arg(long = "box")]
+    pub boxed: bool,
+    /// Wall material of the box (default: the sphere material).
+    #[arg(long)]
+    pub wall_material: Option<String>,
+    /// Extra sensor(s), e.g. --sensor X10Y10 (repeatable).
+    #[arg(long = "sensor", value_name = "XnYm")]
+    pub sensors: Vec<String>,
+    /// Record sensors every this many steps.
+    #[arg(long, default_value_t = 1)]
+    pub sensor_interval: u64,
+    /// Times (s, comma-separated) at which to record the compressive force field.
+    #[arg(long, value_delimiter = ',', value_name = "SECONDS")]
+    pub field_times: Vec<f64>,
+    /// Write an OVITO-readable trajectory: extxyz or lammps.
+    #[arg(long, value_name = "FORMAT")]
+    pub trajectory: Option<String>,
+    /// Trajectory frame every this many steps.
+    #[arg(long, default_value_t = 20)]
+    pub trajectory_every: u64,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// Options of `chain`.
+#[derive(Debug, Args)]
+pub struct ChainArgs {
+    /// Spheres in the chain (striker not counted), at least 12.
+    #[arg(long)]
+    pub n: usize,
+    /// steel, delrin or ptfe.
+    #[arg(long)]
+    pub material: String,
+    /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin; required otherwise).
+    #[arg(long, value_name = "M_PER_S")]
+    pub striker_velocity: Option<f64>,
+    /// Sphere radius, m.
+    #[arg(long, default_value_t = 19.05e-3 / 2.0)]
+    pub radius: f64,
+    /// verlet or rk4.
+    #[arg(long, default_value = "verlet")]
+    pub integrator: String,
+    /// Time step, s (default: automatic).
+    #[arg(long, value_name = "SECONDS")]
+    pub dt: Option<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "results/chain", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Options of `run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// Output folder (default: results/<scene name>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// Options of `paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Output folder; each system goes to DIR/<system>.
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+    /// verlet or rk4.
+    #[arg(long, default_value = "verlet")]
+    pub integrator: String,
+}
+
+/// Runs the tool on `args` (program name first) and returns the exit code.
+pub fn main_with<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return 0;
+            }
+            // Clap's messages span several lines; fold them into one.
+            let text = e.to_string();
+            let line = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                .collect::<Vec<_>>()
+                .join(" ");
+            eprintln!("{}", if line.starts_with("error:") { line } else { format!("error: {line}") });
+            return 2;
+        }
+    };
+    match dispatch(cli) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {}", e.one_line());
+            e.exit_code()
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> AppResult<()> {
+    let quiet = cli.quiet;
+    match cli.command {
+        None => paper(&PaperArgs { out: "results".into(), integrator: "verlet".into() }, quiet),
+        Some(Command::Paper(a)) => paper(&a, quiet),
+        Some(Command::Crystal(a)) => {
+            let scene = crystal_scene(&a)?;
+            let resolved = scene.resolve()?;
+            let out = a.out.clone().unwrap_or_else(|| Path::new("results").join(&resolved.name));
+            let r = run_and_write(&resolved, &out, progress_bar(quiet, None))?;
+            if !quiet {
+                print_table(std::slice::from_ref(&r));
+            }
+            Ok(())
+        }
+        Some(Command::Run(a)) => {
+            let scene = Scene::from_file(&a.scene)?;
+            let resolved = scene.resolve()?;
+            let out = a.out.clone().unwrap_or_else(|| Path::new("results").join(&resolved.name));
+            let r = run_and_write(&resolved, &out, progress_bar(quiet, None))?;
+            if !quiet {
+                print_table(std::slice::from_ref(&r));
+            }
+            Ok(())
+        }
+        Some(Command::Chain(a)) => chain(&a, quiet),
+    }
+}
+
+/// The scene the `crystal` flags describe (validated with the flags' names).
+pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
+    let mut s = Scene::for_system(&a.system)?;
+    IntegratorKind::parse("--integrator", &a.integrator)?;
+    s.run.integrator = a.integrator.clone();
+    if let Some(dt) = a.dt {
+        s.run.dt = Some(positive("--dt", dt, "s")?);
+    }
+    if let Some(t) = a.t_end {
+        s.run.t_end = Some(positive("--t-end", t, "s")?);
+    }
+    if let Some(v) = a.striker_velocity {
+        s.excitation.striker_velocity = Some(positive("--striker-velocity", v, "m/s")?);
+    }
+    if let Some(nx) = a.nx {
+        if !(2..=2000).contains(&nx) {
+            return Err(AppError::invalid("--nx", nx, "an integer in 2..=2000"));
+        }
+        s.lattice.nx = nx;
+    }
+    if let Some(ny) = a.ny {
+        if !(2..=2000).contains(&ny) || ny % 2 != 0 {
+            return Err(AppError::invalid("--ny", ny, "an even integer in 2..=2000"));
+        }
+        s.lattice.ny = ny;
+    }
+    if a.nx.is_some() || a.ny.is_some() {
+        // The paper's positions only exist on a large enough crystal; keep those that fit.
+        let fits = crate::scene::PAPER_SENSORS
+            .iter()
+            .all(|n| parse_sensor("", n, s.lattice.nx, s.lattice.ny).is_ok());
+        if !fits {
+            s.sensors.paper = false;
+            s.sensors.extra = crate::scene::PAPER_SENSORS
+                .iter()
+                .filter(|n| parse_sensor("", n, s.lattice.nx, s.lattice.ny).is_ok())
+                .map(|n| n.to_string())
+                .collect();
+        }
+    }
+    for n in &a.sensors {
+        parse_sensor("--sensor", n, s.lattice.nx, s.lattice.ny)?;
+        s.sensors.extra.push(n.clone());
+    }
+    if s.sensors.extra.is_empty() && !s.sensors.paper {
+        return Err(AppError::invalid("--nx/--ny", "too small", "a lattice holding at least one sensor; add one with --sensor"));
+    }
+    if a.boxed {
+        s.boundaries.kind = "box".into();
+        if let Some(m) = &a.wall_material {
+            MaterialTable::default().get("--wall-material", m)?;
+            s.boundaries.wall_material = Some(m.clone());
+        }
+    } else if a.wall_material.is_some() {
+        return Err(AppError::invalid("--wall-material", "given without --box", "use together with --box"));
+    }
+    if a.sensor_interval == 0 {
+        return Err(AppError::invalid("--sensor-interval", 0, "an integer >= 1 (steps)"));
+    }
+    s.run.sensor_interval = a.sensor_interval;
+    if !a.field_times.is_empty() {
+        for &t in &a.field_times {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(AppError::invalid("--field-times", t, "finite times >= 0 s"));
+            }
+        }
+        s.output.force_field_times = Some(a.field_times.clone());
+    }
+    if let Some(f) = &a.trajectory {
+        if !matches!(f.as_str(), "extxyz" | "lammps") {
+            return Err(AppError::invalid("--trajectory", f, "extxyz, lammps"));
+        }
+        if a.trajectory_every == 0 {
+            return Err(AppError::invalid("--trajectory-every", 0, "an integer >= 1 (steps)"));
+        }
+        s.output.trajectory = Some(TrajectorySpec { format: f.clone(), every: a.trajectory_every });
+    }
+    s.output.figures = !a.no_figures;
+    Ok(s)
+}
+
+fn progress_bar(quiet: bool, multi: Option<&MultiProgress>) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = ProgressBar::with_draw_target(Some(1), ProgressDrawTarget::stderr());
+    pb.set_style(
+        ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} steps {elapsed}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    Some(match multi {
+        Some(m) => m.add(pb),
+        None => pb,
+    })
+}
+
+/// Runs a resolved scene and writes everything into `out` (checked for writability first).
+pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppResult<CrystalRun> {
+    let dir = OutDir::prepare(out)?;
+    if let Some(p) = &pb {
+        p.set_prefix(s.name.clone());
+    }
+    let mut sink = match s.trajectory {
+        Some((format, every)) => {
+            // Species and radii of the assembled system (same assembly as the run).
+            let a = crate::assemble::assemble(s)?;
+            Some(TrajectorySink::new(&dir, format, every, a.state.species(), a.state.radius())?)
+        }
+        None => None,
+    };
+    let r = run_crystal(s, pb.as_ref(), sink.as_mut().map(|t| t as &mut dyn FrameSink))?;
+    if let Some(p) = &pb {
+        p.finish_and_clear();
+    }
+    if let Some(t) = sink {
+        t.finish()?;
+    }
+    let summary = crystal_summary(&r);
+    dir.write("summary.json", serde_json::to_string_pretty(&summary).expect("serialisable").as_bytes())?;
+    dir.write("sensors.csv", sensors_csv(&r).as_bytes())?;
+    dir.write("force_field.csv", force_field_csv(&r).as_bytes())?;
+    if s.figures {
+        crystal_figures(&r, &dir)?;
+    }
+    dir.commit()?;
+    Ok(r)
+}
+
+fn paper(a: &PaperArgs, quiet: bool) -> AppResult<()> {
+    IntegratorKind::parse("--integrator", &a.integrator)?;
+    let mut scenes = Vec::new();
+    for (name, _, _) in SYSTEMS {
+        let mut s = Scene::for_system(name)?;
+        s.run.integrator = a.integrator.clone();
+        scenes.push(s.resolve()?);
+    }
+    // Check every folder before running anything.
+    let top = OutDir::prepare(&a.out)?;
+    for s in &scenes {
+        drop(OutDir::prepare(&a.out.join(&s.name))?);
+    }
+    let multi = MultiProgress::new();
+    let runs: Vec<CrystalRun> = scenes
+        .par_iter()
+        .map(|s| run_and_write(s, &a.out.join(&s.name), progress_bar(quiet, Some(&multi))))
+        .collect::<AppResult<Vec<_>>>()?;
+    comparison_figures(&runs, &top)?;
+    top.commit()?;
+    if !quiet {
+        print_table(&runs);
+        println!("results written to {}/", a.out.display());
+    }
+    Ok(())
+}
+
+fn fmt_opt(v: Option<f64>, scale: f64, prec: usize) -> String {
+    v.map_or("-".into(), |v| format!("{:.*}", prec, v * scale))
+}
+
+/// Prints the per-sensor table and the front shapes.
+pub fn print_table(runs: &[CrystalRun]) {
+    println!(
+        "{:<13} {:<7} {:>12} {:>9} {:>12} {:>13}",
+        "system", "sensor", "peak (m/s²)", "peak/1A", "arrival (µs)", "Δt vs 1A (µs)"
+    );
+    for r in runs {
+        let reference = r.sensor("X8Y10").and_then(|k| r.pulses[k]);
+        for (s, p) in r.scene.sensors.iter().zip(&r.pulses) {
+            println!(
+                "{:<13} {:<7} {:>12} {:>9} {:>12} {:>13}",
+                r.scene.name,
+                s.name,
+                fmt_opt(p.map(|p| p.peak), 1.0, 1),
+                fmt_opt(p.zip(reference).map(|(p, q)| p.peak / q.peak), 1.0, 3),
+                fmt_opt(p.map(|p| p.arrival_time), 1e6, 1),
+                fmt_opt(p.zip(reference).map(|(p, q)| p.arrival_time - q.arrival_time), 1e6, 1),
+            );
+        }
+    }
+    println!();
+    println!(
+        "{:<13} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10}",
+        "system", "front", "r_mid", "r_edge", "r_max", "dt (s)", "t_end (s)", "steps", "E error"
+    );
+    for r in runs {
+        println!(
+            "{:<13} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e}",
+            r.scene.name,
+            r.front.shape.name(),
+            r.front.r_mid,
+            r.front.r_edge,
+            r.front.r_max,
+            r.dt,
+            r.t_end,
+            r.steps,
+            r.energy_error
+        );
+    }
+}
+
+fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
+    let table = MaterialTable::default();
+    let material = table.get("--material", &a.material)?;
+    let name = table.canonical_name(&a.material);
+    let velocity = match a.striker_velocity {
+        Some(v) => positive("--striker-velocity", v, "m/s")?,
+        None => default_striker_speed(&name).ok_or_else(|| {
+            AppError::invalid("--striker-velocity", "(missing)", format!("a finite number > 0 m/s; required for material '{name}'"))
+        })?,
+    };
+    let integrator = IntegratorKind::parse("--integrator", &a.integrator)?;
+    let spec = ChainSpec {
+        n: a.n,
+        material_name: name,
+        material,
+        radius: positive("--radius", a.radius, "m")?,
+        velocity,
+        integrator,
+        dt: a.dt.map(|d| positive("--dt", d, "s")).transpose()?,
+    };
+    spec.validate()?;
+    let dir = OutDir::prepare(&a.out)?;
+    let pb = progress_bar(quiet, None);
+    if let Some(p) = &pb {
+        p.set_prefix("chain");
+    }
+    let r = run_chain(&spec, pb.as_ref())?;
+    if let Some(p) = &pb {
+        p.finish_and_clear();
+    }
+    dir.write("summary.json", serde_json::to_string_pretty(&chain_summary(&r)).expect("serialisable").as_bytes())?;
+    dir.write("chain.csv", chain_csv(&r).as_bytes())?;
+    dir.commit()?;
+    if !quiet {
+        println!(
+            "chain of {} {} spheres at {} m/s: wave speed {:.2} m/s between contacts {} and {}, peak force {:.2} N; \
+             Nesterov long-wave speed {:.2} m/s (ratio {:.4})",
+            spec.n, spec.material_name, spec.velocity, r.wave_speed, r.contacts[0], r.contacts[1], r.peak_force,
+            r.theory_speed, r.wave_speed / r.theory_speed
+        );
+    }
+    Ok(())
+}
+
+/// Names of the systems (for help texts).
+pub fn systems() -> String {
+    system_names()
+}

@@ -1,0 +1,98 @@
+//! One error type for the tool. Bad input (exit code 2) is kept apart from failures during a run
+//! (exit code 1), and every message fits on one line: `error: <field>: <what> (allowed: …)`.
+use std::fmt;
+
+/// Everything that can go wrong in `granular-crystal`.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// A value given by the user (command line or scene file) is not allowed.
+    #[error("{field}: {value} is invalid (allowed: {allowed})")]
+    Invalid {
+        /// The field, as the user wrote it (`--dt`, `lattice.nx`, `sensors.extra`, …).
+        field: String,
+        /// The offending value, as text.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A scene file cannot be read.
+    #[error("scene: cannot read '{path}': {reason} (allowed: a readable TOML scene file)")]
+    SceneRead {
+        /// Path given.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A scene file is not valid TOML or does not match the scene model.
+    #[error("scene: '{path}' line {line}: {message}")]
+    SceneParse {
+        /// Path given.
+        path: String,
+        /// 1-based line of the problem (0 when unknown).
+        line: usize,
+        /// The parser's message, on one line.
+        message: String,
+    },
+    /// The output folder cannot be created or written.
+    #[error("--out: cannot write to '{path}': {reason} (allowed: a writable folder)")]
+    OutputDir {
+        /// The folder.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A framework error raised while assembling the system (bad material, radius …): bad input.
+    #[error("{0}")]
+    Model(dem_core::DemError),
+    /// The simulation failed while running (non-finite state, energy blow-up).
+    #[error("simulation failed: {0}")]
+    Run(dem_core::DemError),
+    /// Writing results failed after a run.
+    #[error("output: {0}")]
+    Write(String),
+}
+
+impl AppError {
+    /// Shorthand for [`AppError::Invalid`].
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        AppError::Invalid {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// The process exit code: 2 for bad input, 1 for failures during or after a run.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            AppError::Run(_) | AppError::Write(_) => 1,
+            _ => 2,
+        }
+    }
+
+    /// The message on a single line (newlines from foreign errors folded into spaces).
+    pub fn one_line(&self) -> String {
+        let s = self.to_string();
+        s.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+}
+
+/// Shorthand for results carrying an [`AppError`].
+pub type AppResult<T> = Result<T, AppError>;
+
+/// Checks that `value` is finite and > 0.
+pub fn positive(field: &str, value: f64, unit: &str) -> AppResult<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(AppError::invalid(
+            field,
+            value,
+            format!("a finite number > 0 {unit}").trim_end(),
+        ))
+    }
+}

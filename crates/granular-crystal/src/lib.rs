@@ -1,0 +1,33 @@
+//! # granular-crystal
+//!
+//! The experiment-like simulations of Leonard, Daraio, Awasthi, Geubelle (PRE 86, 031305, 2012):
+//! a centered-square crystal of spheres with cylindrical intruders, struck at one edge by a sphere,
+//! with the paper's sensors, analysis (leading-pulse peaks, arrival times, wave-front shape) and
+//! figures; plus the classic solitary wave in a straight chain. One job per module:
+//!
+//! * [`materials`]: Table I and user-defined materials;
+//! * [`scene`]: the TOML scene model and its validation;
+//! * [`assemble`]: scene → particles, contacts, walls, striker;
+//! * [`timestep`]: the automatic time step;
+//! * [`runner`]: the run, its observers and the stopping rule;
+//! * [`analysis`]: leading pulse, arrival time, front shape;
+//! * [`chain`]: the solitary-wave chain;
+//! * [`output`]: `summary.json`, CSV files, atomic writes;
+//! * [`figures`]: figures and trajectories (through `dem-viz`);
+//! * [`cli`]: the command line;
+//! * [`error`]: the one error type and its exit codes.
+#![warn(missing_docs)]
+
+pub mod analysis;
+pub mod assemble;
+pub mod chain;
+pub mod cli;
+pub mod error;
+pub mod figures;
+pub mod materials;
+pub mod output;
+pub mod runner;
+pub mod scene;
+pub mod timestep;
+
+pub use error::{AppError, AppResult};
