@@ -124,13 +124,15 @@ fn verlet_energy_error_is_bounded_without_drift() {
         "{first:e} vs {last:e}"
     );
 
-    // RK4, for contrast: not symplectic, its error drifts (printed, not asserted).
+    // RK4, for contrast: not symplectic, its energy drifts linearly in time, so the worst error of
+    // the last quarter (at t = T) is about 4 times that of the first (at t = T/4).
     let (errs, _) = box_run(RungeKutta4::new(), 1e-6, 200_000, 10);
     let (f4, l4) = (max_of(&errs[..q]), max_of(&errs[errs.len() - q..]));
     println!(
         "RK4, same run: first quarter {f4:.3e}, last quarter {l4:.3e} (ratio {:.3})",
         l4 / f4
     );
+    assert!((3.0..=5.0).contains(&(l4 / f4)), "RK4 drift ratio {}", l4 / f4);
 }
 
 #[test]
