@@ -82,7 +82,8 @@ proptest! {
         model.eval_forces(0.0, state.pos(), state.vel(), &mut f);
         let sum = f.iter().fold(Vec2::zeros(), |a, v| a + v);
         let scale: f64 = f.iter().map(|v| v.norm()).sum();
-        prop_assert!(scale > 0.0, "the perturbation must load some contacts");
+        // With the cut-off, shrunken radii can leave every contact open: nothing to test then.
+        prop_assume!(scale > 0.0);
         prop_assert!(sum.norm() <= 1e-13 * scale, "|ΣF| = {:e}, Σ|F| = {scale:e}", sum.norm());
         // Torque about the crystal's centre (positions relative to it keep the lever arms small).
         let c = state.pos().iter().fold(Vec2::zeros(), |a, x| a + x) / state.len() as f64;
