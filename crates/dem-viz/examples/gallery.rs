@@ -108,6 +108,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
         &traces,
     )?);
+    // Raw SI units (seconds, large accelerations): both axes get a shared power of ten.
+    let t_s: Vec<f64> = t.iter().map(|us| us * 1e-6).collect();
+    let strong: Vec<Series> = traces
+        .iter()
+        .map(|s| {
+            Series::new(
+                s.label.clone(),
+                t_s.clone(),
+                s.y.iter().map(|v| v * 60.0).collect(),
+            )
+        })
+        .collect();
+    written.extend(line_plot(
+        &dir.join("line_plot_si"),
+        &Axes::new(
+            "Same traces in SI units, 60× stronger",
+            "time (s)",
+            "acceleration (m/s²)",
+        ),
+        &strong,
+    )?);
     written.extend(offset_traces(
         &dir.join("offset_traces"),
         &Axes::new(
@@ -191,6 +212,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "total compressive force (N)",
         &fields,
         Some((0.0, 80.0)),
+    )?);
+    // A colour bar with a shared power of ten.
+    let big: Vec<f64> = f.iter().map(|v| v * 1e4).collect();
+    let field = ParticleField {
+        x: &c.x,
+        y: &c.y,
+        radius: &c.r,
+        value: &big,
+    };
+    written.extend(particle_field(
+        &dir.join("particle_field_si"),
+        "Large values",
+        "stress (Pa)",
+        &field,
+        None,
     )?);
 
     written.extend(write_trajectories(&dir, &c)?);

@@ -6,8 +6,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::style::{
-    Figure, LABEL_PX, Sc, TICK_PX, TITLE_PX, de, padded_range, render, text_width, tick_formatter,
-    title_strip, viridis_color,
+    Figure, LABEL_PX, Sc, TICK_PX, TITLE_PX, TickFormat, de, draw_exponents, padded_range, render,
+    text_width, title_strip, viridis_color,
 };
 use crate::{VizError, check_finite, check_len};
 
@@ -177,10 +177,10 @@ pub fn particle_field_panels(
     let bar_labels = {
         use plotters::coord::ranged1d::Ranged;
         let r: plotters::coord::types::RangedCoordf64 = (vlo..vhi).into();
-        let f = tick_formatter(vlo, vhi, BAR_TICKS);
+        let f = TickFormat::new(vlo, vhi, BAR_TICKS);
         r.key_points(BAR_TICKS)
             .iter()
-            .map(|v| text_width(&f(v), TICK_PX))
+            .map(|&v| text_width(&f.label(v), TICK_PX))
             .max()
             .unwrap_or(0)
             + LABEL_PX
@@ -271,8 +271,9 @@ impl FieldFigure<'_> {
             .y_label_area_size(sc.px(Y_AREA))
             .build_cartesian_2d(xlo..xhi, ylo..yhi)
             .map_err(de)?;
-        let xf = tick_formatter(xlo, xhi, 8);
-        let yf = tick_formatter(ylo, yhi, 8);
+        let (xt, yt) = (TickFormat::new(xlo, xhi, 8), TickFormat::new(ylo, yhi, 8));
+        let xf = move |v: &f64| xt.label(*v);
+        let yf = move |v: &f64| yt.label(*v);
         chart
             .configure_mesh()
             .disable_mesh()
@@ -288,6 +289,14 @@ impl FieldFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        draw_exponents(
+            &area,
+            chart.plotting_area().get_pixel_range(),
+            Some(&xt),
+            Some(&yt),
+            false,
+            sc,
+        )?;
 
         let (vlo, vhi) = self.vrange;
         let outline =
@@ -328,7 +337,8 @@ impl FieldFigure<'_> {
             .set_label_area_size(LabelAreaPosition::Right, sc.px(self.layout.bar_labels))
             .build_cartesian_2d(0.0..1.0, vlo..vhi)
             .map_err(de)?;
-        let yf = tick_formatter(vlo, vhi, BAR_TICKS);
+        let yt = TickFormat::new(vlo, vhi, BAR_TICKS);
+        let yf = move |v: &f64| yt.label(*v);
         let steps = 256;
         chart
             .draw_series((0..steps).map(|i| {
@@ -356,6 +366,14 @@ impl FieldFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        draw_exponents(
+            area,
+            chart.plotting_area().get_pixel_range(),
+            None,
+            Some(&yt),
+            true,
+            sc,
+        )?;
         Ok(())
     }
 }

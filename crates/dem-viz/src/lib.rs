@@ -26,7 +26,7 @@ pub use field::{ParticleField, particle_field, particle_field_panels};
 pub use plots::{
     ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors,
 };
-pub use style::{format_tick, viridis};
+pub use style::{TickFormat, viridis};
 
 /// One named curve: `y[i]` against `x[i]`.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::style::{
-    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, padded_range, render,
-    series_color, text_width, tick_formatter, title_strip,
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, TickFormat, de, draw_exponents,
+    padded_range, render, series_color, text_width, title_strip,
 };
 use crate::{Axes, Series, VizError, check_finite, check_len, check_series};
 
@@ -270,8 +270,9 @@ impl Figure for LineFigure<'_> {
         };
         let ((xlo, xhi), (ylo, yhi)) = self.ranges();
         let (nx, ny) = (10, 8);
-        let xf = tick_formatter(xlo, xhi, nx);
-        let yf = tick_formatter(ylo, yhi, ny);
+        let (xt, yt) = (TickFormat::new(xlo, xhi, nx), TickFormat::new(ylo, yhi, ny));
+        let xf = move |v: &f64| xt.label(*v);
+        let yf = move |v: &f64| yt.label(*v);
 
         // Reserve room for the widest y tick label plus the rotated axis title.
         let y_ticks: Vec<String> = {
@@ -323,6 +324,14 @@ impl Figure for LineFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        draw_exponents(
+            root,
+            chart.plotting_area().get_pixel_range(),
+            Some(&xt),
+            Some(&yt),
+            false,
+            sc,
+        )?;
 
         let markers = matches!(self.kind, Kind::Profile { markers: true, .. });
         let mut any_label = false;

@@ -113,76 +113,73 @@ fn superscript(n: i32) -> String {
     s
 }
 
-/// Formats a tick value `v` on an axis whose ticks are `step` apart and whose largest
-/// magnitude is `scale`.
-///
-/// Plain decimals with just enough digits to tell neighbouring ticks apart when
-/// `1e-3 <= scale < 1e5`; otherwise scientific notation `m×10ⁿ` (e.g. `2.5×10³`,
-/// `1×10⁻⁴`), again with just enough mantissa digits. Zero is always `0`.
-pub fn format_tick(v: f64, step: f64, scale: f64) -> String {
-    if !v.is_finite() {
-        return String::new();
-    }
-    let step = step.abs();
-    // Snap values that are zero up to rounding noise of the tick generator.
-    if v == 0.0 || (step > 0.0 && v.abs() < step * 1e-9) {
-        return "0".into();
-    }
-    let step_exp = if step > 0.0 && step.is_finite() {
-        step.log10().floor() as i32
-    } else {
-        0
-    };
-    let scale = scale.abs();
-    if (1e-3..1e5).contains(&scale) {
-        let decimals = (-step_exp).max(0) as usize;
-        // A step like 0.25 needs one more digit than its exponent suggests.
-        let decimals = if step > 0.0
-            && (step / 10f64.powi(step_exp) - (step / 10f64.powi(step_exp)).round()).abs() > 1e-6
-        {
-            decimals + 1
-        } else {
-            decimals
-        };
-        return format!("{v:.decimals$}");
-    }
-    let e = v.abs().log10().floor() as i32;
-    let mut m = v / 10f64.powi(e);
-    let mut e = e;
-    let mut decimals = (e - step_exp).max(0) as usize;
-    if step > 0.0 {
-        let frac = step / 10f64.powi(step_exp);
-        if (frac - frac.round()).abs() > 1e-6 {
-            decimals += 1;
-        }
-    }
-    decimals = decimals.min(6);
-    // Rounding may carry the mantissa to 10 (9.99 → 10.0): renormalise.
-    let rounded: f64 = format!("{m:.decimals$}").parse().unwrap_or(m);
-    if rounded.abs() >= 10.0 {
-        m = rounded / 10.0;
-        e += 1;
-        decimals = decimals.saturating_sub(1);
-    }
-    let mut ms = format!("{m:.decimals$}");
-    if ms.contains('.') {
-        ms = ms.trim_end_matches('0').trim_end_matches('.').to_string();
-    }
-    format!("{ms}×10{}", superscript(e))
+/// Tick labelling of one axis, matplotlib style: plain decimals when the axis magnitude
+/// is between 1e-3 and 1e5, otherwise one shared power of ten (shown once, at the end of the
+/// axis, by [`TickFormat::exponent_label`]) and short mantissas on the ticks. Every label has
+/// just enough digits to tell neighbouring ticks apart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TickFormat {
+    /// Distance between neighbouring ticks (data units).
+    pub step: f64,
+    /// Shared power of ten of the labels (0: plain numbers).
+    pub exponent: i32,
 }
 
-/// A tick formatter for the axis range `lo..hi` with about `n` ticks, matching the tick
-/// positions plotters will choose.
-pub(crate) fn tick_formatter(lo: f64, hi: f64, n: usize) -> impl Fn(&f64) -> String {
-    let range: RangedCoordf64 = (lo..hi).into();
-    let pts = range.key_points(n);
-    let step = if pts.len() >= 2 {
-        (pts[1] - pts[0]).abs()
-    } else {
-        (hi - lo).abs()
-    };
-    let scale = lo.abs().max(hi.abs());
-    move |v: &f64| format_tick(*v, step, scale)
+impl TickFormat {
+    /// The format for the ticks plotters places on `lo..hi` when asked for about `n`.
+    pub fn new(lo: f64, hi: f64, n: usize) -> Self {
+        let range: RangedCoordf64 = (lo..hi).into();
+        let pts = range.key_points(n);
+        let step = if pts.len() >= 2 {
+            (pts[1] - pts[0]).abs()
+        } else {
+            (hi - lo).abs()
+        };
+        let scale = lo.abs().max(hi.abs());
+        let exponent = if !(scale.is_finite() && scale > 0.0) || (1e-3..1e5).contains(&scale) {
+            0
+        } else {
+            scale.log10().floor() as i32
+        };
+        Self { step, exponent }
+    }
+
+    /// The label of the tick at `v` (mantissa only when [`exponent`](Self::exponent) ≠ 0).
+    pub fn label(&self, v: f64) -> String {
+        if !v.is_finite() {
+            return String::new();
+        }
+        let p = 10f64.powi(self.exponent);
+        let (m, step) = (v / p, self.step / p);
+        // Values that are zero up to the tick generator's rounding noise print as 0.
+        if m == 0.0 || (step > 0.0 && m.abs() < step * 1e-9) {
+            return "0".into();
+        }
+        let mut decimals = 0usize;
+        if step > 0.0 && step.is_finite() {
+            let e = step.log10().floor() as i32;
+            decimals = (-e).max(0) as usize;
+            // A step like 0.25 needs one digit more than its magnitude suggests.
+            let lead = step / 10f64.powi(e);
+            if (lead - lead.round()).abs() > 1e-6 {
+                decimals += 1;
+            }
+        }
+        let s = format!("{m:.decimals$}", decimals = decimals.min(12));
+        if s.trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
+            "0".into()
+        } else {
+            s
+        }
+    }
+
+    /// `×10ⁿ` to show once next to the axis, or `None` for plain labels.
+    pub fn exponent_label(&self) -> Option<String> {
+        (self.exponent != 0).then(|| format!("×10{}", superscript(self.exponent)))
+    }
 }
 
 /// `(lo, hi)` of all values, padded by `pad` of the span; a zero span is widened so the
@@ -279,6 +276,44 @@ pub(crate) fn text_width(s: &str, px: u32) -> u32 {
     (s.chars().count() as f64 * px as f64 * 0.62).ceil() as u32
 }
 
+/// Writes the shared `×10ⁿ` of scientific axes once: the x one right-aligned under the
+/// x tick labels, the y one just above the top of the y axis (left or right side).
+pub(crate) fn draw_exponents<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    plot: (std::ops::Range<i32>, std::ops::Range<i32>),
+    x: Option<&TickFormat>,
+    y: Option<&TickFormat>,
+    y_on_right: bool,
+    sc: Sc,
+) -> Result<(), String> {
+    // `plot` is in absolute backend pixels; `root` may be a sub-area.
+    let (bx, by) = root.get_base_pixel();
+    let (xr, yr) = (
+        (plot.0.start - bx)..(plot.0.end - bx),
+        (plot.1.start - by)..(plot.1.end - by),
+    );
+    if let Some(e) = x.and_then(TickFormat::exponent_label) {
+        let style = sc.text(TICK_PX).pos(Pos::new(HPos::Right, VPos::Top));
+        root.draw(&Text::new(
+            e,
+            (xr.end, yr.end + sc.i(TICK_PX as i32 + 16)),
+            style,
+        ))
+        .map_err(de)?;
+    }
+    if let Some(e) = y.and_then(TickFormat::exponent_label) {
+        let (h, px) = if y_on_right {
+            (HPos::Right, xr.end + sc.i(60))
+        } else {
+            (HPos::Left, xr.start)
+        };
+        let style = sc.text(TICK_PX).pos(Pos::new(h, VPos::Bottom));
+        root.draw(&Text::new(e, (px, yr.start - sc.i(6)), style))
+            .map_err(de)?;
+    }
+    Ok(())
+}
+
 /// Converts any displayable error to the string the renderer reports.
 pub(crate) fn de<E: Display>(e: E) -> String {
     e.to_string()
@@ -359,18 +394,64 @@ mod tests {
 
     #[test]
     fn ticks_plain_and_scientific() {
-        assert_eq!(format_tick(0.0, 0.5, 2.0), "0");
-        assert_eq!(format_tick(1.5, 0.5, 2.0), "1.5");
-        assert_eq!(format_tick(0.25, 0.25, 2.0), "0.25");
-        assert_eq!(format_tick(200.0, 100.0, 1000.0), "200");
-        assert_eq!(format_tick(2000.0, 1000.0, 1e4), "2000");
-        assert_eq!(format_tick(2e5, 1e5, 1e6), "2×10⁵");
-        assert_eq!(format_tick(1.5e5, 5e4, 2e5), "1.5×10⁵");
-        assert_eq!(format_tick(1e-4, 5e-5, 3e-4), "1×10⁻⁴");
-        assert_eq!(format_tick(1.5e-4, 5e-5, 3e-4), "1.5×10⁻⁴");
-        assert_eq!(format_tick(-3e5, 1e5, 5e5), "-3×10⁵");
-        // Rounding noise of the tick generator must not print as a tiny number.
-        assert_eq!(format_tick(1e-20, 0.1, 1.0), "0");
+        // Plain axes: as many decimals as the step needs.
+        let f = TickFormat {
+            step: 0.5,
+            exponent: 0,
+        };
+        assert_eq!(
+            (f.label(0.0), f.label(1.5), f.label(-2.0)),
+            ("0".into(), "1.5".into(), "-2.0".into())
+        );
+        assert_eq!(
+            TickFormat {
+                step: 0.25,
+                exponent: 0
+            }
+            .label(0.75),
+            "0.75"
+        );
+        assert_eq!(
+            TickFormat {
+                step: 1000.0,
+                exponent: 0
+            }
+            .label(3000.0),
+            "3000"
+        );
+        // Rounding noise of the tick generator must not print as a tiny number or "-0".
+        assert_eq!(f.label(1e-17), "0");
+        assert_eq!(f.label(-1e-17), "0");
+        assert_eq!(f.exponent_label(), None);
+        // Shared exponent: mantissas only.
+        let t = TickFormat {
+            step: 2e-5,
+            exponent: -4,
+        };
+        assert_eq!(
+            (t.label(2e-5), t.label(1.2e-4)),
+            ("0.2".into(), "1.2".into())
+        );
+        assert_eq!(t.exponent_label().as_deref(), Some("×10⁻⁴"));
+        let a = TickFormat {
+            step: 1e5,
+            exponent: 5,
+        };
+        assert_eq!(
+            (a.label(3e5), a.exponent_label().unwrap()),
+            ("3".into(), "×10⁵".into())
+        );
+    }
+
+    #[test]
+    fn tick_format_picks_exponent_from_axis_magnitude() {
+        let t = TickFormat::new(0.0, 2e-4, 10);
+        assert_eq!(t.exponent, -4);
+        // At most 10 ticks on a 2e-4 span: plotters' nice step is 5e-5 (2e-5 would give 11).
+        assert!((t.step - 5e-5).abs() < 1e-12, "step {}", t.step);
+        assert_eq!(TickFormat::new(-500.0, 9000.0, 8).exponent, 0);
+        assert_eq!(TickFormat::new(0.0, 2.5e5, 8).exponent, 5);
+        assert_eq!(TickFormat::new(0.001, 0.002, 8).exponent, 0);
     }
 
     #[test]

@@ -3,12 +3,30 @@
 
 use std::path::{Path, PathBuf};
 
-/// A fresh, empty directory unique to this process and `name`.
-pub fn fresh_dir(name: &str) -> PathBuf {
+/// A fresh, empty directory unique to this process and `name`; removed when dropped,
+/// except after a failure, so the files can be inspected.
+pub struct TestDir(PathBuf);
+
+impl std::ops::Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+pub fn fresh_dir(name: &str) -> TestDir {
     let dir = std::env::temp_dir().join(format!("dem-viz-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create test dir");
-    dir
+    TestDir(dir)
 }
 
 /// Width and height from a PNG's IHDR chunk; panics if the signature or chunk is wrong.
