@@ -132,7 +132,11 @@ fn verlet_energy_error_is_bounded_without_drift() {
         "RK4, same run: first quarter {f4:.3e}, last quarter {l4:.3e} (ratio {:.3})",
         l4 / f4
     );
-    assert!((3.0..=5.0).contains(&(l4 / f4)), "RK4 drift ratio {}", l4 / f4);
+    assert!(
+        (3.0..=5.0).contains(&(l4 / f4)),
+        "RK4 drift ratio {}",
+        l4 / f4
+    );
 }
 
 #[test]

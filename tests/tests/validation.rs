@@ -302,7 +302,7 @@ fn check_blow_up<I: dem_core::Integrator>(integrator: I, energy_every: u64) {
             time,
         } => {
             assert!(step >= 1 && particle < n && time > 0.0);
-            assert!(quantity == "position" || quantity == "velocity");
+            assert!(["position", "velocity", "force"].contains(&quantity));
             assert_eq!(step, sim.steps());
             // The run stopped at the first non-finite step: the step before was observed, not this one.
             assert_eq!(watch.last_step, step - 1);
@@ -335,4 +335,81 @@ fn blow_up_stops_the_run() {
         check_blow_up(VelocityVerlet::new(), every);
         check_blow_up(RungeKutta4::new(), every);
     }
+}
+
+/// The same pair (bonded Hertz, 1 % pre-compression, a small transverse velocity too) over a sweep
+/// of time steps: whatever the path to overflow, no observer is shown a non-finite value. Before
+/// `Simulation` checked the observed forces, RK4 showed NaN forces at a finite state far out in
+/// the blow-up for about 40 % of these steps (positions ~1e160 overflow `|Δx|²` in the kernel).
+#[test]
+fn blow_up_sweep_never_shows_observers_non_finite_values() {
+    for rk4 in [false, true] {
+        for j in 0..120 {
+            let dt = 1e-4 * 1.03f64.powi(j);
+            let s = Body::sphere(R, steel()).unwrap();
+            let mut b = SystemBuilder::new();
+            b.add_particle(s, Vec2::zeros(), Vec2::new(0.1, 0.03), 0)
+                .unwrap();
+            b.add_particle(s, Vec2::new(1.99 * R, 0.0), Vec2::zeros(), 0)
+                .unwrap();
+            b.add_contacts(Hertz, &[[0, 1]]).unwrap();
+            let (state, model) = b.build();
+            let checks = Checks {
+                finite_every: 1,
+                energy_every: 0,
+                energy_tolerance: 1e-2,
+            };
+            let mut watch = Watchdog::default();
+            let err = if rk4 {
+                Simulation::new(state, model, RungeKutta4::new(), dt)
+                    .unwrap()
+                    .with_checks(checks)
+                    .unwrap()
+                    .run(100_000, &mut watch)
+            } else {
+                Simulation::new(state, model, VelocityVerlet::new(), dt)
+                    .unwrap()
+                    .with_checks(checks)
+                    .unwrap()
+                    .run(100_000, &mut watch)
+            }
+            .unwrap_err();
+            assert!(
+                matches!(err, DemError::NonFiniteState { particle, .. } if particle < 2),
+                "{err}"
+            );
+            assert!(
+                !watch.saw_non_finite,
+                "rk4 = {rk4}, dt = {dt:e}: observer saw non-finite"
+            );
+        }
+    }
+}
+
+#[test]
+fn finite_state_with_non_finite_forces_is_not_observed() {
+    // Finite positions 1e200 apart: |Δx|² overflows, and the bonded law's force is NaN.
+    let s = Body::sphere(R, steel()).unwrap();
+    let mut b = SystemBuilder::new();
+    b.add_particle(s, Vec2::zeros(), Vec2::zeros(), 0).unwrap();
+    b.add_particle(s, Vec2::new(1e200, 0.0), Vec2::zeros(), 0)
+        .unwrap();
+    b.add_contacts(Hertz, &[[0, 1]]).unwrap();
+    let (state, model) = b.build();
+    let mut sim = Simulation::new(state, model, RungeKutta4::new(), 1e-7).unwrap();
+    let mut watch = Watchdog::default();
+    let err = sim.run(10, &mut watch).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            DemError::NonFiniteState {
+                step: 0,
+                quantity: "force",
+                particle: 0,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert_eq!(watch.seen, 0);
 }

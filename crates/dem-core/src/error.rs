@@ -72,7 +72,8 @@ pub enum DemError {
         time: f64,
         /// The first offending particle.
         particle: usize,
-        /// `"position"` or `"velocity"`.
+        /// `"position"` or `"velocity"`, or `"force"` when the state is finite but the forces at it
+        /// are not (found before an observer would be shown them).
         quantity: &'static str,
     },
     /// Total energy grew past the tolerance during a run.

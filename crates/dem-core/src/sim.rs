@@ -227,12 +227,12 @@ impl<I: Integrator> Simulation<I> {
             self.check_energy()?;
         }
         if self.steps == 0 && observer.wants(0) {
-            self.observe(observer);
+            self.observe(observer)?;
         }
         for _ in 0..n_steps {
             self.step()?;
             if observer.wants(self.steps) {
-                self.observe(observer);
+                self.observe(observer)?;
             }
         }
         self.stats.steps = self.steps;
@@ -252,9 +252,24 @@ impl<I: Integrator> Simulation<I> {
         self.run(remaining.max(0.0) as u64, observer)
     }
 
-    fn observe<O: Observer + ?Sized>(&mut self, observer: &mut O) {
+    /// Shows the observer the state and the forces at it, unless a force is not finite: a
+    /// finite state far out in a blow-up can still overflow the force kernel (and RK4 never
+    /// evaluates the forces at the state it steps to), so the forces are checked here too.
+    fn observe<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Result<()> {
         let forces = self.integrator.current_forces(&self.model, &self.state);
+        if let Some(particle) = forces
+            .iter()
+            .position(|f| !(f.x.is_finite() && f.y.is_finite()))
+        {
+            return Err(DemError::NonFiniteState {
+                step: self.steps,
+                time: self.state.time(),
+                particle,
+                quantity: "force",
+            });
+        }
         observer.observe(self.steps, &self.state, forces, &self.model);
+        Ok(())
     }
 
     /// Gives back the state and the model.
