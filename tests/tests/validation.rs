@@ -413,3 +413,24 @@ fn finite_state_with_non_finite_forces_is_not_observed() {
     );
     assert_eq!(watch.seen, 0);
 }
+
+#[test]
+fn a_rejected_contact_list_leaves_the_builder_unchanged() {
+    // The second list is refused (it repeats (0, 1) of the first); its other pair (1, 2) must not
+    // count as added, so that the corrected list is then accepted.
+    let mut b = three_spheres();
+    b.add_contacts(TensionCutoff(Hertz), &[[0, 1]]).unwrap();
+    assert!(matches!(
+        b.add_contacts(TensionCutoff(Hertz), &[[1, 2], [1, 0]]),
+        Err(DemError::DuplicateContact { a: 1, b: 0 })
+    ));
+    b.add_contacts(TensionCutoff(Hertz), &[[1, 2]]).unwrap();
+    let (_, model) = b.build();
+    assert_eq!(model.terms().len(), 2);
+    let pairs: Vec<_> = model
+        .terms()
+        .iter()
+        .flat_map(|t| t.contact_pairs())
+        .collect();
+    assert_eq!(pairs, vec![[0, 1], [1, 2]]);
+}

@@ -115,11 +115,16 @@ impl SystemBuilder {
     /// duplicates, within this list and against every list added before.
     pub fn add_contacts<C: Contact>(&mut self, law: C, pairs: &[[usize; 2]]) -> Result<()> {
         let list = ContactList::new(law, &self.bodies, pairs)?;
-        for &[a, b] in pairs {
-            if !self.pairs_seen.insert((a.min(b), a.max(b))) {
-                return Err(DemError::DuplicateContact { a, b });
-            }
+        // Check against the earlier lists before recording anything, so that a refused list
+        // leaves the builder as it was (duplicates within the list were caught above).
+        if let Some(&[a, b]) = pairs
+            .iter()
+            .find(|&&[a, b]| self.pairs_seen.contains(&(a.min(b), a.max(b))))
+        {
+            return Err(DemError::DuplicateContact { a, b });
         }
+        self.pairs_seen
+            .extend(pairs.iter().map(|&[a, b]| (a.min(b), a.max(b))));
         self.model.push(Box::new(list));
         Ok(())
     }
