@@ -292,3 +292,24 @@ fn sphere_cylinder_tends_to_sphere_on_flat() {
     let k = k_sphere_cylinder(e_star, R, R * 1e9).unwrap();
     assert!((k / flat - 1.0).abs() < 1e-8);
 }
+
+proptest! {
+    #![proptest_config(proptest_config(128, "proptest-regressions/contact_laws.txt"))]
+
+    /// For random (disordered) radii, the library's per-contact `k_cs` and eccentricity match the
+    /// independent AGM computation to 1e-9 relative.
+    #[test]
+    fn sphere_cylinder_k_matches_independent_computation(
+        rs in 1e-3..5e-2f64, ratio in 0.02..20.0f64, log_e in 8.0..12.0f64
+    ) {
+        let rc = rs * ratio;
+        let e_star = 10f64.powf(log_e);
+        let k = k_sphere_cylinder(e_star, rs, rc).unwrap();
+        let e = sphere_cylinder_eccentricity(rs, rc).unwrap();
+        let (e_ind, k_ind) = independent_k_cs(e_star, rs, rc);
+        prop_assert!(((k - k_ind) / k_ind).abs() < 1e-9, "k {k:e} vs {k_ind:e}");
+        prop_assert!((e - e_ind).abs() < 1e-9, "e {e} vs {e_ind}");
+        // A curved cylinder is softer than a flat (its equivalent radius is smaller).
+        prop_assert!(k < k_sphere_flat(e_star, rs));
+    }
+}
