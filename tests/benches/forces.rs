@@ -119,7 +119,12 @@ fn bench_forces(c: &mut Criterion, cases: &[Case]) {
                         );
                     }
                     let e = t.elapsed();
-                    record(&format!("eval_forces/{id}"), &case.scene, 1, per_iter(e, iters));
+                    record(
+                        &format!("eval_forces/{id}"),
+                        &case.scene,
+                        1,
+                        per_iter(e, iters),
+                    );
                     e
                 })
             });

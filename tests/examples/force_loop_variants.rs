@@ -68,7 +68,11 @@ fn v2_branchless(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
 /// Branch-free and unchecked, the cut-off written as a `max` (the force law inlined).
 fn v3_branchless_unchecked(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
     let n = pos.len().min(out.len());
-    assert!(l.pairs().iter().all(|&[a, b]| (a as usize) < n && (b as usize) < n));
+    assert!(
+        l.pairs()
+            .iter()
+            .all(|&[a, b]| (a as usize) < n && (b as usize) < n)
+    );
     for ((&[a, b], &dc), p) in l.pairs().iter().zip(l.contact_distances()).zip(l.params()) {
         let (a, b) = (a as usize, b as usize);
         // SAFETY: all indices checked above.
@@ -103,7 +107,11 @@ fn v4_sq_skip(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
 /// Squared-distance early out, unchecked.
 fn v5_sq_skip_unchecked(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
     let n = pos.len().min(out.len());
-    assert!(l.pairs().iter().all(|&[a, b]| (a as usize) < n && (b as usize) < n));
+    assert!(
+        l.pairs()
+            .iter()
+            .all(|&[a, b]| (a as usize) < n && (b as usize) < n)
+    );
     for ((&[a, b], &dc), p) in l.pairs().iter().zip(l.contact_distances()).zip(l.params()) {
         let (a, b) = (a as usize, b as usize);
         // SAFETY: all indices checked above.
@@ -125,7 +133,11 @@ fn v5_sq_skip_unchecked(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
 /// Plain x/y pairs instead of nalgebra arithmetic (same memory), branch-free, unchecked.
 fn v6_scalar(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
     let n = pos.len().min(out.len());
-    assert!(l.pairs().iter().all(|&[a, b]| (a as usize) < n && (b as usize) < n));
+    assert!(
+        l.pairs()
+            .iter()
+            .all(|&[a, b]| (a as usize) < n && (b as usize) < n)
+    );
     for ((&[a, b], &dc), p) in l.pairs().iter().zip(l.contact_distances()).zip(l.params()) {
         let (a, b) = (a as usize, b as usize);
         // SAFETY: all indices checked above.
@@ -291,7 +303,11 @@ fn v12_compact(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
 fn v13_compact_unchecked(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
     const B: usize = 128;
     let n = pos.len().min(out.len());
-    assert!(l.pairs().iter().all(|&[a, b]| (a as usize) < n && (b as usize) < n));
+    assert!(
+        l.pairs()
+            .iter()
+            .all(|&[a, b]| (a as usize) < n && (b as usize) < n)
+    );
     let mut idx = [0u32; B];
     let mut dv = [Vec2::zeros(); B];
     let pairs = l.pairs();
@@ -315,7 +331,9 @@ fn v13_compact_unchecked(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
                 let c = *idx.get_unchecked(j) as usize;
                 let d = *dv.get_unchecked(j);
                 let dist = d.norm_squared().sqrt();
-                let f = l.law().force(prm.get_unchecked(c), *dcs.get_unchecked(c) - dist);
+                let f = l
+                    .law()
+                    .force(prm.get_unchecked(c), *dcs.get_unchecked(c) - dist);
                 let fv = d * (f / dist);
                 let [a, b] = *pairs.get_unchecked(c);
                 *out.get_unchecked_mut(a as usize) -= fv;
@@ -366,7 +384,10 @@ fn run_steps(name: &str, scene: &Scene, steps: u64, dt: f64, rounds: usize) {
             ke[i] = st.kinetic_energy();
         }
     }
-    println!("{name}: {steps} Verlet steps of {dt:e} s from t = 0, {} particles", scene.particles());
+    println!(
+        "{name}: {steps} Verlet steps of {dt:e} s from t = 0, {} particles",
+        scene.particles()
+    );
     for (((vname, _), t), e) in variants.iter().zip(times.iter_mut()).zip(&ke) {
         t.sort_by(f64::total_cmp);
         let med = t[t.len() / 2];
@@ -379,8 +400,113 @@ fn run_steps(name: &str, scene: &Scene, steps: u64, dt: f64, rounds: usize) {
     }
 }
 
+/// The finiteness test as a non-short-circuit fold (vectorisable), for comparison with
+/// `State::first_non_finite` (an early-exit scan).
+fn all_finite_fold(state: &State) -> bool {
+    let f = |acc: bool, v: &Vec2| acc & v.x.is_finite() & v.y.is_finite();
+    state.pos().iter().fold(true, f) & state.vel().iter().fold(true, f)
+}
+
+/// Per-step costs besides the force loop, on the mid-wave lattice.
+/// `x·0` is 0 for finite x and NaN otherwise; four independent sums of those stay exactly 0
+/// while everything is finite (no overflow possible), so the loop vectorises without reordering.
+fn all_finite_zero_sum(state: &State) -> bool {
+    let mut acc = [0.0f64; 4];
+    for xs in [state.pos(), state.vel()] {
+        let mut it = xs.chunks_exact(2);
+        for c in &mut it {
+            acc[0] += c[0].x * 0.0;
+            acc[1] += c[0].y * 0.0;
+            acc[2] += c[1].x * 0.0;
+            acc[3] += c[1].y * 0.0;
+        }
+        for v in it.remainder() {
+            acc[0] += v.x * 0.0;
+            acc[1] += v.y * 0.0;
+        }
+    }
+    (acc[0] + acc[1] + acc[2] + acc[3]) == 0.0
+}
+
+/// Exponent bits all ones ⇔ inf or NaN; an integer OR-reduction.
+fn all_finite_bits(state: &State) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    let mut acc = 0u64;
+    for xs in [state.pos(), state.vel()] {
+        for v in xs {
+            acc |=
+                u64::from((v.x.to_bits() & EXP) == EXP) | u64::from((v.y.to_bits() & EXP) == EXP);
+        }
+    }
+    acc == 0
+}
+
+fn run_checks(scene: &Scene, state: &State, rounds: usize) {
+    let reps = 200;
+    let mut t_scan = Vec::new();
+    let mut t_fold = Vec::new();
+    let mut t_energy = Vec::new();
+    let mut t_eval = Vec::new();
+    let mut t_zero = Vec::new();
+    let mut t_bits = Vec::new();
+    let mut out = vec![Vec2::zeros(); state.len()];
+    for _ in 0..rounds {
+        let t = Instant::now();
+        for _ in 0..reps {
+            black_box(black_box(state).first_non_finite());
+        }
+        t_scan.push(t.elapsed().as_nanos() as f64 / reps as f64);
+        let t = Instant::now();
+        for _ in 0..reps {
+            black_box(all_finite_fold(black_box(state)));
+        }
+        t_fold.push(t.elapsed().as_nanos() as f64 / reps as f64);
+        let t = Instant::now();
+        for _ in 0..reps {
+            black_box(all_finite_zero_sum(black_box(state)));
+        }
+        t_zero.push(t.elapsed().as_nanos() as f64 / reps as f64);
+        let t = Instant::now();
+        for _ in 0..reps {
+            black_box(all_finite_bits(black_box(state)));
+        }
+        t_bits.push(t.elapsed().as_nanos() as f64 / reps as f64);
+        let t = Instant::now();
+        for _ in 0..reps / 10 {
+            black_box(scene.model.total_energy(black_box(state)));
+        }
+        t_energy.push(t.elapsed().as_nanos() as f64 / (reps / 10) as f64);
+        let t = Instant::now();
+        for _ in 0..reps / 10 {
+            scene
+                .model
+                .eval_forces(0.0, state.pos(), state.vel(), black_box(&mut out));
+        }
+        t_eval.push(t.elapsed().as_nanos() as f64 / (reps / 10) as f64);
+    }
+    println!("checks on a mid-wave state, {} particles:", state.len());
+    for (name, t) in [
+        ("State::first_non_finite (scan)", &mut t_scan),
+        ("fold is_finite (vectorised)", &mut t_fold),
+        ("zero-sum x*0 (4 lanes)", &mut t_zero),
+        ("exponent bits OR", &mut t_bits),
+        ("ForceModel::total_energy", &mut t_energy),
+        ("ForceModel::eval_forces", &mut t_eval),
+    ] {
+        t.sort_by(f64::total_cmp);
+        println!(
+            "  {name:<32} median {:>9.2} µs  min {:>9.2} µs  {:>6.3} ns/particle",
+            t[t.len() / 2] * 1e-3,
+            t[0] * 1e-3,
+            t[t.len() / 2] / state.len() as f64
+        );
+    }
+}
+
 fn library(scene: &Scene, pos: &[Vec2], out: &mut [Vec2]) {
-    scene.model.eval_forces(0.0, pos, &vec![Vec2::zeros(); pos.len()], out);
+    scene
+        .model
+        .eval_forces(0.0, pos, &vec![Vec2::zeros(); pos.len()], out);
 }
 
 fn max_rel_diff(a: &[Vec2], b: &[Vec2]) -> f64 {
@@ -470,6 +596,10 @@ fn main() {
     let cwave = advanced(&crystal, 1500, 1e-7);
     let lattice = perf(100);
     let lwave = advanced(&lattice, 2500, 1e-6);
+    if std::env::args().nth(2).as_deref() == Some("checks") {
+        run_checks(&lattice, &lwave, rounds);
+        return;
+    }
     if std::env::args().nth(2).as_deref() == Some("steps") {
         run_steps("crystal20", &crystal, 2000, 1e-6, rounds);
         run_steps("lattice100", &lattice, 2000, 1e-6, rounds);

@@ -65,6 +65,10 @@ impl<C: Contact> Contact for TensionCutoff<C> {
     fn contact_distance(&self, a: &Body, b: &Body) -> f64 {
         self.0.contact_distance(a, b)
     }
+    /// Force and energy are zero for `δ ≤ 0` by construction.
+    fn compressive_only(&self) -> bool {
+        true
+    }
     #[inline(always)]
     fn force(&self, p: &C::Params, overlap: f64) -> f64 {
         if overlap > 0.0 {

@@ -35,6 +35,16 @@ pub trait Contact: Clone + Send + Sync + Debug + 'static {
 
     /// Tangent stiffness `dF/dδ` at `overlap`, N/m (for choosing time steps).
     fn stiffness(&self, params: &Self::Params, overlap: f64) -> f64;
+
+    /// True when [`Contact::force`] and [`Contact::energy`] are exactly zero for every
+    /// `overlap ≤ 0` (a law that only pushes, e.g. behind a tension cut-off).
+    ///
+    /// A [`ContactList`] of such a law skips separated pairs by comparing the squared centre
+    /// distance with the squared contact distance, before any square root; the forces are the
+    /// same to the bit. The default, `false`, is always correct.
+    fn compressive_only(&self) -> bool {
+        false
+    }
 }
 
 /// A fixed list of pair contacts, all governed by one law: the hot loop of a lattice simulation.
@@ -47,6 +57,9 @@ pub struct ContactList<C: Contact> {
     pairs: Vec<[u32; 2]>,
     contact_distance: Vec<f64>,
     params: Vec<C::Params>,
+    /// The law is compressive only and every squared contact distance is a normal number, so
+    /// `|d|² ≥ d_c²` proves `δ ≤ 0` (see [`ContactList::for_each_force`]).
+    skip_separated: bool,
 }
 
 impl<C: Contact> ContactList<C> {
@@ -66,6 +79,7 @@ impl<C: Contact> ContactList<C> {
             pairs: Vec::with_capacity(pairs.len()),
             contact_distance: Vec::with_capacity(pairs.len()),
             params: Vec::with_capacity(pairs.len()),
+            skip_separated: false,
         };
         let mut seen = std::collections::HashSet::with_capacity(pairs.len());
         for (c, &[a, b]) in pairs.iter().enumerate() {
@@ -100,6 +114,9 @@ impl<C: Contact> ContactList<C> {
             out.contact_distance.push(d);
             out.pairs.push([a as u32, b as u32]);
         }
+        // d_c² must neither underflow (the test would then skip touching pairs) nor overflow.
+        out.skip_separated =
+            out.law.compressive_only() && out.contact_distance.iter().all(|&d| (d * d).is_normal());
         Ok(out)
     }
 
@@ -136,8 +153,29 @@ impl<C: Contact> ContactList<C> {
     }
 
     /// Calls `visit(a, b, force_on_b)` for every contact carrying a non-zero force.
+    ///
+    /// For a compressive-only law ([`Contact::compressive_only`]) a pair is skipped as soon as
+    /// `|d|² ≥ fl(d_c²)`, before the square root of the distance: most contacts of a crystal are
+    /// open or just touching ahead of a wave, and this early, cheap branch was measured to be
+    /// faster than both the plain loop and a branch-free one (`tests/examples/force_loop_variants.rs`).
+    /// The skip changes no result: the square root is correctly rounded and monotone, and
+    /// `√fl(x²) = |x|` in binary floating point, so `|d|² ≥ fl(d_c²)` implies that the computed
+    /// distance is `≥ d_c`, hence `δ ≤ 0` and a zero force, exactly as the full evaluation gives.
     #[inline]
-    pub fn for_each_force(&self, pos: &[Vec2], mut visit: impl FnMut(usize, usize, Vec2)) {
+    pub fn for_each_force(&self, pos: &[Vec2], visit: impl FnMut(usize, usize, Vec2)) {
+        if self.skip_separated {
+            self.for_each_force_impl::<true>(pos, visit);
+        } else {
+            self.for_each_force_impl::<false>(pos, visit);
+        }
+    }
+
+    #[inline(always)]
+    fn for_each_force_impl<const SKIP: bool>(
+        &self,
+        pos: &[Vec2],
+        mut visit: impl FnMut(usize, usize, Vec2),
+    ) {
         for ((&[a, b], &dc), p) in self
             .pairs
             .iter()
@@ -147,6 +185,10 @@ impl<C: Contact> ContactList<C> {
             let (a, b) = (a as usize, b as usize);
             let d = pos[b] - pos[a];
             let dist_sq = d.norm_squared();
+            // A NaN distance fails this test and goes on to the full evaluation (NaN out).
+            if SKIP && dist_sq >= dc * dc {
+                continue;
+            }
             // Only one sqrt per contact for the distance; the law adds its own for δ^{3/2}.
             let dist = dist_sq.sqrt();
             let f = self.law.force(p, dc - dist);
@@ -170,8 +212,21 @@ impl<C: Contact> ForceTerm for ContactList<C> {
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {
-        (0..self.len())
-            .map(|c| self.law.energy(&self.params[c], self.overlap(c, pos)))
+        let skip = self.skip_separated;
+        self.pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+            .map(|((&[a, b], &dc), p)| {
+                let dist_sq = (pos[b as usize] - pos[a as usize]).norm_squared();
+                // Same exact skip as in `for_each_force`: the energy of a compressive-only law
+                // is zero at δ ≤ 0.
+                if skip && dist_sq >= dc * dc {
+                    0.0
+                } else {
+                    self.law.energy(p, dc - dist_sq.sqrt())
+                }
+            })
             .sum()
     }
 
@@ -338,5 +393,117 @@ impl<C: Contact> ForceTerm for WallList<C> {
 
     fn as_any(&self) -> &dyn std::any::Any {
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ForceTerm, Material};
+
+    /// A compressive Hertz law whose `compressive_only` flag can be turned off, to compare the
+    /// loop with the squared-distance skip against the full evaluation of every pair.
+    #[derive(Debug, Clone)]
+    struct CutHertz {
+        skip: bool,
+    }
+
+    impl Contact for CutHertz {
+        type Params = f64;
+        fn name(&self) -> &'static str {
+            "cut hertz"
+        }
+        fn pair_params(&self, _: &Body, _: &Body) -> Result<f64> {
+            Ok(1e10)
+        }
+        fn force(&self, k: &f64, o: f64) -> f64 {
+            if o > 0.0 { k * o * o.sqrt() } else { 0.0 }
+        }
+        fn energy(&self, k: &f64, o: f64) -> f64 {
+            if o > 0.0 {
+                0.4 * k * o * o * o.sqrt()
+            } else {
+                0.0
+            }
+        }
+        fn stiffness(&self, k: &f64, o: f64) -> f64 {
+            if o > 0.0 { 1.5 * k * o.sqrt() } else { 0.0 }
+        }
+        fn compressive_only(&self) -> bool {
+            self.skip
+        }
+    }
+
+    /// The skip gives the same forces and energy to the bit, in particular for pairs at exactly
+    /// the contact distance and one or two ulps either side of it (where `|d|² ≥ fl(d_c²)` and
+    /// `dist ≥ d_c` must agree), and for random overlaps and gaps of either sign.
+    #[test]
+    fn squared_distance_skip_is_exact() {
+        let m = Material::new(8000.0, 193e9, 0.3).unwrap();
+        let mut bodies = Vec::new();
+        let mut pos = Vec::new();
+        let mut pairs = Vec::new();
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for c in 0..4000 {
+            let (ra, rb) = (0.005 + 0.01 * uniform(), 0.002 + 0.01 * uniform());
+            let dc = ra + rb;
+            let angle = std::f64::consts::TAU * uniform();
+            let dist = match c % 4 {
+                // exactly touching, then a few ulps inside and outside
+                0 => dc,
+                1 => f64::from_bits(dc.to_bits() + 1 + (c as u64 / 4) % 2),
+                2 => f64::from_bits(dc.to_bits() - 1 - (c as u64 / 4) % 2),
+                _ => dc * (1.0 + 1e-4 * (2.0 * uniform() - 1.0)),
+            };
+            let pa = Vec2::new(uniform(), uniform());
+            let pb = pa + Vec2::new(angle.cos(), angle.sin()) * dist;
+            bodies.push(Body::sphere(ra, m).unwrap());
+            bodies.push(Body::sphere(rb, m).unwrap());
+            pos.extend([pa, pb]);
+            pairs.push([2 * c, 2 * c + 1]);
+        }
+        let fast = ContactList::new(CutHertz { skip: true }, &bodies, &pairs).unwrap();
+        let full = ContactList::new(CutHertz { skip: false }, &bodies, &pairs).unwrap();
+        assert!(fast.skip_separated && !full.skip_separated);
+        let vel = vec![Vec2::zeros(); pos.len()];
+        let (mut f1, mut f2) = (
+            vec![Vec2::zeros(); pos.len()],
+            vec![Vec2::zeros(); pos.len()],
+        );
+        fast.accumulate(0.0, &pos, &vel, &mut f1);
+        full.accumulate(0.0, &pos, &vel, &mut f2);
+        let touching = f2.iter().filter(|f| f.norm() > 0.0).count();
+        assert!(
+            touching > 2000 && touching < 6000,
+            "{touching} particles with a force"
+        );
+        for (a, b) in f1.iter().zip(&f2) {
+            assert_eq!(
+                (a.x.to_bits(), a.y.to_bits()),
+                (b.x.to_bits(), b.y.to_bits())
+            );
+        }
+        assert_eq!(
+            fast.potential_energy(&pos).to_bits(),
+            full.potential_energy(&pos).to_bits()
+        );
+        // A NaN position is not skipped either: both loops hand it to the law alike.
+        pos[0].x = f64::NAN;
+        f1.fill(Vec2::zeros());
+        f2.fill(Vec2::zeros());
+        fast.accumulate(0.0, &pos, &vel, &mut f1);
+        full.accumulate(0.0, &pos, &vel, &mut f2);
+        for (a, b) in f1.iter().zip(&f2) {
+            assert_eq!(
+                (a.x.to_bits(), a.y.to_bits()),
+                (b.x.to_bits(), b.y.to_bits())
+            );
+        }
     }
 }

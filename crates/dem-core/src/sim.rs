@@ -57,6 +57,28 @@ fn validate_dt(dt: f64) -> Result<f64> {
     }
 }
 
+/// True when every position and velocity is finite. `x·0` is ±0 for finite `x` and NaN for
+/// ±∞ or NaN, and sums of zeros stay exactly zero (they cannot overflow), so the test needs no
+/// early exit and four independent sums let it vectorise: about half the time of the exact scan
+/// [`State::first_non_finite`], which then only runs to name the first bad particle.
+fn all_finite(state: &State) -> bool {
+    let mut acc = [0.0f64; 4];
+    for xs in [state.pos(), state.vel()] {
+        let mut pairs = xs.chunks_exact(2);
+        for c in &mut pairs {
+            acc[0] += c[0].x * 0.0;
+            acc[1] += c[0].y * 0.0;
+            acc[2] += c[1].x * 0.0;
+            acc[3] += c[1].y * 0.0;
+        }
+        for v in pairs.remainder() {
+            acc[0] += v.x * 0.0;
+            acc[1] += v.y * 0.0;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
+}
+
 impl<I: Integrator> Simulation<I> {
     /// A simulation with default [`Checks`]. Fails if `dt` is not finite and positive.
     pub fn new(state: State, model: ForceModel, integrator: I, dt: f64) -> Result<Self> {
@@ -170,6 +192,7 @@ impl<I: Integrator> Simulation<I> {
         let s = self.steps;
         if self.checks.finite_every > 0
             && s.is_multiple_of(self.checks.finite_every)
+            && !all_finite(&self.state)
             && let Some((particle, quantity)) = self.state.first_non_finite()
         {
             return Err(DemError::NonFiniteState {
@@ -275,5 +298,39 @@ impl<I: Integrator> Simulation<I> {
     /// Gives back the state and the model.
     pub fn into_parts(self) -> (State, ForceModel, I) {
         (self.state, self.model, self.integrator)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+    use crate::{Body, Material, SystemBuilder, Vec2};
+
+    /// The fast test agrees with the exact scan for every placement of ±∞ and NaN (even and odd
+    /// particle, x and y, position and velocity, the unpaired last particle).
+    #[test]
+    fn all_finite_agrees_with_the_scan() {
+        let m = Material::new(8000.0, 193e9, 0.3).unwrap();
+        for n in [1usize, 2, 5] {
+            let mut b = SystemBuilder::new();
+            for i in 0..n {
+                let p = Vec2::new(i as f64, 1e300);
+                b.add_particle(Body::sphere(0.1, m).unwrap(), p, Vec2::new(-1e300, 0.0), 0)
+                    .unwrap();
+            }
+            let (state, _) = b.build();
+            assert!(all_finite(&state) && state.first_non_finite().is_none());
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                for i in 0..n {
+                    for k in 0..4 {
+                        let mut s = state.clone();
+                        let v = if k < 2 { &mut s.pos[i] } else { &mut s.vel[i] };
+                        v[k % 2] = bad;
+                        assert!(!all_finite(&s), "missed {bad} at particle {i}, slot {k}");
+                        assert!(s.first_non_finite().is_some());
+                    }
+                }
+            }
+        }
     }
 }

@@ -141,32 +141,42 @@ impl Integrator for RungeKutta4 {
         let h2 = 0.5 * dt;
         let (time, pos, vel, inv_mass) = state.kinematics_mut();
         let t0 = *time;
+        // Every slice cut to the same length once, so that the indexed loops below carry no
+        // bounds checks (and can vectorise).
+        let n = pos.len();
+        let (vel, inv_mass) = (&mut vel[..n], &inv_mass[..n]);
+        let (f0, xs, vs) = (&self.f0[..n], &mut self.xs[..n], &mut self.vs[..n]);
+        let (fs, sum_x, sum_v) = (
+            &mut self.fs[..n],
+            &mut self.sum_x[..n],
+            &mut self.sum_v[..n],
+        );
         // Stage 1: slopes (v, a(x, v)).
-        for i in 0..pos.len() {
-            let a1 = self.f0[i] * inv_mass[i];
-            self.sum_x[i] = vel[i];
-            self.sum_v[i] = a1;
-            self.xs[i] = pos[i] + vel[i] * h2;
-            self.vs[i] = vel[i] + a1 * h2;
+        for i in 0..n {
+            let a1 = f0[i] * inv_mass[i];
+            sum_x[i] = vel[i];
+            sum_v[i] = a1;
+            xs[i] = pos[i] + vel[i] * h2;
+            vs[i] = vel[i] + a1 * h2;
         }
         // Stages 2 and 3 (weight 2 each); the next stage starts from x + c·h·slope.
         for c in [h2, dt] {
-            f.eval_forces(t0 + h2, &self.xs, &self.vs, &mut self.fs);
-            for i in 0..pos.len() {
-                let kx = self.vs[i];
-                let kv = self.fs[i] * inv_mass[i];
-                self.sum_x[i] += kx * 2.0;
-                self.sum_v[i] += kv * 2.0;
-                self.xs[i] = pos[i] + kx * c;
-                self.vs[i] = vel[i] + kv * c;
+            f.eval_forces(t0 + h2, xs, vs, fs);
+            for i in 0..n {
+                let kx = vs[i];
+                let kv = fs[i] * inv_mass[i];
+                sum_x[i] += kx * 2.0;
+                sum_v[i] += kv * 2.0;
+                xs[i] = pos[i] + kx * c;
+                vs[i] = vel[i] + kv * c;
             }
         }
         // Stage 4.
-        f.eval_forces(t0 + dt, &self.xs, &self.vs, &mut self.fs);
+        f.eval_forces(t0 + dt, xs, vs, fs);
         let h6 = dt / 6.0;
-        for i in 0..pos.len() {
-            pos[i] += (self.sum_x[i] + self.vs[i]) * h6;
-            vel[i] += (self.sum_v[i] + self.fs[i] * inv_mass[i]) * h6;
+        for i in 0..n {
+            pos[i] += (sum_x[i] + vs[i]) * h6;
+            vel[i] += (sum_v[i] + fs[i] * inv_mass[i]) * h6;
         }
         *time = t0 + dt;
         self.f0_valid = false;
