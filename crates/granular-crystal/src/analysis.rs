@@ -201,20 +201,30 @@ mod tests {
     fn parabolic_peak_of_a_sampled_gaussian() {
         // A Gaussian pulse sampled coarsely: the refined peak is far closer than the best sample.
         let t: Vec<f64> = (0..200).map(|i| i as f64 * 1e-6).collect();
-        let m: Vec<f64> = t.iter().map(|&s| 5.0 * (-((s - 1.0037e-4) / 1e-5).powi(2)).exp()).collect();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| 5.0 * (-((s - 1.0037e-4) / 1e-5).powi(2)).exp())
+            .collect();
         let p = leading_pulse(&t, &m).unwrap();
         assert!((p.peak - 5.0).abs() < 5.0 * 1e-4, "{p:?}");
         assert!((p.peak_time - 1.0037e-4).abs() < 2e-8, "{p:?}");
         // Rising edge at 10 %: exp(-u²) = 0.1 → u = √ln10.
         let expect = 1.0037e-4 - 1e-5 * (10f64.ln()).sqrt();
-        assert!((p.arrival_time - expect).abs() < 1e-7, "{} vs {expect}", p.arrival_time);
+        assert!(
+            (p.arrival_time - expect).abs() < 1e-7,
+            "{} vs {expect}",
+            p.arrival_time
+        );
     }
 
     #[test]
     fn small_precursor_is_skipped_and_later_larger_pulse_is_not_leading() {
         let t: Vec<f64> = (0..400).map(|i| i as f64).collect();
         let g = |s: f64, c: f64, a: f64| a * (-((s - c) / 5.0).powi(2)).exp();
-        let m: Vec<f64> = t.iter().map(|&s| g(s, 50.0, 0.2) + g(s, 150.0, 0.8) + g(s, 300.0, 1.0)).collect();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| g(s, 50.0, 0.2) + g(s, 150.0, 0.8) + g(s, 300.0, 1.0))
+            .collect();
         let p = leading_pulse(&t, &m).unwrap();
         assert!((p.peak_time - 150.0).abs() < 0.5, "{p:?}");
     }
@@ -224,10 +234,22 @@ mod tests {
         let col = |f: &dyn Fn(f64) -> f64| -> Vec<f64> {
             (1..=20).map(|y| f((y as f64 - 10.5).abs() - 0.5)).collect()
         };
-        assert_eq!(front_shape(&col(&|d| (-d).exp() * 10.0)).shape, FrontShape::Directional);
-        assert_eq!(front_shape(&col(&|d| 1.0 - 0.1 * d)).shape, FrontShape::Triangular);
-        assert_eq!(front_shape(&col(&|d| 1.0 - 0.02 * d)).shape, FrontShape::Circular);
-        assert_eq!(front_shape(&col(&|d| 1.0 + 0.1 * d)).shape, FrontShape::Squared);
+        assert_eq!(
+            front_shape(&col(&|d| (-d).exp() * 10.0)).shape,
+            FrontShape::Directional
+        );
+        assert_eq!(
+            front_shape(&col(&|d| 1.0 - 0.1 * d)).shape,
+            FrontShape::Triangular
+        );
+        assert_eq!(
+            front_shape(&col(&|d| 1.0 - 0.02 * d)).shape,
+            FrontShape::Circular
+        );
+        assert_eq!(
+            front_shape(&col(&|d| 1.0 + 0.1 * d)).shape,
+            FrontShape::Squared
+        );
         assert!((front_shape(&col(&|d| 1.0 - 0.1 * d)).linearity_r2 - 1.0).abs() < 1e-12);
     }
 }

@@ -60,7 +60,10 @@ pub fn sphere_position(x: usize, y: usize, ny: usize, r: f64) -> Vec2 {
 
 /// Position of the cylinder in cell `(i, j)` (1-based).
 pub fn cylinder_position(i: usize, j: usize, ny: usize, r: f64) -> Vec2 {
-    Vec2::new((2 * i - 1) as f64 * r, (2 * j as i64 - ny as i64) as f64 * r)
+    Vec2::new(
+        (2 * i - 1) as f64 * r,
+        (2 * j as i64 - ny as i64) as f64 * r,
+    )
 }
 
 fn scale(law: &impl Contact<Params = HertzParams>, a: &Body, b: &Body) -> AppResult<ContactScale> {
@@ -83,20 +86,31 @@ pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
         intruders: s.intruders,
     };
     let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
-    let cyl = Body::cylinder(lattice.intruder_radius(), 2.0 * r, s.cylinder).map_err(AppError::Model)?;
+    let cyl =
+        Body::cylinder(lattice.intruder_radius(), 2.0 * r, s.cylinder).map_err(AppError::Model)?;
     let mut b = SystemBuilder::new();
     // Same particle order as `CenteredSquare` (and the LAMMPS peer): spheres column by column,
     // then cylinders, so the lattice's contact list applies unchanged.
     for site_index in 0..lattice.n_spheres() {
         let (x, y) = (site_index / s.ny + 1, site_index % s.ny + 1);
-        b.add_particle(sphere, sphere_position(x, y, s.ny, r), Vec2::zeros(), SPHERE)
-            .map_err(AppError::Model)?;
+        b.add_particle(
+            sphere,
+            sphere_position(x, y, s.ny, r),
+            Vec2::zeros(),
+            SPHERE,
+        )
+        .map_err(AppError::Model)?;
     }
     if s.intruders {
         for i in 1..s.nx {
             for j in 1..s.ny {
-                b.add_particle(cyl, cylinder_position(i, j, s.ny, r), Vec2::zeros(), CYLINDER)
-                    .map_err(AppError::Model)?;
+                b.add_particle(
+                    cyl,
+                    cylinder_position(i, j, s.ny, r),
+                    Vec2::zeros(),
+                    CYLINDER,
+                )
+                .map_err(AppError::Model)?;
             }
         }
     }
@@ -111,7 +125,10 @@ pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
         .map_err(AppError::Model)?;
     let mut pairs = lattice.contacts();
     pairs.push([striker, lattice.sphere_index(1, s.ny / 2).expect("ny >= 2")]);
-    pairs.push([striker, lattice.sphere_index(1, s.ny / 2 + 1).expect("ny >= 2")]);
+    pairs.push([
+        striker,
+        lattice.sphere_index(1, s.ny / 2 + 1).expect("ny >= 2"),
+    ]);
     let law = TensionCutoff(Hertz);
     let bodies = b.bodies().to_vec();
     let mut scales = pairs

@@ -11,12 +11,14 @@
 //! peak strain; for Hertz spheres of diameter `a` this is
 //! `V_s = 0.6802 (2E/(a(1−ν²)))^{1/3} F_m^{1/6} ρ^{−1/2}`, see [`nesterov_speed`].
 use crate::analysis::leading_pulse;
+use crate::assemble::ContactScale;
 use crate::error::{AppError, AppResult, positive};
 use crate::scene::IntegratorKind;
 use crate::timestep::{TimeScales, auto_dt};
-use crate::assemble::ContactScale;
 use dem_contacts::{HertzSphereSphere, TensionCutoff, k_sphere_sphere};
-use dem_core::{Body, Checks, ForceModel, Material, Observer, Simulation, State, SystemBuilder, Vec2};
+use dem_core::{
+    Body, Checks, ForceModel, Material, Observer, Simulation, State, SystemBuilder, Vec2,
+};
 use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet};
 use indicatif::ProgressBar;
 use std::time::Instant;
@@ -50,7 +52,9 @@ impl ChainSpec {
             return Err(AppError::invalid(
                 "--n",
                 self.n,
-                format!("an integer in {MIN_N}..=1000000 (the wave is measured in the middle third)"),
+                format!(
+                    "an integer in {MIN_N}..=1000000 (the wave is measured in the middle third)"
+                ),
             ));
         }
         positive("--striker-velocity", self.velocity, "m/s")?;
@@ -144,7 +148,8 @@ impl Observer for Recorder {
         }
         self.times.push(state.time());
         self.forces.push(f);
-        self.velocities.push(state.vel().iter().map(|v| v.x).collect());
+        self.velocities
+            .push(state.vel().iter().map(|v| v.x).collect());
     }
 }
 
@@ -154,8 +159,13 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let r = spec.radius;
     let body = Body::sphere(r, spec.material).map_err(AppError::Model)?;
     let mut b = SystemBuilder::new();
-    b.add_particle(body, Vec2::new(-2.0 * r, 0.0), Vec2::new(spec.velocity, 0.0), 0)
-        .map_err(AppError::Model)?;
+    b.add_particle(
+        body,
+        Vec2::new(-2.0 * r, 0.0),
+        Vec2::new(spec.velocity, 0.0),
+        0,
+    )
+    .map_err(AppError::Model)?;
     for i in 0..spec.n {
         b.add_particle(body, Vec2::new((2 * i) as f64 * r, 0.0), Vec2::zeros(), 0)
             .map_err(AppError::Model)?;
@@ -165,7 +175,13 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         .map_err(AppError::Model)?;
     let (state, model) = b.build();
     let k = k_sphere_sphere(spec.material.effective_modulus(&spec.material), r, r);
-    let scales = auto_dt(&[ContactScale { k, mu: 0.5 * body.mass }], spec.velocity);
+    let scales = auto_dt(
+        &[ContactScale {
+            k,
+            mu: 0.5 * body.mass,
+        }],
+        spec.velocity,
+    );
     let dt = spec.dt.unwrap_or(scales.dt);
     let c1 = spec.n / 3;
     let c2 = 2 * spec.n / 3;
@@ -194,7 +210,11 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     };
     // A generous cap: the pulse crosses the chain at well over 10 % of the long-wave speed of an
     // impact at this speed.
-    let v_guess = nesterov_speed(&spec.material, 2.0 * r, k * (scales.t_contact_min * spec.velocity / 2.9433).powf(1.5));
+    let v_guess = nesterov_speed(
+        &spec.material,
+        2.0 * r,
+        k * (scales.t_contact_min * spec.velocity / 2.9433).powf(1.5),
+    );
     let cap = 10.0 * (2 * spec.n) as f64 * r / v_guess;
     let cap_steps = (cap / dt).ceil() as u64;
     if let Some(p) = progress {
@@ -203,7 +223,8 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let start = Instant::now();
     let mut total = cap_steps;
     while sim.steps() < total {
-        sim.run(200.min(total - sim.steps()), &mut rec).map_err(AppError::Run)?;
+        sim.run(200.min(total - sim.steps()), &mut rec)
+            .map_err(AppError::Run)?;
         if let Some(p) = progress {
             p.set_position(sim.steps());
         }
@@ -231,9 +252,13 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         })
     };
     let (p1, p2) = (pulse(c1)?, pulse(c2)?);
-    let peaks = (c1..=c2).map(|c| pulse(c).map(|p| p.peak)).collect::<AppResult<Vec<_>>>()?;
+    let peaks = (c1..=c2)
+        .map(|c| pulse(c).map(|p| p.peak))
+        .collect::<AppResult<Vec<_>>>()?;
     let mean = peaks.iter().sum::<f64>() / peaks.len() as f64;
-    let spread = (peaks.iter().cloned().fold(f64::MIN, f64::max) - peaks.iter().cloned().fold(f64::MAX, f64::min)) / mean;
+    let spread = (peaks.iter().cloned().fold(f64::MIN, f64::max)
+        - peaks.iter().cloned().fold(f64::MAX, f64::min))
+        / mean;
     let wave_speed = 2.0 * r * (c2 - c1) as f64 / (p2.peak_time - p1.peak_time);
     Ok(ChainRun {
         spec: spec.clone(),

@@ -3,9 +3,13 @@ use crate::chain::{ChainSpec, run_chain};
 use crate::error::{AppError, AppResult, positive};
 use crate::figures::{TrajectorySink, comparison_figures, crystal_figures};
 use crate::materials::{MaterialTable, default_striker_speed};
-use crate::output::{OutDir, chain_csv, chain_summary, crystal_summary, force_field_csv, sensors_csv};
+use crate::output::{
+    OutDir, chain_csv, chain_summary, crystal_summary, force_field_csv, sensors_csv,
+};
 use crate::runner::{CrystalRun, FrameSink, run_crystal};
-use crate::scene::{IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, parse_sensor, system_names};
+use crate::scene::{
+    IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, parse_sensor, system_names,
+};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -29,7 +33,7 @@ Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failur
 ///
 /// With no subcommand, reproduces the paper's ideal-crystal runs (all four systems) into ./results/.
 #[derive(Debug, Parser)]
-#[command(name = "granular-crystal", version, after_long_help = AFTER_HELP, allow_negative_numbers = true)]
+#[command(name = "granular-crystal", version, after_long_help = AFTER_HELP)]
 pub struct Cli {
     /// No progress bars and no table.
     #[arg(long, short, global = true)]
@@ -50,6 +54,9 @@ pub enum Command {
     Run(RunArgs),
     /// The paper's runs (all four systems) with a table; the default.
     Paper(PaperArgs),
+    /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
+    /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
+    DtCheck,
 }
 
 /// Options of `crystal`.
@@ -62,16 +69,16 @@ pub struct CrystalArgs {
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Time step, s (default: automatic; see below).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// End time, s (default: automatic; see below).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub t_end: Option<f64>,
     /// Output folder (default: results/<system>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Striker speed, m/s (default 0.73 for steel spheres, 0.92 for delrin).
-    #[arg(long, value_name = "M_PER_S")]
+    #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
     pub striker_velocity: Option<f64>,
     /// Columns of spheres (default 20).
     #[arg(long)]
@@ -92,7 +99,12 @@ pub struct CrystalArgs {
     #[arg(long, default_value_t = 1)]
     pub sensor_interval: u64,
     /// Times (s, comma-separated) at which to record the compressive force field.
-    #[arg(long, value_delimiter = ',', value_name = "SECONDS")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "SECONDS",
+        allow_hyphen_values = true
+    )]
     pub field_times: Vec<f64>,
     /// Write an OVITO-readable trajectory: extxyz or lammps.
     #[arg(long, value_name = "FORMAT")]
@@ -115,16 +127,16 @@ pub struct ChainArgs {
     #[arg(long)]
     pub material: String,
     /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin; required otherwise).
-    #[arg(long, value_name = "M_PER_S")]
+    #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
     pub striker_velocity: Option<f64>,
     /// Sphere radius, m.
-    #[arg(long, default_value_t = 19.05e-3 / 2.0)]
+    #[arg(long, default_value_t = 19.05e-3 / 2.0, allow_hyphen_values = true)]
     pub radius: f64,
     /// verlet or rk4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Time step, s (default: automatic).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "results/chain", value_name = "DIR")]
@@ -139,6 +151,9 @@ pub struct RunArgs {
     /// Output folder (default: results/<scene name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Skip the figures (overrides the scene's `output.figures`).
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Options of `paper`.
@@ -171,10 +186,21 @@ where
             let line = text
                 .lines()
                 .map(str::trim)
-                .filter(|l| !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                .filter(|l| {
+                    !l.is_empty()
+                        && !l.starts_with("Usage:")
+                        && !l.starts_with("For more information")
+                })
                 .collect::<Vec<_>>()
                 .join(" ");
-            eprintln!("{}", if line.starts_with("error:") { line } else { format!("error: {line}") });
+            eprintln!(
+                "{}",
+                if line.starts_with("error:") {
+                    line
+                } else {
+                    format!("error: {line}")
+                }
+            );
             return 2;
         }
     };
@@ -190,12 +216,21 @@ where
 fn dispatch(cli: Cli) -> AppResult<()> {
     let quiet = cli.quiet;
     match cli.command {
-        None => paper(&PaperArgs { out: "results".into(), integrator: "verlet".into() }, quiet),
+        None => paper(
+            &PaperArgs {
+                out: "results".into(),
+                integrator: "verlet".into(),
+            },
+            quiet,
+        ),
         Some(Command::Paper(a)) => paper(&a, quiet),
         Some(Command::Crystal(a)) => {
             let scene = crystal_scene(&a)?;
             let resolved = scene.resolve()?;
-            let out = a.out.clone().unwrap_or_else(|| Path::new("results").join(&resolved.name));
+            let out = a
+                .out
+                .clone()
+                .unwrap_or_else(|| Path::new("results").join(&resolved.name));
             let r = run_and_write(&resolved, &out, progress_bar(quiet, None))?;
             if !quiet {
                 print_table(std::slice::from_ref(&r));
@@ -203,9 +238,15 @@ fn dispatch(cli: Cli) -> AppResult<()> {
             Ok(())
         }
         Some(Command::Run(a)) => {
-            let scene = Scene::from_file(&a.scene)?;
+            let mut scene = Scene::from_file(&a.scene)?;
+            if a.no_figures {
+                scene.output.figures = false;
+            }
             let resolved = scene.resolve()?;
-            let out = a.out.clone().unwrap_or_else(|| Path::new("results").join(&resolved.name));
+            let out = a
+                .out
+                .clone()
+                .unwrap_or_else(|| Path::new("results").join(&resolved.name));
             let r = run_and_write(&resolved, &out, progress_bar(quiet, None))?;
             if !quiet {
                 print_table(std::slice::from_ref(&r));
@@ -213,6 +254,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
             Ok(())
         }
         Some(Command::Chain(a)) => chain(&a, quiet),
+        Some(Command::DtCheck) => dt_check(),
     }
 }
 
@@ -237,7 +279,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
         s.lattice.nx = nx;
     }
     if let Some(ny) = a.ny {
-        if !(2..=2000).contains(&ny) || ny % 2 != 0 {
+        if !(2..=2000).contains(&ny) || !ny.is_multiple_of(2) {
             return Err(AppError::invalid("--ny", ny, "an even integer in 2..=2000"));
         }
         s.lattice.ny = ny;
@@ -261,7 +303,11 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
         s.sensors.extra.push(n.clone());
     }
     if s.sensors.extra.is_empty() && !s.sensors.paper {
-        return Err(AppError::invalid("--nx/--ny", "too small", "a lattice holding at least one sensor; add one with --sensor"));
+        return Err(AppError::invalid(
+            "--nx/--ny",
+            "too small",
+            "a lattice holding at least one sensor; add one with --sensor",
+        ));
     }
     if a.boxed {
         s.boundaries.kind = "box".into();
@@ -270,16 +316,28 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
             s.boundaries.wall_material = Some(m.clone());
         }
     } else if a.wall_material.is_some() {
-        return Err(AppError::invalid("--wall-material", "given without --box", "use together with --box"));
+        return Err(AppError::invalid(
+            "--wall-material",
+            "given without --box",
+            "use together with --box",
+        ));
     }
     if a.sensor_interval == 0 {
-        return Err(AppError::invalid("--sensor-interval", 0, "an integer >= 1 (steps)"));
+        return Err(AppError::invalid(
+            "--sensor-interval",
+            0,
+            "an integer >= 1 (steps)",
+        ));
     }
     s.run.sensor_interval = a.sensor_interval;
     if !a.field_times.is_empty() {
         for &t in &a.field_times {
             if !(t.is_finite() && t >= 0.0) {
-                return Err(AppError::invalid("--field-times", t, "finite times >= 0 s"));
+                return Err(AppError::invalid(
+                    "--field-times",
+                    crate::error::num(t),
+                    "finite times >= 0 s",
+                ));
             }
         }
         s.output.force_field_times = Some(a.field_times.clone());
@@ -289,9 +347,16 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
             return Err(AppError::invalid("--trajectory", f, "extxyz, lammps"));
         }
         if a.trajectory_every == 0 {
-            return Err(AppError::invalid("--trajectory-every", 0, "an integer >= 1 (steps)"));
+            return Err(AppError::invalid(
+                "--trajectory-every",
+                0,
+                "an integer >= 1 (steps)",
+            ));
         }
-        s.output.trajectory = Some(TrajectorySpec { format: f.clone(), every: a.trajectory_every });
+        s.output.trajectory = Some(TrajectorySpec {
+            format: f.clone(),
+            every: a.trajectory_every,
+        });
     }
     s.output.figures = !a.no_figures;
     Ok(s)
@@ -323,11 +388,21 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
         Some((format, every)) => {
             // Species and radii of the assembled system (same assembly as the run).
             let a = crate::assemble::assemble(s)?;
-            Some(TrajectorySink::new(&dir, format, every, a.state.species(), a.state.radius())?)
+            Some(TrajectorySink::new(
+                &dir,
+                format,
+                every,
+                a.state.species(),
+                a.state.radius(),
+            )?)
         }
         None => None,
     };
-    let r = run_crystal(s, pb.as_ref(), sink.as_mut().map(|t| t as &mut dyn FrameSink))?;
+    let r = run_crystal(
+        s,
+        pb.as_ref(),
+        sink.as_mut().map(|t| t as &mut dyn FrameSink),
+    )?;
     if let Some(p) = &pb {
         p.finish_and_clear();
     }
@@ -335,7 +410,12 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
         t.finish()?;
     }
     let summary = crystal_summary(&r);
-    dir.write("summary.json", serde_json::to_string_pretty(&summary).expect("serialisable").as_bytes())?;
+    dir.write(
+        "summary.json",
+        serde_json::to_string_pretty(&summary)
+            .expect("serialisable")
+            .as_bytes(),
+    )?;
     dir.write("sensors.csv", sensors_csv(&r).as_bytes())?;
     dir.write("force_field.csv", force_field_csv(&r).as_bytes())?;
     if s.figures {
@@ -392,7 +472,12 @@ pub fn print_table(runs: &[CrystalRun]) {
                 fmt_opt(p.map(|p| p.peak), 1.0, 1),
                 fmt_opt(p.zip(reference).map(|(p, q)| p.peak / q.peak), 1.0, 3),
                 fmt_opt(p.map(|p| p.arrival_time), 1e6, 1),
-                fmt_opt(p.zip(reference).map(|(p, q)| p.arrival_time - q.arrival_time), 1e6, 1),
+                fmt_opt(
+                    p.zip(reference)
+                        .map(|(p, q)| p.arrival_time - q.arrival_time),
+                    1e6,
+                    1
+                ),
             );
         }
     }
@@ -424,7 +509,11 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
     let velocity = match a.striker_velocity {
         Some(v) => positive("--striker-velocity", v, "m/s")?,
         None => default_striker_speed(&name).ok_or_else(|| {
-            AppError::invalid("--striker-velocity", "(missing)", format!("a finite number > 0 m/s; required for material '{name}'"))
+            AppError::invalid(
+                "--striker-velocity",
+                "(missing)",
+                format!("a finite number > 0 m/s; required for material '{name}'"),
+            )
         })?,
     };
     let integrator = IntegratorKind::parse("--integrator", &a.integrator)?;
@@ -447,15 +536,27 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
     if let Some(p) = &pb {
         p.finish_and_clear();
     }
-    dir.write("summary.json", serde_json::to_string_pretty(&chain_summary(&r)).expect("serialisable").as_bytes())?;
+    dir.write(
+        "summary.json",
+        serde_json::to_string_pretty(&chain_summary(&r))
+            .expect("serialisable")
+            .as_bytes(),
+    )?;
     dir.write("chain.csv", chain_csv(&r).as_bytes())?;
     dir.commit()?;
     if !quiet {
         println!(
             "chain of {} {} spheres at {} m/s: wave speed {:.2} m/s between contacts {} and {}, peak force {:.2} N; \
              Nesterov long-wave speed {:.2} m/s (ratio {:.4})",
-            spec.n, spec.material_name, spec.velocity, r.wave_speed, r.contacts[0], r.contacts[1], r.peak_force,
-            r.theory_speed, r.wave_speed / r.theory_speed
+            spec.n,
+            spec.material_name,
+            spec.velocity,
+            r.wave_speed,
+            r.contacts[0],
+            r.contacts[1],
+            r.peak_force,
+            r.theory_speed,
+            r.wave_speed / r.theory_speed
         );
     }
     Ok(())
@@ -464,4 +565,52 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
 /// Names of the systems (for help texts).
 pub fn systems() -> String {
     system_names()
+}
+
+fn dt_check() -> AppResult<()> {
+    let cases: Vec<(&str, IntegratorKind)> = [IntegratorKind::Verlet, IntegratorKind::Rk4]
+        .into_iter()
+        .flat_map(|i| SYSTEMS.iter().map(move |s| (s.0, i)))
+        .collect();
+    let rows = cases
+        .par_iter()
+        .map(|&(name, integrator)| -> AppResult<String> {
+            let mut s = Scene::for_system(name)?.resolve()?;
+            s.integrator = integrator;
+            let coarse = run_crystal(&s, None, None)?;
+            s.dt = Some(0.5 * coarse.dt);
+            s.t_end = Some(coarse.t_end);
+            let fine = run_crystal(&s, None, None)?;
+            let (mut dp, mut da) = (0.0f64, 0.0f64);
+            let mut worst = String::new();
+            for (k, sensor) in s.sensors.iter().enumerate() {
+                if let (Some(a), Some(b)) = (coarse.pulses[k], fine.pulses[k]) {
+                    let rel = ((a.peak - b.peak) / b.peak).abs();
+                    if rel > dp {
+                        dp = rel;
+                        worst = sensor.name.clone();
+                    }
+                    da = da.max(((a.arrival_time - b.arrival_time) / b.arrival_time).abs());
+                }
+            }
+            Ok(format!(
+                "{:<13} {:<7} {:>10.3e} {:>8.4} {:>12.2e} {:>8} {:>12.2e}",
+                name,
+                integrator.name(),
+                coarse.dt,
+                coarse.scales.omega_max * coarse.dt,
+                dp,
+                worst,
+                da
+            ))
+        })
+        .collect::<AppResult<Vec<_>>>()?;
+    println!(
+        "{:<13} {:<7} {:>10} {:>8} {:>12} {:>8} {:>12}",
+        "system", "integr.", "dt (s)", "w_max dt", "max dpeak", "sensor", "max darrival"
+    );
+    for r in rows {
+        println!("{r}");
+    }
+    Ok(())
 }

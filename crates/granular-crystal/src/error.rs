@@ -84,6 +84,16 @@ impl AppError {
 /// Shorthand for results carrying an [`AppError`].
 pub type AppResult<T> = Result<T, AppError>;
 
+/// A number as a user would write it: plain for ordinary magnitudes, exponent form otherwise.
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if v.is_finite() && a != 0.0 && !(1e-3..1e6).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Checks that `value` is finite and > 0.
 pub fn positive(field: &str, value: f64, unit: &str) -> AppResult<f64> {
     if value.is_finite() && value > 0.0 {
@@ -91,7 +101,7 @@ pub fn positive(field: &str, value: f64, unit: &str) -> AppResult<f64> {
     } else {
         Err(AppError::invalid(
             field,
-            value,
+            num(value),
             format!("a finite number > 0 {unit}").trim_end(),
         ))
     }

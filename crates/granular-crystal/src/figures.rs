@@ -24,7 +24,10 @@ fn viz(e: VizError) -> AppError {
 pub const CONFIGS: [(&str, &[&str]); 4] = [
     ("config1", &["X8Y10", "X8Y7", "X8Y14", "X8Y4"]),
     ("config2", &["X8Y10", "X12Y10", "X16Y10", "X8Y11"]),
-    ("config2_delrin_steel", &["X4Y10", "X8Y10", "X12Y10", "X4Y11"]),
+    (
+        "config2_delrin_steel",
+        &["X4Y10", "X8Y10", "X12Y10", "X4Y11"],
+    ),
     ("config3", &["X4Y8", "X6Y6", "X8Y4", "X8Y10"]),
 ];
 
@@ -61,7 +64,10 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
     let sys = &r.scene.name;
     let us: Vec<f64> = r.times.iter().map(|t| t * 1e6).collect();
     for (cfg, names) in CONFIGS {
-        let ks: Vec<(usize, &str)> = names.iter().filter_map(|n| r.sensor(n).map(|k| (k, *n))).collect();
+        let ks: Vec<(usize, &str)> = names
+            .iter()
+            .filter_map(|n| r.sensor(n).map(|k| (k, *n)))
+            .collect();
         if ks.len() < 2 {
             continue;
         }
@@ -69,7 +75,11 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
             let series: Vec<Series> = ks
                 .iter()
                 .map(|&(k, n)| {
-                    let v = if comp == 0 { &r.traces[k].0 } else { &r.traces[k].1 };
+                    let v = if comp == 0 {
+                        &r.traces[k].0
+                    } else {
+                        &r.traces[k].1
+                    };
                     Series::new(n, us.clone(), v.clone())
                 })
                 .collect();
@@ -98,22 +108,54 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
             .collect()
     };
     let col = r.column_x;
-    let x1_line: Vec<(f64, Option<Pulse>)> =
-        r.column.iter().enumerate().map(|(i, p)| ((i + 1) as f64, *p)).collect();
+    let x1_line: Vec<(f64, Option<Pulse>)> = r
+        .column
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((i + 1) as f64, *p))
+        .collect();
     let x1_s = sensors_on(&|x, y| (x == col).then_some(y as f64));
-    let x2_line: Vec<(f64, Option<Pulse>)> =
-        r.row.iter().enumerate().map(|(i, p)| ((i + 1) as f64, *p)).collect();
+    let x2_line: Vec<(f64, Option<Pulse>)> = r
+        .row
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((i + 1) as f64, *p))
+        .collect();
     let x2_s = sensors_on(&|x, y| (y == yc).then_some(x as f64));
-    let x3_line: Vec<(f64, Option<Pulse>)> =
-        r.diagonal.iter().map(|((x, _), p)| (*x as f64, *p)).collect();
+    let x3_line: Vec<(f64, Option<Pulse>)> = r
+        .diagonal
+        .iter()
+        .map(|((x, _), p)| (*x as f64, *p))
+        .collect();
     let x3_s = sensors_on(&|x, y| (x + y == yc + 2).then_some(x as f64));
     let profiles = [
-        ("peaks_x1", x1_line, x1_s, format!("row Y along X1 (column X{col})"), "X1"),
-        ("peaks_x2", x2_line, x2_s, format!("column X along X2 (row Y{yc})"), "X2"),
-        ("peaks_x3", x3_line, x3_s, format!("column X along X3 (45° line X + Y = {})", yc + 2), "X3"),
+        (
+            "peaks_x1",
+            x1_line,
+            x1_s,
+            format!("row Y along X1 (column X{col})"),
+            "X1",
+        ),
+        (
+            "peaks_x2",
+            x2_line,
+            x2_s,
+            format!("column X along X2 (row Y{yc})"),
+            "X2",
+        ),
+        (
+            "peaks_x3",
+            x3_line,
+            x3_s,
+            format!("column X along X3 (45° line X + Y = {})", yc + 2),
+            "X3",
+        ),
     ];
     for (stem, line, sens, xlabel, name) in profiles {
         let mut series = vec![peaks_series("every sphere on the line", &line)];
+        let mut sens = sens;
+        sens.sort_by(|a, b| a.0.total_cmp(&b.0));
+        sens.dedup_by(|a, b| a.0 == b.0);
         let s = peaks_series("sensor positions", &sens);
         if !s.x.is_empty() {
             series.push(s);
@@ -149,8 +191,14 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
             .collect();
         let p = out.staged("figures/force_field")?;
         files.extend(
-            dem_viz::particle_field_panels(&p, &titles, "total compressive force, eq. 3 (N)", &fields, None)
-                .map_err(viz)?,
+            dem_viz::particle_field_panels(
+                &p,
+                &titles,
+                "total compressive force, eq. 3 (N)",
+                &fields,
+                None,
+            )
+            .map_err(viz)?,
         );
     }
     Ok(files)
@@ -193,7 +241,11 @@ pub fn comparison_figures(runs: &[CrystalRun], out: &OutDir) -> AppResult<Vec<Pa
                 .enumerate()
                 .filter_map(|(i, p)| p.map(|p| ((i + 1) as f64, p.peak / c.peak)))
                 .unzip();
-            Some(Series::new(format!("{} ({})", r.scene.name, r.front.shape.name()), x, y))
+            Some(Series::new(
+                format!("{} ({})", r.scene.name, r.front.shape.name()),
+                x,
+                y,
+            ))
         })
         .collect();
     if series.is_empty() {
@@ -228,10 +280,20 @@ pub const SPECIES_NAMES: [&str; 3] = ["sphere", "cylinder", "striker"];
 
 impl TrajectorySink {
     /// Opens `trajectory.xyz` or `trajectory.dump` in `out`'s staging area.
-    pub fn new(out: &OutDir, format: TrajectoryFormat, every: u64, species: &[u32], radius: &[f64]) -> AppResult<Self> {
+    pub fn new(
+        out: &OutDir,
+        format: TrajectoryFormat,
+        every: u64,
+        species: &[u32],
+        radius: &[f64],
+    ) -> AppResult<Self> {
         let writer = match format {
-            TrajectoryFormat::ExtXyz => Writer::Xyz(ExtXyzWriter::new(out.staged("trajectory.xyz")?).map_err(viz)?),
-            TrajectoryFormat::Lammps => Writer::Dump(LammpsDumpWriter::new(out.staged("trajectory.dump")?).map_err(viz)?),
+            TrajectoryFormat::ExtXyz => {
+                Writer::Xyz(ExtXyzWriter::new(out.staged("trajectory.xyz")?).map_err(viz)?)
+            }
+            TrajectoryFormat::Lammps => {
+                Writer::Dump(LammpsDumpWriter::new(out.staged("trajectory.dump")?).map_err(viz)?)
+            }
         };
         Ok(TrajectorySink {
             writer,

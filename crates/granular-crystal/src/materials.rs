@@ -54,19 +54,35 @@ impl MaterialTable {
                 return Err(AppError::invalid(
                     format!("materials.{name}"),
                     name,
-                    format!("a new name; built-in names cannot be redefined: {}", builtin_names()),
+                    format!(
+                        "a new name; built-in names cannot be redefined: {}",
+                        builtin_names()
+                    ),
                 ));
             }
             if !(m.density.is_finite() && m.density > 0.0) {
-                return Err(AppError::invalid(f("density"), m.density, "a finite number > 0 kg/m^3"));
+                return Err(AppError::invalid(
+                    f("density"),
+                    crate::error::num(m.density),
+                    "a finite number > 0 kg/m^3",
+                ));
             }
             if !(m.youngs_modulus.is_finite() && m.youngs_modulus > 0.0) {
-                return Err(AppError::invalid(f("youngs_modulus"), m.youngs_modulus, "a finite number > 0 Pa"));
+                return Err(AppError::invalid(
+                    f("youngs_modulus"),
+                    crate::error::num(m.youngs_modulus),
+                    "a finite number > 0 Pa",
+                ));
             }
             if !(m.poisson_ratio.is_finite() && m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
-                return Err(AppError::invalid(f("poisson_ratio"), m.poisson_ratio, "a number in (-1, 0.5)"));
+                return Err(AppError::invalid(
+                    f("poisson_ratio"),
+                    m.poisson_ratio,
+                    "a number in (-1, 0.5)",
+                ));
             }
-            let mat = Material::new(m.density, m.youngs_modulus, m.poisson_ratio).map_err(AppError::Model)?;
+            let mat = Material::new(m.density, m.youngs_modulus, m.poisson_ratio)
+                .map_err(AppError::Model)?;
             out.insert(name.clone(), mat);
         }
         Ok(MaterialTable { user: out })

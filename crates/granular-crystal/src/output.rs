@@ -200,10 +200,12 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         .enumerate()
         .map(|(i, p)| point(i + 1, s.ny / 2, p))
         .collect();
-    let x3: Vec<ProfilePoint> = r.diagonal.iter().map(|((x, y), p)| point(*x, *y, p)).collect();
-    let mat = |m: &dem_core::Material| {
-        serde_json::json!({"density_kg_m3": m.density, "youngs_modulus_pa": m.youngs_modulus, "poisson_ratio": m.poisson_ratio})
-    };
+    let x3: Vec<ProfilePoint> = r
+        .diagonal
+        .iter()
+        .map(|((x, y), p)| point(*x, *y, p))
+        .collect();
+    let mat = |m: &dem_core::Material| serde_json::json!({"density_kg_m3": m.density, "youngs_modulus_pa": m.youngs_modulus, "poisson_ratio": m.poisson_ratio});
     serde_json::json!({
         "system": s.name,
         "integrator": s.integrator.name(),

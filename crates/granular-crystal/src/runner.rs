@@ -157,7 +157,9 @@ struct SinkObserver<'a> {
 
 impl Observer for SinkObserver<'_> {
     fn wants(&self, step: u64) -> bool {
-        self.sink.as_ref().is_some_and(|s| step.is_multiple_of(s.every()))
+        self.sink
+            .as_ref()
+            .is_some_and(|s| step.is_multiple_of(s.every()))
     }
     fn observe(&mut self, step: u64, state: &State, _f: &[Vec2], model: &ForceModel) {
         if let Some(s) = self.sink.as_mut() {
@@ -198,8 +200,9 @@ pub fn run_crystal(
 
     let sensor_particles: Vec<usize> = scene.sensors.iter().map(|s| a.sphere(s.x, s.y)).collect();
     let names = scene.sensors.iter().map(|s| s.name.clone()).collect();
-    let sensors = AccelerationSensors::new(names, sensor_particles.clone(), scene.sensor_interval, n)
-        .map_err(AppError::Model)?;
+    let sensors =
+        AccelerationSensors::new(names, sensor_particles.clone(), scene.sensor_interval, n)
+            .map_err(AppError::Model)?;
 
     // Profile lines, recorded internally.
     let column_x = 8.min(scene.nx);
@@ -213,7 +216,10 @@ pub fn run_crystal(
         .collect();
     let profile_pos: Vec<(usize, usize)> = col.iter().chain(&row).chain(&diag).cloned().collect();
     let profile = AccelerationSensors::new(
-        profile_pos.iter().map(|(x, y)| format!("X{x}Y{y}")).collect(),
+        profile_pos
+            .iter()
+            .map(|(x, y)| format!("X{x}Y{y}"))
+            .collect(),
         profile_pos.iter().map(|&(x, y)| a.sphere(x, y)).collect(),
         scene.sensor_interval,
         n,
@@ -221,7 +227,12 @@ pub fn run_crystal(
     .map_err(AppError::Model)?;
 
     // Stopping rule: the sensors with the largest X.
-    let far_x = scene.sensors.iter().map(|s| s.x).max().expect("at least one sensor");
+    let far_x = scene
+        .sensors
+        .iter()
+        .map(|s| s.x)
+        .max()
+        .expect("at least one sensor");
     let far: Vec<usize> = scene
         .sensors
         .iter()
@@ -319,7 +330,10 @@ pub fn run_crystal(
     let traces = (0..sensors.len())
         .map(|k| {
             let s = sensors.series(k);
-            (s.iter().map(|v| v.x).collect(), s.iter().map(|v| v.y).collect())
+            (
+                s.iter().map(|v| v.x).collect(),
+                s.iter().map(|v| v.y).collect(),
+            )
         })
         .collect();
     let pulses = pulses_of(&sensors);

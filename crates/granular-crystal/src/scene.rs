@@ -221,7 +221,7 @@ impl Default for OutputSpec {
 }
 
 fn default_field_every() -> f64 {
-    2.5e-5
+    1e-4
 }
 
 /// Trajectory output.
@@ -394,10 +394,18 @@ impl Scene {
                 .span()
                 .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
                 .unwrap_or(0);
+            let mut message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+            // Serde's type errors do not name the key: quote the offending line, which does.
+            if let Some(l) = text.lines().nth(line.wrapping_sub(1)) {
+                let l: String = l.trim().chars().take(60).collect();
+                if !l.is_empty() {
+                    message.push_str(&format!(" (at `{l}`)"));
+                }
+            }
             AppError::SceneParse {
                 path: origin.to_string(),
                 line,
-                message: e.message().split_whitespace().collect::<Vec<_>>().join(" "),
+                message,
             }
         })
     }
@@ -407,12 +415,20 @@ impl Scene {
         let table = MaterialTable::new(&self.materials)?;
         let l = &self.lattice;
         if l.kind != "centered-square" {
-            return Err(AppError::invalid("lattice.kind", &l.kind, "centered-square"));
+            return Err(AppError::invalid(
+                "lattice.kind",
+                &l.kind,
+                "centered-square",
+            ));
         }
         if !(2..=2000).contains(&l.nx) {
-            return Err(AppError::invalid("lattice.nx", l.nx, "an integer in 2..=2000"));
+            return Err(AppError::invalid(
+                "lattice.nx",
+                l.nx,
+                "an integer in 2..=2000",
+            ));
         }
-        if !(2..=2000).contains(&l.ny) || l.ny % 2 != 0 {
+        if !(2..=2000).contains(&l.ny) || !l.ny.is_multiple_of(2) {
             return Err(AppError::invalid(
                 "lattice.ny",
                 l.ny,
@@ -445,7 +461,11 @@ impl Scene {
                     None => sphere,
                 };
                 if !(b.gap.is_finite() && b.gap >= 0.0) {
-                    return Err(AppError::invalid("boundaries.gap", b.gap, "a finite number >= 0 m"));
+                    return Err(AppError::invalid(
+                        "boundaries.gap",
+                        crate::error::num(b.gap),
+                        "a finite number >= 0 m",
+                    ));
                 }
                 Some((m, b.gap))
             }
@@ -456,10 +476,18 @@ impl Scene {
         let dt = r.dt.map(|v| positive("run.dt", v, "s")).transpose()?;
         let t_end = r.t_end.map(|v| positive("run.t_end", v, "s")).transpose()?;
         if r.sensor_interval == 0 {
-            return Err(AppError::invalid("run.sensor_interval", 0, "an integer >= 1 (steps)"));
+            return Err(AppError::invalid(
+                "run.sensor_interval",
+                0,
+                "an integer >= 1 (steps)",
+            ));
         }
         let mut sensors: Vec<SensorPos> = Vec::new();
-        let paper: &[&str] = if self.sensors.paper { &PAPER_SENSORS } else { &[] };
+        let paper: &[&str] = if self.sensors.paper {
+            &PAPER_SENSORS
+        } else {
+            &[]
+        };
         let mut push = |field: &str, s: &str| -> AppResult<()> {
             let p = parse_sensor(field, s, l.nx, l.ny)?;
             if !sensors.iter().any(|q| q.name == p.name) {
@@ -469,13 +497,20 @@ impl Scene {
         };
         for s in paper {
             // The paper's positions are those of a 20 × 20 crystal: on a smaller one say so.
-            push("sensors.paper (lattice too small for the paper's positions; set paper = false)", s)?;
+            push(
+                "sensors.paper (lattice too small for the paper's positions; set paper = false)",
+                s,
+            )?;
         }
         for s in &self.sensors.extra {
             push("sensors.extra", s)?;
         }
         if sensors.is_empty() {
-            return Err(AppError::invalid("sensors.extra", "[]", "at least one sensor (or paper = true)"));
+            return Err(AppError::invalid(
+                "sensors.extra",
+                "[]",
+                "at least one sensor (or paper = true)",
+            ));
         }
         let o = &self.output;
         let field_times = match &o.force_field_times {
@@ -501,11 +536,19 @@ impl Scene {
                     "extxyz" | "xyz" => TrajectoryFormat::ExtXyz,
                     "lammps" | "dump" => TrajectoryFormat::Lammps,
                     other => {
-                        return Err(AppError::invalid("output.trajectory.format", other, "extxyz, lammps"));
+                        return Err(AppError::invalid(
+                            "output.trajectory.format",
+                            other,
+                            "extxyz, lammps",
+                        ));
                     }
                 };
                 if t.every == 0 {
-                    return Err(AppError::invalid("output.trajectory.every", 0, "an integer >= 1 (steps)"));
+                    return Err(AppError::invalid(
+                        "output.trajectory.every",
+                        0,
+                        "an integer >= 1 (steps)",
+                    ));
                 }
                 Some((f, t.every))
             }

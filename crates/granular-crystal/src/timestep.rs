@@ -11,8 +11,14 @@
 //!
 //! with the safety factors [`C_OMEGA`] and [`N_CONTACT`]. They were chosen empirically so that halving
 //! `dt` changes every sensor's leading-pulse peak by less than 1e-3 (relative) for all four systems
-//! with both integrators (see the test `dt_convergence` and the report). Verlet is stable for
-//! `ω dt < 2` and RK4 for `ω dt < 2√2`: the rule sits far inside both, accuracy sets the step.
+//! with both integrators (test `dt_convergence`; `granular-crystal dt-check` prints the numbers:
+//! at most 1.6e-4 with Verlet, 3.3e-6 with RK4). Verlet is stable for `ω dt < 2` and RK4 for
+//! `ω dt < 2√2`: the rule sits far inside both, accuracy sets the step.
+//!
+//! For a Hertz contact the two limits are proportional: `ω = √(15/8) V/δ_max` and
+//! `t_c = 2.9433 δ_max/V`, so `ω t_c = 4.03` for every contact, and both are extreme for the same
+//! (smallest-overlap) contact. With the factors below the contact-time limit binds:
+//! `ω_max dt = 0.0403`. The frequency limit is kept as a guard for other laws.
 use crate::assemble::ContactScale;
 
 /// Safety factor on the highest linearised contact frequency: `dt ≤ C_OMEGA / ω_max`.
