@@ -157,6 +157,75 @@ pub fn offset_traces(
     )
 }
 
+/// Prepares a polyline for drawing at the pixel mapping `to_px`.
+///
+/// * Points sharing a pixel column within a run are reduced to the first, lowest, highest
+///   and last of them (min/max decimation): a 10⁵-sample trace draws exactly as before,
+///   peaks included, at a fraction of the SVG size.
+/// * Consecutive points on the same pixel are merged: plotters' thick-line rasteriser
+///   divides by the segment length and sends zero-length segments off to the image edge.
+/// * The path is split where it turns back by more than ~100°, because the rasteriser's
+///   mitre at such a vertex shoots far past the line.
+///
+/// Returns pieces of ≥ 2 points (a lone point becomes a zero-length piece of two copies so
+/// it still shows).
+pub(crate) fn drawable_pieces(
+    pts: &[(f64, f64)],
+    to_px: impl Fn(&(f64, f64)) -> (i32, i32),
+) -> Vec<Vec<(f64, f64)>> {
+    let px: Vec<(i32, i32)> = pts.iter().map(&to_px).collect();
+    // 1. Min/max decimation per run of equal pixel columns.
+    let mut keep: Vec<usize> = Vec::with_capacity(pts.len().min(8192));
+    let mut i = 0;
+    while i < pts.len() {
+        let mut j = i;
+        let (mut lo, mut hi) = (i, i);
+        while j + 1 < pts.len() && px[j + 1].0 == px[i].0 {
+            j += 1;
+            if px[j].1 < px[lo].1 {
+                lo = j;
+            }
+            if px[j].1 > px[hi].1 {
+                hi = j;
+            }
+        }
+        let mut run = [i, lo, hi, j];
+        run.sort_unstable();
+        for k in run {
+            if keep.last() != Some(&k) {
+                keep.push(k);
+            }
+        }
+        i = j + 1;
+    }
+    // 2. Merge points on the same pixel.
+    keep.dedup_by(|b, a| px[*a] == px[*b]);
+    if keep.len() == 1 {
+        return vec![vec![pts[keep[0]], pts[keep[0]]]];
+    }
+    // 3. Split at sharp reversals.
+    let mut pieces = Vec::new();
+    let mut cur = vec![pts[keep[0]]];
+    for w in 1..keep.len() {
+        let b = px[keep[w]];
+        cur.push(pts[keep[w]]);
+        if w + 1 < keep.len() {
+            let a = px[keep[w - 1]];
+            let c = px[keep[w + 1]];
+            let (d1, d2) = ((b.0 - a.0, b.1 - a.1), (c.0 - b.0, c.1 - b.1));
+            let dot = d1.0 as f64 * d2.0 as f64 + d1.1 as f64 * d2.1 as f64;
+            let n = (d1.0 as f64).hypot(d1.1 as f64) * (d2.0 as f64).hypot(d2.1 as f64);
+            if dot < -0.17 * n {
+                pieces.push(std::mem::replace(&mut cur, vec![pts[keep[w]]]));
+            }
+        }
+    }
+    if cur.len() >= 2 {
+        pieces.push(cur);
+    }
+    pieces
+}
+
 enum Kind<'a> {
     Lines,
     Profile {
@@ -391,11 +460,10 @@ impl Figure for LineFigure<'_> {
             let color = series_color(k);
             let d = self.shift(k);
             let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
+            let pieces = drawable_pieces(&pts, |p| chart.backend_coord(p));
+            let style = color.stroke_width(sc.px(3));
             let anno = chart
-                .draw_series(LineSeries::new(
-                    pts.iter().copied(),
-                    color.stroke_width(sc.px(3)),
-                ))
+                .draw_series(pieces.into_iter().map(|p| PathElement::new(p, style)))
                 .map_err(de)?;
             if !s.label.is_empty() && !matches!(self.kind, Kind::Offset { .. }) {
                 any_label = true;
@@ -453,5 +521,79 @@ impl Figure for LineFigure<'_> {
                 .map_err(de)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::drawable_pieces;
+
+    /// Pixel mapping used by the tests: 1 data unit = 1 pixel, y flipped like a screen.
+    fn px(p: &(f64, f64)) -> (i32, i32) {
+        (p.0.round() as i32, (-p.1).round() as i32)
+    }
+
+    #[test]
+    fn decimation_keeps_extremes_and_order() {
+        // 1000 samples squeezed into 10 pixel columns, with a spike and a dip.
+        let mut pts: Vec<(f64, f64)> = (0..1000)
+            .map(|i| (i as f64 / 100.0, (i % 7) as f64))
+            .collect();
+        pts[431].1 = 50.0;
+        pts[777].1 = -40.0;
+        let pieces = drawable_pieces(&pts, px);
+        let all: Vec<(f64, f64)> = pieces.concat();
+        assert!(
+            all.len() <= 10 * 4 + pieces.len(),
+            "decimated to ≤ 4 points per column: {}",
+            all.len()
+        );
+        let ymax = all.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let ymin = all.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert_eq!((ymin, ymax), (-40.0, 50.0));
+        // x never goes backwards across the kept points.
+        assert!(all.windows(2).all(|w| w[1].0 >= w[0].0));
+        // First and last samples survive.
+        assert_eq!(all.first(), pts.first());
+        assert_eq!(all.last(), pts.last());
+    }
+
+    #[test]
+    fn duplicates_merged_and_reversals_split() {
+        let pts = [
+            (0.0, 0.0),
+            (0.2, 0.1),
+            (10.0, 0.0),
+            (20.0, 0.0),
+            (5.0, 0.0),
+            (5.0, 10.0),
+        ];
+        let pieces = drawable_pieces(&pts, px);
+        // (0,0) and (0.2,0.1) share a pixel; the path reverses at x = 20.
+        assert_eq!(
+            pieces,
+            vec![
+                vec![(0.0, 0.0), (10.0, 0.0), (20.0, 0.0)],
+                vec![(20.0, 0.0), (5.0, 0.0), (5.0, 10.0)]
+            ]
+        );
+        for p in &pieces {
+            assert!(
+                p.windows(2).all(|w| px(&w[0]) != px(&w[1])),
+                "no zero-length segments"
+            );
+        }
+    }
+
+    #[test]
+    fn single_point_still_drawn() {
+        assert_eq!(
+            drawable_pieces(&[(3.0, 4.0)], px),
+            vec![vec![(3.0, 4.0), (3.0, 4.0)]]
+        );
+        assert_eq!(
+            drawable_pieces(&[(3.0, 4.0), (3.1, 4.1)], px),
+            vec![vec![(3.0, 4.0), (3.0, 4.0)]]
+        );
     }
 }

@@ -249,6 +249,8 @@ fn downsample(src: &[u8], (w, h): (u32, u32), k: u32) -> Vec<u8> {
 
 /// Splits a strip of `strip` base pixels off the top of `area`, writes `title` centred in it
 /// (plotters' own `titled` hugs the top edge so tall glyphs get clipped), and returns the rest.
+/// A title too wide for the strip is set smaller (down to [`MIN_TITLE_PX`]) and, if still too
+/// wide, broken into two lines at the space nearest its middle.
 pub(crate) fn title_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -257,21 +259,51 @@ pub(crate) fn title_strip<DB: DrawingBackend>(
     sc: Sc,
 ) -> Result<DrawingArea<DB, Shift>, String> {
     let (top, rest) = area.split_vertically(sc.px(strip));
-    if !title.is_empty() {
-        let (w, h) = top.dim_in_pixel();
-        let style = sc.text(px).pos(Pos::new(HPos::Center, VPos::Center));
+    if title.is_empty() {
+        return Ok(rest);
+    }
+    let (w, h) = top.dim_in_pixel();
+    let avail = w.saturating_sub(sc.px(40));
+    let fits = |t: &str, px: u32| -> Result<bool, String> {
+        Ok(top.estimate_text_size(t, &sc.text(px)).map_err(de)?.0 <= avail)
+    };
+    let mut size = px;
+    while size > MIN_TITLE_PX && !fits(title, size)? {
+        size -= 1;
+    }
+    let mut lines = vec![title.to_string()];
+    if !fits(title, size)? {
+        let mid = title.len() / 2;
+        let split = title
+            .char_indices()
+            .filter(|&(_, c)| c == ' ')
+            .map(|(i, _)| i)
+            .min_by_key(|&i| i.abs_diff(mid));
+        if let Some(i) = split {
+            lines = vec![title[..i].to_string(), title[i + 1..].to_string()];
+        }
+    }
+    let style = sc.text(size).pos(Pos::new(HPos::Center, VPos::Center));
+    let line_h = sc.f(size as f64 * 1.15);
+    let n = lines.len() as f64;
+    for (k, line) in lines.into_iter().enumerate() {
+        let y = h as f64 / 2.0 + sc.f(4.0) + (k as f64 - (n - 1.0) / 2.0) * line_h;
         top.draw(&Text::new(
-            title.to_string(),
-            ((w / 2) as i32, (h / 2 + sc.px(4)) as i32),
-            style,
+            line,
+            ((w / 2) as i32, y.round() as i32),
+            style.clone(),
         ))
         .map_err(de)?;
     }
     Ok(rest)
 }
 
-/// Rough pixel width of `s` in the sans font at `px` (DejaVu Sans averages ~0.6 em per glyph);
-/// only used to reserve margins, so over-estimating slightly is harmless.
+/// Smallest font size a title is shrunk to before it is wrapped.
+pub(crate) const MIN_TITLE_PX: u32 = 22;
+
+/// Rough pixel width of `s` in the sans font at `px` base pixels (DejaVu Sans averages
+/// ~0.6 em per glyph); only used to reserve margins before a chart exists, so
+/// over-estimating slightly is harmless.
 pub(crate) fn text_width(s: &str, px: u32) -> u32 {
     (s.chars().count() as f64 * px as f64 * 0.62).ceil() as u32
 }

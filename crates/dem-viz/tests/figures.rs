@@ -440,3 +440,77 @@ fn unwritable_paths_are_io_errors_and_never_clobber() {
     assert!(line_plot(&dir.join("good"), &axes, &bad).is_err());
     assert_eq!(std::fs::read(&good[0]).unwrap(), before);
 }
+
+#[test]
+fn long_titles_shrink_then_wrap() {
+    let dir = fresh_dir("titles");
+    let size_of = |svg: &str, content: &str| -> f64 {
+        let i = svg
+            .find(&format!("\n{content}\n</text>"))
+            .expect("title text");
+        let open = &svg[svg[..i].rfind("<text ").unwrap()..i];
+        attr(open, "font-size")
+    };
+    let short = "Short title";
+    let svg = check_pair(
+        &line_plot(&dir.join("a"), &Axes::new(short, "x", "y"), &pulses()).unwrap(),
+        &dir.join("a"),
+    );
+    let full = size_of(&svg, short);
+    let medium =
+        "A rather long title that needs a slightly smaller font to fit the width of the figure";
+    let svg = check_pair(
+        &line_plot(&dir.join("b"), &Axes::new(medium, "x", "y"), &pulses()).unwrap(),
+        &dir.join("b"),
+    );
+    let smaller = size_of(&svg, medium);
+    assert!(smaller < full, "{smaller} < {full}");
+    let long = "word ".repeat(60);
+    let long = long.trim();
+    let svg = check_pair(
+        &line_plot(&dir.join("c"), &Axes::new(long, "x", "y"), &pulses()).unwrap(),
+        &dir.join("c"),
+    );
+    let half = "word ".repeat(30);
+    let half = half.trim();
+    // Two lines of 30 words each, one above the other.
+    let texts: Vec<_> = svg.match_indices(&format!("\n{half}\n</text>")).collect();
+    assert_eq!(texts.len(), 2, "title wrapped into two equal lines");
+}
+
+#[test]
+fn dense_traces_are_decimated_but_keep_their_peaks() {
+    let dir = fresh_dir("dense");
+    let n = 200_000;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-9).collect();
+    let mut y: Vec<f64> = (0..n).map(|i| ((i * 7919) % 1000) as f64 - 500.0).collect();
+    y[123_457] = 9000.0; // a one-sample spike
+    // A second series that only marks the spike's height over the whole time span.
+    let marker = Series::new("", vec![t[0], t[n - 1]], vec![9000.0, 9000.0]);
+    let stem = dir.join("dense");
+    let paths = line_plot(
+        &stem,
+        &Axes::new("dense", "t (s)", "a (m/s²)"),
+        &[Series::new("", t, y), marker],
+    )
+    .unwrap();
+    let svg = check_pair(&paths, &stem);
+    // Undecimated, the 2e5 points alone would take ~1.8 MB of SVG.
+    assert!(svg.len() < 600_000, "SVG is {} bytes", svg.len());
+    let top = |color: &str| -> f64 {
+        elements(&svg, "polyline")
+            .into_iter()
+            .filter(|p| attr_str(p, "stroke") == color && attr(p, "stroke-width") == 3.0)
+            .flat_map(|p| {
+                attr_str(p, "points")
+                    .split_whitespace()
+                    .map(|xy| xy.split(',').nth(1).unwrap().parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Unlabelled series, so no legend samples: the noise trace (first colour) reaches
+    // exactly the pixel row of the level line (second colour).
+    let level = top("#D55E00");
+    assert_eq!(top("#0072B2"), level, "spike kept after decimation");
+}
