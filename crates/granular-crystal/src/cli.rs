@@ -165,6 +165,9 @@ pub struct PaperArgs {
     /// verlet or rk4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Runs the tool on `args` (program name first) and returns the exit code.
@@ -220,6 +223,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
             &PaperArgs {
                 out: "results".into(),
                 integrator: "verlet".into(),
+                no_figures: false,
             },
             quiet,
         ),
@@ -431,6 +435,7 @@ fn paper(a: &PaperArgs, quiet: bool) -> AppResult<()> {
     for (name, _, _) in SYSTEMS {
         let mut s = Scene::for_system(name)?;
         s.run.integrator = a.integrator.clone();
+        s.output.figures = !a.no_figures;
         scenes.push(s.resolve()?);
     }
     // Check every folder before running anything.
@@ -443,7 +448,9 @@ fn paper(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         .par_iter()
         .map(|s| run_and_write(s, &a.out.join(&s.name), progress_bar(quiet, Some(&multi))))
         .collect::<AppResult<Vec<_>>>()?;
-    comparison_figures(&runs, &top)?;
+    if !a.no_figures {
+        comparison_figures(&runs, &top)?;
+    }
     top.commit()?;
     if !quiet {
         print_table(&runs);

@@ -519,3 +519,54 @@ fn unwritable_output_folder() {
     }
     assert_eq!(std::fs::read(&file).unwrap(), b"x");
 }
+
+/// With no arguments the tool reproduces the paper into ./results/ and prints the table; the
+/// results do not depend on the number of threads (compared with a one-thread `paper` run).
+#[test]
+fn no_arguments_reproduces_the_paper_independently_of_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = gc(&[], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    for (system, shape) in [
+        ("steel-ptfe", "directional"),
+        ("delrin-ptfe", "triangular"),
+        ("steel-steel", "circular"),
+        ("delrin-steel", "squared"),
+    ] {
+        assert!(
+            table
+                .lines()
+                .any(|l| l.starts_with(system) && l.contains(shape)),
+            "table lacks {system} {shape}:\n{table}"
+        );
+        assert!(
+            tmp.path()
+                .join("results")
+                .join(system)
+                .join("figures/peaks_x1.svg")
+                .is_file()
+        );
+    }
+    assert!(table.contains("X16Y10"));
+    assert!(tmp.path().join("results/front_shapes.png").is_file());
+    let one = tmp.path().join("one-thread");
+    let o = Command::new(BIN)
+        .args([
+            "paper",
+            "--no-figures",
+            "--quiet",
+            "--out",
+            one.to_str().unwrap(),
+        ])
+        .env("RAYON_NUM_THREADS", "1")
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for system in ["steel-ptfe", "delrin-ptfe", "steel-steel", "delrin-steel"] {
+        let a = std::fs::read(tmp.path().join("results").join(system).join("sensors.csv")).unwrap();
+        let b = std::fs::read(one.join(system).join("sensors.csv")).unwrap();
+        assert!(a == b, "{system}: results depend on the thread count");
+    }
+}

@@ -162,3 +162,34 @@ fn chain_speed_scales_as_force_to_the_one_sixth() {
         "{measured} vs {predicted}"
     );
 }
+
+/// A confining box changes nothing until the pulse reaches the walls (zero initial overlap), and
+/// then the far wall pushes back on the last column: X20Y10's acceleration differs from the free
+/// crystal's only after the pulse has arrived there. Energy stays conserved (fixed walls do no work).
+#[test]
+fn confining_box_acts_only_when_the_pulse_arrives() {
+    let mut scene = Scene::for_system("steel-steel").unwrap();
+    scene.sensors.extra = vec!["X20Y10".into()];
+    scene.run.t_end = Some(1.5e-3);
+    scene.output.figures = false;
+    let free = run_crystal(&scene.resolve().unwrap(), None, None).unwrap();
+    scene.boundaries.kind = "box".into();
+    let boxed = run_crystal(&scene.resolve().unwrap(), None, None).unwrap();
+    assert!(boxed.energy_error < 1e-3, "{}", boxed.energy_error);
+    let k = free.sensor("X20Y10").unwrap();
+    let arrival = free.pulses[k].unwrap().arrival_time;
+    let (fa, ba) = (&free.traces[k].0, &boxed.traces[k].0);
+    let scale = fa.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut differs_after = false;
+    for (i, t) in free.times.iter().enumerate() {
+        if *t < 0.5 * arrival {
+            assert_eq!(
+                fa[i], ba[i],
+                "box changed the run before the pulse arrived (t = {t})"
+            );
+        } else if (fa[i] - ba[i]).abs() > 0.1 * scale {
+            differs_after = true;
+        }
+    }
+    assert!(differs_after, "the far wall had no effect");
+}
