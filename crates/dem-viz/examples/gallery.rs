@@ -213,6 +213,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &fields,
         Some((0.0, 80.0)),
     )?);
+    // More than four snapshots wrap into rows.
+    let times6 = [0.5e-4, 1.0e-4, 1.5e-4, 2.0e-4, 2.5e-4, 3.0e-4];
+    let values6: Vec<Vec<f64>> = times6.iter().map(|&t| front(&c, t)).collect();
+    let fields6: Vec<ParticleField> = values6
+        .iter()
+        .map(|v| ParticleField {
+            x: &c.x,
+            y: &c.y,
+            radius: &c.r,
+            value: v,
+        })
+        .collect();
+    let titles6: Vec<String> = times6
+        .iter()
+        .map(|t| format!("t = {:.0} µs", t * 1e6))
+        .collect();
+    written.extend(particle_field_panels(
+        &dir.join("particle_field_grid"),
+        &titles6,
+        "total compressive force (N)",
+        &fields6,
+        None,
+    )?);
     // A colour bar with a shared power of ten.
     let big: Vec<f64> = f.iter().map(|v| v * 1e4).collect();
     let field = ParticleField {

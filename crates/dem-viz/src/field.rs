@@ -198,14 +198,19 @@ pub fn particle_field_panels(
     render(stem, &fig)
 }
 
-/// Pixel layout of the panels and the colour bar.
+/// Pixel layout (base pixels) of the panels and the colour bar. Panels fill rows of at most
+/// [`MAX_COLS`] from the top left; the colour bar spans all rows on the right.
 struct Layout {
     panel_w: u32,
     panel_h: u32,
-    n: u32,
+    cols: u32,
+    rows: u32,
     bar_w: u32,
     bar_labels: u32,
 }
+
+/// Most panels in one row; more wrap onto further rows (as evenly filled as possible).
+const MAX_COLS: usize = 4;
 
 const BAR_TICKS: usize = 8;
 const BAR_W: u32 = 40;
@@ -224,10 +229,13 @@ impl Layout {
         let ph = (pw / aspect).clamp(200.0, ph);
         let panel_w = pw as u32 + Y_AREA + 2 * MARGIN;
         let panel_h = ph as u32 + X_AREA + 2 * MARGIN + TITLE_H;
+        let rows = n.div_ceil(MAX_COLS);
+        let cols = n.div_ceil(rows);
         Self {
             panel_w,
             panel_h,
-            n: n as u32,
+            cols: cols as u32,
+            rows: rows as u32,
             bar_w: BAR_W + bar_labels + 30,
             bar_labels,
         }
@@ -381,7 +389,7 @@ impl FieldFigure<'_> {
 impl Figure for FieldFigure<'_> {
     fn size(&self) -> (u32, u32) {
         let l = &self.layout;
-        (l.n * l.panel_w + l.bar_w, l.panel_h)
+        (l.cols * l.panel_w + l.bar_w, l.rows * l.panel_h)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -390,11 +398,13 @@ impl Figure for FieldFigure<'_> {
         sc: Sc,
     ) -> Result<(), String> {
         let l = &self.layout;
-        let (panels, bar) = root.split_horizontally(sc.px(l.n * l.panel_w));
+        let (panels, bar) = root.split_horizontally(sc.px(l.cols * l.panel_w));
         for (k, field) in self.fields.iter().enumerate() {
-            let x0 = sc.px(k as u32 * l.panel_w);
-            let (_, rest) = panels.split_horizontally(x0);
-            let (panel, _) = rest.split_horizontally(sc.px(l.panel_w));
+            let (col, row) = (k as u32 % l.cols, k as u32 / l.cols);
+            let (_, right) = panels.split_horizontally(sc.px(col * l.panel_w));
+            let (column, _) = right.split_horizontally(sc.px(l.panel_w));
+            let (_, below) = column.split_vertically(sc.px(row * l.panel_h));
+            let (panel, _) = below.split_vertically(sc.px(l.panel_h));
             let title = self.titles.get(k).map(String::as_str).unwrap_or("");
             self.draw_panel(&panel, title, field, sc)?;
         }

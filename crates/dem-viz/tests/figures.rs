@@ -514,3 +514,38 @@ fn dense_traces_are_decimated_but_keep_their_peaks() {
     let level = top("#D55E00");
     assert_eq!(top("#0072B2"), level, "spike kept after decimation");
 }
+
+#[test]
+fn many_panels_wrap_into_rows() {
+    let dir = fresh_dir("panel_rows");
+    let x: Vec<f64> = (0..9).map(|i| (i % 3) as f64 * 0.02).collect();
+    let y: Vec<f64> = (0..9).map(|i| (i / 3) as f64 * 0.02).collect();
+    let r = vec![0.009; 9];
+    let v: Vec<f64> = (0..9).map(f64::from).collect();
+    let one = ParticleField {
+        x: &x,
+        y: &y,
+        radius: &r,
+        value: &v,
+    };
+    let stem = dir.join("six");
+    let svg = check_pair(
+        &particle_field_panels(&stem, &[], "v", &[one; 6], None).unwrap(),
+        &stem,
+    );
+    let c = field_circles(&svg);
+    assert_eq!(c.len(), 54);
+    let single = check_pair(
+        &particle_field_panels(&dir.join("one"), &[], "v", &[one; 3], None).unwrap(),
+        &dir.join("one"),
+    );
+    let (w6, h6) = svg_size(&svg);
+    let (w3, h3) = svg_size(&single);
+    // Six panels = two rows of three: same width as three panels, twice the height.
+    assert_eq!((w6, h6), (w3, 2 * h3));
+    // Panel 3 starts the second row: same x as panel 0, shifted down by one panel height.
+    for k in 0..9 {
+        assert_eq!(c[27 + k].0, c[k].0);
+        assert!((c[27 + k].1 - c[k].1 - h3 as f64).abs() <= 1.0);
+    }
+}
