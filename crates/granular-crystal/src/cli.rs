@@ -21,11 +21,15 @@ Time step (automatic unless --dt): for every contact, the binary Hertz collision
 speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
 w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
 dt = min(0.05 / w_max, t_c,min / 100). Safety factors 0.05 and 100 were chosen so that halving dt \
-changes every sensor peak by < 1e-3 (relative) for all four systems with both integrators.
+changes every sensor peak by < 1e-3 (relative) for all four systems with both integrators (`granular-crystal dt-check` prints the changes). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.040.
 
 End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
 pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
 maximum, after that maximum exceeded 1e-4 of the striker's peak acceleration; hard cap 0.05 s.
+
+Analysis (per sensor, on |a| = sqrt(ax^2 + ay^2)): the leading pulse is the first local maximum reaching 0.5 of the record's largest |a|; its peak is refined by a parabola through 3 samples; the arrival time is the last upward crossing of 0.1 x that peak before it (interpolated). Front shape along X1 from the X8 column's peaks p(Y) (mirror rows averaged), r_mid = p(Y7)/p(Y10), r_edge = p(Y4)/p(Y10): squared if r_edge > 1, else directional if r_mid < 0.25, else circular if r_edge >= 0.5, else triangular.
+
+Outputs: DIR/summary.json, DIR/sensors.csv (t_s,<sensor>_ax,<sensor>_ay,... in s and m/s^2), DIR/force_field.csv (eq. 3 total compressive force per particle at the snapshot times), DIR/figures/*.svg|png, and on request DIR/trajectory.xyz or DIR/trajectory.dump (OVITO).
 
 Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
 
@@ -47,12 +51,15 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// One of the paper's four systems, ideal crystal, struck at the mid-line.
+    #[command(after_long_help = AFTER_HELP)]
     Crystal(CrystalArgs),
     /// A straight chain of N spheres struck at one end: the solitary wave.
     Chain(ChainArgs),
-    /// Any scene from a TOML file.
+    /// Any scene from a TOML file (see crates/granular-crystal/scenes/ for examples).
+    #[command(after_long_help = AFTER_HELP)]
     Run(RunArgs),
     /// The paper's runs (all four systems) with a table; the default.
+    #[command(after_long_help = AFTER_HELP)]
     Paper(PaperArgs),
     /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
@@ -372,7 +379,7 @@ fn progress_bar(quiet: bool, multi: Option<&MultiProgress>) -> Option<ProgressBa
     }
     let pb = ProgressBar::with_draw_target(Some(1), ProgressDrawTarget::stderr());
     pb.set_style(
-        ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} steps {elapsed}")
+        ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} steps {elapsed} {msg}")
             .expect("valid template")
             .progress_chars("=> "),
     );

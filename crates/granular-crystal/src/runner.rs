@@ -283,7 +283,9 @@ pub fn run_crystal(
         Some(te) => ((te / dt).round() as u64).max(1),
         None => {
             if let Some(p) = progress {
+                // The end is not known yet: show the cap, and say so.
                 p.set_length(((T_CAP / dt) as u64).max(1));
+                p.set_message("(cap; the run ends when the pulse has passed)");
             }
             let cap_steps = (T_CAP / dt).ceil() as u64;
             loop {
@@ -306,6 +308,7 @@ pub fn run_crystal(
     };
     if let Some(p) = progress {
         p.set_length(total_steps);
+        p.set_message("");
     }
     while sim.steps() < total_steps {
         let todo = chunk.min(total_steps - sim.steps());
