@@ -312,7 +312,8 @@ impl FieldFigure<'_> {
         chart
             .draw_series((0..field.x.len()).map(|i| {
                 let t = (field.value[i] - vlo) / (vhi - vlo);
-                let r_px = field.radius[i] * 1e3 * scale;
+                // At least one pixel, so tiny particles in a large system stay visible.
+                let r_px = (field.radius[i] * 1e3 * scale).max(sc.f(1.0));
                 let c = (field.x[i] * 1e3, field.y[i] * 1e3);
                 EmptyElement::at(c)
                     + Circle::new((0, 0), r_px, viridis_color(t).filled())

@@ -13,6 +13,41 @@
 //!
 //! Input data are validated before anything is drawn: empty series, mismatched lengths and
 //! non-finite values are reported as [`VizError`] naming the series/field and the index.
+//!
+//! PNGs are drawn at twice their size and box-filtered down (plotters' bitmap backend does not
+//! anti-alias), dense series are min/max-decimated per pixel column (peaks survive), and tick
+//! labels use one shared power of ten per axis when values are very large or small.
+//!
+//! ```
+//! use dem_viz::{Axes, ParticleField, Series, line_plot, particle_field};
+//! use dem_viz::trajectory::{ExtXyzWriter, Frame};
+//!
+//! let dir = std::env::temp_dir().join(format!("dem-viz-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//!
+//! // Time in µs (scaled by the caller), acceleration in m/s².
+//! let t: Vec<f64> = (0..100).map(|i| i as f64).collect();
+//! let a: Vec<f64> = t.iter().map(|t| 2e3 * (-((t - 50.0) / 10.0).powi(2)).exp()).collect();
+//! let axes = Axes::new("Sensor 1A", "time (µs)", "acceleration (m/s²)");
+//! let files = line_plot(&dir.join("accel"), &axes, &[Series::new("1A", t, a)])?;
+//! assert!(files[0].ends_with("accel.svg") && files[1].ends_with("accel.png"));
+//!
+//! // Three discs of radius 9.5 mm coloured by force (N).
+//! let (x, y, r, f) = ([0.0, 0.019, 0.038], [0.0; 3], [0.0095; 3], [1.0, 5.0, 2.0]);
+//! let field = ParticleField { x: &x, y: &y, radius: &r, value: &f };
+//! particle_field(&dir.join("force"), "t = 100 µs", "force (N)", &field, Some((0.0, 10.0)))?;
+//!
+//! // A one-frame trajectory; the file appears only on finish().
+//! let mut w = ExtXyzWriter::new(dir.join("run.extxyz"))?;
+//! let zeros = [0.0; 3];
+//! w.write_frame(&Frame {
+//!     step: 0, time: 0.0, species: &[0, 0, 1], species_names: &["sphere", "cylinder"],
+//!     x: &x, y: &y, vx: &zeros, vy: &zeros, radius: &r, force: &f, bounds: None,
+//! })?;
+//! w.finish()?;
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::path::PathBuf;
 
