@@ -294,31 +294,79 @@ impl LineFigure<'_> {
         (padded_range(xlo, xhi, xpad), padded_range(ylo, yhi, 0.06))
     }
 
-    /// The corner holding the fewest data points, so the legend hides as little as possible.
-    fn legend_corner(&self, (xlo, xhi): (f64, f64), (ylo, yhi): (f64, f64)) -> SeriesLabelPosition {
-        let corners = [
-            SeriesLabelPosition::UpperRight,
-            SeriesLabelPosition::UpperLeft,
-            SeriesLabelPosition::LowerRight,
-            SeriesLabelPosition::LowerLeft,
-        ];
-        let mut counts = [0usize; 4];
-        for s in self.series {
-            for (&x, &y) in s.x.iter().zip(&s.y) {
-                let u = (x - xlo) / (xhi - xlo);
-                let v = (y - ylo) / (yhi - ylo);
-                let right = u > 0.6;
-                let left = u < 0.4;
-                let top = v > 0.65;
-                let bottom = v < 0.35;
-                counts[0] += (right && top) as usize;
-                counts[1] += (left && top) as usize;
-                counts[2] += (right && bottom) as usize;
-                counts[3] += (left && bottom) as usize;
+    /// The corner where a legend box of `box_frac` (width, height as fractions of the plot
+    /// area) covers the fewest drawn cells, so the legend hides as little as possible.
+    ///
+    /// Coverage is the set of cells of a coarse grid that the polylines pass through (not a
+    /// point count, so a dense trace does not outweigh a sparse profile whose straight
+    /// segments cross a corner).
+    fn legend_corner(
+        &self,
+        (xlo, xhi): (f64, f64),
+        (ylo, yhi): (f64, f64),
+        box_frac: (f64, f64),
+    ) -> SeriesLabelPosition {
+        const G: usize = 48;
+        let mut cell = vec![false; G * G];
+        let to_uv = |x: f64, y: f64| ((x - xlo) / (xhi - xlo), (y - ylo) / (yhi - ylo));
+        let mut mark = |u: f64, v: f64| {
+            if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
+                let i = ((u * G as f64) as usize).min(G - 1);
+                let j = ((v * G as f64) as usize).min(G - 1);
+                cell[j * G + i] = true;
+            }
+        };
+        for (k, s) in self.series.iter().enumerate() {
+            let d = self.shift(k);
+            let pts: Vec<(f64, f64)> =
+                s.x.iter()
+                    .zip(&s.y)
+                    .map(|(&x, &y)| to_uv(x, y + d))
+                    .collect();
+            if let [p] = pts.as_slice() {
+                mark(p.0, p.1);
+            }
+            for w in pts.windows(2) {
+                let ((u0, v0), (u1, v1)) = (w[0], w[1]);
+                // Half-cell steps along the segment, bounded for very long jumps.
+                let n = (((u1 - u0).abs().max((v1 - v0).abs()) * G as f64 * 2.0).ceil() as usize)
+                    .clamp(1, 4 * G);
+                for t in 0..=n {
+                    let f = t as f64 / n as f64;
+                    mark(u0 + f * (u1 - u0), v0 + f * (v1 - v0));
+                }
             }
         }
-        let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
-        corners[best].clone()
+        let (bw, bh) = (box_frac.0.clamp(0.05, 1.0), box_frac.1.clamp(0.05, 1.0));
+        let count = |right: bool, top: bool| -> usize {
+            let (mut n, cols, rows) = (
+                0,
+                (bw * G as f64).ceil() as usize,
+                (bh * G as f64).ceil() as usize,
+            );
+            for j in 0..rows.min(G) {
+                for i in 0..cols.min(G) {
+                    let ci = if right { G - 1 - i } else { i };
+                    let cj = if top { G - 1 - j } else { j };
+                    n += cell[cj * G + ci] as usize;
+                }
+            }
+            n
+        };
+        let options = [
+            (SeriesLabelPosition::UpperRight, count(true, true)),
+            (SeriesLabelPosition::UpperLeft, count(false, true)),
+            (SeriesLabelPosition::LowerRight, count(true, false)),
+            (SeriesLabelPosition::LowerLeft, count(false, false)),
+        ];
+        // First minimum wins, so ties keep the conventional upper-right place.
+        let mut best = 0;
+        for (i, o) in options.iter().enumerate() {
+            if o.1 < options[best].1 {
+                best = i;
+            }
+        }
+        options[best].0.clone()
     }
 }
 
@@ -508,7 +556,22 @@ impl Figure for LineFigure<'_> {
         }
 
         if any_label {
-            let corner = self.legend_corner((xlo, xhi), (ylo, yhi));
+            // Legend box size estimate: sample line + widest label, one row per entry.
+            let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
+            let labelled: Vec<&Series> =
+                self.series.iter().filter(|s| !s.label.is_empty()).collect();
+            let box_w = labelled
+                .iter()
+                .map(|s| text_width(&s.label, LEGEND_PX))
+                .max()
+                .unwrap_or(0)
+                + 80;
+            let box_h = labelled.len() as u32 * (LEGEND_PX + 6) + 40;
+            let frac = (
+                sc.px(box_w) as f64 / plot_w.max(1) as f64,
+                sc.px(box_h) as f64 / plot_h.max(1) as f64,
+            );
+            let corner = self.legend_corner((xlo, xhi), (ylo, yhi), frac);
             chart
                 .configure_series_labels()
                 .position(corner)
@@ -526,7 +589,44 @@ impl Figure for LineFigure<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::drawable_pieces;
+    use super::{Kind, LineFigure, drawable_pieces};
+    use crate::{Axes, Series};
+    use plotters::prelude::SeriesLabelPosition;
+
+    fn corner(series: &[Series]) -> SeriesLabelPosition {
+        let axes = Axes::default();
+        let fig = LineFigure {
+            axes: &axes,
+            series,
+            kind: Kind::Lines,
+        };
+        fig.legend_corner((0.0, 1.0), (0.0, 1.0), (0.3, 0.2))
+    }
+
+    #[test]
+    fn legend_avoids_drawn_corners() {
+        // Empty plot region everywhere but the upper right: the conventional corner is taken
+        // when nothing is there, another one when a curve passes through it.
+        let low = Series::new("", vec![0.0, 1.0], vec![0.5, 0.5]);
+        assert_eq!(corner(&[low]), SeriesLabelPosition::UpperRight);
+        // Two points only, but the straight segment crosses the lower-left and upper-right
+        // corners: the legend goes to the first free one, upper left.
+        let diag = Series::new("", vec![0.0, 1.0], vec![0.0, 1.0]);
+        assert_eq!(corner(&[diag]), SeriesLabelPosition::UpperLeft);
+        // A decaying profile fills the upper left and the bottom: upper right is free.
+        let x: Vec<f64> = (0..=10).map(|i| i as f64 / 10.0).collect();
+        let y: Vec<f64> = x.iter().map(|x| (-5.0 * x).exp()).collect();
+        assert_eq!(
+            corner(&[Series::new("", x.clone(), y)]),
+            SeriesLabelPosition::UpperRight
+        );
+        // A rising one: upper right is taken, upper left is free.
+        let y: Vec<f64> = x.iter().map(|x| x * x).collect();
+        assert_eq!(
+            corner(&[Series::new("", x, y)]),
+            SeriesLabelPosition::UpperLeft
+        );
+    }
 
     /// Pixel mapping used by the tests: 1 data unit = 1 pixel, y flipped like a screen.
     fn px(p: &(f64, f64)) -> (i32, i32) {
