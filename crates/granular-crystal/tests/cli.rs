@@ -255,34 +255,55 @@ fn chain_contract() {
     assert_eq!(header.split(',').count(), 1 + 31 + 30);
 }
 
-/// A trajectory is written on request and can be read back.
+/// A trajectory is written on request, in either format, and reads back with one frame per
+/// interval, every particle (striker included) in each.
 #[test]
 fn trajectory_output() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("t");
-    let o = gc(
-        &[
-            "crystal",
-            "--system",
-            "steel-steel",
-            "--t-end",
-            "1e-4",
-            "--trajectory",
-            "lammps",
-            "--trajectory-every",
-            "50",
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--no-figures",
-        ],
-        tmp.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s = read_json(&out.join("summary.json"));
-    let steps = s["steps"].as_u64().unwrap() as usize;
-    let frames = dem_viz::trajectory::read_lammps_dump(out.join("trajectory.dump")).unwrap();
-    assert_eq!(frames.len(), steps / 50 + 1);
+    for (format, file) in [("lammps", "trajectory.dump"), ("extxyz", "trajectory.xyz")] {
+        let out = tmp.path().join(format);
+        let o = gc(
+            &[
+                "crystal",
+                "--system",
+                "steel-steel",
+                "--t-end",
+                "1e-4",
+                "--trajectory",
+                format,
+                "--trajectory-every",
+                "50",
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+                "--no-figures",
+            ],
+            tmp.path(),
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s = read_json(&out.join("summary.json"));
+        let steps = s["steps"].as_u64().unwrap() as usize;
+        let path = out.join(file);
+        let frames = if format == "lammps" {
+            dem_viz::trajectory::read_lammps_dump(&path).unwrap()
+        } else {
+            dem_viz::trajectory::read_ext_xyz(&path).unwrap()
+        };
+        assert_eq!(frames.len(), steps / 50 + 1, "{format}");
+        let (first, last) = (&frames[0], &frames[frames.len() - 1]);
+        assert_eq!(first.x.len(), 20 * 20 + 19 * 19 + 1);
+        assert_eq!(first.step, 0);
+        // The striker is the last particle: it moves at 0.73 m/s at the impact; nothing is loaded
+        // (beyond rounding-level overlaps of the touching lattice, ~1e-19 m).
+        assert_eq!(*first.vx.last().unwrap(), 0.73);
+        assert!(
+            first.force.iter().all(|&f| f < 1e-9),
+            "{:?}",
+            first.force.iter().cloned().fold(0.0, f64::max)
+        );
+        assert_eq!(last.step as usize, (steps / 50) * 50);
+        assert!(last.force.iter().any(|&f| f > 0.0));
+    }
 }
 
 /// Runs a bad command and checks: exit code 2, a one-line message naming `field`, no panic and
@@ -569,4 +590,37 @@ fn no_arguments_reproduces_the_paper_independently_of_threads() {
         let b = std::fs::read(one.join(system).join("sensors.csv")).unwrap();
         assert!(a == b, "{system}: results depend on the thread count");
     }
+}
+
+/// A run that fails midway (an unstable step: ω dt ≫ 2) exits with 1 and leaves nothing behind,
+/// neither in a new folder nor in an existing one.
+#[test]
+fn failed_run_leaves_no_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fresh = tmp.path().join("fresh");
+    let existing = tmp.path().join("existing");
+    std::fs::create_dir(&existing).unwrap();
+    for out in [&fresh, &existing] {
+        let o = gc(
+            &[
+                "crystal",
+                "--system",
+                "steel-steel",
+                "--dt",
+                "5e-5",
+                "--trajectory",
+                "extxyz",
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ],
+            tmp.path(),
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains("energy"), "{err}");
+    }
+    assert!(!fresh.exists());
+    assert_eq!(std::fs::read_dir(&existing).unwrap().count(), 0);
 }
