@@ -39,6 +39,8 @@ pub struct Assembled {
     pub bodies: Vec<Body>,
     /// Per contact (walls included): `k` and reduced mass.
     pub scales: Vec<ContactScale>,
+    /// The striker's contact with an edge sphere.
+    pub striker_contact: ContactScale,
 }
 
 impl Assembled {
@@ -135,6 +137,7 @@ pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
         .iter()
         .map(|&[i, j]| scale(&law, &bodies[i], &bodies[j]))
         .collect::<AppResult<Vec<_>>>()?;
+    let striker_contact = *scales.last().expect("the striker's two contacts are last");
     b.add_contacts(law, &pairs).map_err(AppError::Model)?;
     if let Some((wall_mat, gap)) = s.walls {
         // Three walls: both sides and the far end. The impacted edge stays open for the striker.
@@ -164,5 +167,6 @@ pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
         striker,
         bodies,
         scales,
+        striker_contact,
     })
 }

@@ -7,9 +7,7 @@ use crate::output::{
     OutDir, chain_csv, chain_summary, crystal_summary, force_field_csv, sensors_csv,
 };
 use crate::runner::{CrystalRun, FrameSink, run_crystal};
-use crate::scene::{
-    IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, parse_sensor, system_names,
-};
+use crate::scene::{IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, parse_sensor};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -497,12 +495,21 @@ pub fn print_table(runs: &[CrystalRun]) {
     }
     println!();
     println!(
-        "{:<13} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10}",
-        "system", "front", "r_mid", "r_edge", "r_max", "dt (s)", "t_end (s)", "steps", "E error"
+        "{:<13} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10} {:>9}",
+        "system",
+        "front",
+        "r_mid",
+        "r_edge",
+        "r_max",
+        "dt (s)",
+        "t_end (s)",
+        "steps",
+        "E error",
+        "wall (s)"
     );
     for r in runs {
         println!(
-            "{:<13} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e}",
+            "{:<13} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
             r.scene.name,
             r.front.shape.name(),
             r.front.r_mid,
@@ -511,7 +518,8 @@ pub fn print_table(runs: &[CrystalRun]) {
             r.dt,
             r.t_end,
             r.steps,
-            r.energy_error
+            r.energy_error,
+            r.wall_time_s
         );
     }
 }
@@ -574,11 +582,6 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         );
     }
     Ok(())
-}
-
-/// Names of the systems (for help texts).
-pub fn systems() -> String {
-    system_names()
 }
 
 fn dt_check() -> AppResult<()> {

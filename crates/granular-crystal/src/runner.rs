@@ -11,7 +11,7 @@
 use crate::analysis::{FrontMetric, Pulse, front_shape, leading_pulse};
 use crate::assemble::{Assembled, assemble};
 use crate::error::{AppError, AppResult};
-use crate::scene::{IntegratorKind, Resolved, SensorPos};
+use crate::scene::{IntegratorKind, Resolved};
 use crate::timestep::{TimeScales, auto_dt, peak_overlap};
 use dem_core::{AccelerationSensors, Checks, ForceModel, Observer, Simulation, State, Vec2};
 use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet};
@@ -240,9 +240,11 @@ pub fn run_crystal(
         .filter(|(s, _)| s.x == far_x)
         .map(|(_, &p)| p)
         .collect();
-    let k_ss = a.scales.first().map(|c| c.k).unwrap_or(1.0);
+    // The striker's peak acceleration in a binary collision with one edge sphere: the scale of
+    // the signals, against which the silence floor is set.
+    let k_ss = a.striker_contact.k;
     let m_s = a.bodies[a.striker].mass;
-    let d_max = peak_overlap(k_ss, 0.5 * m_s, scene.striker_velocity);
+    let d_max = peak_overlap(k_ss, a.striker_contact.mu, scene.striker_velocity);
     let a0 = k_ss * d_max.powf(1.5) / m_s;
     let watch = PulseWatch {
         floor: SIGNAL_FLOOR * a0,
@@ -367,9 +369,4 @@ pub fn run_crystal(
         radii,
         species,
     })
-}
-
-/// Sensor positions in the order of the output.
-pub fn sensor_names(s: &[SensorPos]) -> Vec<String> {
-    s.iter().map(|p| p.name.clone()).collect()
 }
