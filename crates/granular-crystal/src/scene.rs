@@ -413,6 +413,15 @@ impl Scene {
     /// Validates everything and resolves names.
     pub fn resolve(&self) -> AppResult<Resolved> {
         let table = MaterialTable::new(&self.materials)?;
+        // The name becomes a folder name (results/<name>): keep it to one plain path component.
+        let plain = |c: char| c.is_ascii_alphanumeric() || "._-".contains(c);
+        if self.name.is_empty() || !self.name.chars().all(plain) || self.name.starts_with('.') {
+            return Err(AppError::invalid(
+                "name",
+                &self.name,
+                "letters, digits, '.', '_', '-' (not starting with '.')",
+            ));
+        }
         let l = &self.lattice;
         if l.kind != "centered-square" {
             return Err(AppError::invalid(

@@ -469,6 +469,10 @@ fn bad_scene_files() {
         (base.replace("[run]", "[run\n"), "scene"),
         (base.replace("[run]", "[run]\ntimestep = 1e-7"), "timestep"),
         (
+            base.replace("name = \"steel-steel\"", "name = \"../escape\""),
+            "name",
+        ),
+        (
             format!(
                 "{base}\n[materials.steel]\ndensity = 1.0\nyoungs_modulus = 1.0\npoisson_ratio = 0.3\n"
             ),

@@ -193,3 +193,17 @@ fn confining_box_acts_only_when_the_pulse_arrives() {
     }
     assert!(differs_after, "the far wall had no effect");
 }
+
+/// Fig. 6 of the paper: in the delrin–PTFE crystal the arrival times along X1 grow linearly with
+/// the distance from the centre (a triangular front): the delay of X8Y4 behind X8Y10 is twice that
+/// of X8Y7 (3 and 6 rows out), within 5 %.
+#[test]
+fn delrin_ptfe_arrival_times_grow_linearly_along_x1() {
+    let r = run("delrin-ptfe", IntegratorKind::Verlet, None);
+    let t = |n: &str| r.pulses[r.sensor(n).unwrap()].unwrap().arrival_time;
+    let (d7, d4) = (t("X8Y7") - t("X8Y10"), t("X8Y4") - t("X8Y10"));
+    assert!(
+        d7 > 0.0 && ((d4 / d7) - 2.0).abs() < 0.1,
+        "delays {d7:e} s, {d4:e} s"
+    );
+}
