@@ -600,6 +600,22 @@ fn main() {
         run_checks(&lattice, &lwave, rounds);
         return;
     }
+    if std::env::args().nth(2).as_deref() == Some("order") {
+        let sorted = common::perf_sorted(100);
+        let swave = advanced(&sorted, 2500, 1e-6);
+        for _ in 0..2 {
+            run("lattice100/wave (lattice order)", &lattice, &lwave, rounds);
+            run(
+                "lattice100/wave (sorted by lower index)",
+                &sorted,
+                &swave,
+                rounds,
+            );
+        }
+        run_steps("lattice100 (lattice order)", &lattice, 1000, 1e-6, 3);
+        run_steps("lattice100 (sorted by lower index)", &sorted, 1000, 1e-6, 3);
+        return;
+    }
     if std::env::args().nth(2).as_deref() == Some("steps") {
         run_steps("crystal20", &crystal, 2000, 1e-6, rounds);
         run_steps("lattice100", &lattice, 2000, 1e-6, rounds);

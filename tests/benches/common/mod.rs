@@ -114,6 +114,28 @@ pub fn perf_with<L: dem_core::Contact>(n: usize, law: L) -> Result<Scene> {
     })
 }
 
+/// [`perf`] with its contacts sorted by their lower particle index (sphere–cylinder contacts
+/// interleaved with the sphere–sphere ones instead of after them), to measure locality.
+pub fn perf_sorted(n: usize) -> Scene {
+    let lattice = CenteredSquare::new(n, n, R);
+    let base = perf(n);
+    let mut b = lattice_builder(&lattice, steel()).expect("valid lattice");
+    for (i, v) in base.state.vel().iter().enumerate() {
+        b.set_velocity(i, *v).expect("valid velocity");
+    }
+    let mut pairs = lattice.contacts();
+    pairs.sort_by_key(|&[a, c]| (a.min(c), a.max(c)));
+    b.add_contacts(TensionCutoff(Hertz), &pairs)
+        .expect("valid pairs");
+    let contacts = pairs.len();
+    let (state, model) = b.build();
+    Scene {
+        state,
+        model,
+        contacts,
+    }
+}
+
 /// [`perf_with`] and the library law.
 pub fn perf(n: usize) -> Scene {
     perf_with(n, TensionCutoff(Hertz)).expect("valid lattice")
