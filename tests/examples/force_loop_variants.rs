@@ -1,7 +1,21 @@
 //! Interleaved A/B timing of force-loop variants on the benchmark scenes (a development tool
 //! for choosing what `ContactList::accumulate` does; the criterion suite measures the library).
 //!
-//! `cargo run --release -p dem-tests --example force_loop_variants [rounds]`
+//! `cargo run --release -p dem-tests --example force_loop_variants [rounds] [mode]`
+//!
+//! Modes: none (one force evaluation per call on the four benchmark states), `steps` (whole
+//! Verlet runs from time 0 with each kernel), `checks` (the per-step finiteness tests and the
+//! energy against one force evaluation), `order` (the big lattice with its contacts sorted by
+//! lower particle index against the lattice's own order).
+//!
+//! Findings on the 2-core test machine (Sapphire Rapids, 2.1 GHz, shared): bounds-check removal
+//! (`get_unchecked`) gave nothing measurable; an always-scatter branch-free loop and a nalgebra-free
+//! scalar x/y loop were 20–50 % slower; blocked gather/compute/scatter was slower unless the cut-off
+//! is written as `max(δ, 0)` (only then does LLVM vectorise it), and then costs the same at rest as
+//! mid-wave (~9 ns/contact); compacting the touching contacts per block wins on a repeated mid-wave
+//! evaluation but loses in whole runs; pairing contacts for packed `sqrtpd`/`divpd` was slower;
+//! sorting contacts by lower index gained ≤ 10 % on one state, nothing clear in whole runs. The
+//! squared-distance skip (`v4`) was the one consistent gain and is what `ContactList` now does.
 //!
 //! Every variant is written here against the public `ContactList` accessors and checked against
 //! the library's own evaluation (max |difference| relative to the largest force). The variants run
@@ -367,7 +381,7 @@ fn run_steps(name: &str, scene: &Scene, steps: u64, dt: f64, rounds: usize) {
         ("v11 max inline", v11_max_inline),
         ("v12 compact", v12_compact),
         ("v13 compact+unchecked", v13_compact_unchecked),
-        ("v13 compact+unchecked", v13_compact_unchecked),
+        ("v14 paired", v14_paired),
     ];
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     let mut ke = vec![0.0; variants.len()];
@@ -503,6 +517,51 @@ fn run_checks(scene: &Scene, state: &State, rounds: usize) {
     }
 }
 
+/// Two contacts at a time: the two distances' square roots and the two divisions written side
+/// by side so that they can pack into one `sqrtpd` / `divpd` each (one divider operation fewer
+/// per touching contact); a pair is skipped when both are separated.
+fn v14_paired(l: &ContactList<Law>, pos: &[Vec2], out: &mut [Vec2]) {
+    let pairs = l.pairs();
+    let dcs = l.contact_distances();
+    let prm = l.params();
+    let n2 = pairs.len() / 2 * 2;
+    for c in (0..n2).step_by(2) {
+        let ([a1, b1], [a2, b2]) = (pairs[c], pairs[c + 1]);
+        let d1 = pos[b1 as usize] - pos[a1 as usize];
+        let d2 = pos[b2 as usize] - pos[a2 as usize];
+        let (s1, s2) = (d1.norm_squared(), d2.norm_squared());
+        let (dc1, dc2) = (dcs[c], dcs[c + 1]);
+        if s1 >= dc1 * dc1 && s2 >= dc2 * dc2 {
+            continue;
+        }
+        let (r1, r2) = (s1.sqrt(), s2.sqrt());
+        let f1 = l.law().force(&prm[c], dc1 - r1);
+        let f2 = l.law().force(&prm[c + 1], dc2 - r2);
+        let (q1, q2) = (f1 / r1, f2 / r2);
+        if f1 != 0.0 {
+            let fv = d1 * q1;
+            out[a1 as usize] -= fv;
+            out[b1 as usize] += fv;
+        }
+        if f2 != 0.0 {
+            let fv = d2 * q2;
+            out[a2 as usize] -= fv;
+            out[b2 as usize] += fv;
+        }
+    }
+    for c in n2..pairs.len() {
+        let [a, b] = pairs[c];
+        let d = pos[b as usize] - pos[a as usize];
+        let dist = d.norm_squared().sqrt();
+        let f = l.law().force(&prm[c], dcs[c] - dist);
+        if f != 0.0 {
+            let fv = d * (f / dist);
+            out[a as usize] -= fv;
+            out[b as usize] += fv;
+        }
+    }
+}
+
 fn library(scene: &Scene, pos: &[Vec2], out: &mut [Vec2]) {
     scene
         .model
@@ -534,6 +593,7 @@ fn run(name: &str, scene: &Scene, state: &State, rounds: usize) {
         ("v11 max inline", v11_max_inline),
         ("v12 compact", v12_compact),
         ("v13 compact+unchecked", v13_compact_unchecked),
+        ("v14 paired", v14_paired),
     ];
     let pos = state.pos();
     let mut reference = vec![Vec2::zeros(); pos.len()];
