@@ -185,7 +185,7 @@ impl<C: Contact> ContactList<C> {
             let (a, b) = (a as usize, b as usize);
             let d = pos[b] - pos[a];
             let dist_sq = d.norm_squared();
-            // A NaN distance fails this test and goes on to the full evaluation (NaN out).
+            // A NaN distance fails this test and gets the full evaluation, as without the skip.
             if SKIP && dist_sq >= dc * dc {
                 continue;
             }
