@@ -304,6 +304,8 @@ fn check_blow_up<I: dem_core::Integrator>(integrator: I, energy_every: u64) {
             assert!(step >= 1 && particle < n && time > 0.0);
             assert!(["position", "velocity", "force"].contains(&quantity));
             assert_eq!(step, sim.steps());
+            // Statistics count the steps taken, also when the run stopped with an error.
+            assert_eq!(sim.stats().steps, step);
             // The run stopped at the first non-finite step: the step before was observed, not this one.
             assert_eq!(watch.last_step, step - 1);
         }

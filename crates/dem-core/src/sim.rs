@@ -183,6 +183,7 @@ impl<I: Integrator> Simulation<I> {
     pub fn step(&mut self) -> Result<()> {
         self.integrator.step(&self.model, &mut self.state, self.dt);
         self.steps += 1;
+        self.stats.steps = self.steps;
         // Time from the step count, so that it does not drift by accumulated rounding.
         self.state.time = self.start_time + (self.steps - self.steps_at_start) as f64 * self.dt;
         self.check()
@@ -258,7 +259,6 @@ impl<I: Integrator> Simulation<I> {
                 self.observe(observer)?;
             }
         }
-        self.stats.steps = self.steps;
         Ok(self.stats)
     }
 
