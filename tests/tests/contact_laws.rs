@@ -263,7 +263,7 @@ fn sphere_cylinder_tends_to_sphere_on_flat() {
     // √R, and the ellipticity correction of the Hertz constant is O(e⁴) = O(ε²).
     let e_star = steel().effective_modulus(&steel());
     let flat = k_sphere_flat(e_star, R);
-    for j in 0..=8 {
+    for j in 0..=10 {
         let eps = 10f64.powi(-j);
         let rc = R / eps;
         let k = k_sphere_cylinder(e_star, R, rc).unwrap();
@@ -278,14 +278,13 @@ fn sphere_cylinder_tends_to_sphere_on_flat() {
             "rc/rs = 1e{j}: |k_cs/k_flat - 1| = {dev:.4e}, divided by ε = {:.5}",
             dev / eps
         );
-        if (2..=7).contains(&j) {
+        // K − E comes from its series at small e (no cancellation), so the ε/4 law holds out to
+        // the largest rc/rs tried.
+        if j >= 2 {
             assert!(
                 (dev / eps - 0.25).abs() < 2e-3,
                 "rc/rs = 1e{j}: deviation {dev:e}"
             );
-        } else if j == 8 {
-            // Here e ≈ 1e-4 and K − E cancels ~8 digits: only the bound is asserted.
-            assert!(dev <= 0.5 * eps, "rc/rs = 1e{j}: deviation {dev:e}");
         }
     }
     // Far out, the law is the flat one to 1e-8.
