@@ -14,7 +14,7 @@ use crate::analysis::leading_pulse;
 use crate::assemble::ContactScale;
 use crate::error::{AppError, AppResult, positive};
 use crate::scene::IntegratorKind;
-use crate::timestep::{TimeScales, auto_dt};
+use crate::timestep::{TimeScales, auto_dt, check_step_budget};
 use dem_contacts::{HertzSphereSphere, TensionCutoff, k_sphere_sphere};
 use dem_core::{
     Body, Checks, ForceModel, Material, Observer, Simulation, State, SystemBuilder, Vec2,
@@ -189,6 +189,15 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         IntegratorKind::Verlet => AnyIntegrator::Verlet(VelocityVerlet::new()),
         IntegratorKind::Rk4 => AnyIntegrator::Rk4(RungeKutta4::new()),
     };
+    // A generous cap: the pulse crosses the chain at well over 10 % of the long-wave speed of an
+    // impact at this speed.
+    let v_guess = nesterov_speed(
+        &spec.material,
+        2.0 * r,
+        k * (scales.t_contact_min * spec.velocity / 2.9433).powf(1.5),
+    );
+    let cap = 10.0 * (2 * spec.n) as f64 * r / v_guess;
+    check_step_budget(dt, cap)?;
     let mut sim = Simulation::new(state, model, integrator, dt)
         .and_then(|s| {
             s.with_checks(Checks {
@@ -208,14 +217,6 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         watch_max: 0.0,
         passed: None,
     };
-    // A generous cap: the pulse crosses the chain at well over 10 % of the long-wave speed of an
-    // impact at this speed.
-    let v_guess = nesterov_speed(
-        &spec.material,
-        2.0 * r,
-        k * (scales.t_contact_min * spec.velocity / 2.9433).powf(1.5),
-    );
-    let cap = 10.0 * (2 * spec.n) as f64 * r / v_guess;
     let cap_steps = (cap / dt).ceil() as u64;
     if let Some(p) = progress {
         p.set_length(cap_steps);

@@ -12,7 +12,7 @@ use crate::analysis::{FrontMetric, Pulse, front_shape, leading_pulse};
 use crate::assemble::{Assembled, assemble};
 use crate::error::{AppError, AppResult};
 use crate::scene::{IntegratorKind, Resolved};
-use crate::timestep::{TimeScales, auto_dt, peak_overlap};
+use crate::timestep::{TimeScales, auto_dt, check_step_budget, peak_overlap};
 use dem_core::{AccelerationSensors, Checks, ForceModel, Observer, Simulation, State, Vec2};
 use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet};
 use indicatif::ProgressBar;
@@ -193,6 +193,7 @@ pub fn run_crystal(
     let a = assemble(scene)?;
     let scales = time_scales(&a, scene.striker_velocity);
     let dt = scene.dt.unwrap_or(scales.dt);
+    check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;
     let n = a.state.len();
     let positions = a.state.pos().to_vec();
     let radii = a.state.radius().to_vec();

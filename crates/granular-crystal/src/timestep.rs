@@ -20,6 +20,7 @@
 //! (smallest-overlap) contact. With the factors below the contact-time limit binds:
 //! `ω_max dt = 0.0403`. The frequency limit is kept as a guard for other laws.
 use crate::assemble::ContactScale;
+use crate::error::{AppError, AppResult, num};
 
 /// Safety factor on the highest linearised contact frequency: `dt ≤ C_OMEGA / ω_max`.
 pub const C_OMEGA: f64 = 0.05;
@@ -58,4 +59,34 @@ pub fn auto_dt(contacts: &[ContactScale], v: f64) -> TimeScales {
         t_contact_min: tc_min,
         dt,
     }
+}
+
+/// Most steps one run may take: about 20 minutes of the 20 × 20 crystal at ~12 µs a step. A guard
+/// against a mistyped `--dt` or striker speed that would otherwise run for days (or, when the
+/// automatic step underflows, never start).
+pub const MAX_STEPS: f64 = 1e8;
+
+/// Checks that `dt` is a usable step and that reaching `horizon` (the end time, or the cap of the
+/// automatic stopping rule) takes at most [`MAX_STEPS`] steps.
+pub fn check_step_budget(dt: f64, horizon: f64) -> AppResult<()> {
+    if !(dt.is_normal() && dt > 0.0) {
+        return Err(AppError::invalid(
+            "dt",
+            num(dt),
+            "a finite step > 0 s; an automatic step this small means the striker velocity is far \
+             outside the elastic regime",
+        ));
+    }
+    let steps = horizon / dt;
+    if steps > MAX_STEPS {
+        return Err(AppError::invalid(
+            "dt",
+            format!("{dt:e} s"),
+            format!(
+                "at most {MAX_STEPS:e} steps to {horizon:e} s, this needs {steps:.2e}; \
+                 raise dt, lower the end time or the striker velocity"
+            ),
+        ));
+    }
+    Ok(())
 }

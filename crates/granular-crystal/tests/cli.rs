@@ -364,6 +364,34 @@ fn bad_inputs_on_the_command_line() {
         "--dt",
     );
     bad(&["crystal", "--system", "steel-steel", "--dt", "0"], "--dt");
+    // A step so small (given, or automatic from an absurd striker speed) that the run would
+    // never finish is refused before anything runs.
+    bad(
+        &["crystal", "--system", "steel-steel", "--dt", "1e-15"],
+        "dt",
+    );
+    bad(
+        &[
+            "crystal",
+            "--system",
+            "steel-steel",
+            "--striker-velocity",
+            "1e300",
+        ],
+        "dt",
+    );
+    bad(
+        &[
+            "chain",
+            "--n",
+            "40",
+            "--material",
+            "steel",
+            "--striker-velocity",
+            "1e300",
+        ],
+        "dt",
+    );
     bad(
         &["crystal", "--system", "steel-steel", "--dt", "NaN"],
         "--dt",
