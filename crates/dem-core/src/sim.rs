@@ -133,7 +133,11 @@ impl<I: Integrator> Simulation<I> {
     }
     /// Statistics so far.
     pub fn stats(&self) -> RunStats {
-        self.stats
+        // The step count is the simulation's own; the stored copy only carries the energy figures.
+        RunStats {
+            steps: self.steps,
+            ..self.stats
+        }
     }
 
     /// Changes the time step.
@@ -183,7 +187,6 @@ impl<I: Integrator> Simulation<I> {
     pub fn step(&mut self) -> Result<()> {
         self.integrator.step(&self.model, &mut self.state, self.dt);
         self.steps += 1;
-        self.stats.steps = self.steps;
         // Time from the step count, so that it does not drift by accumulated rounding.
         self.state.time = self.start_time + (self.steps - self.steps_at_start) as f64 * self.dt;
         self.check()
@@ -259,7 +262,7 @@ impl<I: Integrator> Simulation<I> {
                 self.observe(observer)?;
             }
         }
-        Ok(self.stats)
+        Ok(self.stats())
     }
 
     /// Runs until the time reaches `t_end` (s), to within half a step.
