@@ -1,4 +1,4 @@
-//! The two LAMMPS peer scenes (`/work/shared/peers/lammps`), run by this code for a side-by-side
+//! The two LAMMPS peer scenes (`../shared/peers/lammps`), run by this code for a side-by-side
 //! timing and a check that both codes compute the same motion.
 //!
 //! ```sh

@@ -53,7 +53,7 @@ pub enum Command {
     Crystal(CrystalArgs),
     /// A straight chain of N spheres struck at one end: the solitary wave.
     Chain(ChainArgs),
-    /// Any scene from a TOML file (see crates/granular-crystal/scenes/ for examples).
+    /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
     #[command(after_long_help = AFTER_HELP)]
     Run(RunArgs),
     /// The paper's runs (all four systems) with a table; the default.
