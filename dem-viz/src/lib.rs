@@ -5,8 +5,9 @@
 //!
 //! Every figure function takes a *stem* path and writes `<stem>.svg` and `<stem>.png`,
 //! returning both paths. Every file is first written to a temporary file in the same
-//! directory and then renamed over the target, so a failed or interrupted run never leaves
-//! a half-written file in place of a good one.
+//! directory and then renamed over the target ([`atomic`], the workspace's one mechanism for
+//! atomic writes), so a failed or interrupted run never leaves a half-written file in place of a
+//! good one.
 //!
 //! PNG text is rasterised with an embedded copy of DejaVu Sans (see
 //! `assets/LICENSE-DejaVu.txt`), so no system font libraries are needed.
@@ -51,8 +52,8 @@
 
 use std::path::PathBuf;
 
+pub mod atomic;
 mod field;
-mod io;
 mod plots;
 mod style;
 pub mod trajectory;

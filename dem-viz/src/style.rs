@@ -12,7 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, register_font};
 
 use crate::VizError;
-use crate::io::{check_parent, commit, temp_path_for, with_suffix};
+use crate::atomic::{check_parent, persist, temp_beside, with_suffix};
 
 /// The font family name the figures use; the embedded DejaVu Sans is registered under it.
 pub(crate) const FONT: &str = "sans-serif";
@@ -65,6 +65,11 @@ pub(crate) fn series_color(k: usize) -> RGBColor {
 
 /// Viridis colour map (perceptually uniform, readable in grey-scale print), sampled from
 /// matplotlib's table at 17 evenly spaced points and linearly interpolated.
+///
+/// Kept instead of plotters' `colormaps::ViridisRGB`: that one interpolates only 8 control
+/// points, which departs from matplotlib's map by up to 38 levels in one channel (at t = 0.875,
+/// green-yellow (172, 221, 55) where matplotlib has (210, 226, 27)); this table stays within a
+/// few levels of it everywhere.
 const VIRIDIS: [(u8, u8, u8); 17] = [
     (68, 1, 84),
     (72, 26, 108),
@@ -381,7 +386,7 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Viz
             message,
         })?;
     }
-    crate::io::atomic_write(&svg_path, svg.as_bytes())?;
+    crate::atomic::write_atomic(&svg_path, svg.as_bytes())?;
 
     // Draw large into memory, shrink, then hand the pixels to the PNG encoder. The encoder
     // chooses the format from the extension, so the temp file ends in .png.
@@ -401,22 +406,22 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Viz
     })?;
     let small = downsample(&big, size, k);
     drop(big);
-    let tmp = temp_path_for(&png_path, Some("png"));
+    let tmp = temp_beside(&png_path, ".png")?;
     let drawn = {
-        let mut backend = BitMapBackend::new(&tmp, size);
+        let mut backend = BitMapBackend::new(tmp.path(), size);
         backend
             .blit_bitmap((0, 0), size, &small)
             .map_err(de)
             .and_then(|_| backend.present().map_err(de))
     };
     if let Err(message) = drawn {
-        let _ = std::fs::remove_file(&tmp);
+        // Dropping `tmp` removes the temporary file.
         return Err(VizError::Drawing {
             path: png_path,
             message,
         });
     }
-    commit(&tmp, &png_path)?;
+    persist(tmp, &png_path)?;
     Ok(vec![svg_path, png_path])
 }
 

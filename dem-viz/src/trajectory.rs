@@ -9,11 +9,11 @@
 //! readers here ([`read_ext_xyz`], [`read_lammps_dump`]) recover them bit for bit.
 //! The simulation is 2-D: z and vz are written as 0.
 
-use std::fs::{self, File};
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::fs::File;
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-use crate::io::{check_parent, commit, temp_path_for};
+use crate::atomic::AtomicFile;
 use crate::{VizError, check_finite, check_len};
 
 /// One snapshot of a 2-D particle system, as parallel slices (particle `i` is index `i` of
@@ -128,66 +128,6 @@ impl Frame<'_> {
             }
         });
         [xlo, xhi, ylo, yhi, -rz, rz]
-    }
-}
-
-/// A temporary file that becomes `target` on `finish` and disappears if dropped.
-#[derive(Debug)]
-struct AtomicFile {
-    target: PathBuf,
-    tmp: PathBuf,
-    out: Option<BufWriter<File>>,
-}
-
-impl AtomicFile {
-    fn create(target: &Path) -> Result<Self, VizError> {
-        check_parent(target)?;
-        let tmp = temp_path_for(target, None);
-        let f = File::create(&tmp).map_err(|source| VizError::Io {
-            path: target.to_path_buf(),
-            source,
-        })?;
-        Ok(Self {
-            target: target.to_path_buf(),
-            tmp,
-            out: Some(BufWriter::new(f)),
-        })
-    }
-
-    fn write_str(&mut self, s: &str) -> Result<(), VizError> {
-        let out = self.out.as_mut().ok_or_else(|| VizError::Io {
-            path: self.target.clone(),
-            source: std::io::Error::other("writer already finished"),
-        })?;
-        out.write_all(s.as_bytes()).map_err(|source| VizError::Io {
-            path: self.target.clone(),
-            source,
-        })
-    }
-
-    fn finish(mut self) -> Result<PathBuf, VizError> {
-        let out = self.out.take().expect("AtomicFile::out is only taken here");
-        let f = out.into_inner().map_err(|e| VizError::Io {
-            path: self.target.clone(),
-            source: e.into_error(),
-        })?;
-        f.sync_all().map_err(|source| VizError::Io {
-            path: self.target.clone(),
-            source,
-        })?;
-        drop(f);
-        commit(&self.tmp, &self.target)?;
-        Ok(self.target.clone())
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.out.is_some() {
-            // Not finished: never let a partial file replace the target.
-            self.out = None;
-            let _ = fs::remove_file(&self.tmp);
-        }
     }
 }
 

@@ -1,9 +1,10 @@
 //! Output files, written atomically.
 //!
 //! An [`OutDir`] is checked for writability before a run starts. Everything is written into a
-//! private staging folder inside it and moved into place only when the whole run succeeded
-//! ([`OutDir::commit`]); on any error the staging folder is removed, so a failed run leaves no
-//! partial files.
+//! private staging folder inside it (a [`tempfile::TempDir`]) and moved into place only when the
+//! whole run succeeded ([`OutDir::commit`]); on any error the staging folder is removed, so a
+//! failed run leaves no partial files. Single files are written with [`dem_viz::atomic`], the
+//! workspace's one mechanism for atomic writes (a temporary file beside the target, renamed over it).
 use crate::analysis::Pulse;
 use crate::chain::ChainRun;
 use crate::error::{AppError, AppResult};
@@ -17,9 +18,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug)]
 pub struct OutDir {
     dir: PathBuf,
-    staging: PathBuf,
+    staging: Option<tempfile::TempDir>,
     created_dir: bool,
-    committed: bool,
 }
 
 impl OutDir {
@@ -34,16 +34,19 @@ impl OutDir {
             return Err(fail("exists and is not a folder".into()));
         }
         std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
-        let staging = dir.join(format!(".granular-crystal-staging-{}", std::process::id()));
-        let out = OutDir {
+        let mut out = OutDir {
             dir: dir.to_path_buf(),
-            staging: staging.clone(),
+            staging: None,
             created_dir: !existed,
-            committed: false,
         };
-        std::fs::create_dir_all(&staging).map_err(|e| fail(e.to_string()))?;
-        std::fs::write(staging.join(".probe"), b"probe").map_err(|e| fail(e.to_string()))?;
-        std::fs::remove_file(staging.join(".probe")).map_err(|e| fail(e.to_string()))?;
+        let staging = tempfile::Builder::new()
+            .prefix(".granular-crystal-staging-")
+            .tempdir_in(dir)
+            .map_err(|e| fail(e.to_string()))?;
+        let probe = staging.path().join(".probe");
+        std::fs::write(&probe, b"probe").map_err(|e| fail(e.to_string()))?;
+        std::fs::remove_file(&probe).map_err(|e| fail(e.to_string()))?;
+        out.staging = Some(staging);
         Ok(out)
     }
 
@@ -54,7 +57,7 @@ impl OutDir {
 
     /// Where a file named `rel` is staged (its parent folders are created).
     pub fn staged(&self, rel: &str) -> AppResult<PathBuf> {
-        let p = self.staging.join(rel);
+        let p = self.staging_path().join(rel);
         if let Some(parent) = p.parent() {
             std::fs::create_dir_all(parent)
                 .map_err(|e| AppError::Write(format!("{}: {e}", parent.display())))?;
@@ -65,16 +68,24 @@ impl OutDir {
     /// Stages a file with the given contents.
     pub fn write(&self, rel: &str, contents: &[u8]) -> AppResult<()> {
         let p = self.staged(rel)?;
-        std::fs::write(&p, contents).map_err(|e| AppError::Write(format!("{}: {e}", p.display())))
+        dem_viz::atomic::write_atomic(&p, contents).map_err(|e| AppError::Write(e.to_string()))
+    }
+
+    fn staging_path(&self) -> &Path {
+        self.staging
+            .as_ref()
+            .expect("the staging folder lives until commit")
+            .path()
     }
 
     /// Moves every staged file into the folder (replacing older ones). Returns the final paths.
     pub fn commit(mut self) -> AppResult<Vec<PathBuf>> {
+        let staging = self.staging_path().to_path_buf();
         let mut files = Vec::new();
-        collect(&self.staging, &mut files).map_err(|e| AppError::Write(e.to_string()))?;
+        collect(&staging, &mut files).map_err(|e| AppError::Write(e.to_string()))?;
         let mut done = Vec::new();
         for f in files {
-            let rel = f.strip_prefix(&self.staging).expect("inside staging");
+            let rel = f.strip_prefix(&staging).expect("inside staging");
             let target = self.dir.join(rel);
             if let Some(parent) = target.parent() {
                 std::fs::create_dir_all(parent)
@@ -84,8 +95,9 @@ impl OutDir {
                 .map_err(|e| AppError::Write(format!("{}: {e}", target.display())))?;
             done.push(target);
         }
-        self.committed = true;
-        let _ = std::fs::remove_dir_all(&self.staging);
+        // Committed: the (now empty) staging folder goes, the output folder stays.
+        self.created_dir = false;
+        drop(self.staging.take());
         done.sort();
         Ok(done)
     }
@@ -105,12 +117,11 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 
 impl Drop for OutDir {
     fn drop(&mut self) {
-        if !self.committed {
-            let _ = std::fs::remove_dir_all(&self.staging);
-            if self.created_dir {
-                // Only removes the folder if it is empty (we created it for this run).
-                let _ = std::fs::remove_dir(&self.dir);
-            }
+        // An uncommitted staging folder is removed with everything in it (TempDir's drop).
+        drop(self.staging.take());
+        if self.created_dir {
+            // Only removes the folder if it is empty (we created it for this run).
+            let _ = std::fs::remove_dir(&self.dir);
         }
     }
 }
