@@ -92,6 +92,31 @@ pub enum DemError {
         /// The particle with the largest speed at that step.
         particle: usize,
     },
+    /// The run went unstable: the total energy grew past the tolerance (or turned NaN). Raised
+    /// instead of [`DemError::EnergyGrowth`] by [`crate::Simulation`], which knows the integrator
+    /// and the step.
+    #[error(
+        "unstable run: integrator {integrator}, step {step} (t = {time:e} s, dt = {dt:e} s): energy grew by {energy_growth:e} (relative, tolerance {tolerance:e}), fastest particle {particle}; try dt <= {suggested_dt:e} s"
+    )]
+    Unstable {
+        /// The integrator's name.
+        integrator: &'static str,
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time, s.
+        time: f64,
+        /// The step in use, s.
+        dt: f64,
+        /// (E − E₀) / |E₀| (NaN when the energy itself is not finite).
+        energy_growth: f64,
+        /// The tolerance in force.
+        tolerance: f64,
+        /// The particle with the largest speed at that step.
+        particle: usize,
+        /// A step that should keep the growth inside the tolerance, s (see
+        /// [`crate::suggested_dt`]).
+        suggested_dt: f64,
+    },
 }
 
 impl DemError {

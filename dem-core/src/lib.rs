@@ -38,7 +38,7 @@ pub use force::{
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer};
-pub use sim::{Checks, RunStats, Simulation};
+pub use sim::{Checks, RunStats, Simulation, suggested_dt};
 pub use state::State;
 
 /// A vector in the plane.

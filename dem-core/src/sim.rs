@@ -79,6 +79,22 @@ fn all_finite(state: &State) -> bool {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
 }
 
+/// The step to suggest after the energy grew by `growth` (relative) at step `dt` against a
+/// `tolerance`, for a method of order `order`: if the growth were the method's truncation error
+/// (`∝ dt^order`), `dt (tolerance / growth)^{1/order}` would just meet the tolerance; half of that
+/// leaves a margin. Past a stability limit the growth is exponential, not a power of dt, and the
+/// formula gives a small step; it is clamped to `[dt/64, dt/2]` so that a NaN or enormous growth
+/// still gives a usable suggestion.
+pub fn suggested_dt(dt: f64, growth: f64, tolerance: f64, order: u32) -> f64 {
+    let ratio = tolerance / growth;
+    let scaled = if ratio.is_finite() && ratio > 0.0 {
+        0.5 * dt * ratio.powf(1.0 / f64::from(order.max(1)))
+    } else {
+        0.0
+    };
+    scaled.clamp(dt / 64.0, dt / 2.0)
+}
+
 impl<I: Integrator> Simulation<I> {
     /// A simulation with default [`Checks`]. Fails if `dt` is not finite and positive.
     pub fn new(state: State, model: ForceModel, integrator: I, dt: f64) -> Result<Self> {
@@ -227,12 +243,16 @@ impl<I: Integrator> Simulation<I> {
         let rel = (e - e0) / e0.abs();
         // A NaN energy also stops the run.
         if rel.is_nan() || rel > self.checks.energy_tolerance {
-            return Err(DemError::EnergyGrowth {
+            let tolerance = self.checks.energy_tolerance;
+            return Err(DemError::Unstable {
+                integrator: self.integrator.name(),
                 step: self.steps,
                 time: self.state.time(),
-                relative_error: rel,
-                tolerance: self.checks.energy_tolerance,
+                dt: self.dt,
+                energy_growth: rel,
+                tolerance,
                 particle: self.state.fastest_particle(),
+                suggested_dt: suggested_dt(self.dt, rel, tolerance, self.integrator.order()),
             });
         }
         self.stats.max_energy_error = self.stats.max_energy_error.max(rel.abs());

@@ -5,7 +5,9 @@
 //! * [`VelocityVerlet`]: symplectic, second order, **one** force evaluation per step (the forces at
 //!   the end of a step are those at the start of the next);
 //! * [`RungeKutta4`]: classic fourth-order Runge–Kutta on `(x, v)`, **four** evaluations per step
-//!   (the first stage reuses forces already evaluated at the current state, e.g. for an observer).
+//!   (the first stage reuses forces already evaluated at the current state, e.g. for an observer);
+//! * [`Yoshida4`]: the fourth-order symplectic "triple jump" of Forest–Ruth and Yoshida (three
+//!   velocity-Verlet substeps of `w₁ dt, w₀ dt, w₁ dt`), **three** evaluations per step.
 //!
 //! Neither allocates per step: buffers are sized on the first step and kept.
 #![warn(missing_docs)]
@@ -192,6 +194,61 @@ impl Integrator for RungeKutta4 {
     }
 }
 
+/// Fourth-order symplectic composition (Forest & Ruth 1990; Yoshida 1990): velocity Verlet over
+/// `w₁ dt`, `w₀ dt`, `w₁ dt` with `w₁ = 1/(2 − 2^{1/3})`, `w₀ = 1 − 2 w₁` (negative: the middle
+/// substep goes back in time). The forces at the end of a substep start the next (as in
+/// [`VelocityVerlet`]), so a step costs three force evaluations.
+///
+/// Symplectic like Verlet (bounded energy error, no drift) but fourth order on smooth problems. The
+/// large substeps (`|w₀| ≈ 1.70`) shrink the linear stability limit to `ω dt < 1.573` (where the
+/// trace of the step's amplification matrix reaches 2; Verlet: 2, RK4: 2√2). On Hertz contact the order drops like RK4's, because `δ^{3/2}` is not smooth at
+/// contact onset.
+#[derive(Debug, Clone, Default)]
+pub struct Yoshida4 {
+    inner: VelocityVerlet,
+}
+
+/// The outer substep weight of [`Yoshida4`], `1/(2 − 2^{1/3})`.
+pub const YOSHIDA_W1: f64 = 1.351_207_191_959_657_8;
+/// The middle substep weight of [`Yoshida4`], `1 − 2 w₁`.
+pub const YOSHIDA_W0: f64 = 1.0 - 2.0 * YOSHIDA_W1;
+
+impl Yoshida4 {
+    /// A new integrator (buffers are sized on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl Integrator for Yoshida4 {
+    fn name(&self) -> &'static str {
+        "yoshida4"
+    }
+    fn order(&self) -> u32 {
+        4
+    }
+    fn evaluations_per_step(&self) -> u32 {
+        3
+    }
+
+    fn step<F: ForceEval + ?Sized>(&mut self, f: &F, state: &mut State, dt: f64) {
+        let t0 = state.time();
+        for w in [YOSHIDA_W1, YOSHIDA_W0, YOSHIDA_W1] {
+            self.inner.step(f, state, w * dt);
+        }
+        // The substeps' times sum to dt up to rounding; keep the step's own end time.
+        *state.kinematics_mut().0 = t0 + dt;
+    }
+
+    fn current_forces<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) -> &[Vec2] {
+        self.inner.current_forces(f, state)
+    }
+
+    fn invalidate(&mut self) {
+        self.inner.invalidate();
+    }
+}
+
 /// A run-time choice between the integrators of this crate, for command lines and scene files.
 /// Each variant keeps its own statically dispatched step.
 #[derive(Debug, Clone)]
@@ -200,19 +257,22 @@ pub enum AnyIntegrator {
     Verlet(VelocityVerlet),
     /// Classic RK4.
     Rk4(RungeKutta4),
+    /// Fourth-order symplectic composition.
+    Yoshida4(Yoshida4),
 }
 
 impl AnyIntegrator {
-    /// By name: `"verlet"` or `"rk4"`.
+    /// By name: `"verlet"`, `"rk4"` or `"yoshida4"` (also `"forest-ruth"`).
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "verlet" | "velocity-verlet" => Some(AnyIntegrator::Verlet(VelocityVerlet::new())),
             "rk4" => Some(AnyIntegrator::Rk4(RungeKutta4::new())),
+            "yoshida4" | "forest-ruth" => Some(AnyIntegrator::Yoshida4(Yoshida4::new())),
             _ => None,
         }
     }
     /// The names [`AnyIntegrator::from_name`] accepts.
-    pub const NAMES: [&'static str; 2] = ["verlet", "rk4"];
+    pub const NAMES: [&'static str; 3] = ["verlet", "rk4", "yoshida4"];
 }
 
 macro_rules! dispatch {
@@ -220,6 +280,7 @@ macro_rules! dispatch {
         match $self {
             AnyIntegrator::Verlet($i) => $e,
             AnyIntegrator::Rk4($i) => $e,
+            AnyIntegrator::Yoshida4($i) => $e,
         }
     };
 }

@@ -19,7 +19,6 @@ use dem_contacts::{HertzSphereSphere, TensionCutoff, k_sphere_sphere};
 use dem_core::{
     Body, Checks, ForceModel, Material, Observer, Simulation, State, SystemBuilder, Vec2,
 };
-use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet};
 use indicatif::ProgressBar;
 use std::time::Instant;
 
@@ -185,10 +184,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let dt = spec.dt.unwrap_or(scales.dt);
     let c1 = spec.n / 3;
     let c2 = 2 * spec.n / 3;
-    let integrator = match spec.integrator {
-        IntegratorKind::Verlet => AnyIntegrator::Verlet(VelocityVerlet::new()),
-        IntegratorKind::Rk4 => AnyIntegrator::Rk4(RungeKutta4::new()),
-    };
+    let integrator = spec.integrator.build();
     // A generous cap: the pulse crosses the chain at well over 10 % of the long-wave speed of an
     // impact at this speed.
     let v_guess = nesterov_speed(

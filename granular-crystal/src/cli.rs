@@ -18,8 +18,7 @@ const AFTER_HELP: &str = "\
 Time step (automatic unless --dt): for every contact, the binary Hertz collision at the striker \
 speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
 w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
-dt = min(0.05 / w_max, t_c,min / 100). Safety factors 0.05 and 100 were chosen so that halving dt \
-changes every sensor peak by < 1e-3 (relative) for all four systems with both integrators (`granular-crystal dt-check` prints the changes). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.040.
+dt = min(0.07 / w_max, t_c,min / 70). The factor 70 comes from the work-precision study (`granular-crystal accuracy`): it is the cheapest round setting that keeps every sensor's peak and arrival time within 1e-3 (relative, target) of a converged run (RK4 at dt/8) for all four systems and the chain with verlet, rk4 and yoshida4, with a factor 2 to spare on Verlet's error (worst 4.4e-4, steel-ptfe) and at least 8x below the measured stability limits (0.12-0.36 t_c,min). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.058. A run that stops because its energy grew past 1 % reports the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
 
 End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
 pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
@@ -62,6 +61,27 @@ pub enum Command {
     /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
     DtCheck,
+    /// Speed against accuracy: work-precision sweep, stability limits and orders per integrator
+    /// (see the `accuracy` module); writes DIR/accuracy.csv, stability.csv, orders.csv, study.json
+    /// and figures/.
+    Accuracy(AccuracyArgs),
+}
+
+/// Options of `accuracy`.
+#[derive(Debug, Args)]
+pub struct AccuracyArgs {
+    /// One scene: steel-ptfe, delrin-ptfe, steel-steel, delrin-steel or chain (default: all five).
+    #[arg(long)]
+    pub system: Option<String>,
+    /// Output folder.
+    #[arg(long, default_value = "results/accuracy", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Steps of the sweep as multiples of the automatic step (default 0.25,0.5,1,2,4,8,16).
+    #[arg(long, value_delimiter = ',', value_name = "FACTORS")]
+    pub sweep: Vec<f64>,
+    /// Skip the order study (linear spring, Hertz collision).
+    #[arg(long)]
+    pub no_orders: bool,
 }
 
 /// Options of `crystal`.
@@ -70,7 +90,7 @@ pub struct CrystalArgs {
     /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel (sphere–cylinder materials).
     #[arg(long)]
     pub system: String,
-    /// verlet or rk4.
+    /// verlet, rk4 or yoshida4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Time step, s (default: automatic; see below).
@@ -137,7 +157,7 @@ pub struct ChainArgs {
     /// Sphere radius, m.
     #[arg(long, default_value_t = 19.05e-3 / 2.0, allow_hyphen_values = true)]
     pub radius: f64,
-    /// verlet or rk4.
+    /// verlet, rk4 or yoshida4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Time step, s (default: automatic).
@@ -167,7 +187,7 @@ pub struct PaperArgs {
     /// Output folder; each system goes to DIR/<system>.
     #[arg(long, default_value = "results", value_name = "DIR")]
     pub out: PathBuf,
-    /// verlet or rk4.
+    /// verlet, rk4 or yoshida4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Skip the figures.
@@ -264,7 +284,33 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         }
         Some(Command::Chain(a)) => chain(&a, quiet),
         Some(Command::DtCheck) => dt_check(),
+        Some(Command::Accuracy(a)) => accuracy(&a, quiet),
     }
+}
+
+fn accuracy(a: &AccuracyArgs, quiet: bool) -> AppResult<()> {
+    use crate::accuracy::{AccuracyOptions, SWEEP, print_study, run_accuracy, study_systems};
+    for &f in &a.sweep {
+        positive("--sweep", f, "(multiples of the automatic step)")?;
+    }
+    let opts = AccuracyOptions {
+        systems: match &a.system {
+            Some(s) => vec![s.clone()],
+            None => study_systems().iter().map(|s| s.to_string()).collect(),
+        },
+        sweep: if a.sweep.is_empty() {
+            SWEEP.to_vec()
+        } else {
+            a.sweep.clone()
+        },
+        orders: !a.no_orders,
+    };
+    let studies = run_accuracy(&opts, OutDir::prepare(&a.out)?)?;
+    if !quiet {
+        print_study(&studies);
+        println!("results written to {}/", a.out.display());
+    }
+    Ok(())
 }
 
 /// The scene the `crystal` flags describe (validated with the flags' names).
@@ -417,6 +463,11 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
     }
     if let Some(t) = sink {
         t.finish()?;
+    }
+    if let Some(w) =
+        crate::timestep::energy_warning(s.integrator.name(), r.dt, r.scales.dt, r.energy_error)
+    {
+        eprintln!("warning: {}: {w}", s.name);
     }
     let summary = crystal_summary(&r);
     dir.write(

@@ -9,6 +9,7 @@
 //! * [`scene`]: the TOML scene model and its validation;
 //! * [`assemble`]: scene → particles, contacts, walls, striker;
 //! * [`timestep`]: the automatic time step;
+//! * [`accuracy`]: speed against accuracy (work–precision, stability limits, orders);
 //! * [`runner`]: the run, its observers and the stopping rule;
 //! * [`analysis`]: leading pulse, arrival time, front shape;
 //! * [`chain`]: the solitary-wave chain;
@@ -18,6 +19,7 @@
 //! * [`error`]: the one error type and its exit codes.
 #![warn(missing_docs)]
 
+pub mod accuracy;
 pub mod analysis;
 pub mod assemble;
 pub mod chain;

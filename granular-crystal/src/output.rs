@@ -214,6 +214,8 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         "steps": r.steps,
         "wall_time_s": r.wall_time_s,
         "energy_error": r.energy_error,
+        "energy_target": crate::timestep::ENERGY_TARGET,
+        "accuracy_warning": crate::timestep::energy_warning(s.integrator.name(), r.dt, r.scales.dt, r.energy_error),
         "front_shape": r.front.shape.name(),
         "front_metric": r.front,
         "stop_reason": r.stop_reason,

@@ -11,10 +11,9 @@
 use crate::analysis::{FrontMetric, Pulse, front_shape, leading_pulse};
 use crate::assemble::{Assembled, assemble};
 use crate::error::{AppError, AppResult};
-use crate::scene::{IntegratorKind, Resolved};
+use crate::scene::Resolved;
 use crate::timestep::{TimeScales, auto_dt, check_step_budget, peak_overlap};
 use dem_core::{AccelerationSensors, Checks, ForceModel, Observer, Simulation, State, Vec2};
-use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet};
 use indicatif::ProgressBar;
 use std::time::Instant;
 
@@ -264,10 +263,7 @@ pub fn run_crystal(
         every: ((scene.field_every_s / dt).round() as u64).max(1),
         frames: Vec::new(),
     };
-    let integrator = match scene.integrator {
-        IntegratorKind::Verlet => AnyIntegrator::Verlet(VelocityVerlet::new()),
-        IntegratorKind::Rk4 => AnyIntegrator::Rk4(RungeKutta4::new()),
-    };
+    let integrator = scene.integrator.build();
     let mut sim = Simulation::new(a.state, a.model, integrator, dt)
         .and_then(|s| {
             s.with_checks(Checks {

@@ -141,7 +141,7 @@ fn default_free() -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
-    /// `"verlet"` or `"rk4"`.
+    /// `"verlet"`, `"rk4"` or `"yoshida4"`.
     #[serde(default = "default_integrator")]
     pub integrator: String,
     /// Time step, s (default: automatic, see [`crate::timestep`]).
@@ -251,15 +251,24 @@ pub enum IntegratorKind {
     Verlet,
     /// Classic RK4.
     Rk4,
+    /// Fourth-order symplectic composition (Forest–Ruth / Yoshida).
+    Yoshida4,
 }
 
 impl IntegratorKind {
-    /// Parses `verlet` or `rk4`; `field` names the field in the error.
+    /// Every kind, in the order of the charts.
+    pub const ALL: [IntegratorKind; 3] = [
+        IntegratorKind::Verlet,
+        IntegratorKind::Rk4,
+        IntegratorKind::Yoshida4,
+    ];
+    /// Parses `verlet`, `rk4` or `yoshida4`; `field` names the field in the error.
     pub fn parse(field: &str, s: &str) -> AppResult<Self> {
         match s {
             "verlet" => Ok(IntegratorKind::Verlet),
             "rk4" => Ok(IntegratorKind::Rk4),
-            _ => Err(AppError::invalid(field, s, "verlet, rk4")),
+            "yoshida4" => Ok(IntegratorKind::Yoshida4),
+            _ => Err(AppError::invalid(field, s, "verlet, rk4, yoshida4")),
         }
     }
     /// The name.
@@ -267,6 +276,16 @@ impl IntegratorKind {
         match self {
             IntegratorKind::Verlet => "verlet",
             IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::Yoshida4 => "yoshida4",
+        }
+    }
+    /// A fresh integrator of this kind.
+    pub fn build(self) -> dem_integrators::AnyIntegrator {
+        use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet, Yoshida4};
+        match self {
+            IntegratorKind::Verlet => AnyIntegrator::Verlet(VelocityVerlet::new()),
+            IntegratorKind::Rk4 => AnyIntegrator::Rk4(RungeKutta4::new()),
+            IntegratorKind::Yoshida4 => AnyIntegrator::Yoshida4(Yoshida4::new()),
         }
     }
 }

@@ -9,23 +9,34 @@
 //!
 //! `dt = min(C_OMEGA / ω_max, t_c,min / N_CONTACT)`
 //!
-//! with the safety factors [`C_OMEGA`] and [`N_CONTACT`]. They were chosen empirically so that halving
-//! `dt` changes every sensor's leading-pulse peak by less than 1e-3 (relative) for all four systems
-//! with both integrators (test `dt_convergence`; `granular-crystal dt-check` prints the numbers:
-//! at most 1.6e-4 with Verlet, 3.3e-6 with RK4). Verlet is stable for `ω dt < 2` and RK4 for
-//! `ω dt < 2√2`: the rule sits far inside both, accuracy sets the step.
+//! with the factors [`C_OMEGA`] and [`N_CONTACT`], set from the work–precision study
+//! (`granular-crystal accuracy`, module [`crate::accuracy`]):
+//!
+//! * **Target:** 1e-3 relative on every sensor's leading-pulse peak and arrival time, for every
+//!   scene (the four 20 × 20 crystals and the chain) and every integrator, against RK4 at 1/8 of
+//!   the step (whose own error is below 4e-8 on peaks and 3e-6 on arrivals).
+//! * **Evidence:** Velocity Verlet sets the step (RK4 and Yoshida4 are 20–600 × more accurate at the
+//!   same step). Its peak error is second order, `≈ c (dt / (t_c,min/100))²` with `c` from
+//!   0.99e-4 (steel–steel) to 2.2e-4 (steel–PTFE); at `t_c,min / 50` steel–PTFE reaches 9.0e-4,
+//!   just inside the target, too close. `N_CONTACT = 70` gives at most ≈ 4.4e-4 (steel–PTFE), a
+//!   factor 2 on the error (test `automatic_step_meets_the_target_against_a_converged_run`), and
+//!   costs 30 % fewer steps than the former 100. Arrival times are limited by sampling (the
+//!   interpolated threshold crossing), ≤ 6e-5 here for every method.
+//! * **Stability margin:** the measured critical steps (energy growth past 1 %, or a completed run
+//!   losing more than 1 %) are 0.12–0.36 `t_c,min` over all scenes and methods (RK4 on the chain
+//!   lowest), i.e. at least 8 × this step.
 //!
 //! For a Hertz contact the two limits are proportional: `ω = √(15/8) V/δ_max` and
 //! `t_c = 2.9433 δ_max/V`, so `ω t_c = 4.03` for every contact, and both are extreme for the same
 //! (smallest-overlap) contact. With the factors below the contact-time limit binds:
-//! `ω_max dt = 0.0403`. The frequency limit is kept as a guard for other laws.
+//! `ω_max dt = 4.03 / 70 = 0.058`. The frequency limit is kept as a guard for other laws.
 use crate::assemble::ContactScale;
 use crate::error::{AppError, AppResult, num};
 
 /// Safety factor on the highest linearised contact frequency: `dt ≤ C_OMEGA / ω_max`.
-pub const C_OMEGA: f64 = 0.05;
+pub const C_OMEGA: f64 = 0.07;
 /// Steps per shortest binary contact time: `dt ≤ t_c,min / N_CONTACT`.
-pub const N_CONTACT: f64 = 100.0;
+pub const N_CONTACT: f64 = 70.0;
 
 /// The time scales behind the automatic step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +70,27 @@ pub fn auto_dt(contacts: &[ContactScale], v: f64) -> TimeScales {
         t_contact_min: tc_min,
         dt,
     }
+}
+
+/// The energy error a run should stay within: a completed run above it is reported as
+/// inaccurate (a warning on stderr and `accuracy_warning` in `summary.json`). The energy error is a
+/// proxy: in the study, near the target, Verlet's peak error is 2–3 × its energy error, so runs
+/// above 3e-4 are those whose peaks are likely off by about 1e-3 or more (see [`crate::accuracy`]).
+pub const ENERGY_TARGET: f64 = 3e-4;
+
+/// The warning for a completed run whose relative energy error exceeds [`ENERGY_TARGET`].
+pub fn energy_warning(
+    integrator: &str,
+    dt: f64,
+    auto_dt: f64,
+    energy_error: f64,
+) -> Option<String> {
+    (energy_error > ENERGY_TARGET).then(|| {
+        format!(
+            "energy error {energy_error:.2e} exceeds the accuracy target {ENERGY_TARGET:e}              ({integrator}, dt = {dt:e} s = {:.3} x the automatic step {auto_dt:e} s);              peaks and arrival times are likely off by more than 1e-3: use a smaller dt",
+            dt / auto_dt
+        )
+    })
 }
 
 /// Most steps one run may take: about 20 minutes of the 20 × 20 crystal at ~12 µs a step. A guard

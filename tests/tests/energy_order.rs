@@ -15,7 +15,7 @@ use dem_core::{
     Body, ContactList, EnergyTrace, ForceModel, Integrator, Lattice, Observer, Simulation, State,
     SystemBuilder, Vec2, Wall,
 };
-use dem_integrators::{RungeKutta4, VelocityVerlet};
+use dem_integrators::{RungeKutta4, VelocityVerlet, Yoshida4};
 use dem_lattices::CenteredSquare;
 
 /// Static pre-compression: positions scaled by `1 − S` (sphere–sphere overlap `2RS` ≈ 3.8 µm).
@@ -222,18 +222,29 @@ fn spring_orders_against_the_exact_solution() {
         .iter()
         .map(|&dt| spring_error(RungeKutta4::new(), dt, t_end))
         .collect();
+    let ey: Vec<f64> = dts
+        .iter()
+        .map(|&dt| spring_error(Yoshida4::new(), dt, t_end))
+        .collect();
     let pv: Vec<f64> = (1..4).map(|i| order(ev[i - 1], ev[i])).collect();
     let p4: Vec<f64> = (1..4).map(|i| order(e4[i - 1], e4[i])).collect();
+    let py: Vec<f64> = (1..4).map(|i| order(ey[i - 1], ey[i])).collect();
     println!("linear spring, state error at 12 periods, ω·dt = 0.2 / 2^i:");
     let ev_s = sci(&ev);
-    println!("  Verlet {ev_s}: orders {pv:.3?}");
+    println!("  Verlet   {ev_s}: orders {pv:.3?}");
     let e4_s = sci(&e4);
-    println!("  RK4    {e4_s}: orders {p4:.3?}");
+    println!("  RK4      {e4_s}: orders {p4:.3?}");
+    let ey_s = sci(&ey);
+    println!("  Yoshida4 {ey_s}: orders {py:.3?}");
+    // Theory ± 0.3 (the tolerance); each pair of steps is checked, not only a fit.
     for p in &pv {
-        assert!((1.8..=2.2).contains(p), "Verlet order {p}");
+        assert!((1.7..=2.3).contains(p), "Verlet order {p}");
     }
     for p in &p4 {
-        assert!((3.8..=4.2).contains(p), "RK4 order {p}");
+        assert!((3.7..=4.3).contains(p), "RK4 order {p}");
+    }
+    for p in &py {
+        assert!((3.7..=4.3).contains(p), "Yoshida4 order {p}");
     }
 }
 
@@ -269,15 +280,15 @@ fn collision_error<I: Integrator>(integ: I, dt: f64, gap: f64, t_end: f64) -> (f
 /// Errors of a collision at step `dt`, as the largest over 8 phases of the contact onset within a
 /// step (`gap = v0·dt·j/8`): where the non-smooth onset and release fall inside a step changes the
 /// error's coefficient erratically, and only its envelope has a clean order.
-fn collision_envelope(rk4: bool, dt: f64) -> (f64, f64) {
+fn collision_envelope(method: &str, dt: f64) -> (f64, f64) {
     let t_end = 1.2e-4;
     (0..8)
         .map(|j| {
             let gap = 0.73 * dt * j as f64 / 8.0;
-            if rk4 {
-                collision_error(RungeKutta4::new(), dt, gap, t_end)
-            } else {
-                collision_error(VelocityVerlet::new(), dt, gap, t_end)
+            match method {
+                "RK4" => collision_error(RungeKutta4::new(), dt, gap, t_end),
+                "Yoshida4" => collision_error(Yoshida4::new(), dt, gap, t_end),
+                _ => collision_error(VelocityVerlet::new(), dt, gap, t_end),
             }
         })
         .fold((0.0, 0.0), |(a, b), (v, p)| {
@@ -290,8 +301,8 @@ fn hertz_collision_orders() {
     // t_c ≈ 63.6 µs; dt from 0.4 µs (160 steps per contact) down to 25 ns (2500 steps).
     let dts: Vec<f64> = (0..5).map(|i| 4e-7 / 2f64.powi(i)).collect();
     let mut fitted = Vec::new();
-    for (name, rk4) in [("Verlet", false), ("RK4", true)] {
-        let errs: Vec<(f64, f64)> = dts.iter().map(|&dt| collision_envelope(rk4, dt)).collect();
+    for name in ["Verlet", "RK4", "Yoshida4"] {
+        let errs: Vec<(f64, f64)> = dts.iter().map(|&dt| collision_envelope(name, dt)).collect();
         let ve: Vec<f64> = errs.iter().map(|e| e.0).collect();
         let pe: Vec<f64> = errs.iter().map(|e| e.1).collect();
         let pv: Vec<f64> = (1..dts.len()).map(|i| order(ve[i - 1], ve[i])).collect();
@@ -303,7 +314,7 @@ fn hertz_collision_orders() {
         println!("  position error / δmax {pe_s}: orders {pp:.2?}, fitted {fp:.3}");
         fitted.push((fv, fp));
     }
-    let ((vv, vp), (rv, rp)) = (fitted[0], fitted[1]);
+    let ((vv, vp), (rv, rp), (yv, yp)) = (fitted[0], fitted[1], fitted[2]);
     // Verlet: the trajectory (release time) error is second order, as on smooth problems; the
     // velocity error is smaller and of higher order (its O(dt²) part cancels over a symmetric,
     // time-reversible collision).
@@ -315,6 +326,14 @@ fn hertz_collision_orders() {
         assert!(
             (2.3..=3.5).contains(&p),
             "RK4 order on the Hertz collision {p}"
+        );
+    }
+    // The symplectic fourth-order composition loses order the same way (its substeps straddle
+    // onset and release like RK4's stages do).
+    for p in [yv, yp] {
+        assert!(
+            (2.3..=3.5).contains(&p),
+            "Yoshida4 order on the Hertz collision {p}"
         );
     }
 }

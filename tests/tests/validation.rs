@@ -1,5 +1,5 @@
 //! Bad input gives the structured `DemError` variant naming the value; a run whose state turns
-//! non-finite stops with `NonFiniteState` or `EnergyGrowth` naming the step and the particle,
+//! non-finite stops with `NonFiniteState` or `Unstable` naming the step and the particle,
 //! before any observer sees a non-finite value.
 mod common;
 
@@ -309,16 +309,21 @@ fn check_blow_up<I: dem_core::Integrator>(integrator: I, energy_every: u64) {
             // The run stopped at the first non-finite step: the step before was observed, not this one.
             assert_eq!(watch.last_step, step - 1);
         }
-        DemError::EnergyGrowth {
+        DemError::Unstable {
+            integrator,
             step,
             particle,
-            relative_error,
+            energy_growth,
             tolerance,
+            dt,
+            suggested_dt,
             ..
         } => {
             assert!(energy_every > 0, "no energy check was asked for");
             assert!(step >= 1 && particle < n);
-            assert!(relative_error.is_nan() || relative_error > tolerance);
+            assert!(energy_growth.is_nan() || energy_growth > tolerance);
+            assert_eq!(integrator, sim.integrator().name());
+            assert!(suggested_dt < dt && suggested_dt >= dt / 64.0);
         }
         other => panic!("unexpected error {other}"),
     }
