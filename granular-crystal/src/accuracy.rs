@@ -451,11 +451,14 @@ fn series_by_integrator<T>(
     IntegratorKind::ALL
         .iter()
         .filter_map(|k| {
-            let (x, y): (Vec<f64>, Vec<f64>) = items
+            let mut pts: Vec<(f64, f64)> = items
                 .iter()
                 .filter(|i| name(i) == k.name())
                 .filter_map(&point)
-                .unzip();
+                .collect();
+            // Bisection points come after the scan: draw every line in x order.
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
             (!x.is_empty()).then(|| Series::new(k.name(), x, y))
         })
         .collect()
@@ -521,11 +524,20 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
         true,
     )
     .map_err(viz_err)?;
-    let s = series_by_integrator(
+    let mut s = series_by_integrator(
         &st.stability,
         |r| r.integrator,
         |r| r.energy_error.map(|e| (lg(r.dt_over_auto), lg(e.min(1.0)))),
     );
+    let x_max = s
+        .iter()
+        .flat_map(|s| s.x.iter().copied())
+        .fold(0.0, f64::max);
+    s.push(Series::new(
+        "run stopped (1 %)",
+        vec![0.0, x_max],
+        vec![lg(STABILITY_ENERGY); 2],
+    ));
     let axes = Axes::new(
         format!("{sys}: energy error against dt (errors above 1 drawn at 1)"),
         "log10 (dt / automatic dt)",
