@@ -92,11 +92,12 @@ pub enum DemError {
         /// The particle with the largest speed at that step.
         particle: usize,
     },
-    /// The run went unstable: the total energy grew past the tolerance (or turned NaN). Raised
+    /// The run went unstable: the total energy of a conservative model changed (grew, or was lost)
+    /// by more than the tolerance, or turned NaN. Raised
     /// instead of [`DemError::EnergyGrowth`] by [`crate::Simulation`], which knows the integrator
     /// and the step.
     #[error(
-        "unstable run: integrator {integrator}, step {step} (t = {time:e} s, dt = {dt:e} s): energy grew by {energy_growth:e} (relative, tolerance {tolerance:e}), fastest particle {particle}; try dt <= {suggested_dt:e} s"
+        "unstable run: integrator {integrator}, step {step} (t = {time:e} s, dt = {dt:e} s): energy changed by {energy_change:+e} (relative, tolerance ±{tolerance:e}), fastest particle {particle}; try dt <= {suggested_dt:e} s"
     )]
     Unstable {
         /// The integrator's name.
@@ -107,8 +108,8 @@ pub enum DemError {
         time: f64,
         /// The step in use, s.
         dt: f64,
-        /// (E − E₀) / |E₀| (NaN when the energy itself is not finite).
-        energy_growth: f64,
+        /// (E − E₀) / |E₀|, signed (NaN when the energy itself is not finite).
+        energy_change: f64,
         /// The tolerance in force.
         tolerance: f64,
         /// The particle with the largest speed at that step.

@@ -8,7 +8,9 @@ pub struct Checks {
     /// Compute the total energy every this many steps (0: never; skipped for models that are not
     /// conservative, see [`crate::ForceTerm::conservative`]) ...
     pub energy_every: u64,
-    /// ... and stop when it has grown by more than this, relative to the first value.
+    /// ... and stop when it has changed (grown or been lost) by more than this, relative to the
+    /// first value: a conservative model cannot lose energy either, and a scheme past its
+    /// stability limit may (RK4 on Hertz contacts loses rather than gains).
     pub energy_tolerance: f64,
 }
 
@@ -79,14 +81,14 @@ fn all_finite(state: &State) -> bool {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
 }
 
-/// The step to suggest after the energy grew by `growth` (relative) at step `dt` against a
+/// The step to suggest after the energy changed by `growth` (relative, either sign) at step `dt` against a
 /// `tolerance`, for a method of order `order`: if the growth were the method's truncation error
 /// (`∝ dt^order`), `dt (tolerance / growth)^{1/order}` would just meet the tolerance; half of that
 /// leaves a margin. Past a stability limit the growth is exponential, not a power of dt, and the
 /// formula gives a small step; it is clamped to `[dt/64, dt/2]` so that a NaN or enormous growth
 /// still gives a usable suggestion.
 pub fn suggested_dt(dt: f64, growth: f64, tolerance: f64, order: u32) -> f64 {
-    let ratio = tolerance / growth;
+    let ratio = tolerance / growth.abs();
     let scaled = if ratio.is_finite() && ratio > 0.0 {
         0.5 * dt * ratio.powf(1.0 / f64::from(order.max(1)))
     } else {
@@ -242,14 +244,14 @@ impl<I: Integrator> Simulation<I> {
         }
         let rel = (e - e0) / e0.abs();
         // A NaN energy also stops the run.
-        if rel.is_nan() || rel > self.checks.energy_tolerance {
+        if rel.is_nan() || rel.abs() > self.checks.energy_tolerance {
             let tolerance = self.checks.energy_tolerance;
             return Err(DemError::Unstable {
                 integrator: self.integrator.name(),
                 step: self.steps,
                 time: self.state.time(),
                 dt: self.dt,
-                energy_growth: rel,
+                energy_change: rel,
                 tolerance,
                 particle: self.state.fastest_particle(),
                 suggested_dt: suggested_dt(self.dt, rel, tolerance, self.integrator.order()),

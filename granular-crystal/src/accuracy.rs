@@ -21,8 +21,9 @@
 //! made one after another so that they do not share cores).
 //!
 //! **Stability.** For each integrator the step is raised from `dt_auto` (×1, 2, 4, 8, 12, 16, 24, …)
-//! until a run fails (energy growth past 1 % stops it with [`dem_core::DemError::Unstable`], or the
-//! state turns non-finite, or it completes with an energy error above [`STABILITY_ENERGY`]); the
+//! until a run fails (an energy change beyond ±1 % at a check stops it with
+//! [`dem_core::DemError::Unstable`], or the state turns non-finite, or it completes with a final
+//! energy error above [`STABILITY_ENERGY`]); the
 //! critical step is then bisected (geometrically) between the last good and the first failed one.
 use crate::analysis::leading_pulse;
 use crate::chain::{ChainSpec, run_chain};
@@ -233,7 +234,7 @@ pub struct StabilityRow {
     pub dt_over_auto: f64,
     /// Step, s.
     pub dt_s: f64,
-    /// Energy error of a completed run, or the growth at which an unstable run was stopped
+    /// Energy error of a completed run, or the change at which an unstable run was stopped
     /// (`None` when it was not finite).
     pub energy_error: Option<f64>,
     /// `"ok"`, `"unstable"`, `"non-finite"`, `"energy"` (completed above [`STABILITY_ENERGY`]) or
@@ -281,9 +282,9 @@ fn status_of(r: &AppResult<Observed>) -> (&'static str, Option<f64>) {
     match r {
         Ok(o) if o.energy_error > STABILITY_ENERGY => ("energy", Some(o.energy_error)),
         Ok(o) => ("ok", Some(o.energy_error)),
-        Err(AppError::Run(DemError::Unstable { energy_growth, .. })) => (
+        Err(AppError::Run(DemError::Unstable { energy_change, .. })) => (
             "unstable",
-            energy_growth.is_finite().then_some(*energy_growth),
+            energy_change.is_finite().then_some(*energy_change),
         ),
         Err(AppError::Run(DemError::NonFiniteState { .. })) => ("non-finite", None),
         Err(_) => ("failed", None),

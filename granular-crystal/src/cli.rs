@@ -18,7 +18,7 @@ const AFTER_HELP: &str = "\
 Time step (automatic unless --dt): for every contact, the binary Hertz collision at the striker \
 speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
 w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
-dt = min(0.07 / w_max, t_c,min / 70). The factor 70 comes from the work-precision study (`granular-crystal accuracy`): it is the cheapest round setting that keeps every sensor's peak and arrival time within 1e-3 (relative, target) of a converged run (RK4 at dt/8) for all four systems and the chain with verlet, rk4 and yoshida4, with a factor 2 to spare on Verlet's error (worst 4.4e-4, steel-ptfe) and at least 8x below the measured stability limits (0.12-0.36 t_c,min). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.058. A run that stops because its energy grew past 1 % reports the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
+dt = min(0.07 / w_max, t_c,min / 70). The factor 70 comes from the work-precision study (`granular-crystal accuracy`): it is the cheapest round setting that keeps every sensor's peak and arrival time within 1e-3 (relative, target) of a converged run (RK4 at dt/8) for all four systems and the chain with verlet, rk4 and yoshida4, with a factor 2 to spare on Verlet's error (worst 4.4e-4, steel-ptfe) and at least 8x below the measured stability limits (0.12-0.36 t_c,min). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.058. A run whose energy changes by more than 1 % (grows, or is lost) stops as unstable, naming the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
 
 End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
 pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
@@ -636,7 +636,7 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
 }
 
 fn dt_check() -> AppResult<()> {
-    let cases: Vec<(&str, IntegratorKind)> = [IntegratorKind::Verlet, IntegratorKind::Rk4]
+    let cases: Vec<(&str, IntegratorKind)> = IntegratorKind::ALL
         .into_iter()
         .flat_map(|i| SYSTEMS.iter().map(move |s| (s.0, i)))
         .collect();

@@ -42,7 +42,7 @@ fn unstable_run_stops_with_a_clear_error_for_every_integrator() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{name}: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        for word in ["unstable", name, "step", "energy grew", "try dt <="] {
+        for word in ["unstable", name, "step", "energy changed", "try dt <="] {
             assert!(err.contains(word), "{name}: '{word}' missing in {err}");
         }
         assert!(!out.exists(), "{name}: a failed run left {}", out.display());
@@ -51,11 +51,11 @@ fn unstable_run_stops_with_a_clear_error_for_every_integrator() {
 
 /// A run that completes with an energy error above the target warns on stderr and says so in
 /// summary.json; at the automatic step it does not. The steps are those of the study's
-/// stability scan where each method still completes with an energy error of 2e-3 to 2e-2.
+/// stability scan where each method still completes, with an energy error of 1e-3 to 1e-2.
 #[test]
 fn inaccurate_run_warns_for_every_integrator() {
     let tmp = tempfile::tempdir().unwrap();
-    for (integrator, dt) in [("verlet", "6e-6"), ("rk4", "1e-5"), ("yoshida4", "8e-6")] {
+    for (integrator, dt) in [("verlet", "6e-6"), ("rk4", "6e-6"), ("yoshida4", "8e-6")] {
         for given in [Some(dt), None] {
             let out = tmp.path().join(format!("{integrator}-{}", given.is_some()));
             let mut args = vec![

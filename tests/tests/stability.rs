@@ -63,7 +63,7 @@ fn check_limit<I: Integrator>(make: impl Fn() -> I, limit: f64) {
         DemError::Unstable {
             integrator,
             step,
-            energy_growth,
+            energy_change,
             tolerance,
             dt: dt_used,
             suggested_dt,
@@ -71,7 +71,7 @@ fn check_limit<I: Integrator>(make: impl Fn() -> I, limit: f64) {
         } => {
             assert_eq!(integrator, name);
             assert!(step >= 1 && step < 2000);
-            assert!(energy_growth > tolerance);
+            assert!(energy_change > tolerance);
             assert_eq!(dt_used, dt);
             assert!(suggested_dt <= 0.5 * dt && suggested_dt >= dt / 64.0);
             assert!(message.contains(name) && message.contains("try dt <="));

@@ -313,7 +313,7 @@ fn check_blow_up<I: dem_core::Integrator>(integrator: I, energy_every: u64) {
             integrator,
             step,
             particle,
-            energy_growth,
+            energy_change,
             tolerance,
             dt,
             suggested_dt,
@@ -321,7 +321,7 @@ fn check_blow_up<I: dem_core::Integrator>(integrator: I, energy_every: u64) {
         } => {
             assert!(energy_every > 0, "no energy check was asked for");
             assert!(step >= 1 && particle < n);
-            assert!(energy_growth.is_nan() || energy_growth > tolerance);
+            assert!(energy_change.is_nan() || energy_change.abs() > tolerance);
             assert_eq!(integrator, sim.integrator().name());
             assert!(suggested_dt < dt && suggested_dt >= dt / 64.0);
         }
