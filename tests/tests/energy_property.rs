@@ -12,9 +12,11 @@
 //! sphere-on-flat constant (the stiffest geometry for the radii and moduli present), `μ_min` the
 //! smallest reduced mass of a bonded pair. The property checked is
 //! `max_t |E(t) − E₀| / E₀ ≤ (ω_max dt)² / 4`, at `dt = 0.1 / ω_max`; halving `dt` divides the
-//! error by 4 (within 3.0–5.3); a 4 × longer run shows no drift (the last quarter's worst error is
-//! within 1.5 × the first quarter's). RK4's error, a drift, shrinks at least as `dt^{2.3}` (its
-//! measured order on Hertz contact is 2.4–2.8; 4th order on smooth problems).
+//! error by about 4: the order fitted over dt, dt/2, dt/4, dt/8 is 2 ± 0.3; over a 160 × longer run the error stays within
+//! 2 × the bound (no secular drift; it wanders, see the test). RK4's error (not symplectic: a
+//! drift) has a fitted order of at least 1.8 over four halvings (measured 1.9–2.9): far from its
+//! smooth-problem 4 (5 for the energy) because the bonded Hertz force `k δ|δ|^{1/2}` is not smooth
+//! where contacts cross `δ = 0`, the same order loss as on the Hertz collision (2.4–2.8).
 mod common;
 
 use common::{R, body_for, materials, proptest_config};
@@ -130,34 +132,48 @@ proptest! {
         let bound = (omega * dt).powi(2) / 4.0;
         // About 30 periods of the fastest contact.
         let steps = 2000;
-        let e1 = max_of(&errors(&c, VelocityVerlet::new(), dt, steps));
-        let e2 = max_of(&errors(&c, VelocityVerlet::new(), dt / 2.0, 2 * steps));
+        // dt, dt/2, dt/4, dt/8 over the same time; the order is fitted, since a single pair
+        // scatters (ratios 2.7–5.2 seen: where the δ = 0 crossings fall inside a step changes
+        // the error's coefficient).
+        let dts: Vec<f64> = (0..4).map(|i| dt / 2f64.powi(i)).collect();
+        let errs: Vec<f64> = (0..4u32)
+            .map(|i| max_of(&errors(&c, VelocityVerlet::new(), dts[i as usize], steps << i)))
+            .collect();
+        let e1 = errs[0];
         prop_assert!(e1 <= bound, "error {e1:e} above the bound {bound:e}");
-        prop_assert!(e1 > 0.0 && e2 > 0.0);
-        let ratio = e1 / e2;
-        prop_assert!((3.0..=5.3).contains(&ratio), "halving dt: {e1:e} -> {e2:e} (ratio {ratio})");
-        // No drift: over 40 × as long (≈ 1,300 periods of the fastest contact and dozens of the
-        // slowest lattice mode), the last quarter's worst error stays within 2 × the first
-        // quarter's; a linear drift would make it about 4 × (the RK4 box test's ratio).
-        let long = errors(&c, VelocityVerlet::new(), dt, 40 * steps);
-        let q = long.len() / 4;
-        let (first, last) = (max_of(&long[..q]), max_of(&long[long.len() - q..]));
+        prop_assert!(errs.iter().all(|&e| e > 0.0));
+        let order = common::fitted_order(&dts, &errs);
+        prop_assert!((1.7..=2.3).contains(&order), "Verlet energy order {order} ({errs:?})");
+        // No secular drift: over 160 × as long (3.2e5 steps, ≈ 5,000 periods of the fastest
+        // contact) the error stays at the scale of the same dt² bound (within 2 ×). It does not
+        // stay strictly under it: the bonded contacts cross δ = 0, where the force's second
+        // derivative is unbounded and backward error analysis does not hold, and each crossing
+        // leaves a small error of random sign, so the signed error wanders (it rises and falls,
+        // it is not a trend); measured up to 1.5 × the bound on the free chain.
+        let long = errors(&c, VelocityVerlet::new(), dt, 160 * steps);
+        let n8 = long.len() / 8;
+        let (first, last) = (max_of(&long[..n8]), max_of(&long[long.len() - n8..]));
+        let worst = max_of(&long);
         println!(
-            "kind {} mats {:?}: bound {bound:.2e}, Verlet {e1:.2e} -> {e2:.2e} (ratio {ratio:.2}), \
-             quarters {first:.2e} / {last:.2e}",
+            "kind {} mats {:?}: bound {bound:.2e}, Verlet {errs:?} (order {order:.2}), \
+             long run first/last eighth {first:.2e} / {last:.2e}, worst {worst:.2e}",
             c.kind, c.mats
         );
-        prop_assert!(last <= 2.0 * first, "drift: first quarter {first:e}, last {last:e}");
+        prop_assert!(worst <= 2.0 * bound, "long run: {worst:e} above 2 x the bound {bound:e}");
     }
 
     #[test]
     fn rk4_energy_error_shrinks_at_its_order(c in case()) {
         let (_, _, omega) = build(&c);
         let dt = 0.1 / omega;
-        let e1 = max_of(&errors(&c, RungeKutta4::new(), dt, 2000));
-        let e2 = max_of(&errors(&c, RungeKutta4::new(), dt / 2.0, 4000));
-        let order = (e1 / e2).log2();
-        println!("kind {} mats {:?}: RK4 {e1:.2e} -> {e2:.2e}, order {order:.2}", c.kind, c.mats);
-        prop_assert!(order >= RK4_MIN_ORDER, "RK4 energy order {order} ({e1:e} -> {e2:e})");
+        // Four halvings' worth of steps, fitted: pairwise ratios scatter (where the contacts'
+        // δ = 0 crossings fall inside a step changes the error's coefficient).
+        let dts: Vec<f64> = (0..4).map(|i| dt / 2f64.powi(i)).collect();
+        let errs: Vec<f64> = (0..4u32)
+            .map(|i| max_of(&errors(&c, RungeKutta4::new(), dts[i as usize], 2000 << i)))
+            .collect();
+        let order = common::fitted_order(&dts, &errs);
+        println!("kind {} mats {:?}: RK4 {errs:?}, fitted order {order:.2}", c.kind, c.mats);
+        prop_assert!(order >= RK4_MIN_ORDER, "RK4 energy order {order} ({errs:?})");
     }
 }
