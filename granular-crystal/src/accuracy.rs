@@ -234,7 +234,7 @@ pub struct StabilityRow {
     pub dt_over_auto: f64,
     /// Step, s.
     pub dt_s: f64,
-    /// Energy error of a completed run, or the change at which an unstable run was stopped
+    /// Energy error of a completed run, or the size of the change at which an unstable run was stopped
     /// (`None` when it was not finite).
     pub energy_error: Option<f64>,
     /// `"ok"`, `"unstable"`, `"non-finite"`, `"energy"` (completed above [`STABILITY_ENERGY`]) or
@@ -284,7 +284,7 @@ fn status_of(r: &AppResult<Observed>) -> (&'static str, Option<f64>) {
         Ok(o) => ("ok", Some(o.energy_error)),
         Err(AppError::Run(DemError::Unstable { energy_change, .. })) => (
             "unstable",
-            energy_change.is_finite().then_some(*energy_change),
+            energy_change.is_finite().then_some(energy_change.abs()),
         ),
         Err(AppError::Run(DemError::NonFiniteState { .. })) => ("non-finite", None),
         Err(_) => ("failed", None),
@@ -465,11 +465,14 @@ fn series_by_integrator<T>(
         .collect()
 }
 
+/// A work–precision chart: file stem, what is measured, the error of a row, the axis label.
+type Chart = (&'static str, &'static str, fn(&Row) -> f64, &'static str);
+
 /// The charts of one scene: error against cost (force evaluations and wall time), and energy
 /// error against dt (the stability cliff). Written into `dir/figures/`.
 pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
     let sys = &st.system;
-    let charts: [(&str, &str, fn(&Row) -> f64, &str); 3] = [
+    let charts: [Chart; 3] = [
         (
             "work_precision_peaks",
             "peak",

@@ -18,13 +18,13 @@
 //! * **Evidence:** Velocity Verlet sets the step (RK4 and Yoshida4 are 20–600 × more accurate at the
 //!   same step). Its peak error is second order, `≈ c (dt / (t_c,min/100))²` with `c` from
 //!   0.99e-4 (steel–steel) to 2.2e-4 (steel–PTFE); at `t_c,min / 50` steel–PTFE reaches 9.0e-4,
-//!   just inside the target, too close. `N_CONTACT = 70` gives at most ≈ 4.4e-4 (steel–PTFE), a
+//!   just inside the target, too close. `N_CONTACT = 70` gives at most ≈ 4.6e-4 (steel–PTFE), a
 //!   factor 2 on the error (test `automatic_step_meets_the_target_against_a_converged_run`), and
 //!   costs 30 % fewer steps than the former 100. Arrival times are limited by sampling (the
 //!   interpolated threshold crossing), ≤ 6e-5 here for every method.
 //! * **Stability margin:** the measured critical steps (energy growth past 1 %, or a completed run
-//!   losing more than 1 %) are 0.12–0.36 `t_c,min` over all scenes and methods (RK4 on the chain
-//!   lowest), i.e. at least 8 × this step.
+//!   losing more than 1 %) are 0.12–0.34 `t_c,min` over all scenes and methods (RK4 on the chain
+//!   lowest, delrin–PTFE Verlet highest), i.e. 8.4–24 × this step.
 //!
 //! For a Hertz contact the two limits are proportional: `ω = √(15/8) V/δ_max` and
 //! `t_c = 2.9433 δ_max/V`, so `ω t_c = 4.03` for every contact, and both are extreme for the same

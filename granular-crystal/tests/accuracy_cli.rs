@@ -180,7 +180,7 @@ fn accuracy_csv_contract() {
 /// step / 4 (whose own error the study measures at < 2e-6; see `granular-crystal accuracy`).
 #[test]
 fn automatic_step_meets_the_target_against_a_converged_run() {
-    assert!(REFERENCE_DIVISOR >= 4.0);
+    const { assert!(REFERENCE_DIVISOR >= 4.0) };
     for system in study_systems() {
         let probe = observe(system, IntegratorKind::Verlet, None, None).unwrap();
         let t_end = (system != "chain").then_some(probe.t_end);

@@ -70,7 +70,7 @@ fn check_limit<I: Integrator>(make: impl Fn() -> I, limit: f64) {
             ..
         } => {
             assert_eq!(integrator, name);
-            assert!(step >= 1 && step < 2000);
+            assert!((1..2000).contains(&step));
             assert!(energy_change > tolerance);
             assert_eq!(dt_used, dt);
             assert!(suggested_dt <= 0.5 * dt && suggested_dt >= dt / 64.0);
