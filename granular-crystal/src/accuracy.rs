@@ -77,7 +77,7 @@ pub struct Observed {
     pub arrivals: Vec<Option<f64>>,
     /// The watched trace, one sample per step.
     pub trace: Vec<f64>,
-    /// Automatic step, s, and the shortest binary contact time, s.
+    /// The automatic step of the scene, s.
     pub auto_dt: f64,
     /// Shortest binary contact time, s.
     pub t_contact_min: f64,
@@ -99,7 +99,7 @@ pub fn observe(
         let spec = ChainSpec {
             n: CHAIN_N,
             material_name: "steel".into(),
-            material: table.get("--system", "steel")?,
+            material: table.get("material", "steel")?,
             radius: 19.05e-3 / 2.0,
             velocity: 0.73,
             integrator,
@@ -350,19 +350,22 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
     let mut stability = Vec::new();
     let mut critical = Vec::new();
     for integrator in IntegratorKind::ALL {
-        for &f in sweep {
+        let run = |f: f64| {
             let dt = f * auto_dt;
-            let o = if integrator == IntegratorKind::Rk4 && (dt - 2.0 * ref_dt).abs() < 1e-12 * dt {
+            // RK4 at twice the reference step was just run as the check.
+            if integrator == IntegratorKind::Rk4 && (dt - 2.0 * ref_dt).abs() < 1e-12 * dt {
                 Ok(check.clone())
             } else {
                 observe(system, integrator, Some(dt), t_end)
-            };
+            }
+        };
+        for &f in sweep {
             // Failed runs appear in the stability scan only: no NaN rows.
-            if let Ok(o) = o {
+            if let Ok(o) = run(f) {
                 rows.push(Row {
                     system: system.into(),
                     integrator: integrator.name(),
-                    dt_s: dt,
+                    dt_s: o.dt,
                     dt_over_auto: f,
                     force_evals: o.force_evals,
                     wall_time_s: o.wall_time_s,

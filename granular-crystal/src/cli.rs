@@ -609,6 +609,11 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
     if let Some(p) = &pb {
         p.finish_and_clear();
     }
+    if let Some(w) =
+        crate::timestep::energy_warning(spec.integrator.name(), r.dt, r.scales.dt, r.energy_error)
+    {
+        eprintln!("warning: chain: {w}");
+    }
     dir.write(
         "summary.json",
         serde_json::to_string_pretty(&chain_summary(&r))
