@@ -99,7 +99,7 @@ pub struct CrystalArgs {
     /// End time, s (default: automatic; see below).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub t_end: Option<f64>,
-    /// Output folder (default: results/<system>).
+    /// Output folder (default: `results/<system>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Striker speed, m/s (default 0.73 for steel spheres, 0.92 for delrin).
@@ -173,7 +173,7 @@ pub struct ChainArgs {
 pub struct RunArgs {
     /// The scene file.
     pub scene: PathBuf,
-    /// Output folder (default: results/<scene name>).
+    /// Output folder (default: `results/<scene name>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Skip the figures (overrides the scene's `output.figures`).
@@ -184,7 +184,7 @@ pub struct RunArgs {
 /// Options of `paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
-    /// Output folder; each system goes to DIR/<system>.
+    /// Output folder; each system goes to `DIR/<system>`.
     #[arg(long, default_value = "results", value_name = "DIR")]
     pub out: PathBuf,
     /// verlet, rk4 or yoshida4.

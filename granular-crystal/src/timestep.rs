@@ -87,7 +87,9 @@ pub fn energy_warning(
 ) -> Option<String> {
     (energy_error > ENERGY_TARGET).then(|| {
         format!(
-            "energy error {energy_error:.2e} exceeds the accuracy target {ENERGY_TARGET:e}              ({integrator}, dt = {dt:e} s = {:.3} x the automatic step {auto_dt:e} s);              peaks and arrival times are likely off by more than 1e-3: use a smaller dt",
+            "energy error {energy_error:.2e} exceeds the accuracy target {ENERGY_TARGET:e} \
+             ({integrator}, dt = {dt:e} s = {:.3} x the automatic step {auto_dt:.4e} s); \
+             peaks and arrival times are likely off by more than 1e-3: use a smaller dt",
             dt / auto_dt
         )
     })
