@@ -667,7 +667,7 @@ fn dt_check() -> AppResult<()> {
                 }
             }
             Ok(format!(
-                "{:<13} {:<7} {:>10.3e} {:>8.4} {:>12.2e} {:>8} {:>12.2e}",
+                "{:<13} {:<8} {:>10.3e} {:>8.4} {:>12.2e} {:>8} {:>12.2e}",
                 name,
                 integrator.name(),
                 coarse.dt,
@@ -679,7 +679,7 @@ fn dt_check() -> AppResult<()> {
         })
         .collect::<AppResult<Vec<_>>>()?;
     println!(
-        "{:<13} {:<7} {:>10} {:>8} {:>12} {:>8} {:>12}",
+        "{:<13} {:<8} {:>10} {:>8} {:>12} {:>8} {:>12}",
         "system", "integr.", "dt (s)", "w_max dt", "max dpeak", "sensor", "max darrival"
     );
     for r in rows {
