@@ -14,6 +14,9 @@
 //! * [`chain`]: the solitary-wave chain;
 //! * [`output`]: `summary.json`, CSV files, atomic writes;
 //! * [`figures`]: figures and trajectories (through `dem-viz`);
+//! * [`extended`]: the extended crystal of Figs. 2–3 and its force field;
+//! * [`regime`]: regime and front-shape classification of a force field;
+//! * [`regime_figures`]: force-field maps of the extended crystal and the regime map;
 //! * [`cli`]: the command line;
 //! * [`error`]: the one error type and its exit codes.
 #![warn(missing_docs)]
@@ -23,9 +26,12 @@ pub mod assemble;
 pub mod chain;
 pub mod cli;
 pub mod error;
+pub mod extended;
 pub mod figures;
 pub mod materials;
 pub mod output;
+pub mod regime;
+pub mod regime_figures;
 pub mod runner;
 pub mod scene;
 pub mod timestep;
