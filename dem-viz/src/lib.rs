@@ -51,12 +51,14 @@
 
 use std::path::PathBuf;
 
+mod category;
 mod field;
 mod io;
 mod plots;
 mod style;
 pub mod trajectory;
 
+pub use category::{Cell, Marker, category_map};
 pub use field::{ParticleField, particle_field, particle_field_panels};
 pub use plots::{
     ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors,

@@ -65,6 +65,60 @@ pub enum Command {
     /// The extended crystal of Figs. 2-3 (N x N spheres + intruders, four central spheres excited):
     /// force field, regime and front shape.
     Extended(ExtendedArgs),
+    /// The regime map over mass and stiffness ratios (Fig. 3): one extended run per point,
+    /// resumable, shardable (`regime-map merge DIR...` joins shards).
+    RegimeMap(RegimeMapArgs),
+}
+
+/// Options of `regime-map`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct RegimeMapArgs {
+    /// `merge DIR...`: join shard folders.
+    #[command(subcommand)]
+    pub action: Option<RegimeMapAction>,
+    /// Mass ratios m_c/m_s: comma-separated, or log:MIN:MAX:COUNT.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub mass_ratios: Option<String>,
+    /// Stiffness ratios E_c/E_s: comma-separated, or log:MIN:MAX:COUNT.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub stiffness_ratios: Option<String>,
+    /// Spheres per side, even, >= 4.
+    #[arg(long, default_value_t = crate::extended::DEFAULT_SIZE)]
+    pub size: usize,
+    /// Sphere material.
+    #[arg(long, default_value = "steel")]
+    pub sphere_material: String,
+    /// Run only every N-th point, starting with the K-th (K/N, 1 <= K <= N).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Output folder.
+    #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Subcommands of `regime-map`.
+#[derive(Debug, Subcommand)]
+pub enum RegimeMapAction {
+    /// Joins shard folders into one map (refuses overlaps, gaps and mismatched parameters).
+    Merge(MergeArgs),
+}
+
+/// Options of `regime-map merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder of the merged map.
+    #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Options of `extended`.
@@ -321,6 +375,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Chain(a)) => chain(&a, quiet),
         Some(Command::DtCheck) => dt_check(),
         Some(Command::Extended(a)) => extended(&a, quiet),
+        Some(Command::RegimeMap(a)) => regime_map(&a, quiet),
     }
 }
 
@@ -686,7 +741,7 @@ fn extended(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
         let c = &r.classification;
         println!(
             "{}: {} particles, {} contacts, {} steps of {:.3e} s ({}), wall {:.3} s; regime {}, front {} \
-             (axis_share {:.3}, lead_over_trail {:.3}, reach_ratio {:.3}, convexity {:.3}) -> {}",
+             (axis_share {:.3}, lead_over_trough {:.3}, reach_ratio {:.3}, convexity {:.3}) -> {}",
             scene.name,
             r.particles,
             r.contacts,
@@ -697,10 +752,46 @@ fn extended(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
             c.regime.name(),
             c.shape.name(),
             c.metrics.axis_share,
-            c.metrics.lead_over_trail,
+            c.metrics.lead_over_trough,
             c.metrics.reach_ratio,
             c.metrics.convexity,
             out.display()
+        );
+    }
+    Ok(())
+}
+
+fn regime_map(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
+    use crate::regime_map::{MapSpec, Shard, merge, parse_list, run_map};
+    let start = std::time::Instant::now();
+    let (out, outcome) = match &a.action {
+        Some(RegimeMapAction::Merge(m)) => (m.out.clone(), merge(&m.dirs, &m.out, !m.no_figures)?),
+        None => {
+            let masses = parse_list("--mass-ratios", a.mass_ratios.as_deref().unwrap_or(""))?;
+            let stiff = parse_list(
+                "--stiffness-ratios",
+                a.stiffness_ratios.as_deref().unwrap_or(""),
+            )?;
+            let shard = match &a.shard {
+                Some(t) => Shard::parse("--shard", t)?,
+                None => Shard::ALL,
+            };
+            let spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
+            (a.out.clone(), run_map(&spec, &a.out, !a.no_figures)?)
+        }
+    };
+    if !quiet {
+        let count = |r: &str| outcome.points.iter().filter(|p| p.1.regime == r).count();
+        println!(
+            "regime map: {} points in this folder ({} run now, {} already done), {} directional, {} transitional, {} pulsed; {:.1} s -> {}",
+            outcome.points.len(),
+            outcome.ran,
+            outcome.skipped,
+            count("directional"),
+            count("transitional"),
+            count("pulsed"),
+            start.elapsed().as_secs_f64(),
+            out.join("regime_map.csv").display()
         );
     }
     Ok(())

@@ -17,6 +17,7 @@
 //! * [`extended`]: the extended crystal of Figs. 2–3 and its force field;
 //! * [`regime`]: regime and front-shape classification of a force field;
 //! * [`regime_figures`]: force-field maps of the extended crystal and the regime map;
+//! * [`regime_map`]: the regime map over mass and stiffness ratios, shards and their merge;
 //! * [`cli`]: the command line;
 //! * [`error`]: the one error type and its exit codes.
 #![warn(missing_docs)]
@@ -32,6 +33,7 @@ pub mod materials;
 pub mod output;
 pub mod regime;
 pub mod regime_figures;
+pub mod regime_map;
 pub mod runner;
 pub mod scene;
 pub mod timestep;

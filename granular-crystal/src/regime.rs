@@ -11,20 +11,21 @@
 //! **Metrics** (all reported, see [`Metrics`]):
 //! * the field's largest force `F_max`; a particle is *reached* when `F > FRONT_LEVEL · F_max`;
 //! * per sector, axis (`φ < SECTOR_HALF_WIDTH_DEG`) and diagonal (`φ > 45° − SECTOR_HALF_WIDTH_DEG`):
-//!   the front's *reach* `ρ_s` (largest `ρ` of a reached particle), the *leading-front force* `L_s`
-//!   (largest force within [`LEAD_DEPTH`] spacings behind the reach) and the *trailing force* `T_s`
-//!   (largest force more than [`TRAIL_OFFSET`] spacings behind the reach);
+//!   the front's *reach* `ρ_s` (largest `ρ` of a reached particle); the radial profile `P(k)`, the
+//!   largest force in each unit shell `k ≤ ρ < k + 1`; the *leading-front force* `L_s`, the largest
+//!   `P` within [`LEAD_DEPTH`] spacings behind the reach; and the *trough* `T_s`, the smallest `P`
+//!   in the [`TROUGH_WINDOW`] shells behind those;
 //! * `axis_share = L_axis / (L_axis + L_diag)`: 1 when the front's force runs only along the lattice
 //!   axes, ½ when axes and diagonals carry alike;
-//! * `lead_over_trail = min(L_axis/T_axis, L_diag/T_diag)`: above 1 when, in both directions, the
-//!   leading pulse stands out over everything behind it (capped at [`RATIO_CAP`]);
+//! * `lead_over_trough = min(L_axis/T_axis, L_diag/T_diag)`: large when, in both directions, the
+//!   field falls nearly to zero between the leading pulse and its wake (capped at [`RATIO_CAP`]);
 //! * `reach_ratio = ρ_diag / ρ_axis`: 1 for a circle, √2 for a square with sides across the axes,
 //!   1/√2 for a diamond;
 //! * `convexity`: area of the front polygon (the reach in [`ANGLE_BINS`] folded-angle bins, unfolded
 //!   to the full circle) over the area of its convex hull: 1 for a convex front, small for a cross.
 //!
 //! **Rules**: directional if `axis_share ≥ DIRECTIONAL_AXIS_SHARE`; else pulsed if
-//! `lead_over_trail ≥ DISTINCT_LEAD` and `convexity ≥ CONVEX_MIN`; else transitional. Front shape:
+//! `lead_over_trough ≥ DISTINCT_LEAD` and `convexity ≥ CONVEX_MIN`; else transitional. Front shape:
 //! *cross* when directional, else *square* if `reach_ratio ≥ SQUARE_MIN_RATIO`, *diamond* if
 //! `reach_ratio ≤ DIAMOND_MAX_RATIO`, else *circular*.
 use crate::extended::ExtendedScene;
@@ -42,19 +43,22 @@ pub const SECTOR_HALF_WIDTH_DEG: f64 = 15.0;
 /// Depth of the leading front behind the reach, spacings: a Hertzian solitary pulse spans about five
 /// particles, its peak within the first two to three behind its precursor.
 pub const LEAD_DEPTH: f64 = 3.0;
-/// The trailing field starts this many spacings behind the reach: past the leading pulse's own
-/// width (five particles) plus a spacing, so that the pulse's tail is not counted as trailing.
-pub const TRAIL_OFFSET: f64 = 6.0;
-/// Cap of the lead-over-trail ratios (a sector with no force behind its front).
+/// Shells searched for the trough behind the leading front: a pulse that has separated from its
+/// wake leaves a gap of several particles (about eight at the default size in the pulsed corner),
+/// while the excitation zone at the centre stays out of the window until the front is past
+/// `LEAD_DEPTH + TROUGH_WINDOW` = 11 spacings.
+pub const TROUGH_WINDOW: usize = 8;
+/// Cap of the lead-over-trough ratios (a sector whose trough is exactly zero).
 pub const RATIO_CAP: f64 = 1e3;
 /// Folded-angle bins of the front polygon (5° each).
 pub const ANGLE_BINS: usize = 9;
 /// Directional when the axes carry at least this share of the leading front's force: the diagonal
 /// front then carries at most a quarter of the axial one, i.e. the pulses run along the rows.
 pub const DIRECTIONAL_AXIS_SHARE: f64 = 0.8;
-/// A distinct leading pulse is at least this much stronger than anything behind it (in both
-/// sectors): a clear separation, well above the ~1 of a front that builds up gradually.
-pub const DISTINCT_LEAD: f64 = 1.5;
+/// A distinct leading pulse: in both sectors the profile behind it falls below 1/20 of its peak, so
+/// the pulse is separated from the trailing field. A front that merges into its wake keeps troughs
+/// of 10–40 % of its peak (all four experimental systems), a separated one falls to well below 1 %.
+pub const DISTINCT_LEAD: f64 = 20.0;
 /// A convex front: the front polygon fills at least this share of its convex hull (a circle or a
 /// square sampled in 5° bins stays above 0.95; a cross of axis pulses is far below).
 pub const CONVEX_MIN: f64 = 0.9;
@@ -67,11 +71,12 @@ pub const DIAMOND_MAX_RATIO: f64 = 0.85;
 pub const DEFINITIONS: &str = "rho = distance from the central cylinder in sphere spacings 2R; \
 folded angle phi = atan(min(|x|,|y|)/max(|x|,|y|)) in [0,45] deg; reached: F > 0.01 F_max; \
 sectors: axis phi < 15 deg, diagonal phi > 30 deg; reach = largest rho of a reached particle; \
-lead = largest F within 3 spacings behind the reach; trail = largest F more than 6 spacings \
-behind; axis_share = lead_axis/(lead_axis+lead_diagonal); lead_over_trail = min over sectors of \
-lead/trail (cap 1e3); reach_ratio = reach_diagonal/reach_axis; convexity = area of the front \
+profile = largest F per unit shell of rho in the sector; lead = largest profile value within 3 \
+spacings behind the reach; trough = smallest profile value in the 8 shells behind those; \
+axis_share = lead_axis/(lead_axis+lead_diagonal); lead_over_trough = min over sectors of \
+lead/trough (cap 1e3); reach_ratio = reach_diagonal/reach_axis; convexity = area of the front \
 polygon (reach in 9 folded 5-deg bins, unfolded) / area of its convex hull. directional if \
-axis_share >= 0.8; else pulsed if lead_over_trail >= 1.5 and convexity >= 0.9; else transitional. \
+axis_share >= 0.8; else pulsed if lead_over_trough >= 20 and convexity >= 0.9; else transitional. \
 front shape: cross if directional, else square if reach_ratio >= 1.2, diamond if <= 0.85, else \
 circular. Measured on the last force-field snapshot before the front reached the boundary region.";
 
@@ -145,14 +150,14 @@ pub struct Metrics {
     pub lead_axis_n: f64,
     /// Leading-front force on the diagonals, N.
     pub lead_diagonal_n: f64,
-    /// Trailing force on the axes, N.
-    pub trail_axis_n: f64,
-    /// Trailing force on the diagonals, N.
-    pub trail_diagonal_n: f64,
+    /// Trough behind the leading front on the axes, N.
+    pub trough_axis_n: f64,
+    /// Trough on the diagonals, N.
+    pub trough_diagonal_n: f64,
     /// `lead_axis / (lead_axis + lead_diagonal)`.
     pub axis_share: f64,
-    /// `min(lead/trail)` over the two sectors.
-    pub lead_over_trail: f64,
+    /// `min(lead/trough)` over the two sectors.
+    pub lead_over_trough: f64,
     /// Front polygon area over its convex hull's.
     pub convexity: f64,
 }
@@ -166,10 +171,10 @@ impl Metrics {
         "reach_ratio",
         "lead_axis_n",
         "lead_diagonal_n",
-        "trail_axis_n",
-        "trail_diagonal_n",
+        "trough_axis_n",
+        "trough_diagonal_n",
         "axis_share",
-        "lead_over_trail",
+        "lead_over_trough",
         "convexity",
     ];
     /// The values, in [`Metrics::NAMES`] order.
@@ -181,10 +186,10 @@ impl Metrics {
             self.reach_ratio,
             self.lead_axis_n,
             self.lead_diagonal_n,
-            self.trail_axis_n,
-            self.trail_diagonal_n,
+            self.trough_axis_n,
+            self.trough_diagonal_n,
             self.axis_share,
-            self.lead_over_trail,
+            self.lead_over_trough,
             self.convexity,
         ]
     }
@@ -213,22 +218,31 @@ fn polar(p: Vec2, spacing: f64) -> (f64, f64) {
     ((a * a + b * b).sqrt() / spacing, phi)
 }
 
-/// Reach, lead and trail of the particles whose folded angle satisfies `inside`.
+/// Reach, lead and trough of the particles whose folded angle satisfies `inside`: the field's
+/// radial profile in the sector is the largest force per unit-width shell of `ρ`.
 fn sector(pts: &[(f64, f64, f64)], level: f64, inside: impl Fn(f64) -> bool) -> (f64, f64, f64) {
     let reach = pts
         .iter()
         .filter(|&&(_, phi, f)| inside(phi) && f > level)
         .map(|p| p.0)
         .fold(0.0f64, f64::max);
-    let (mut lead, mut trail) = (0.0f64, 0.0f64);
-    for &(rho, _, f) in pts.iter().filter(|p| inside(p.1)) {
-        if rho >= reach - LEAD_DEPTH && rho <= reach {
-            lead = lead.max(f);
-        } else if rho < reach - TRAIL_OFFSET {
-            trail = trail.max(f);
-        }
+    let shells = reach.floor() as usize + 1;
+    let mut profile: Vec<Option<f64>> = vec![None; shells];
+    for &(rho, _, f) in pts.iter().filter(|p| inside(p.1) && p.0 <= reach) {
+        let k = (rho.floor() as usize).min(shells - 1);
+        profile[k] = Some(profile[k].map_or(f, |m: f64| m.max(f)));
     }
-    (reach, lead, trail)
+    let lead_from = (reach - LEAD_DEPTH).floor().max(0.0) as usize;
+    let lead = profile[lead_from..]
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, &b| a.max(b));
+    let trough_from = lead_from.saturating_sub(TROUGH_WINDOW);
+    let trough = profile[trough_from..lead_from]
+        .iter()
+        .flatten()
+        .fold(f64::INFINITY, |a, &b| a.min(b));
+    (reach, lead, if trough.is_finite() { trough } else { 0.0 })
 }
 
 fn ratio(lead: f64, trail: f64) -> f64 {
@@ -337,15 +351,15 @@ pub fn classify_field(spacing: f64, pos: &[Vec2], force: &[f64]) -> Classificati
         reach_ratio: if ra > 0.0 { rd / ra } else { 0.0 },
         lead_axis_n: la,
         lead_diagonal_n: ld,
-        trail_axis_n: ta,
-        trail_diagonal_n: td,
+        trough_axis_n: ta,
+        trough_diagonal_n: td,
         axis_share: if la + ld > 0.0 { la / (la + ld) } else { 0.0 },
-        lead_over_trail: ratio(la, ta).min(ratio(ld, td)),
+        lead_over_trough: ratio(la, ta).min(ratio(ld, td)),
         convexity: convexity(&pts, level),
     };
     let regime = if metrics.axis_share >= DIRECTIONAL_AXIS_SHARE {
         Regime::Directional
-    } else if metrics.lead_over_trail >= DISTINCT_LEAD && metrics.convexity >= CONVEX_MIN {
+    } else if metrics.lead_over_trough >= DISTINCT_LEAD && metrics.convexity >= CONVEX_MIN {
         Regime::Pulsed
     } else {
         Regime::Transitional

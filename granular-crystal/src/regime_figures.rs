@@ -64,3 +64,182 @@ pub fn extended_figures(
     )?);
     Ok(files)
 }
+
+/// Mass and stiffness ratios of the four experimental systems (physics.md), for the map's markers.
+pub fn system_ratios() -> Vec<(String, f64, f64)> {
+    crate::scene::SYSTEMS
+        .iter()
+        .map(|s| {
+            let e = crate::extended::ExtendedScene::for_system(s.0, 4).expect("built-in system");
+            (s.0.to_string(), e.mass_ratio, e.stiffness_ratio)
+        })
+        .collect()
+}
+
+/// Points shown as insets: for each regime present in the map, the point nearest (in log ratios)
+/// to the centroid of that regime's points.
+pub fn inset_points(
+    points: &[(usize, crate::regime_map::PointResult)],
+) -> Vec<&crate::regime_map::PointResult> {
+    use crate::regime::Regime;
+    let mut out = Vec::new();
+    for regime in [Regime::Directional, Regime::Transitional, Regime::Pulsed] {
+        let of: Vec<&crate::regime_map::PointResult> = points
+            .iter()
+            .map(|p| &p.1)
+            .filter(|p| p.regime() == Some(regime))
+            .collect();
+        if of.is_empty() {
+            continue;
+        }
+        let n = of.len() as f64;
+        let cm = of.iter().map(|p| p.mass_ratio.log10()).sum::<f64>() / n;
+        let ck = of.iter().map(|p| p.stiffness_ratio.log10()).sum::<f64>() / n;
+        let d = |p: &crate::regime_map::PointResult| {
+            (p.mass_ratio.log10() - cm).powi(2) + (p.stiffness_ratio.log10() - ck).powi(2)
+        };
+        out.push(
+            *of.iter()
+                .min_by(|a, b| d(a).total_cmp(&d(b)))
+                .expect("not empty"),
+        );
+    }
+    out
+}
+
+/// Three significant digits.
+fn short(v: f64) -> String {
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
+}
+
+/// Panels of several runs' analysis fields (each its own colour scale is not possible with one
+/// shared bar, so each field is scaled to its own maximum: "force / max").
+fn inset_panels(runs: &[ExtendedRun], stem: &std::path::Path) -> AppResult<Vec<PathBuf>> {
+    let x: Vec<f64> = runs[0].positions.iter().map(|p| p.x).collect();
+    let y: Vec<f64> = runs[0].positions.iter().map(|p| p.y).collect();
+    let scaled: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| {
+            let m = r.classification.metrics.max_force_n;
+            r.analysis
+                .force
+                .iter()
+                .map(|f| if m > 0.0 { f / m } else { 0.0 })
+                .collect()
+        })
+        .collect();
+    let fields: Vec<ParticleField> = scaled
+        .iter()
+        .map(|v| ParticleField {
+            x: &x,
+            y: &y,
+            radius: &runs[0].radii,
+            value: v,
+        })
+        .collect();
+    let titles: Vec<String> = runs
+        .iter()
+        .map(|r| {
+            format!(
+                "{} (m {}, E {}): {}, {}",
+                r.scene.name,
+                short(r.scene.mass_ratio),
+                short(r.scene.stiffness_ratio),
+                r.classification.regime.name(),
+                r.classification.shape.name()
+            )
+        })
+        .collect();
+    dem_viz::particle_field_panels(
+        stem,
+        &titles,
+        "force / largest force of the field",
+        &fields,
+        Some((0.0, 1.0)),
+    )
+    .map_err(viz)
+}
+
+/// The map (Fig. 3 centre: regimes over log ratios, the four systems as diamonds) and the insets:
+/// `figures/regime_map`, `figures/insets_points` (Fig. 3 top), `figures/insets_systems` (bottom).
+pub fn map_figures(
+    spec: &crate::regime_map::MapSpec,
+    points: &[(usize, crate::regime_map::PointResult)],
+    dir: &std::path::Path,
+) -> AppResult<Vec<PathBuf>> {
+    use rayon::prelude::*;
+    let fig = dir.join("figures");
+    std::fs::create_dir_all(&fig)
+        .map_err(|e| AppError::Write(format!("{}: {e}", fig.display())))?;
+    let names: Vec<String> = ["directional", "transitional", "pulsed"]
+        .map(String::from)
+        .to_vec();
+    let cells: Vec<dem_viz::Cell> = points
+        .iter()
+        .map(|(_, p)| dem_viz::Cell {
+            x: p.mass_ratio.log10(),
+            y: p.stiffness_ratio.log10(),
+            category: names.iter().position(|n| *n == p.regime).unwrap_or(1),
+        })
+        .collect();
+    let step = |v: &[f64]| -> f64 {
+        let l: Vec<f64> = v.iter().map(|x| x.log10()).collect();
+        let d = l
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(f64::INFINITY, f64::min);
+        if d.is_finite() { 0.5 * d } else { 0.25 }
+    };
+    let markers: Vec<dem_viz::Marker> = system_ratios()
+        .into_iter()
+        .map(|(n, m, k)| dem_viz::Marker {
+            label: n,
+            x: m.log10(),
+            y: k.log10(),
+        })
+        .collect();
+    let axes = dem_viz::Axes::new(
+        format!(
+            "Regimes of the extended crystal ({0} x {0} {1} spheres)",
+            spec.size, spec.sphere_material
+        ),
+        "log10 mass ratio m_c/m_s",
+        "log10 stiffness ratio E_c/E_s",
+    );
+    let mut files = dem_viz::category_map(
+        &fig.join("regime_map"),
+        &axes,
+        &names,
+        &cells,
+        (step(&spec.mass_ratios), step(&spec.stiffness_ratios)),
+        &markers,
+    )
+    .map_err(viz)?;
+    let chosen = inset_points(points);
+    let point_runs = chosen
+        .par_iter()
+        .map(|p| {
+            let s = crate::extended::ExtendedScene::for_ratios(
+                &spec.sphere_material,
+                p.mass_ratio,
+                p.stiffness_ratio,
+                None,
+                spec.size,
+            )?;
+            crate::extended::run_extended(&s, false)
+        })
+        .collect::<AppResult<Vec<_>>>()?;
+    if !point_runs.is_empty() {
+        files.extend(inset_panels(&point_runs, &fig.join("insets_points"))?);
+    }
+    let system_runs = crate::scene::SYSTEMS
+        .par_iter()
+        .map(|s| {
+            let scene = crate::extended::ExtendedScene::for_system(s.0, spec.size)?;
+            crate::extended::run_extended(&scene, false)
+        })
+        .collect::<AppResult<Vec<_>>>()?;
+    files.extend(inset_panels(&system_runs, &fig.join("insets_systems"))?);
+    Ok(files)
+}

@@ -1,0 +1,197 @@
+//! A map of categories over a regular grid of two parameters (e.g. propagation regimes over mass
+//! and stiffness ratios), with labelled diamond markers for special points.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::style::{
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, series_color, title_strip,
+};
+use crate::{Axes, VizError};
+
+/// One grid cell: centre `(x, y)` in axis units and its category (an index into the names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Centre x.
+    pub x: f64,
+    /// Centre y.
+    pub y: f64,
+    /// Category index.
+    pub category: usize,
+}
+
+/// A labelled marker drawn as a diamond over the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Label next to the marker.
+    pub label: String,
+    /// x in axis units.
+    pub x: f64,
+    /// y in axis units.
+    pub y: f64,
+}
+
+struct CategoryFigure<'a> {
+    axes: &'a Axes,
+    names: &'a [String],
+    cells: &'a [Cell],
+    half: (f64, f64),
+    markers: &'a [Marker],
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: every cell a filled rectangle of half-widths `half`
+/// (axis units) coloured by its category (legend from `names`), the markers as black diamonds with
+/// their labels. Axes are linear in the units given (pass log10 values for a log map and say so in
+/// the labels).
+pub fn category_map(
+    stem: &Path,
+    axes: &Axes,
+    names: &[String],
+    cells: &[Cell],
+    half: (f64, f64),
+    markers: &[Marker],
+) -> Result<Vec<PathBuf>, VizError> {
+    if cells.is_empty() {
+        return Err(VizError::EmptyData {
+            what: "cells".into(),
+        });
+    }
+    let finite = cells.iter().all(|c| c.x.is_finite() && c.y.is_finite())
+        && markers.iter().all(|m| m.x.is_finite() && m.y.is_finite())
+        && half.0.is_finite()
+        && half.1.is_finite()
+        && half.0 > 0.0
+        && half.1 > 0.0;
+    if !finite {
+        return Err(VizError::InvalidArgument {
+            what: "cells/markers/half".into(),
+            value: "non-finite or non-positive".into(),
+            allowed: "finite coordinates and half-widths > 0".into(),
+        });
+    }
+    if let Some(c) = cells.iter().find(|c| c.category >= names.len()) {
+        return Err(VizError::InvalidArgument {
+            what: "cell.category".into(),
+            value: c.category.to_string(),
+            allowed: format!("an index below {} (the number of names)", names.len()),
+        });
+    }
+    crate::style::render(
+        stem,
+        &CategoryFigure {
+            axes,
+            names,
+            cells,
+            half,
+            markers,
+        },
+    )
+}
+
+impl Figure for CategoryFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        LINE_FIG
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        sc: Sc,
+    ) -> Result<(), String> {
+        let area = if self.axes.title.is_empty() {
+            root.clone()
+        } else {
+            title_strip(root, &self.axes.title, TITLE_PX, TITLE_PX * 2, sc)?
+        };
+        let (mut xlo, mut xhi, mut ylo, mut yhi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for c in self.cells {
+            xlo = xlo.min(c.x - self.half.0);
+            xhi = xhi.max(c.x + self.half.0);
+            ylo = ylo.min(c.y - self.half.1);
+            yhi = yhi.max(c.y + self.half.1);
+        }
+        for m in self.markers {
+            xlo = xlo.min(m.x - self.half.0);
+            xhi = xhi.max(m.x + self.half.0);
+            ylo = ylo.min(m.y - self.half.1);
+            yhi = yhi.max(m.y + self.half.1);
+        }
+        let legend_w = self
+            .names
+            .iter()
+            .map(|s| crate::style::text_width(s, LEGEND_PX))
+            .max()
+            .unwrap_or(0)
+            + 70;
+        let mut chart = ChartBuilder::on(&area)
+            .margin_top(sc.px(16))
+            .margin_left(sc.px(16))
+            .margin_bottom(sc.px(10))
+            .margin_right(sc.px(legend_w))
+            .x_label_area_size(sc.px(LABEL_PX + TICK_PX + 36))
+            .y_label_area_size(sc.px(LABEL_PX + TICK_PX + 60))
+            .build_cartesian_2d(xlo..xhi, ylo..yhi)
+            .map_err(de)?;
+        let f = |v: &f64| format!("{v:.1}");
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_label_formatter(&f)
+            .y_label_formatter(&f)
+            .label_style(sc.text(TICK_PX))
+            .axis_desc_style(sc.text(LABEL_PX))
+            .x_desc(self.axes.x_label.as_str())
+            .y_desc(self.axes.y_label.as_str())
+            .axis_style(BLACK.stroke_width(sc.px(2)))
+            .set_all_tick_mark_size(sc.px(6))
+            .draw()
+            .map_err(de)?;
+        let (hx, hy) = self.half;
+        chart
+            .draw_series(self.cells.iter().map(|c| {
+                Rectangle::new(
+                    [(c.x - hx, c.y - hy), (c.x + hx, c.y + hy)],
+                    series_color(c.category).filled(),
+                )
+            }))
+            .map_err(de)?;
+        let r = sc.i(11);
+        for m in self.markers {
+            let d = [(0, -r), (r, 0), (0, r), (-r, 0)];
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((m.x, m.y)) + Polygon::new(d.to_vec(), WHITE.filled()),
+                ))
+                .map_err(de)?;
+            let mut outline = d.to_vec();
+            outline.push(d[0]);
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((m.x, m.y))
+                        + PathElement::new(outline, BLACK.stroke_width(sc.px(3)))
+                        + Text::new(m.label.clone(), (r + sc.i(4), -r), sc.text(LEGEND_PX)),
+                ))
+                .map_err(de)?;
+        }
+        // Legend: one swatch per category, right of the plot.
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        for (k, name) in self.names.iter().enumerate() {
+            let x0 = px.end + sc.i(20);
+            let y0 = py.start + sc.i(10 + 36 * k as i32);
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + sc.i(24), y0 + sc.i(24))],
+                series_color(k).filled(),
+            ))
+            .map_err(de)?;
+            root.draw(&Text::new(
+                name.clone(),
+                (x0 + sc.i(32), y0 + sc.i(2)),
+                sc.text(LEGEND_PX),
+            ))
+            .map_err(de)?;
+        }
+        Ok(())
+    }
+}
