@@ -112,11 +112,12 @@ impl Figure for CategoryFigure<'_> {
             ylo = ylo.min(c.y - self.half.1);
             yhi = yhi.max(c.y + self.half.1);
         }
+        // Markers outside the grid get a little room, not a whole cell.
         for m in self.markers {
-            xlo = xlo.min(m.x - self.half.0);
-            xhi = xhi.max(m.x + self.half.0);
-            ylo = ylo.min(m.y - self.half.1);
-            yhi = yhi.max(m.y + self.half.1);
+            xlo = xlo.min(m.x - 0.2 * self.half.0);
+            xhi = xhi.max(m.x + 0.2 * self.half.0);
+            ylo = ylo.min(m.y - 0.2 * self.half.1);
+            yhi = yhi.max(m.y + 0.2 * self.half.1);
         }
         let legend_w = self
             .names

@@ -14,7 +14,8 @@
 //!   the front's *reach* `ρ_s` (largest `ρ` of a reached particle); the radial profile `P(k)`, the
 //!   largest force in each unit shell `k ≤ ρ < k + 1`; the *leading-front force* `L_s`, the largest
 //!   `P` within [`LEAD_DEPTH`] spacings behind the reach; and the *trough* `T_s`, the smallest `P`
-//!   in the [`TROUGH_WINDOW`] shells behind those;
+//!   in the [`TROUGH_WINDOW`] shells behind those; particles closer to the centre than
+//!   [`SOURCE_RADIUS`] (the source) are left out of all of these;
 //! * `axis_share = L_axis / (L_axis + L_diag)`: 1 when the front's force runs only along the lattice
 //!   axes, ½ when axes and diagonals carry alike;
 //! * `lead_over_trough = min(L_axis/T_axis, L_diag/T_diag)`: large when, in both directions, the
@@ -48,6 +49,10 @@ pub const LEAD_DEPTH: f64 = 3.0;
 /// while the excitation zone at the centre stays out of the window until the front is past
 /// `LEAD_DEPTH + TROUGH_WINDOW` = 11 spacings.
 pub const TROUGH_WINDOW: usize = 8;
+/// Particles closer than this (spacings) are the source, the four excited spheres (at 0.71) and
+/// their neighbours (at 1.58), not the wave: they are left out of every metric but `max_force_n`
+/// (the level that defines the front is relative to the whole field).
+pub const SOURCE_RADIUS: f64 = 2.0;
 /// Cap of the lead-over-trough ratios (a sector whose trough is exactly zero).
 pub const RATIO_CAP: f64 = 1e3;
 /// Folded-angle bins of the front polygon (5° each).
@@ -72,7 +77,7 @@ pub const DEFINITIONS: &str = "rho = distance from the central cylinder in spher
 folded angle phi = atan(min(|x|,|y|)/max(|x|,|y|)) in [0,45] deg; reached: F > 0.01 F_max; \
 sectors: axis phi < 15 deg, diagonal phi > 30 deg; reach = largest rho of a reached particle; \
 profile = largest F per unit shell of rho in the sector; lead = largest profile value within 3 \
-spacings behind the reach; trough = smallest profile value in the 8 shells behind those; \
+spacings behind the reach; trough = smallest profile value in the 8 shells behind those; particles at rho < 2 (the source) are left out; \
 axis_share = lead_axis/(lead_axis+lead_diagonal); lead_over_trough = min over sectors of \
 lead/trough (cap 1e3); reach_ratio = reach_diagonal/reach_axis; convexity = area of the front \
 polygon (reach in 9 folded 5-deg bins, unfolded) / area of its convex hull. directional if \
@@ -332,6 +337,7 @@ pub fn classify(scene: &ExtendedScene, pos: &[Vec2], force: &[f64]) -> Classific
 
 /// [`classify`] with the sphere spacing given directly.
 pub fn classify_field(spacing: f64, pos: &[Vec2], force: &[f64]) -> Classification {
+    // The source (the excited spheres and their neighbours) is not part of the wave.
     let pts: Vec<(f64, f64, f64)> = pos
         .iter()
         .zip(force)
@@ -339,6 +345,7 @@ pub fn classify_field(spacing: f64, pos: &[Vec2], force: &[f64]) -> Classificati
             let (rho, phi) = polar(p, spacing);
             (rho, phi, f)
         })
+        .filter(|p| p.0 >= SOURCE_RADIUS)
         .collect();
     let max_force = force.iter().cloned().fold(0.0f64, f64::max);
     let level = FRONT_LEVEL * max_force;
