@@ -450,12 +450,7 @@ pub struct ExtendedRun {
 pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun> {
     let sys = assemble_extended(s)?;
     let dt = s.dt.unwrap_or(sys.auto_dt);
-    check_step_budget(
-        dt,
-        s.steps
-            .map_or(T_CAP_S, |n| n as f64 * dt)
-            .min(T_CAP_S.max(dt)),
-    )?;
+    check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;
     let positions = sys.state.pos().to_vec();
     let radii = sys.state.radius().to_vec();
     let species = sys.state.species().to_vec();

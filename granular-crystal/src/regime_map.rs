@@ -15,6 +15,14 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// Ratios read back from a folder's JSON files match the map's to this relative tolerance:
+/// serde_json's default number parser may land one unit in the last place off the written value.
+pub const RATIO_TOLERANCE: f64 = 1e-12;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= RATIO_TOLERANCE * a.abs().max(b.abs())
+}
+
 /// Largest number of values in one ratio list.
 pub const MAX_LIST: usize = 1000;
 
@@ -187,11 +195,20 @@ impl MapSpec {
         )
     }
 
-    fn same_map(&self, other: &MapSpec) -> bool {
-        self.mass_ratios == other.mass_ratios
-            && self.stiffness_ratios == other.stiffness_ratios
+    /// Same ratios (to [`RATIO_TOLERANCE`]), size and material.
+    pub fn same_map(&self, other: &MapSpec) -> bool {
+        let lists = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| close(*x, *y))
+        };
+        lists(&self.mass_ratios, &other.mass_ratios)
+            && lists(&self.stiffness_ratios, &other.stiffness_ratios)
             && self.size == other.size
             && self.sphere_material == other.sphere_material
+    }
+
+    /// The same map and the same shard.
+    pub fn same_as(&self, other: &MapSpec) -> bool {
+        self.same_map(other) && self.shard == other.shard
     }
 }
 
@@ -303,8 +320,8 @@ fn read_points(dir: &Path, spec: &MapSpec) -> AppResult<Vec<(usize, PointResult)
         })?;
         let fits = r.i < spec.mass_ratios.len()
             && r.j < spec.stiffness_ratios.len()
-            && spec.mass_ratios[r.i] == r.mass_ratio
-            && spec.stiffness_ratios[r.j] == r.stiffness_ratio
+            && close(spec.mass_ratios[r.i], r.mass_ratio)
+            && close(spec.stiffness_ratios[r.j], r.stiffness_ratio)
             && path
                 .file_name()
                 .is_some_and(|n| n == point_name(r.i, r.j).as_str());
@@ -363,7 +380,7 @@ pub struct MapOutcome {
 pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcome> {
     let probe = crate::output::OutDir::prepare(dir)?;
     if let Some(old) = read_spec(dir)?
-        && old != *spec
+        && !old.same_as(spec)
     {
         return Err(AppError::invalid(
             "--out",
@@ -483,7 +500,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, figures: bool) -> AppResult<MapOutcom
     }
     points.sort_by_key(|p| p.0);
     spec.shard = Shard::ALL;
-    if read_spec(out)?.is_some_and(|old| old != spec) {
+    if read_spec(out)?.is_some_and(|old| !old.same_as(&spec)) {
         return Err(AppError::invalid(
             "--out",
             out.display(),

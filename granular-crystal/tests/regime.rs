@@ -354,3 +354,24 @@ fn bad_input() {
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
 }
+
+/// Resume works for ratios that do not survive a JSON round trip to the bit (a 12-value log list:
+/// serde_json's default parser may be one ulp off), and merge accepts them too.
+#[test]
+fn resume_with_log_lists() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = MapSpec::new(
+        parse_list("m", "log:0.01:10:12").unwrap(),
+        parse_list("k", "log:0.001:100:12").unwrap(),
+        4,
+        "steel",
+        Shard::ALL,
+    )
+    .unwrap();
+    let dir = tmp.path().join("m");
+    assert_eq!(run_map(&spec, &dir, false).unwrap().ran, 144);
+    let again = run_map(&spec, &dir, false).unwrap();
+    assert_eq!((again.ran, again.skipped), (0, 144));
+    let merged = merge(&[dir.clone()], &tmp.path().join("merged"), false).unwrap();
+    assert_eq!(merged.points.len(), 144);
+}
