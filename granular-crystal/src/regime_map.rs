@@ -53,9 +53,8 @@ pub fn parse_list(field: &str, text: &str) -> AppResult<Vec<f64>> {
         let lo: f64 = parts[0].trim().parse().map_err(|_| bad())?;
         let hi: f64 = parts[1].trim().parse().map_err(|_| bad())?;
         let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo)
-            || !(2..=MAX_LIST).contains(&n)
-        {
+        let valid = lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo;
+        if !valid || !(2..=MAX_LIST).contains(&n) {
             return Err(bad());
         }
         let (a, b) = (lo.ln(), hi.ln());

@@ -372,6 +372,11 @@ fn resume_with_log_lists() {
     assert_eq!(run_map(&spec, &dir, false).unwrap().ran, 144);
     let again = run_map(&spec, &dir, false).unwrap();
     assert_eq!((again.ran, again.skipped), (0, 144));
-    let merged = merge(&[dir.clone()], &tmp.path().join("merged"), false).unwrap();
+    let merged = merge(
+        std::slice::from_ref(&dir),
+        &tmp.path().join("merged"),
+        false,
+    )
+    .unwrap();
     assert_eq!(merged.points.len(), 144);
 }
