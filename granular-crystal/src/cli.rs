@@ -169,7 +169,7 @@ pub struct ExtendedArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
-    /// Output folder (default: results/extended/<scene>).
+    /// Output folder (default: `results/extended/<scene>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
