@@ -67,9 +67,11 @@ pub const DISTINCT_LEAD: f64 = 20.0;
 /// A convex front: the front polygon fills at least this share of its convex hull (a circle or a
 /// square sampled in 5° bins stays above 0.95; a cross of axis pulses is far below).
 pub const CONVEX_MIN: f64 = 0.9;
-/// Square front when the diagonal reach is at least this multiple of the axial one (√2 ideal).
+/// Square front when the diagonal reach is at least this multiple of the axial one: about the
+/// geometric middle (2^¼ = 1.19) between a circle's 1 and a square's √2.
 pub const SQUARE_MIN_RATIO: f64 = 1.2;
-/// Diamond front when the diagonal reach is at most this multiple of the axial one (1/√2 ideal).
+/// Diamond front when the diagonal reach is at most this multiple of the axial one: about the
+/// geometric middle (2^−¼ = 0.84) between a circle's 1 and a diamond's 1/√2.
 pub const DIAMOND_MAX_RATIO: f64 = 0.85;
 
 /// The definitions, for `summary.json`.
