@@ -65,6 +65,12 @@ pub enum Command {
     /// (see the `accuracy` module); writes DIR/accuracy.csv, stability.csv, orders.csv, study.json
     /// and figures/.
     Accuracy(AccuracyArgs),
+    /// The extended crystal of Figs. 2-3 (N x N spheres + intruders, four central spheres excited):
+    /// force field, regime and front shape.
+    Extended(ExtendedArgs),
+    /// The regime map over mass and stiffness ratios (Fig. 3): one extended run per point,
+    /// resumable, shardable (`regime-map merge DIR...` joins shards).
+    RegimeMap(RegimeMapArgs),
 }
 
 /// Options of `accuracy`.
@@ -82,6 +88,110 @@ pub struct AccuracyArgs {
     /// Skip the order study (linear spring, Hertz collision).
     #[arg(long)]
     pub no_orders: bool,
+}
+
+/// Options of `regime-map`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct RegimeMapArgs {
+    /// `merge DIR...`: join shard folders.
+    #[command(subcommand)]
+    pub action: Option<RegimeMapAction>,
+    /// Mass ratios m_c/m_s: comma-separated, or log:MIN:MAX:COUNT.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub mass_ratios: Option<String>,
+    /// Stiffness ratios E_c/E_s: comma-separated, or log:MIN:MAX:COUNT.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub stiffness_ratios: Option<String>,
+    /// Spheres per side, even, >= 4.
+    #[arg(long, default_value_t = crate::extended::DEFAULT_SIZE)]
+    pub size: usize,
+    /// Sphere material.
+    #[arg(long, default_value = "steel")]
+    pub sphere_material: String,
+    /// Run only every N-th point, starting with the K-th (K/N, 1 <= K <= N).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Output folder.
+    #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Subcommands of `regime-map`.
+#[derive(Debug, Subcommand)]
+pub enum RegimeMapAction {
+    /// Joins shard folders into one map (refuses overlaps, gaps and mismatched parameters).
+    Merge(MergeArgs),
+}
+
+/// Options of `regime-map merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder of the merged map.
+    #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// Options of `extended`.
+#[derive(Debug, Args)]
+pub struct ExtendedArgs {
+    /// One of the four systems (instead of --mass-ratio/--stiffness-ratio).
+    #[arg(long, conflicts_with_all = ["mass_ratio", "stiffness_ratio"])]
+    pub system: Option<String>,
+    /// Intruder-to-sphere mass ratio m_c/m_s.
+    #[arg(long, allow_hyphen_values = true, requires = "stiffness_ratio")]
+    pub mass_ratio: Option<f64>,
+    /// Intruder-to-sphere Young's modulus ratio E_c/E_s.
+    #[arg(long, allow_hyphen_values = true, requires = "mass_ratio")]
+    pub stiffness_ratio: Option<f64>,
+    /// Sphere material (with the ratios).
+    #[arg(long, default_value = "steel")]
+    pub sphere_material: String,
+    /// Intruders' Poisson ratio (with the ratios; default: the sphere's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub intruder_poisson: Option<f64>,
+    /// Spheres per side, even, >= 4.
+    #[arg(long, default_value_t = crate::extended::DEFAULT_SIZE)]
+    pub size: usize,
+    /// Speed of the four excited spheres, m/s.
+    #[arg(long, default_value_t = crate::extended::DEFAULT_SPEED, allow_hyphen_values = true)]
+    pub speed: f64,
+    /// Their direction: outward, inward, x, y.
+    #[arg(long, default_value = "outward")]
+    pub direction: String,
+    /// Run exactly this many steps (default: until the front reaches the boundary region).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Time step, s (default: automatic).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// Times (s, comma-separated) at which to write the force field to force_field.csv
+    /// (default: every recorded snapshot up to the analysis time, at most 8).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "SECONDS",
+        allow_hyphen_values = true
+    )]
+    pub field_times: Vec<f64>,
+    /// Write only DIR/summary.json.
+    #[arg(long)]
+    pub no_output: bool,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Output folder (default: results/extended/SCENE).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// Options of `crystal`.
@@ -285,6 +395,8 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Chain(a)) => chain(&a, quiet),
         Some(Command::DtCheck) => dt_check(),
         Some(Command::Accuracy(a)) => accuracy(&a, quiet),
+        Some(Command::Extended(a)) => extended(&a, quiet),
+        Some(Command::RegimeMap(a)) => regime_map(&a, quiet),
     }
 }
 
@@ -635,6 +747,107 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
             r.peak_force,
             r.theory_speed,
             r.wave_speed / r.theory_speed
+        );
+    }
+    Ok(())
+}
+
+fn extended(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
+    use crate::extended::{Direction, ExtendedScene, OutputChoice, run_and_write_extended};
+    let scene = match (&a.system, a.mass_ratio, a.stiffness_ratio) {
+        (Some(s), _, _) => ExtendedScene::for_system(s, a.size)?,
+        (None, Some(m), Some(k)) => {
+            ExtendedScene::for_ratios(&a.sphere_material, m, k, a.intruder_poisson, a.size)?
+        }
+        _ => {
+            return Err(AppError::invalid(
+                "--system",
+                "(missing)",
+                "--system S, or --mass-ratio M with --stiffness-ratio K",
+            ));
+        }
+    };
+    let mut scene =
+        scene.with_excitation(a.speed, Direction::parse("--direction", &a.direction)?)?;
+    scene.dt = a.dt.map(|d| positive("--dt", d, "s")).transpose()?;
+    if a.steps == Some(0) {
+        return Err(AppError::invalid("--steps", 0, "an integer >= 1"));
+    }
+    scene.steps = a.steps;
+    for &t in &a.field_times {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(AppError::invalid(
+                "--field-times",
+                crate::error::num(t),
+                "finite times >= 0 s",
+            ));
+        }
+    }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results/extended").join(&scene.name));
+    let choice = OutputChoice {
+        summary_only: a.no_output,
+        figures: !a.no_figures,
+        field_times: a.field_times.clone(),
+    };
+    let r = run_and_write_extended(&scene, &out, &choice)?;
+    if !quiet {
+        let c = &r.classification;
+        println!(
+            "{}: {} particles, {} contacts, {} steps of {:.3e} s ({}), wall {:.3} s; regime {}, front {} \
+             (axis_share {:.3}, lead_over_trough {:.3}, reach_ratio {:.3}, convexity {:.3}) -> {}",
+            scene.name,
+            r.particles,
+            r.contacts,
+            r.steps,
+            r.dt,
+            r.stop_reason,
+            r.wall_time_s,
+            c.regime.name(),
+            c.shape.name(),
+            c.metrics.axis_share,
+            c.metrics.lead_over_trough,
+            c.metrics.reach_ratio,
+            c.metrics.convexity,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn regime_map(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
+    use crate::regime_map::{MapSpec, Shard, merge, parse_list, run_map};
+    let start = std::time::Instant::now();
+    let (out, outcome) = match &a.action {
+        Some(RegimeMapAction::Merge(m)) => (m.out.clone(), merge(&m.dirs, &m.out, !m.no_figures)?),
+        None => {
+            let masses = parse_list("--mass-ratios", a.mass_ratios.as_deref().unwrap_or(""))?;
+            let stiff = parse_list(
+                "--stiffness-ratios",
+                a.stiffness_ratios.as_deref().unwrap_or(""),
+            )?;
+            let shard = match &a.shard {
+                Some(t) => Shard::parse("--shard", t)?,
+                None => Shard::ALL,
+            };
+            let spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
+            (a.out.clone(), run_map(&spec, &a.out, !a.no_figures)?)
+        }
+    };
+    if !quiet {
+        let count = |r: &str| outcome.points.iter().filter(|p| p.1.regime == r).count();
+        println!(
+            "regime map: {} points in this folder ({} run now, {} already done), {} directional, {} transitional, {} pulsed; {:.1} s -> {}",
+            outcome.points.len(),
+            outcome.ran,
+            outcome.skipped,
+            count("directional"),
+            count("transitional"),
+            count("pulsed"),
+            start.elapsed().as_secs_f64(),
+            out.join("regime_map.csv").display()
         );
     }
     Ok(())
