@@ -273,11 +273,10 @@ fn write_err(p: &Path, e: impl std::fmt::Display) -> AppError {
     AppError::Write(format!("{}: {e}", p.display()))
 }
 
-/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+/// Writes `bytes` to `path` atomically, through the workspace's one mechanism
+/// ([`dem_viz::atomic::write_atomic`]: a temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> AppResult<()> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| write_err(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| write_err(path, e))
+    dem_viz::atomic::write_atomic(path, bytes).map_err(|e| write_err(path, e))
 }
 
 fn read_spec(dir: &Path) -> AppResult<Option<MapSpec>> {
