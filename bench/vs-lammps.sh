@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Side-by-side timing of the 100 x 100 `in.perf` scene (19,801 particles, 59,004 contacts,
+# steel-steel, velocity Verlet, dt = 1e-6 s, 5000 steps) against LAMMPS on the same machine.
+#
+#   bench/vs-lammps.sh [ROUNDS]        (default 3 rounds)
+#
+# Installs Debian's `lammps` (and openmpi for 2 ranks) with apt-get if `lmp` is missing, builds
+# the release CLI, then runs, alternating within each round so that the machine's load drifts
+# affect both alike:
+#   ours,   1 thread : RAYON_NUM_THREADS=1 granular-crystal extended --system steel-steel --size 100 --steps 5000 --dt 1e-6 --no-output
+#   LAMMPS, serial   : OMP_NUM_THREADS=1 lmp -in in.perf -var nsteps 5000
+#   ours,   2 threads: RAYON_NUM_THREADS=2 granular-crystal extended ... (same arguments)
+#   LAMMPS, 2 ranks  : OMP_NUM_THREADS=1 mpirun --allow-run-as-root -np 2 lmp -in in.perf -var nsteps 5000
+# On a machine shared with other work, `mpirun`'s ranks busy-poll and lose most when a core is
+# taken away: compare the 2-rank figure only on an otherwise idle machine.
+# Every time is the whole process (wall clock, start to exit). Prints each median and the
+# ratio LAMMPS / ours. The final kinetic energies of both codes are printed too (the two
+# agree to about 1e-6 relative at step 5000 only: see ../shared/peers/lammps/README.md and
+# `cargo run --release -p dem-tests --example lammps_peer -- perf --given-k` for the
+# comparison at step 1000).
+set -euo pipefail
+ROUNDS="${1:-3}"
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+PEER="$ROOT/../shared/peers/lammps"
+[ -d "$PEER" ] || { echo "the LAMMPS peer scene is expected at ../shared/peers/lammps (beside the repository)" >&2; exit 2; }
+
+if ! command -v lmp >/dev/null; then
+    echo "installing Debian's lammps (apt-get)..." >&2
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >/dev/null
+fi
+
+cargo build --release -q -p granular-crystal --manifest-path "$ROOT/Cargo.toml"
+OURS="${CARGO_TARGET_DIR:-$ROOT/target}/release/granular-crystal"
+
+WORK="$(mktemp -d)"
+trap 'rm -rf "$WORK"' EXIT
+cp -r "$PEER"/. "$WORK"/
+(cd "$WORK" && python3 gen_data.py all >/dev/null && mkdir -p work)
+
+# Wall time of one command, seconds (its output goes to $WORK/last.log).
+timed() {
+    local t0 t1
+    t0=$(date +%s.%N)
+    "$@" >"$WORK/last.log" 2>&1
+    t1=$(date +%s.%N)
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
+}
+ours() { RAYON_NUM_THREADS="$1" timed "$OURS" extended --system steel-steel --size 100 --steps 5000 --dt 1e-6 --no-output --out "$WORK/ours"; }
+lmp1() { (cd "$WORK" && OMP_NUM_THREADS=1 timed lmp -in in.perf -var nsteps 5000); }
+lmp2() { (cd "$WORK" && OMP_NUM_THREADS=1 timed mpirun --allow-run-as-root -np 2 lmp -in in.perf -var nsteps 5000); }
+
+declare -a O1 L1 O2 L2
+for r in $(seq 1 "$ROUNDS"); do
+    O1+=("$(ours 1)"); L1+=("$(lmp1)")
+    O2+=("$(ours 2)"); L2+=("$(lmp2)")
+    echo "round $r: ours(1) ${O1[-1]} s, lammps serial ${L1[-1]} s, ours(2) ${O2[-1]} s, lammps 2 ranks ${L2[-1]} s" >&2
+done
+median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+m_o1=$(median "${O1[@]}"); m_l1=$(median "${L1[@]}")
+m_o2=$(median "${O2[@]}"); m_l2=$(median "${L2[@]}")
+printf 'median of %d rounds, whole process:\n' "$ROUNDS"
+printf '  1 thread : ours %.3f s, LAMMPS serial  %.3f s, ratio %.2fx\n' "$m_o1" "$m_l1" "$(awk -v a="$m_l1" -v b="$m_o1" 'BEGIN { print a / b }')"
+printf '  2 threads: ours %.3f s, LAMMPS 2 ranks %.3f s, ratio %.2fx\n' "$m_o2" "$m_l2" "$(awk -v a="$m_l2" -v b="$m_o2" 'BEGIN { print a / b }')"
+printf '  LAMMPS final KE (last run): %s\n' "$(awk '$1 == 5000 {print $3}' "$WORK/last.log" | tail -1)"
+printf '  ours final KE: %s\n' "$(grep -o '"kinetic_energy_j": *[0-9.eE+-]*' "$WORK/ours/summary.json" 2>/dev/null || echo '?')"
