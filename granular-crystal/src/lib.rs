@@ -9,6 +9,8 @@
 //! * [`scene`]: the TOML scene model and its validation;
 //! * [`assemble`]: scene → particles, contacts, walls, striker;
 //! * [`timestep`]: the automatic time step;
+//! * [`disorder`]: weak disorder, the realizations' radii;
+//! * [`settle`]: settling a realization in its box, striking it (MR-SI, SR-MI members);
 //! * [`runner`]: the run, its observers and the stopping rule;
 //! * [`analysis`]: leading pulse, arrival time, front shape;
 //! * [`chain`]: the solitary-wave chain;
@@ -22,12 +24,14 @@ pub mod analysis;
 pub mod assemble;
 pub mod chain;
 pub mod cli;
+pub mod disorder;
 pub mod error;
 pub mod figures;
 pub mod materials;
 pub mod output;
 pub mod runner;
 pub mod scene;
+pub mod settle;
 pub mod timestep;
 
 pub use error::{AppError, AppResult};

@@ -190,7 +190,19 @@ pub fn run_crystal(
     progress: Option<&ProgressBar>,
     sink: Option<&mut dyn FrameSink>,
 ) -> AppResult<CrystalRun> {
-    let a = assemble(scene)?;
+    run_assembled(scene, assemble(scene)?, progress, sink).map(|(run, _)| run)
+}
+
+/// Runs an impact from an assembled system (as [`run_crystal`] does from the scene's ideal
+/// crystal; e.g. a settled realization of [`crate::settle`]). The time is the state's own (zero
+/// at impact). Returns the run and the system as it is at the end (state and forces), for a
+/// further impact on the same realization.
+pub fn run_assembled(
+    scene: &Resolved,
+    mut a: Assembled,
+    progress: Option<&ProgressBar>,
+    sink: Option<&mut dyn FrameSink>,
+) -> AppResult<(CrystalRun, Assembled)> {
     let scales = time_scales(&a, scene.striker_velocity);
     let dt = scene.dt.unwrap_or(scales.dt);
     check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;
@@ -268,7 +280,7 @@ pub fn run_crystal(
         IntegratorKind::Verlet => AnyIntegrator::Verlet(VelocityVerlet::new()),
         IntegratorKind::Rk4 => AnyIntegrator::Rk4(RungeKutta4::new()),
     };
-    let mut sim = Simulation::new(a.state, a.model, integrator, dt)
+    let mut sim = Simulation::new(a.state.clone(), a.model.clone(), integrator, dt)
         .and_then(|s| {
             s.with_checks(Checks {
                 finite_every: 1,
@@ -331,6 +343,7 @@ pub fn run_crystal(
     let t_end = sim.state().time();
     let steps = sim.steps();
     let ((sensors, profile), ((_, fields), _)) = obs;
+    (a.state, a.model, _) = sim.into_parts();
 
     let times = sensors.times().to_vec();
     let traces = (0..sensors.len())
@@ -348,7 +361,7 @@ pub fn run_crystal(
     let (pr, pd) = rest.split_at(row.len());
     let peaks: Vec<f64> = pc.iter().map(|p| p.map_or(0.0, |p| p.peak)).collect();
     let front = front_shape(&peaks);
-    Ok(CrystalRun {
+    let run = CrystalRun {
         scene: scene.clone(),
         scales,
         dt,
@@ -369,5 +382,6 @@ pub fn run_crystal(
         positions,
         radii,
         species,
-    })
+    };
+    Ok((run, a))
 }

@@ -1,8 +1,10 @@
 //! The scene model: what a TOML scene file holds, its defaults, and its validation into a
 //! [`Resolved`] scene that the assembler and the runner use. The `crystal` subcommand builds the
 //! same model from its flags, so that a scene file and the command line give identical runs.
+use crate::disorder::{Disorder, DisorderSpec};
 use crate::error::{AppError, AppResult, positive};
 use crate::materials::{MaterialSpec, MaterialTable, default_striker_speed};
+use crate::settle::{Settling, SettlingSpec};
 use dem_core::Material;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -53,6 +55,12 @@ pub struct Scene {
     /// What to write besides `summary.json` and `sensors.csv`.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Weak disorder: diameter tolerances, seed, ensemble (see [`crate::disorder`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disorder: Option<DisorderSpec>,
+    /// Settling in the box before an impact (see [`crate::settle`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settling: Option<SettlingSpec>,
 }
 
 fn default_name() -> String {
@@ -348,6 +356,10 @@ pub struct Resolved {
     pub field_every_s: f64,
     /// Trajectory format and interval.
     pub trajectory: Option<(TrajectoryFormat, u64)>,
+    /// Weak disorder, if the scene has a `[disorder]` section.
+    pub disorder: Option<Disorder>,
+    /// How members are settled (defaults when the scene has no `[settling]` section).
+    pub settling: Settling,
 }
 
 impl Scene {
@@ -375,6 +387,8 @@ impl Scene {
             run: RunSpec::default(),
             sensors: SensorSpec::default(),
             output: OutputSpec::default(),
+            disorder: None,
+            settling: None,
         })
     }
 
@@ -562,6 +576,12 @@ impl Scene {
                 Some((f, t.every))
             }
         };
+        let disorder = self
+            .disorder
+            .as_ref()
+            .map(|d| d.resolve(&sphere_name))
+            .transpose()?;
+        let settling = self.settling.clone().unwrap_or_default().resolve()?;
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -581,6 +601,8 @@ impl Scene {
             field_times,
             field_every_s,
             trajectory,
+            disorder,
+            settling,
         })
     }
 }

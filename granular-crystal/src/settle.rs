@@ -1,0 +1,650 @@
+//! Settling a realization in its box, the paper's procedure (section II.B.2), then striking it.
+//!
+//! Radii drawn about their nominal values ([`crate::disorder`]) and placed on the ideal sites leave
+//! gaps and overlaps. The crystal is enclosed in a box of four flat walls at the nominal outline
+//! plus a clearance (the struck-edge wall has an opening for the striker over the two middle rows,
+//! see [`crate::assemble::BoxWalls`]); a uniform gravity field packs the particles towards one
+//! wall while viscous damping (`−c m v`) removes the motion; gravity is then ramped down to zero,
+//! and the damped crystal relaxes until it is at rest. The striker is finally placed touching the
+//! two struck edge spheres where they actually are, with zero overlap, and the impact runs as for
+//! the ideal crystal ([`crate::runner::run_assembled`]) in the same box, without gravity or damping.
+//!
+//! **Schedule** (times from the start of settling): gravity at full strength and damping at rate
+//! `c` until `hold`, gravity falling linearly to zero at `hold + ramp` while damping stays on,
+//! then damped relaxation until at rest.
+//!
+//! **At rest** (checked every [`CHECK_EVERY`] steps once gravity is zero): the kinetic energy is
+//! below `kinetic_tolerance` × the striker's kinetic energy, and the largest net force on any
+//! particle is below `force_tolerance` × the striker's force scale `F₀ = k δ_max^{3/2}` (the peak
+//! force of the striker's binary collision with one edge sphere). The remaining velocities are
+//! then set to zero (with the default tolerances a sphere moves by less than a nanometre over a
+//! millisecond). A settling that is not at rest by `max_time` is an error.
+//!
+//! **Time step**: settling needs only the accuracy a rest state requires, so the step follows the
+//! largest stable one of the current state: every [`CHECK_EVERY`] steps `dt = safety · 2/ω̂` with
+//! `ω̂² = max_i (1/m_i) Σ_contacts 1.5 k_max^{2/3} F_i^{1/3} · 2` a Gershgorin bound of the
+//! linearised Hertz stiffness from each particle's total compressive force `F_i` (eq. 3), capped
+//! by the damping's own limit `c·dt ≤ 1` and by `ramp/20`.
+use crate::assemble::{Assembled, BoxWalls, assemble_with};
+use crate::disorder::{Realization, realize};
+use crate::error::{AppError, AppResult, num, positive};
+use crate::runner::{CrystalRun, run_assembled};
+use crate::scene::Resolved;
+use crate::timestep::peak_overlap;
+use dem_contacts::{Hertz, HertzParams, TensionCutoff};
+use dem_core::{Checks, ContactList, Ramp, Simulation, UniformAcceleration, Vec2, ViscousDamping};
+use dem_integrators::VelocityVerlet;
+use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Steps between two rest checks and time-step updates.
+pub const CHECK_EVERY: u64 = 25;
+/// A contact counts as open when its gap exceeds this, m, and as pre-compressed when its overlap
+/// does (1 nm: far below the tolerances' micrometres, far above rounding).
+pub const CONTACT_THRESHOLD: f64 = 1e-9;
+
+/// Where gravity points during settling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GravityDirection {
+    /// Towards the side wall at `Y = 1` (`−y`): a crystal standing on its side, as in the
+    /// experiment's upright box.
+    Side,
+    /// Towards the far wall (`+x`, along the impact): packs the wave's path.
+    #[default]
+    Far,
+}
+
+impl GravityDirection {
+    /// Unit vector.
+    pub fn unit(self) -> Vec2 {
+        match self {
+            GravityDirection::Side => Vec2::new(0.0, -1.0),
+            GravityDirection::Far => Vec2::new(1.0, 0.0),
+        }
+    }
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            GravityDirection::Side => "side",
+            GravityDirection::Far => "far",
+        }
+    }
+}
+
+/// The scene section `[settling]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettlingSpec {
+    /// `"far"` (default) or `"side"`.
+    #[serde(default)]
+    pub gravity_direction: GravityDirection,
+    /// Gravity, m/s².
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// Clearance between each wall of the box and the nominal crystal, m.
+    #[serde(default)]
+    pub clearance: f64,
+    /// Viscous damping rate `c`, 1/s.
+    #[serde(default = "default_damping")]
+    pub damping: f64,
+    /// Time at full gravity, s.
+    #[serde(default = "default_hold")]
+    pub hold: f64,
+    /// Duration of gravity's linear ramp down to zero, s.
+    #[serde(default = "default_ramp")]
+    pub ramp: f64,
+    /// At rest: kinetic energy below this fraction of the striker's.
+    #[serde(default = "default_ke_tol")]
+    pub kinetic_tolerance: f64,
+    /// At rest: largest net force below this fraction of the striker's force scale.
+    #[serde(default = "default_force_tol")]
+    pub force_tolerance: f64,
+    /// Give up when not at rest after this long, s.
+    #[serde(default = "default_max_time")]
+    pub max_time: f64,
+    /// Safety factor of the adaptive step (fraction of the stability limit).
+    #[serde(default = "default_safety")]
+    pub dt_safety: f64,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_damping() -> f64 {
+    2000.0
+}
+fn default_hold() -> f64 {
+    2e-3
+}
+fn default_ramp() -> f64 {
+    4e-3
+}
+fn default_ke_tol() -> f64 {
+    1e-8
+}
+fn default_force_tol() -> f64 {
+    1e-4
+}
+fn default_max_time() -> f64 {
+    0.1
+}
+fn default_safety() -> f64 {
+    0.5
+}
+
+impl Default for SettlingSpec {
+    fn default() -> Self {
+        SettlingSpec {
+            gravity_direction: GravityDirection::default(),
+            gravity: default_gravity(),
+            clearance: 0.0,
+            damping: default_damping(),
+            hold: default_hold(),
+            ramp: default_ramp(),
+            kinetic_tolerance: default_ke_tol(),
+            force_tolerance: default_force_tol(),
+            max_time: default_max_time(),
+            dt_safety: default_safety(),
+        }
+    }
+}
+
+/// Validated settling parameters (same fields as [`SettlingSpec`]).
+pub type Settling = SettlingSpec;
+
+fn non_negative(field: &str, v: f64, unit: &str) -> AppResult<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(AppError::invalid(
+            field,
+            num(v),
+            format!("a finite number >= 0 {unit}"),
+        ))
+    }
+}
+
+impl SettlingSpec {
+    /// Validates every number.
+    pub fn resolve(self) -> AppResult<Settling> {
+        non_negative("settling.gravity", self.gravity, "m/s^2")?;
+        non_negative("settling.clearance", self.clearance, "m")?;
+        positive("settling.damping", self.damping, "1/s")?;
+        non_negative("settling.hold", self.hold, "s")?;
+        positive("settling.ramp", self.ramp, "s")?;
+        positive("settling.kinetic_tolerance", self.kinetic_tolerance, "")?;
+        positive("settling.force_tolerance", self.force_tolerance, "")?;
+        positive("settling.max_time", self.max_time, "s")?;
+        if !(self.dt_safety > 0.0 && self.dt_safety <= 1.0) {
+            return Err(AppError::invalid(
+                "settling.dt_safety",
+                num(self.dt_safety),
+                "a number in (0, 1]",
+            ));
+        }
+        if self.max_time <= self.hold + self.ramp {
+            return Err(AppError::invalid(
+                "settling.max_time",
+                num(self.max_time),
+                format!("more than hold + ramp = {} s", num(self.hold + self.ramp)),
+            ));
+        }
+        Ok(self)
+    }
+}
+
+/// The settled state, as reported per member.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SettledReport {
+    /// Realization index.
+    pub realization: u64,
+    /// Impacts this realization had before this settling (0: freshly realized).
+    pub impacts_before: usize,
+    /// Crystal contacts (sphere–sphere, sphere–cylinder) with a gap above [`CONTACT_THRESHOLD`].
+    pub open_contacts: usize,
+    /// Largest gap, m (0 when none is open).
+    pub largest_gap_m: f64,
+    /// Crystal contacts with an overlap above [`CONTACT_THRESHOLD`] (loaded before the impact).
+    pub precompressed_contacts: usize,
+    /// Largest overlap, m.
+    pub largest_overlap_m: f64,
+    /// Sphere–wall contacts with an overlap above [`CONTACT_THRESHOLD`].
+    pub loaded_wall_contacts: usize,
+    /// Largest compressive force on a particle at rest (eq. 3), N.
+    pub largest_contact_force_n: f64,
+    /// Largest net force on a particle at the end, over the striker's force scale.
+    pub residual_force_rel: f64,
+    /// Kinetic energy at the end (before zeroing), over the striker's kinetic energy.
+    pub kinetic_energy_rel: f64,
+    /// Steps of the settling.
+    pub settling_steps: u64,
+    /// Simulated settling time, s.
+    pub settling_time_s: f64,
+    /// Wall time of the settling, s.
+    pub settling_wall_time_s: f64,
+    /// Smallest and largest adaptive step used, s.
+    pub dt_range_s: [f64; 2],
+    /// The striker's centre relative to its place at the ideal crystal, m.
+    pub striker_offset_m: [f64; 2],
+    /// Largest displacement of a particle from its ideal site, m.
+    pub largest_displacement_m: f64,
+}
+
+/// A settled system ready to strike: striker placed touching the two struck edge spheres, moving
+/// at the striker speed; everything else at rest; time zero.
+#[derive(Debug, Clone)]
+pub struct Member {
+    /// The system (box walls included; no gravity, no damping).
+    pub assembled: Assembled,
+    /// The realization's radii.
+    pub realization: Realization,
+    /// What settling reached.
+    pub report: SettledReport,
+}
+
+/// The system after an impact, for the next settling of the same realization (SR-MI).
+#[derive(Debug, Clone)]
+pub struct AfterImpact {
+    /// The system at the end of the impact run.
+    pub assembled: Assembled,
+    /// The realization's radii.
+    pub realization: Realization,
+    /// Impacts so far.
+    pub impacts: usize,
+}
+
+/// The box of a member: the scene's wall material (or the sphere material), the settling's
+/// clearance, four walls.
+pub fn member_box(scene: &Resolved) -> BoxWalls {
+    BoxWalls {
+        material: scene.walls.map_or(scene.sphere, |(m, _)| m),
+        gap: scene.settling.clearance,
+        struck_wall: true,
+    }
+}
+
+/// Realization `realization` of the scene, settled in its box, striker placed (zero tolerance,
+/// or a scene without `[disorder]`, gives the ideal reference under the same conditions).
+pub fn settle_member(scene: &Resolved, realization: u64) -> AppResult<Member> {
+    let radii = realize(scene, realization)?;
+    let a = assemble_with(scene, &radii, Some(member_box(scene)))?;
+    settle(scene, a, radii, 0)
+}
+
+/// The ideal reference under the members' conditions: nominal radii, same box, same settling.
+pub fn ideal_member(scene: &Resolved) -> AppResult<Member> {
+    let mut s = scene.clone();
+    s.disorder = None;
+    settle_member(&s, 0)
+}
+
+/// One impact from a settled member, with the same runner, sensors and analysis as the ideal runs.
+pub fn impact(
+    scene: &Resolved,
+    member: &Member,
+    progress: Option<&ProgressBar>,
+) -> AppResult<(CrystalRun, AfterImpact)> {
+    let (run, end) = run_assembled(scene, member.assembled.clone(), progress, None)?;
+    Ok((
+        run,
+        AfterImpact {
+            assembled: end,
+            realization: member.realization.clone(),
+            impacts: member.report.impacts_before + 1,
+        },
+    ))
+}
+
+/// SR-MI: the striker removed, the crystal brought back to rest (damping, and gravity again as
+/// in the first settling), the striker reset.
+pub fn resettle(scene: &Resolved, after: AfterImpact) -> AppResult<Member> {
+    settle(scene, after.assembled, after.realization, after.impacts)
+}
+
+/// The striker's force and energy scales: `F₀ = k δ_max^{3/2}` and `½ m v²`.
+fn striker_scales(scene: &Resolved, a: &Assembled) -> (f64, f64) {
+    let c = a.striker_contact;
+    let v = scene.striker_velocity;
+    let f0 = c.k * peak_overlap(c.k, c.mu, v).powf(1.5);
+    let m = a.bodies[a.striker].mass;
+    (f0, 0.5 * m * v * v)
+}
+
+fn park_striker(a: &mut Assembled) {
+    let r = a.bodies[a.striker].radius;
+    let (time, pos, vel, _) = a.state.kinematics_mut();
+    *time = 0.0;
+    // Far from the crystal: no contact with the edge spheres while settling.
+    pos[a.striker] = Vec2::new(-20.0 * r, 0.0);
+    vel[a.striker] = Vec2::zeros();
+}
+
+/// The striker's centre touching the two middle edge spheres with zero overlap, on the impact side.
+fn striker_position(a: &Assembled, ny: usize) -> Vec2 {
+    let i1 = a.sphere(1, ny / 2);
+    let i2 = a.sphere(1, ny / 2 + 1);
+    let pos = a.state.pos();
+    let (c1, c2) = (pos[i1], pos[i2]);
+    let rs = a.bodies[a.striker].radius;
+    let (d1, d2) = (rs + a.bodies[i1].radius, rs + a.bodies[i2].radius);
+    let u = c2 - c1;
+    let d = u.norm();
+    let u = u / d;
+    let along = (d1 * d1 - d2 * d2 + d * d) / (2.0 * d);
+    let h = (d1 * d1 - along * along).max(0.0).sqrt();
+    let perp = Vec2::new(u.y, -u.x);
+    let p = c1 + u * along;
+    let (pa, pb) = (p + perp * h, p - perp * h);
+    if pa.x < pb.x { pa } else { pb }
+}
+
+fn hertz_list(a: &Assembled) -> &ContactList<TensionCutoff<Hertz>> {
+    a.model
+        .find::<ContactList<TensionCutoff<Hertz>>>()
+        .expect("the crystal's contacts are one Hertz list")
+}
+
+/// The largest stable settling step of the current state (see the module docs): a Gershgorin
+/// bound of the highest frequency of `M^{-1/2} K M^{-1/2}`, with every contact's tangent stiffness
+/// `1.5 k δ^{1/2}` taken at its current overlap or at the overlap that `force_floor` would cause,
+/// whichever is larger (so that a contact about to close under gravity is allowed for).
+fn stable_dt(
+    a: &Assembled,
+    pos: &[Vec2],
+    walls: &WallGeometry,
+    force_floor: f64,
+    cap: f64,
+    safety: f64,
+) -> f64 {
+    let list = hertz_list(a);
+    let mut row = vec![0.0f64; pos.len()];
+    let m: Vec<f64> = a.bodies.iter().map(|b| b.mass).collect();
+    let k_lin = |k: f64, overlap: f64| {
+        let floor = (force_floor / k).powf(2.0 / 3.0);
+        1.5 * k * overlap.max(floor).max(0.0).sqrt()
+    };
+    for (c, (&[i, j], p)) in list.pairs().iter().zip(list.params()).enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        if i == a.striker || j == a.striker {
+            continue;
+        }
+        let kc = k_lin(p.k, list.overlap(c, pos));
+        let off = kc / (m[i] * m[j]).sqrt();
+        row[i] += kc / m[i] + off;
+        row[j] += kc / m[j] + off;
+    }
+    walls.for_each_overlap(a, pos, |i, overlap| {
+        row[i] += k_lin(walls.k, overlap) / m[i];
+    });
+    let w2 = row.iter().cloned().fold(0.0, f64::max);
+    if w2 > 0.0 {
+        (safety * 2.0 / w2.sqrt()).min(cap)
+    } else {
+        cap
+    }
+}
+
+/// The member box's walls as geometry (for the step bound and the report).
+struct WallGeometry {
+    ext: f64,
+    far: f64,
+    struck: f64,
+    nx: usize,
+    ny: usize,
+    /// Hertz constant of a nominal sphere on a wall.
+    k: f64,
+}
+
+impl WallGeometry {
+    fn new(scene: &Resolved, a: &Assembled) -> WallGeometry {
+        let r = scene.radius;
+        let g = scene.settling.clearance;
+        WallGeometry {
+            ext: scene.ny as f64 * r + g,
+            far: (2 * scene.nx - 1) as f64 * r + g,
+            struck: -r - g,
+            nx: scene.nx,
+            ny: scene.ny,
+            k: a.scales.last().map_or(0.0, |c| c.k),
+        }
+    }
+
+    /// Calls `visit(particle, overlap)` for every sphere–wall contact of the box.
+    fn for_each_overlap(&self, a: &Assembled, pos: &[Vec2], mut visit: impl FnMut(usize, f64)) {
+        let (nx, ny) = (self.nx, self.ny);
+        for x in 1..=nx {
+            for y in 1..=ny {
+                if !(x == 1 || x == nx || y == 1 || y == ny) {
+                    continue;
+                }
+                let i = a.sphere(x, y);
+                let (p, ri) = (pos[i], a.bodies[i].radius);
+                if y == 1 {
+                    visit(i, ri - (p.y + self.ext));
+                }
+                if y == ny {
+                    visit(i, ri - (self.ext - p.y));
+                }
+                if x == nx {
+                    visit(i, ri - (self.far - p.x));
+                }
+                if x == 1 {
+                    visit(i, ri - (p.x - self.struck));
+                }
+            }
+        }
+    }
+}
+
+fn settle(
+    scene: &Resolved,
+    mut a: Assembled,
+    realization: Realization,
+    impacts_before: usize,
+) -> AppResult<Member> {
+    let st = &scene.settling;
+    park_striker(&mut a);
+    let (f0, e0) = striker_scales(scene, &a);
+    let masses: Vec<f64> = a.bodies.iter().map(|b| b.mass).collect();
+    let mut on_crystal = masses.clone();
+    on_crystal[a.striker] = 0.0;
+    let walls = WallGeometry::new(scene, &a);
+    let mut model = a.model.clone();
+    model.push(Box::new(UniformAcceleration {
+        acceleration: st.gravity_direction.unit() * st.gravity,
+        mass: on_crystal.clone(),
+        ramp: Ramp {
+            start: st.hold,
+            end: st.hold + st.ramp,
+        },
+    }));
+
+    model.push(Box::new(ViscousDamping {
+        rate: st.damping,
+        mass: masses.clone(),
+        ramp: Ramp::NONE,
+    }));
+    let cap = (1.0 / st.damping).min(st.ramp / 20.0);
+    let start = Instant::now();
+    // While gravity acts, any contact may come to carry up to the crystal's whole weight (a loose
+    // particle falls into a contact within one check interval): the step allows for it.
+    let weight = on_crystal.iter().sum::<f64>() * st.gravity;
+    let gravity_ramp = Ramp {
+        start: st.hold,
+        end: st.hold + st.ramp,
+    };
+    let dt0 = stable_dt(&a, a.state.pos(), &walls, weight, cap, st.dt_safety);
+    let mut sim = Simulation::new(a.state.clone(), model, VelocityVerlet::new(), dt0)
+        .and_then(|s| {
+            s.with_checks(Checks {
+                finite_every: CHECK_EVERY,
+                energy_every: 0,
+                energy_tolerance: 1.0,
+            })
+        })
+        .map_err(AppError::Model)?;
+    let mut dt_range = [dt0, dt0];
+    let g_off = st.hold + st.ramp;
+    let (residual, kinetic) = loop {
+        sim.run(CHECK_EVERY, &mut ()).map_err(AppError::Run)?;
+        let t = sim.state().time();
+        if t >= g_off {
+            let kinetic = sim.state().kinetic_energy() / e0;
+            let forces = sim.current_forces();
+            let residual = forces.iter().map(|f| f.norm()).fold(0.0, f64::max) / f0;
+            if kinetic < st.kinetic_tolerance && residual < st.force_tolerance {
+                break (residual, kinetic);
+            }
+        }
+        if t >= st.max_time {
+            return Err(AppError::invalid(
+                "settling.max_time",
+                num(st.max_time),
+                format!(
+                    "enough time to come to rest (realization {}: kinetic energy {:.3e}, \
+                     residual force {:.3e} of the striker's after {} s; raise max_time or damping)",
+                    realization.index,
+                    sim.state().kinetic_energy() / e0,
+                    sim.current_forces()
+                        .iter()
+                        .map(|f| f.norm())
+                        .fold(0.0, f64::max)
+                        / f0,
+                    num(t)
+                ),
+            ));
+        }
+        let floor = weight * gravity_ramp.scale(t);
+        let mut dt = stable_dt(&a, sim.state().pos(), &walls, floor, cap, st.dt_safety);
+        // Land on the end of the ramp rather than stepping over it by a large step.
+        if t < g_off && t + dt * CHECK_EVERY as f64 > g_off {
+            dt = ((g_off - t) / CHECK_EVERY as f64).max(dt * 1e-3);
+        }
+        sim.set_dt(dt).map_err(AppError::Model)?;
+        dt_range = [dt_range[0].min(dt), dt_range[1].max(dt)];
+    };
+    let settling_steps = sim.steps();
+    let settling_time_s = sim.state().time();
+    let (state, _, _) = sim.into_parts();
+    a.state = state;
+    {
+        let (time, _, vel, _) = a.state.kinematics_mut();
+        *time = 0.0;
+        vel.fill(Vec2::zeros());
+    }
+    let ideal = Vec2::new(-3f64.sqrt() * scene.radius, 0.0);
+    let p = striker_position(&a, scene.ny);
+    {
+        let (_, pos, vel, _) = a.state.kinematics_mut();
+        pos[a.striker] = p;
+        vel[a.striker] = Vec2::new(scene.striker_velocity, 0.0);
+    }
+    let settling_wall_time_s = start.elapsed().as_secs_f64();
+    let report = measure(
+        scene,
+        &a,
+        MeasureInput {
+            realization: realization.index,
+            impacts_before,
+            residual_force_rel: residual,
+            kinetic_energy_rel: kinetic,
+            settling_steps,
+            settling_time_s,
+            settling_wall_time_s,
+            dt_range_s: dt_range,
+            striker_offset_m: [p.x - ideal.x, p.y - ideal.y],
+        },
+    );
+    Ok(Member {
+        assembled: a,
+        realization,
+        report,
+    })
+}
+
+struct MeasureInput {
+    realization: u64,
+    impacts_before: usize,
+    residual_force_rel: f64,
+    kinetic_energy_rel: f64,
+    settling_steps: u64,
+    settling_time_s: f64,
+    settling_wall_time_s: f64,
+    dt_range_s: [f64; 2],
+    striker_offset_m: [f64; 2],
+}
+
+/// Open and loaded contacts of a settled system (the striker's own contacts excluded).
+fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
+    let list = hertz_list(a);
+    let pos = a.state.pos();
+    let striker = a.striker as u32;
+    let (mut open, mut gap, mut loaded, mut overlap) = (0, 0.0f64, 0, 0.0f64);
+    for (c, pair) in list.pairs().iter().enumerate() {
+        if pair.contains(&striker) {
+            continue;
+        }
+        let d = list.overlap(c, pos);
+        if d < -CONTACT_THRESHOLD {
+            open += 1;
+        }
+        if d > CONTACT_THRESHOLD {
+            loaded += 1;
+        }
+        gap = gap.max(-d);
+        overlap = overlap.max(d);
+    }
+    let mut walls = 0;
+    WallGeometry::new(scene, a).for_each_overlap(a, pos, |_, d| {
+        if d > CONTACT_THRESHOLD {
+            walls += 1;
+        }
+    });
+    let f = a.model.compressive_force(&a.state);
+    let largest_contact_force_n = f
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| i != a.striker)
+        .map(|(_, &f)| f)
+        .fold(0.0, f64::max);
+    let ideal = crate::assemble::assemble_with(scene, &Realization::nominal(scene), None)
+        .map(|i| i.state.pos().to_vec())
+        .unwrap_or_default();
+    let largest_displacement_m = ideal
+        .iter()
+        .zip(pos)
+        .enumerate()
+        .filter(|&(i, _)| i != a.striker)
+        .map(|(_, (p0, p))| (p - p0).norm())
+        .fold(0.0, f64::max);
+    SettledReport {
+        realization: m.realization,
+        impacts_before: m.impacts_before,
+        open_contacts: open,
+        largest_gap_m: gap.max(0.0),
+        precompressed_contacts: loaded,
+        largest_overlap_m: overlap.max(0.0),
+        loaded_wall_contacts: walls,
+        largest_contact_force_n,
+        residual_force_rel: m.residual_force_rel,
+        kinetic_energy_rel: m.kinetic_energy_rel,
+        settling_steps: m.settling_steps,
+        settling_time_s: m.settling_time_s,
+        settling_wall_time_s: m.settling_wall_time_s,
+        dt_range_s: m.dt_range_s,
+        striker_offset_m: m.striker_offset_m,
+        largest_displacement_m,
+    }
+}
+
+/// The Hertz parameters of the crystal's contacts, to check that each pair carries its own `k`.
+pub fn contact_params(a: &Assembled) -> Vec<([u32; 2], HertzParams)> {
+    let list = hertz_list(a);
+    list.pairs()
+        .iter()
+        .copied()
+        .zip(list.params().iter().copied())
+        .collect()
+}

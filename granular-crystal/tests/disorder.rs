@@ -1,0 +1,165 @@
+//! Weak disorder: realizations (distribution, golden stream, masses, per-contact k), settling in
+//! the box, the ideal reference under the same conditions.
+use granular_crystal::disorder::{DisorderSpec, Distribution, realize};
+use granular_crystal::scene::{Resolved, Scene};
+use granular_crystal::settle::{contact_params, ideal_member, settle_member};
+
+fn scene(system: &str, disorder: Option<DisorderSpec>) -> Resolved {
+    let mut s = Scene::for_system(system).unwrap();
+    s.output.figures = false;
+    s.disorder = disorder;
+    s.resolve().unwrap()
+}
+
+fn normal(seed: u64) -> Option<DisorderSpec> {
+    Some(DisorderSpec {
+        seed,
+        ..Default::default()
+    })
+}
+
+/// Sample mean and standard deviation.
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, var.sqrt())
+}
+
+#[test]
+fn realization_radii_follow_the_tolerances() {
+    // 400 spheres: the sample standard deviation of the radius is σ_R = tol/6 within ~4 standard
+    // errors of a normal sample's std (σ/√(2n) each): 20 %.
+    for (system, tol) in [("steel-steel", 0.0127e-3), ("delrin-ptfe", 0.0254e-3)] {
+        let s = scene(system, normal(7));
+        let r = realize(&s, 3).unwrap();
+        let dev: Vec<f64> = r.sphere_radii.iter().map(|x| x - s.radius).collect();
+        let (m, sd) = mean_std(&dev);
+        let sigma = tol / 6.0;
+        assert!(
+            (sd / sigma - 1.0).abs() < 0.2,
+            "{system}: std {sd} vs {sigma}"
+        );
+        assert!(m.abs() < 4.0 * sigma / 20.0, "{system}: mean {m}");
+        let cyl: Vec<f64> = r
+            .cylinder_radii
+            .iter()
+            .map(|x| x - (2f64.sqrt() - 1.0) * s.radius)
+            .collect();
+        let (_, sdc) = mean_std(&cyl);
+        assert!(
+            (sdc / (0.0127e-3 / 6.0) - 1.0).abs() < 0.2,
+            "cylinders: {sdc}"
+        );
+    }
+}
+
+#[test]
+fn uniform_stays_within_the_band_and_fills_it() {
+    let s = scene(
+        "steel-steel",
+        Some(DisorderSpec {
+            distribution: Distribution::Uniform,
+            ..Default::default()
+        }),
+    );
+    let r = realize(&s, 0).unwrap();
+    let half = 0.5 * 0.0127e-3;
+    let dev: Vec<f64> = r.sphere_radii.iter().map(|x| x - s.radius).collect();
+    assert!(dev.iter().all(|d| d.abs() <= half * (1.0 + 1e-12)));
+    // Uniform over ±h: std h/√3 (20 % as above); extremes within 2 % of the band's ends.
+    let (_, sd) = mean_std(&dev);
+    assert!((sd / (half / 3f64.sqrt()) - 1.0).abs() < 0.2, "{sd}");
+    let max = dev.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(max > 0.98 * half, "{max}");
+}
+
+#[test]
+fn realization_k_is_rebuilt_alone_and_differs_from_its_neighbours() {
+    let s = scene("steel-ptfe", normal(11));
+    let a = realize(&s, 5).unwrap();
+    let b = realize(&s, 5).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a.sphere_radii, realize(&s, 4).unwrap().sphere_radii);
+    // Another seed, another set.
+    let t = scene("steel-ptfe", normal(12));
+    assert_ne!(a.sphere_radii, realize(&t, 5).unwrap().sphere_radii);
+}
+
+#[test]
+fn golden_values_pin_the_stream() {
+    // ChaCha8, seed 2012, stream 1, normal σ_d = tol/3: the first three sphere radii and the
+    // first cylinder radius. A change here changes every published ensemble: it must be deliberate.
+    let s = scene("steel-steel", normal(2012));
+    let r = realize(&s, 1).unwrap();
+    let got = [
+        r.sphere_radii[0],
+        r.sphere_radii[1],
+        r.sphere_radii[2],
+        r.cylinder_radii[0],
+    ];
+    let golden = [
+        0.009529954226056157,
+        0.009522064297683206,
+        0.009525332790070826,
+        0.0039486039096271255,
+    ];
+    for (g, w) in got.iter().zip(golden) {
+        assert_eq!(*g, w, "got {got:?}");
+    }
+}
+
+#[test]
+fn zero_tolerance_is_the_ideal_crystal() {
+    let s = scene(
+        "delrin-steel",
+        Some(DisorderSpec {
+            tolerance_scale: 0.0,
+            ..Default::default()
+        }),
+    );
+    let r = realize(&s, 9).unwrap();
+    assert!(r.is_nominal(&s));
+}
+
+#[test]
+fn each_contact_carries_its_own_stiffness() {
+    // k of a sphere–sphere pair ∝ √(R₁R₂/(R₁+R₂)); recompute it independently from the radii.
+    let s = scene("steel-steel", normal(3));
+    let m = settle_member(&s, 0).unwrap();
+    let a = &m.assembled;
+    let e = s.sphere.effective_modulus(&s.sphere);
+    let mut checked = 0;
+    for ([i, j], p) in contact_params(a) {
+        let (bi, bj) = (&a.bodies[i as usize], &a.bodies[j as usize]);
+        if matches!(bi.shape, dem_core::Shape::Sphere)
+            && matches!(bj.shape, dem_core::Shape::Sphere)
+        {
+            let reff = bi.radius * bj.radius / (bi.radius + bj.radius);
+            let k = 4.0 / 3.0 * e * reff.sqrt();
+            assert!((p.k / k - 1.0).abs() < 1e-12, "{} vs {k}", p.k);
+            checked += 1;
+        }
+    }
+    assert!(checked > 700);
+    // Masses follow the radii: sphere ∝ R³.
+    let i = a.sphere(3, 4);
+    let b = &a.bodies[i];
+    let m3 = s.sphere.density * 4.0 / 3.0 * std::f64::consts::PI * b.radius.powi(3);
+    assert!((b.mass / m3 - 1.0).abs() < 1e-14);
+}
+
+#[test]
+fn ideal_reference_settles_without_gaps_or_load() {
+    let s = scene("steel-steel", normal(0));
+    let m = ideal_member(&s).unwrap();
+    let r = &m.report;
+    println!("{r:?}");
+    assert_eq!(r.open_contacts, 0);
+    // Overlaps left at rest below 1 % of the striker's peak overlap (15.8 µm).
+    assert!(
+        r.largest_overlap_m < 0.01 * 15.8e-6,
+        "{}",
+        r.largest_overlap_m
+    );
+}
