@@ -31,6 +31,12 @@ use serde::Serialize;
 pub const LEAD_FRACTION: f64 = 0.5;
 /// The arrival time is where the rising edge crosses this fraction of the leading peak.
 pub const ARRIVAL_FRACTION: f64 = 0.1;
+/// [`leading_pulse_in_box`] compares a candidate with the record up to `(1 + LOOKAHEAD)` times
+/// its own time (from the impact).
+pub const LOOKAHEAD: f64 = 0.25;
+/// [`leading_pulse_in_box`]'s floor in the crystal runs, as a fraction of the striker's peak
+/// acceleration in a binary collision with one edge sphere.
+pub const LEAD_FLOOR: f64 = 1e-3;
 
 /// The leading pulse of one trace.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -48,8 +54,10 @@ pub fn magnitude(ax: &[f64], ay: &[f64]) -> Vec<f64> {
     ax.iter().zip(ay).map(|(x, y)| x.hypot(*y)).collect()
 }
 
-/// The leading pulse of `m(t)` sampled at times `t` (uniform spacing), or `None` when the record
-/// is silent or the pulse has no sample on both sides.
+/// The first local maximum of `m(t)` (sampled at times `t`, uniform spacing) that reaches
+/// [`LEAD_FRACTION`] of the record's largest magnitude, or `None` when the record is silent or the
+/// pulse has no sample on both sides. Right for records without reflections (the chain); the
+/// crystal runs use [`leading_pulse_in_box`], which does not depend on the record's length.
 pub fn leading_pulse(t: &[f64], m: &[f64]) -> Option<Pulse> {
     let n = m.len().min(t.len());
     if n < 3 {
@@ -61,6 +69,60 @@ pub fn leading_pulse(t: &[f64], m: &[f64]) -> Option<Pulse> {
     }
     let level = LEAD_FRACTION * global;
     let i = (1..n - 1).find(|&i| m[i] >= level && m[i] >= m[i - 1] && m[i] > m[i + 1])?;
+    Some(refine(t, m, i))
+}
+
+/// The leading pulse of a record that may hold later reflections (a crystal in a box): the first
+/// local maximum `m_i` that
+/// * reaches `floor` (a fixed signal scale, e.g. a fraction of the striker's peak acceleration,
+///   so that rounding noise and faint precursors never count),
+/// * reaches [`LEAD_FRACTION`] of every sample up to `(1 + `[`LOOKAHEAD`]`) t_i` (smaller earlier
+///   bumps and a slightly later, larger main pulse are passed over, as [`leading_pulse`] does),
+/// * and is followed by a fall below [`LEAD_FRACTION`]` · m_i` before anything exceeds it
+///   (ripples on a rising edge are passed over).
+///
+/// Nothing after `(1 + LOOKAHEAD) t_i` or after the pulse has fallen away enters the decision, so
+/// the result does not depend on the record's length or on what arrives after the front passed.
+/// Reflections: a wall at distance `d_w` behind a sensor at distance `d_s` from the impact sends
+/// the front back after `2 d_w / c`, later than `LOOKAHEAD · t_i` whenever `2 d_w / d_s >
+/// LOOKAHEAD`, which holds for every sensor of Fig. 1 in the 20 × 20 box (the tightest, X16Y10:
+/// `2 · 4.5 / 16 = 0.56`).
+pub fn leading_pulse_in_box(t: &[f64], m: &[f64], floor: f64) -> Option<Pulse> {
+    let n = m.len().min(t.len());
+    if n < 3 || !(floor.is_finite() && floor > 0.0) {
+        return None;
+    }
+    let t0 = t[0];
+    // Running maximum with a moving end: samples up to the window's end are folded in lazily.
+    let mut window_end = 0;
+    let mut window_max = 0.0f64;
+    for i in 1..n - 1 {
+        let local_max = m[i] >= m[i - 1] && m[i] > m[i + 1];
+        if !(local_max && m[i] >= floor) {
+            continue;
+        }
+        let horizon = t0 + (1.0 + LOOKAHEAD) * (t[i] - t0);
+        while window_end < n && t[window_end] <= horizon {
+            window_max = window_max.max(m[window_end]);
+            window_end += 1;
+        }
+        if m[i] < LEAD_FRACTION * window_max {
+            continue;
+        }
+        let fall = LEAD_FRACTION * m[i];
+        let distinct = m[i + 1..n]
+            .iter()
+            .find(|&&x| x > m[i] || x < fall)
+            .is_none_or(|&x| x < fall);
+        if distinct {
+            return Some(refine(t, m, i));
+        }
+    }
+    None
+}
+
+/// Peak by a parabola through sample `i` and its neighbours; arrival on the rising edge.
+fn refine(t: &[f64], m: &[f64], i: usize) -> Pulse {
     let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
     let h = t[i + 1] - t[i];
     let denom = a - 2.0 * b + c;
@@ -80,11 +142,11 @@ pub fn leading_pulse(t: &[f64], m: &[f64]) -> Option<Pulse> {
             break;
         }
     }
-    Some(Pulse {
+    Pulse {
         peak,
         peak_time,
         arrival_time,
-    })
+    }
 }
 
 /// The wave-front classes of the paper.
@@ -227,6 +289,64 @@ mod tests {
             .collect();
         let p = leading_pulse(&t, &m).unwrap();
         assert!((p.peak_time - 150.0).abs() < 0.5, "{p:?}");
+    }
+
+    /// A box record: leading pulse of 500 m/s² at 0.5 ms, a wall reflection of 1550 m/s² at 2 ms
+    /// (the steel–steel X8Y7 case), sampled every 1 µs, with a ripple on the rising edge.
+    fn box_record(len: usize) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..len).map(|i| i as f64 * 1e-6).collect();
+        let g = |s: f64, c: f64, w: f64, a: f64| a * (-((s - c) / w).powi(2)).exp();
+        let m = t
+            .iter()
+            .map(|&s| {
+                g(s, 0.5e-3, 3e-5, 500.0) + g(s, 0.44e-3, 5e-6, 60.0) + g(s, 2e-3, 5e-5, 1550.0)
+            })
+            .collect();
+        (t, m)
+    }
+
+    #[test]
+    fn later_larger_reflection_leaves_the_leading_pulse_alone() {
+        let (t, m) = box_record(3000);
+        let p = leading_pulse_in_box(&t, &m, 10.0).unwrap();
+        assert!((p.peak - 500.0).abs() < 0.5, "{p:?}");
+        assert!((p.peak_time - 0.5e-3).abs() < 1e-7, "{p:?}");
+        // The record-relative definition is fooled: 500 < 0.5 · 1550.
+        let q = leading_pulse(&t, &m).unwrap();
+        assert!((q.peak_time - 2e-3).abs() < 1e-6, "{q:?}");
+    }
+
+    #[test]
+    fn leading_pulse_in_box_does_not_depend_on_the_record_length() {
+        let (t, m) = box_record(3000);
+        let full = leading_pulse_in_box(&t, &m, 10.0).unwrap();
+        // Any record that reaches past (1 + LOOKAHEAD) t_peak and the pulse's fall gives the same
+        // pulse, to the bit: 0.7 ms is enough, with or without the reflection.
+        for len in [700, 1000, 1900, 2000, 2500] {
+            let p = leading_pulse_in_box(&t[..len], &m[..len], 10.0).unwrap();
+            assert_eq!(p, full, "length {len}");
+        }
+    }
+
+    #[test]
+    fn leading_pulse_in_box_skips_ripples_and_faint_precursors() {
+        let t: Vec<f64> = (0..400).map(|i| i as f64).collect();
+        let g = |s: f64, c: f64, a: f64| a * (-((s - c) / 5.0).powi(2)).exp();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| g(s, 50.0, 0.2) + g(s, 150.0, 0.8) + g(s, 300.0, 1.0))
+            .collect();
+        // A floor above the precursor: the main pulse, not the later larger one.
+        let p = leading_pulse_in_box(&t, &m, 0.3).unwrap();
+        assert!((p.peak_time - 150.0).abs() < 0.5, "{p:?}");
+        // A ripple on the rising edge is passed over.
+        let narrow = |s: f64| 0.05 * (-((s - 140.0) / 1.0).powi(2)).exp();
+        let r: Vec<f64> = t.iter().map(|&s| g(s, 150.0, 1.0) + narrow(s)).collect();
+        let q = leading_pulse_in_box(&t, &r, 0.01).unwrap();
+        assert!((q.peak_time - 150.0).abs() < 0.5, "{q:?}");
+        // Silence and a non-positive floor give nothing.
+        assert!(leading_pulse_in_box(&t, &vec![0.0; 400], 0.1).is_none());
+        assert!(leading_pulse_in_box(&t, &m, 0.0).is_none());
     }
 
     #[test]

@@ -39,10 +39,12 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Steps between two rest checks and time-step updates.
-pub const CHECK_EVERY: u64 = 25;
-/// A contact counts as open when its gap exceeds this, m, and as pre-compressed when its overlap
-/// does (1 nm: far below the tolerances' micrometres, far above rounding).
-pub const CONTACT_THRESHOLD: f64 = 1e-9;
+pub const CHECK_EVERY: u64 = 10;
+/// A contact counts as open when its gap exceeds this fraction of the striker's peak overlap
+/// `δ_max` (15.8 µm for steel at 0.73 m/s), and as pre-compressed when its overlap does: 1 % of
+/// the overlaps the wave makes, far below the tolerances' micrometres, far above the nanometre
+/// rebounds of contacts that were unloaded when gravity went.
+pub const CONTACT_THRESHOLD: f64 = 0.01;
 
 /// Where gravity points during settling.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -52,8 +54,10 @@ pub enum GravityDirection {
     /// experiment's upright box.
     Side,
     /// Towards the far wall (`+x`, along the impact): packs the wave's path.
-    #[default]
     Far,
+    /// Towards the far corner at `Y = 1` (`(+x, −y)/√2`): packs rows and columns at once.
+    #[default]
+    Corner,
 }
 
 impl GravityDirection {
@@ -62,6 +66,7 @@ impl GravityDirection {
         match self {
             GravityDirection::Side => Vec2::new(0.0, -1.0),
             GravityDirection::Far => Vec2::new(1.0, 0.0),
+            GravityDirection::Corner => Vec2::new(1.0, -1.0) / 2f64.sqrt(),
         }
     }
     /// The name.
@@ -69,6 +74,7 @@ impl GravityDirection {
         match self {
             GravityDirection::Side => "side",
             GravityDirection::Far => "far",
+            GravityDirection::Corner => "corner",
         }
     }
 }
@@ -77,14 +83,15 @@ impl GravityDirection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SettlingSpec {
-    /// `"far"` (default) or `"side"`.
+    /// `"corner"` (default), `"far"` or `"side"`.
     #[serde(default)]
     pub gravity_direction: GravityDirection,
     /// Gravity, m/s².
     #[serde(default = "default_gravity")]
     pub gravity: f64,
-    /// Clearance between each wall of the box and the nominal crystal, m.
-    #[serde(default)]
+    /// Clearance between each wall of the box and the nominal crystal, m (default 0: the box fits
+    /// the nominal crystal; with 0.025 mm the packed ideal crystal opens gaps, see the README).
+    #[serde(default = "default_clearance")]
     pub clearance: f64,
     /// Viscous damping rate `c`, 1/s.
     #[serde(default = "default_damping")]
@@ -109,11 +116,14 @@ pub struct SettlingSpec {
     pub dt_safety: f64,
 }
 
+fn default_clearance() -> f64 {
+    0.0
+}
 fn default_gravity() -> f64 {
     9.81
 }
 fn default_damping() -> f64 {
-    2000.0
+    500.0
 }
 fn default_hold() -> f64 {
     2e-3
@@ -122,7 +132,7 @@ fn default_ramp() -> f64 {
     4e-3
 }
 fn default_ke_tol() -> f64 {
-    1e-8
+    1e-6
 }
 fn default_force_tol() -> f64 {
     1e-4
@@ -139,7 +149,7 @@ impl Default for SettlingSpec {
         SettlingSpec {
             gravity_direction: GravityDirection::default(),
             gravity: default_gravity(),
-            clearance: 0.0,
+            clearance: default_clearance(),
             damping: default_damping(),
             hold: default_hold(),
             ramp: default_ramp(),
@@ -202,15 +212,15 @@ pub struct SettledReport {
     pub realization: u64,
     /// Impacts this realization had before this settling (0: freshly realized).
     pub impacts_before: usize,
-    /// Crystal contacts (sphere–sphere, sphere–cylinder) with a gap above [`CONTACT_THRESHOLD`].
+    /// Crystal contacts (sphere–sphere, sphere–cylinder) with a gap above [`CONTACT_THRESHOLD`] · δ_max.
     pub open_contacts: usize,
     /// Largest gap, m (0 when none is open).
     pub largest_gap_m: f64,
-    /// Crystal contacts with an overlap above [`CONTACT_THRESHOLD`] (loaded before the impact).
+    /// Crystal contacts with an overlap above [`CONTACT_THRESHOLD`] · δ_max (loaded before the impact).
     pub precompressed_contacts: usize,
     /// Largest overlap, m.
     pub largest_overlap_m: f64,
-    /// Sphere–wall contacts with an overlap above [`CONTACT_THRESHOLD`].
+    /// Sphere–wall contacts with an overlap above [`CONTACT_THRESHOLD`] · δ_max.
     pub loaded_wall_contacts: usize,
     /// Largest compressive force on a particle at rest (eq. 3), N.
     pub largest_contact_force_n: f64,
@@ -468,14 +478,17 @@ fn settle(
     }));
     let cap = (1.0 / st.damping).min(st.ramp / 20.0);
     let start = Instant::now();
-    // While gravity acts, any contact may come to carry up to the crystal's whole weight (a loose
-    // particle falls into a contact within one check interval): the step allows for it.
-    let weight = on_crystal.iter().sum::<f64>() * st.gravity;
+    // A contact open now may close within one check interval: every contact's stiffness is taken
+    // at least at the force it would carry under gravity (twice a row's or a column's weight, a
+    // bound for the load a contact of a packed lattice carries) and never below the rest
+    // criterion's force.
+    let weight = on_crystal.iter().sum::<f64>() * st.gravity * 2.0 / scene.nx.min(scene.ny) as f64;
+    let rest_force = st.force_tolerance * f0;
     let gravity_ramp = Ramp {
         start: st.hold,
         end: st.hold + st.ramp,
     };
-    let dt0 = stable_dt(&a, a.state.pos(), &walls, weight, cap, st.dt_safety);
+    let dt0 = stable_dt(&a, a.state.pos(), &walls, weight.max(rest_force), cap, st.dt_safety);
     let mut sim = Simulation::new(a.state.clone(), model, VelocityVerlet::new(), dt0)
         .and_then(|s| {
             s.with_checks(Checks {
@@ -504,7 +517,8 @@ fn settle(
                 num(st.max_time),
                 format!(
                     "enough time to come to rest (realization {}: kinetic energy {:.3e}, \
-                     residual force {:.3e} of the striker's after {} s; raise max_time or damping)",
+                     residual force {:.3e} of the striker's after {} s, fastest particle {} at \
+                     {:?}; raise max_time or damping)",
                     realization.index,
                     sim.state().kinetic_energy() / e0,
                     sim.current_forces()
@@ -512,11 +526,13 @@ fn settle(
                         .map(|f| f.norm())
                         .fold(0.0, f64::max)
                         / f0,
-                    num(t)
+                    num(t),
+                    sim.state().fastest_particle(),
+                    sim.state().pos()[sim.state().fastest_particle()],
                 ),
             ));
         }
-        let floor = weight * gravity_ramp.scale(t);
+        let floor = (weight * gravity_ramp.scale(t)).max(rest_force);
         let mut dt = stable_dt(&a, sim.state().pos(), &walls, floor, cap, st.dt_safety);
         // Land on the end of the ramp rather than stepping over it by a large step.
         if t < g_off && t + dt * CHECK_EVERY as f64 > g_off {
@@ -581,16 +597,18 @@ fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
     let list = hertz_list(a);
     let pos = a.state.pos();
     let striker = a.striker as u32;
+    let c = a.striker_contact;
+    let threshold = CONTACT_THRESHOLD * peak_overlap(c.k, c.mu, scene.striker_velocity);
     let (mut open, mut gap, mut loaded, mut overlap) = (0, 0.0f64, 0, 0.0f64);
     for (c, pair) in list.pairs().iter().enumerate() {
         if pair.contains(&striker) {
             continue;
         }
         let d = list.overlap(c, pos);
-        if d < -CONTACT_THRESHOLD {
+        if d < -threshold {
             open += 1;
         }
-        if d > CONTACT_THRESHOLD {
+        if d > threshold {
             loaded += 1;
         }
         gap = gap.max(-d);
@@ -598,7 +616,7 @@ fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
     }
     let mut walls = 0;
     WallGeometry::new(scene, a).for_each_overlap(a, pos, |_, d| {
-        if d > CONTACT_THRESHOLD {
+        if d > threshold {
             walls += 1;
         }
     });

@@ -2,7 +2,10 @@
 //! the box, the ideal reference under the same conditions.
 use granular_crystal::disorder::{DisorderSpec, Distribution, realize};
 use granular_crystal::scene::{Resolved, Scene};
-use granular_crystal::settle::{contact_params, ideal_member, settle_member};
+use granular_crystal::runner::run_crystal;
+use granular_crystal::settle::{
+    Member, contact_params, ideal_member, impact, resettle, settle_member,
+};
 
 fn scene(system: &str, disorder: Option<DisorderSpec>) -> Resolved {
     let mut s = Scene::for_system(system).unwrap();
@@ -162,4 +165,107 @@ fn ideal_reference_settles_without_gaps_or_load() {
         "{}",
         r.largest_overlap_m
     );
+}
+
+/// The striker's overlaps with the two struck edge spheres, m.
+fn striker_overlaps(s: &Resolved, m: &Member) -> [f64; 2] {
+    let a = &m.assembled;
+    let p = a.state.pos();
+    let st = a.striker;
+    [s.ny / 2, s.ny / 2 + 1].map(|y| {
+        let i = a.sphere(1, y);
+        a.bodies[st].radius + a.bodies[i].radius - (p[st] - p[i]).norm()
+    })
+}
+
+#[test]
+fn striker_touches_the_settled_edge_spheres() {
+    let s = scene("delrin-ptfe", normal(5));
+    let m = settle_member(&s, 2).unwrap();
+    // Touching with zero overlap (to rounding, 1e-12 m against micrometre displacements) and
+    // moving at the striker speed along +x; everything else at rest.
+    for d in striker_overlaps(&s, &m) {
+        assert!(d.abs() < 1e-12, "{d}");
+    }
+    let v = m.assembled.state.vel();
+    assert_eq!(v[m.assembled.striker].x, s.striker_velocity);
+    assert!(v.iter().enumerate().all(|(i, v)| i == m.assembled.striker || v.norm() == 0.0));
+    assert_eq!(m.assembled.state.time(), 0.0);
+}
+
+#[test]
+fn ideal_reference_in_the_box_matches_the_free_crystal_where_walls_come_late() {
+    // The criterion: at X8Y10 and X8Y11 the settled ideal crystal in its box and the free
+    // ideal crystal agree within 1 %; a larger difference means the settling left it loaded or
+    // gapped.
+    let s = scene("steel-steel", normal(0));
+    let free = run_crystal(&s, None, None).unwrap();
+    let m = ideal_member(&s).unwrap();
+    let (boxed, _) = impact(&s, &m, None).unwrap();
+    for name in ["X8Y10", "X8Y11"] {
+        let a = free.pulses[free.sensor(name).unwrap()].unwrap().peak;
+        let b = boxed.pulses[boxed.sensor(name).unwrap()].unwrap().peak;
+        assert!((b / a - 1.0).abs() < 0.01, "{name}: box {b} free {a}");
+    }
+}
+
+#[test]
+fn zero_tolerance_reproduces_the_ideal_reference() {
+    let zero = scene(
+        "steel-steel",
+        Some(DisorderSpec {
+            tolerance_scale: 0.0,
+            ..Default::default()
+        }),
+    );
+    let a = settle_member(&zero, 4).unwrap();
+    let b = ideal_member(&zero).unwrap();
+    assert_eq!(a.assembled.state.pos(), b.assembled.state.pos());
+    let (ra, _) = impact(&zero, &a, None).unwrap();
+    let (rb, _) = impact(&zero, &b, None).unwrap();
+    assert_eq!(ra.pulses, rb.pulses);
+}
+
+#[test]
+fn resettling_after_an_impact_comes_back_to_rest_with_the_striker_reset() {
+    let s = scene("steel-ptfe", normal(1));
+    let m = settle_member(&s, 0).unwrap();
+    let (run, after) = impact(&s, &m, None).unwrap();
+    assert!(run.pulses.iter().any(|p| p.is_some()));
+    assert_eq!(after.impacts, 1);
+    let again = resettle(&s, after).unwrap();
+    assert_eq!(again.report.impacts_before, 1);
+    assert_eq!(again.realization, m.realization);
+    for d in striker_overlaps(&s, &again) {
+        assert!(d.abs() < 1e-12, "{d}");
+    }
+    let st = &s.settling;
+    assert!(again.report.kinetic_energy_rel < st.kinetic_tolerance);
+    assert!(again.report.residual_force_rel < st.force_tolerance);
+}
+
+#[test]
+fn bad_disorder_and_settling_input_names_the_field() {
+    let base = "name = \"x\"\n[lattice]\nsphere_material = \"steel\"\n";
+    for (section, field) in [
+        ("[disorder]\ntolerance_scale = -1.0", "disorder.tolerance_scale"),
+        ("[disorder]\nsphere_tolerance = nan", "disorder.sphere_tolerance"),
+        ("[disorder]\ncount = 0", "disorder.count"),
+        ("[settling]\ndamping = 0.0", "settling.damping"),
+        ("[settling]\nclearance = -1e-5", "settling.clearance"),
+    ] {
+        let text = format!("{base}{section}\n");
+        let e = Scene::from_toml(&text, "t").unwrap().resolve().unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.one_line().contains(field), "{}", e.one_line());
+    }
+    for bad in ["[disorder]\ndistribution = \"gauss\"", "[settling]\ngravity_direction = \"up\""] {
+        let text = format!("{base}{bad}\n");
+        let e = Scene::from_toml(&text, "t").unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{}", e.one_line());
+    }
+    // A sphere material without a paper tolerance needs one.
+    let text = "name = \"x\"\n[lattice]\nsphere_material = \"ptfe\"\n[excitation]\nstriker_velocity = 1.0\n[disorder]\n";
+    let e = Scene::from_toml(text, "t").unwrap().resolve().unwrap_err();
+    assert!(e.one_line().contains("disorder.sphere_tolerance"), "{}", e.one_line());
 }
