@@ -20,7 +20,8 @@ fn main() {
         let s = sc.resolve().unwrap();
         let a = assemble(&s).unwrap();
         let c = a.striker_contact;
-        let a0 = c.k * peak_overlap(c.k, c.mu, s.striker_velocity).powf(1.5) / a.bodies[a.striker].mass;
+        let a0 =
+            c.k * peak_overlap(c.k, c.mu, s.striker_velocity).powf(1.5) / a.bodies[a.striker].mass;
         let run = run_crystal(&s, None, None).unwrap();
         for f in [1e-5, 1e-4, 3e-4, 1e-3] {
             let mut same = 0;
@@ -31,11 +32,25 @@ fn main() {
                 let n = leading_pulse_in_box(&run.times, &m, f * a0);
                 let nt = n.map(|p| p.peak_time);
                 match (o, nt) {
-                    (Some(o), Some(n)) if (o - n).abs() <= run.dt * 1.01 * run.scene.sensor_interval as f64 => same += 1,
-                    _ => diff.push(format!("{} old {:?} new {:?} ({:?})", s.sensors[k].name, o, nt, n.map(|p| p.peak))),
+                    (Some(o), Some(n))
+                        if (o - n).abs() <= run.dt * 1.01 * run.scene.sensor_interval as f64 =>
+                    {
+                        same += 1
+                    }
+                    _ => diff.push(format!(
+                        "{} old {:?} new {:?} ({:?})",
+                        s.sensors[k].name,
+                        o,
+                        nt,
+                        n.map(|p| p.peak)
+                    )),
                 }
             }
-            println!("{name} a0 {a0:.0} floor {f}: same {same}/{} {:?}", run.traces.len(), diff);
+            println!(
+                "{name} a0 {a0:.0} floor {f}: same {same}/{} {:?}",
+                run.traces.len(),
+                diff
+            );
         }
     }
 }

@@ -34,6 +34,8 @@ fn main() {
         hold: env("HOLD", base.hold),
         ramp: env("RAMP", base.ramp),
         max_time: env("TMAX", base.max_time),
+        dt_safety: env("DTS", base.dt_safety),
+        kinetic_tolerance: env("KE", base.kinetic_tolerance),
         ..base
     });
     let s = scene.resolve().unwrap();
@@ -67,14 +69,27 @@ fn main() {
     let (mut p10, mut p7, mut p11, mut tset) = (vec![], vec![], vec![], 0.0);
     for k in 0..n {
         let t = std::time::Instant::now();
-        let m = match settle_member(&s, k) { Ok(m) => m, Err(e) => { println!("  m{k}: ERR {}", e.one_line()); continue; } };
+        let m = match settle_member(&s, k) {
+            Ok(m) => m,
+            Err(e) => {
+                println!("  m{k}: ERR {}", e.one_line());
+                continue;
+            }
+        };
         tset += t.elapsed().as_secs_f64();
         let (run, _) = impact(&s, &m, None).unwrap();
         let r = &m.report;
         println!(
             "  m{k}: open {} gap {:.1}um pre {} ovl {:.2}um fmax {:.2}N walls {} steps {} t {:.1}ms wall {:.3}s",
-            r.open_contacts, r.largest_gap_m * 1e6, r.precompressed_contacts, r.largest_overlap_m * 1e6,
-            r.largest_contact_force_n, r.loaded_wall_contacts, r.settling_steps, r.settling_time_s * 1e3, r.settling_wall_time_s
+            r.open_contacts,
+            r.largest_gap_m * 1e6,
+            r.precompressed_contacts,
+            r.largest_overlap_m * 1e6,
+            r.largest_contact_force_n,
+            r.loaded_wall_contacts,
+            r.settling_steps,
+            r.settling_time_s * 1e3,
+            r.settling_wall_time_s
         );
         show(&format!("m{k}"), &run);
         let pk = |name: &str| run.pulses[run.sensor(name).unwrap()].map_or(0.0, |p| p.peak);
@@ -87,6 +102,9 @@ fn main() {
     println!(
         "SUMMARY {system} {} clearance {clearance:e} scale {scale}: mean/ideal X8Y10 {:.3} X8Y7 {:.3} X8Y11 {:.3}; settle {:.3}s/member",
         args.get(2).map_or("far", |s| s.as_str()),
-        mean(&p10) / ipk("X8Y10"), mean(&p7) / ipk("X8Y7"), mean(&p11) / ipk("X8Y11"), tset / n as f64
+        mean(&p10) / ipk("X8Y10"),
+        mean(&p7) / ipk("X8Y7"),
+        mean(&p11) / ipk("X8Y11"),
+        tset / n as f64
     );
 }

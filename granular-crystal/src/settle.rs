@@ -20,11 +20,16 @@
 //! then set to zero (with the default tolerances a sphere moves by less than a nanometre over a
 //! millisecond). A settling that is not at rest by `max_time` is an error.
 //!
-//! **Time step**: settling needs only the accuracy a rest state requires, so the step follows the
-//! largest stable one of the current state: every [`CHECK_EVERY`] steps `dt = safety · 2/ω̂` with
-//! `ω̂² = max_i (1/m_i) Σ_contacts 1.5 k_max^{2/3} F_i^{1/3} · 2` a Gershgorin bound of the
-//! linearised Hertz stiffness from each particle's total compressive force `F_i` (eq. 3), capped
-//! by the damping's own limit `c·dt ≤ 1` and by `ramp/20`.
+//! **Time step**: settling needs only the accuracy a rest state requires, so velocity Verlet runs
+//! at the largest stable step of the current state, updated every [`CHECK_EVERY`] steps:
+//! `dt = safety · 2/ω̂` (safety 0.8 by default), where `ω̂² = max_i Σ_c k_c (1/m_i + 1/√(m_i m_j))`
+//! is a Gershgorin bound (never below the true highest frequency) of `M^{-1/2} K M^{-1/2}`, with each
+//! contact's (walls included) tangent stiffness `k_c = 1.5 k δ^{1/2}` taken at its current overlap,
+//! or at the overlap of twice a row's weight while gravity acts, or of the rest criterion's force,
+//! whichever is largest (so that a contact about to close is allowed for); capped by `c·dt ≤ 1`
+//! and by `ramp/20`. Note that the rest state of a frustrated packing is not unique: settling
+//! paths that differ only in their steps end in slightly different rest states (a few % in
+//! single-member peaks), which is part of the ensembles' scatter.
 use crate::assemble::{Assembled, BoxWalls, assemble_with};
 use crate::disorder::{Realization, realize};
 use crate::error::{AppError, AppResult, num, positive};
@@ -141,7 +146,7 @@ fn default_max_time() -> f64 {
     0.1
 }
 fn default_safety() -> f64 {
-    0.5
+    0.8
 }
 
 impl Default for SettlingSpec {
@@ -488,7 +493,14 @@ fn settle(
         start: st.hold,
         end: st.hold + st.ramp,
     };
-    let dt0 = stable_dt(&a, a.state.pos(), &walls, weight.max(rest_force), cap, st.dt_safety);
+    let dt0 = stable_dt(
+        &a,
+        a.state.pos(),
+        &walls,
+        weight.max(rest_force),
+        cap,
+        st.dt_safety,
+    );
     let mut sim = Simulation::new(a.state.clone(), model, VelocityVerlet::new(), dt0)
         .and_then(|s| {
             s.with_checks(Checks {

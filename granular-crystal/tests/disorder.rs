@@ -1,8 +1,8 @@
 //! Weak disorder: realizations (distribution, golden stream, masses, per-contact k), settling in
 //! the box, the ideal reference under the same conditions.
 use granular_crystal::disorder::{DisorderSpec, Distribution, realize};
-use granular_crystal::scene::{Resolved, Scene};
 use granular_crystal::runner::run_crystal;
+use granular_crystal::scene::{Resolved, Scene};
 use granular_crystal::settle::{
     Member, contact_params, ideal_member, impact, resettle, settle_member,
 };
@@ -189,7 +189,11 @@ fn striker_touches_the_settled_edge_spheres() {
     }
     let v = m.assembled.state.vel();
     assert_eq!(v[m.assembled.striker].x, s.striker_velocity);
-    assert!(v.iter().enumerate().all(|(i, v)| i == m.assembled.striker || v.norm() == 0.0));
+    assert!(
+        v.iter()
+            .enumerate()
+            .all(|(i, v)| i == m.assembled.striker || v.norm() == 0.0)
+    );
     assert_eq!(m.assembled.state.time(), 0.0);
 }
 
@@ -248,8 +252,14 @@ fn resettling_after_an_impact_comes_back_to_rest_with_the_striker_reset() {
 fn bad_disorder_and_settling_input_names_the_field() {
     let base = "name = \"x\"\n[lattice]\nsphere_material = \"steel\"\n";
     for (section, field) in [
-        ("[disorder]\ntolerance_scale = -1.0", "disorder.tolerance_scale"),
-        ("[disorder]\nsphere_tolerance = nan", "disorder.sphere_tolerance"),
+        (
+            "[disorder]\ntolerance_scale = -1.0",
+            "disorder.tolerance_scale",
+        ),
+        (
+            "[disorder]\nsphere_tolerance = nan",
+            "disorder.sphere_tolerance",
+        ),
         ("[disorder]\ncount = 0", "disorder.count"),
         ("[settling]\ndamping = 0.0", "settling.damping"),
         ("[settling]\nclearance = -1e-5", "settling.clearance"),
@@ -259,7 +269,10 @@ fn bad_disorder_and_settling_input_names_the_field() {
         assert_eq!(e.exit_code(), 2);
         assert!(e.one_line().contains(field), "{}", e.one_line());
     }
-    for bad in ["[disorder]\ndistribution = \"gauss\"", "[settling]\ngravity_direction = \"up\""] {
+    for bad in [
+        "[disorder]\ndistribution = \"gauss\"",
+        "[settling]\ngravity_direction = \"up\"",
+    ] {
         let text = format!("{base}{bad}\n");
         let e = Scene::from_toml(&text, "t").unwrap_err();
         assert_eq!(e.exit_code(), 2, "{}", e.one_line());
@@ -267,5 +280,9 @@ fn bad_disorder_and_settling_input_names_the_field() {
     // A sphere material without a paper tolerance needs one.
     let text = "name = \"x\"\n[lattice]\nsphere_material = \"ptfe\"\n[excitation]\nstriker_velocity = 1.0\n[disorder]\n";
     let e = Scene::from_toml(text, "t").unwrap().resolve().unwrap_err();
-    assert!(e.one_line().contains("disorder.sphere_tolerance"), "{}", e.one_line());
+    assert!(
+        e.one_line().contains("disorder.sphere_tolerance"),
+        "{}",
+        e.one_line()
+    );
 }

@@ -21,6 +21,7 @@ fn scene() -> Resolved {
 fn main() {
     let s = scene();
     let mut c = Criterion::default()
+        .without_plots()
         .sample_size(10)
         .measurement_time(Duration::from_secs(8))
         .configure_from_args();
