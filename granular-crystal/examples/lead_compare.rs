@@ -17,13 +17,19 @@ fn main() {
     for (name, _, _) in SYSTEMS {
         let mut sc = Scene::for_system(name).unwrap();
         sc.output.figures = false;
+        // The profile lines too: the X8 column, the mid row, the 45° line from X2Y10.
+        sc.sensors.extra = (1..=20)
+            .map(|y| format!("X8Y{y}"))
+            .chain((1..=20).map(|x| format!("X{x}Y10")))
+            .chain((0..9).map(|k| format!("X{}Y{}", 2 + k, 10 - k)))
+            .collect();
         let s = sc.resolve().unwrap();
         let a = assemble(&s).unwrap();
         let c = a.striker_contact;
         let a0 =
             c.k * peak_overlap(c.k, c.mu, s.striker_velocity).powf(1.5) / a.bodies[a.striker].mass;
         let run = run_crystal(&s, None, None).unwrap();
-        for f in [1e-5, 1e-4, 3e-4, 1e-3] {
+        for f in [1e-4, granular_crystal::analysis::LEAD_FLOOR] {
             let mut same = 0;
             let mut diff = vec![];
             for (k, (ax, ay)) in run.traces.iter().enumerate() {

@@ -8,7 +8,9 @@
 //! `t_pass`, the run continues for a margin of [`MARGIN`] × `t_pass` to record the pulse's tail, and
 //! ends at `t_end = (1 + MARGIN) t_pass`, rounded up to a whole step. A hard cap of [`T_CAP`] stops
 //! runs where the pulse never arrives.
-use crate::analysis::{FrontMetric, LEAD_FLOOR, Pulse, front_shape, leading_pulse_in_box};
+use crate::analysis::{
+    FrontMetric, LEAD_FLOOR, Pulse, front_shape, leading_pulse, leading_pulse_in_box,
+};
 use crate::assemble::{Assembled, assemble};
 use crate::error::{AppError, AppResult};
 use crate::scene::{IntegratorKind, Resolved};
@@ -173,13 +175,18 @@ pub fn time_scales(a: &Assembled, v: f64) -> TimeScales {
     auto_dt(&a.scales, v)
 }
 
-fn pulses_of(sensors: &AccelerationSensors, floor: f64) -> Vec<Option<Pulse>> {
+/// Leading pulses of every recorded trace: in a box against the fixed `floor`
+/// ([`leading_pulse_in_box`]), free crystals (no reflections) as before ([`leading_pulse`]).
+fn pulses_of(sensors: &AccelerationSensors, floor: Option<f64>) -> Vec<Option<Pulse>> {
     let t = sensors.times();
     (0..sensors.len())
         .map(|k| {
             let s = sensors.series(k);
             let m: Vec<f64> = s.iter().map(|a| a.norm()).collect();
-            leading_pulse_in_box(t, &m, floor)
+            match floor {
+                Some(f) => leading_pulse_in_box(t, &m, f),
+                None => leading_pulse(t, &m),
+            }
         })
         .collect()
 }
@@ -355,10 +362,13 @@ pub fn run_assembled(
             )
         })
         .collect();
-    // The leading pulse against a fixed scale, so that reflections in a box and the record's
-    // length do not move it (see `analysis::leading_pulse_in_box`).
-    let pulses = pulses_of(&sensors, LEAD_FLOOR * a0);
-    let prof = pulses_of(&profile, LEAD_FLOOR * a0);
+    // In a box, the leading pulse against a fixed scale, so that reflections and the record's
+    // length do not move it (see `analysis::leading_pulse_in_box`); free crystals keep the
+    // record-relative definition (the two differ at a few profile positions of delrin–steel
+    // and delrin–PTFE, none of the paper's sensors).
+    let floor = a.model.has_external().then_some(LEAD_FLOOR * a0);
+    let pulses = pulses_of(&sensors, floor);
+    let prof = pulses_of(&profile, floor);
     let (pc, rest) = prof.split_at(col.len());
     let (pr, pd) = rest.split_at(row.len());
     let peaks: Vec<f64> = pc.iter().map(|p| p.map_or(0.0, |p| p.peak)).collect();
