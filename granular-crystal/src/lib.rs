@@ -10,6 +10,8 @@
 //! * [`assemble`]: scene → particles, contacts, walls, striker;
 //! * [`timestep`]: the automatic time step;
 //! * [`accuracy`]: speed against accuracy (work–precision, stability limits, orders);
+//! * [`disorder`]: weak disorder, the realizations' radii;
+//! * [`settle`]: settling a realization in its box, striking it (MR-SI, SR-MI members);
 //! * [`runner`]: the run, its observers and the stopping rule;
 //! * [`analysis`]: leading pulse, arrival time, front shape;
 //! * [`chain`]: the solitary-wave chain;
@@ -28,6 +30,7 @@ pub mod analysis;
 pub mod assemble;
 pub mod chain;
 pub mod cli;
+pub mod disorder;
 pub mod error;
 pub mod extended;
 pub mod figures;
@@ -38,6 +41,7 @@ pub mod regime_figures;
 pub mod regime_map;
 pub mod runner;
 pub mod scene;
+pub mod settle;
 pub mod timestep;
 
 pub use error::{AppError, AppResult};

@@ -8,7 +8,9 @@
 //! `t_pass`, the run continues for a margin of [`MARGIN`] × `t_pass` to record the pulse's tail, and
 //! ends at `t_end = (1 + MARGIN) t_pass`, rounded up to a whole step. A hard cap of [`T_CAP`] stops
 //! runs where the pulse never arrives.
-use crate::analysis::{FrontMetric, Pulse, front_shape, leading_pulse};
+use crate::analysis::{
+    FrontMetric, LEAD_FLOOR, Pulse, front_shape, leading_pulse, leading_pulse_in_box,
+};
 use crate::assemble::{Assembled, assemble};
 use crate::error::{AppError, AppResult};
 use crate::scene::Resolved;
@@ -172,13 +174,18 @@ pub fn time_scales(a: &Assembled, v: f64) -> TimeScales {
     auto_dt(&a.scales, v)
 }
 
-fn pulses_of(sensors: &AccelerationSensors) -> Vec<Option<Pulse>> {
+/// Leading pulses of every recorded trace: in a box against the fixed `floor`
+/// ([`leading_pulse_in_box`]), free crystals (no reflections) as before ([`leading_pulse`]).
+fn pulses_of(sensors: &AccelerationSensors, floor: Option<f64>) -> Vec<Option<Pulse>> {
     let t = sensors.times();
     (0..sensors.len())
         .map(|k| {
             let s = sensors.series(k);
             let m: Vec<f64> = s.iter().map(|a| a.norm()).collect();
-            leading_pulse(t, &m)
+            match floor {
+                Some(f) => leading_pulse_in_box(t, &m, f),
+                None => leading_pulse(t, &m),
+            }
         })
         .collect()
 }
@@ -189,7 +196,19 @@ pub fn run_crystal(
     progress: Option<&ProgressBar>,
     sink: Option<&mut dyn FrameSink>,
 ) -> AppResult<CrystalRun> {
-    let a = assemble(scene)?;
+    run_assembled(scene, assemble(scene)?, progress, sink).map(|(run, _)| run)
+}
+
+/// Runs an impact from an assembled system (as [`run_crystal`] does from the scene's ideal
+/// crystal; e.g. a settled realization of [`crate::settle`]). The time is the state's own (zero
+/// at impact). Returns the run and the system as it is at the end (state and forces), for a
+/// further impact on the same realization.
+pub fn run_assembled(
+    scene: &Resolved,
+    mut a: Assembled,
+    progress: Option<&ProgressBar>,
+    sink: Option<&mut dyn FrameSink>,
+) -> AppResult<(CrystalRun, Assembled)> {
     let scales = time_scales(&a, scene.striker_velocity);
     let dt = scene.dt.unwrap_or(scales.dt);
     check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;
@@ -264,7 +283,7 @@ pub fn run_crystal(
         frames: Vec::new(),
     };
     let integrator = scene.integrator.build();
-    let mut sim = Simulation::new(a.state, a.model, integrator, dt)
+    let mut sim = Simulation::new(a.state.clone(), a.model.clone(), integrator, dt)
         .and_then(|s| {
             s.with_checks(Checks {
                 finite_every: 1,
@@ -327,6 +346,7 @@ pub fn run_crystal(
     let t_end = sim.state().time();
     let steps = sim.steps();
     let ((sensors, profile), ((_, fields), _)) = obs;
+    (a.state, a.model, _) = sim.into_parts();
 
     let times = sensors.times().to_vec();
     let traces = (0..sensors.len())
@@ -338,13 +358,18 @@ pub fn run_crystal(
             )
         })
         .collect();
-    let pulses = pulses_of(&sensors);
-    let prof = pulses_of(&profile);
+    // In a box, the leading pulse against a fixed scale, so that reflections and the record's
+    // length do not move it (see `analysis::leading_pulse_in_box`); free crystals keep the
+    // record-relative definition (the two differ at a few profile positions of delrin–steel
+    // and delrin–PTFE, none of the paper's sensors).
+    let floor = a.model.has_external().then_some(LEAD_FLOOR * a0);
+    let pulses = pulses_of(&sensors, floor);
+    let prof = pulses_of(&profile, floor);
     let (pc, rest) = prof.split_at(col.len());
     let (pr, pd) = rest.split_at(row.len());
     let peaks: Vec<f64> = pc.iter().map(|p| p.map_or(0.0, |p| p.peak)).collect();
     let front = front_shape(&peaks);
-    Ok(CrystalRun {
+    let run = CrystalRun {
         scene: scene.clone(),
         scales,
         dt,
@@ -365,5 +390,6 @@ pub fn run_crystal(
         positions,
         radii,
         species,
-    })
+    };
+    Ok((run, a))
 }
