@@ -1,7 +1,10 @@
 //! The command line.
 use crate::chain::{ChainSpec, run_chain};
+use crate::disorder::{DisorderSpec, Distribution, EnsembleMode};
+use crate::ensemble::{Ensemble, EnsembleStats, run_ensemble};
+use crate::study::{StudyOptions, run_study};
 use crate::error::{AppError, AppResult, positive};
-use crate::figures::{TrajectorySink, comparison_figures, crystal_figures};
+use crate::figures::{TrajectorySink, crystal_figures};
 use crate::materials::{MaterialTable, default_striker_speed};
 use crate::output::{
     OutDir, chain_csv, chain_summary, crystal_summary, force_field_csv, sensors_csv,
@@ -62,6 +65,56 @@ pub enum Command {
     /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
     DtCheck,
+    /// A weakly disordered ensemble: MR-SI (N realizations, one impact each) or SR-MI (one
+    /// realization impacted N times), settled in the box; statistics per sensor.
+    #[command(after_long_help = ENSEMBLE_HELP)]
+    Ensemble(EnsembleArgs),
+}
+
+const ENSEMBLE_HELP: &str = "\
+Outputs: DIR/ensemble.json (per sensor and along X1, X2, X3: mean, sample std, min, max of the \
+leading-pulse peak and of the arrival time relative to X8Y10, beside the free ideal crystal's and \
+the ideal reference's settled in the same box), DIR/members/NNN/summary.json (the crystal summary \
+plus the settled state), DIR/ideal/, DIR/ideal-box/, DIR/manifest.json, DIR/figures/.
+
+Resume: each member is written as it finishes; running the same command again skips finished \
+members. Different parameters in an existing DIR are refused unless --restart is given.
+
+Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
+
+/// Options of `ensemble`.
+#[derive(Debug, Args)]
+pub struct EnsembleArgs {
+    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel.
+    #[arg(long)]
+    pub system: String,
+    /// mr-si (multiple realizations, single impacts) or sr-mi (single realization, multiple impacts).
+    #[arg(long)]
+    pub mode: String,
+    /// Members: realizations (mr-si) or impacts (sr-mi).
+    #[arg(long, default_value = "15", allow_hyphen_values = true)]
+    pub count: String,
+    /// Seed of the realizations (an unsigned integer).
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub seed: String,
+    /// sr-mi: the realization struck, an index of the MR set of 15.
+    #[arg(long, allow_hyphen_values = true)]
+    pub realization: Option<String>,
+    /// normal (sigma = tol/3) or uniform (over +-tol).
+    #[arg(long, default_value = "normal")]
+    pub distribution: String,
+    /// Multiplies the paper's diameter tolerances (0: the ideal crystal).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub tolerance_scale: f64,
+    /// Output folder (default: results/<system>-<mode>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Discard earlier results in DIR instead of resuming.
+    #[arg(long)]
+    pub restart: bool,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Options of `crystal`.
@@ -159,6 +212,9 @@ pub struct RunArgs {
     /// Skip the figures (overrides the scene's `output.figures`).
     #[arg(long)]
     pub no_figures: bool,
+    /// A scene with [disorder]: discard earlier results in DIR instead of resuming.
+    #[arg(long)]
+    pub restart: bool,
 }
 
 /// Options of `paper`.
@@ -173,6 +229,15 @@ pub struct PaperArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Members of each ensemble (the paper: 15).
+    #[arg(long, default_value = "15", allow_hyphen_values = true)]
+    pub count: String,
+    /// Only the ideal crystals (no ensembles).
+    #[arg(long)]
+    pub ideal_only: bool,
+    /// Discard earlier ensemble results instead of resuming.
+    #[arg(long)]
+    pub restart: bool,
 }
 
 /// Runs the tool on `args` (program name first) and returns the exit code.
@@ -229,6 +294,9 @@ fn dispatch(cli: Cli) -> AppResult<()> {
                 out: "results".into(),
                 integrator: "verlet".into(),
                 no_figures: false,
+                count: "15".into(),
+                ideal_only: false,
+                restart: false,
             },
             quiet,
         ),
@@ -251,6 +319,15 @@ fn dispatch(cli: Cli) -> AppResult<()> {
             if a.no_figures {
                 scene.output.figures = false;
             }
+            if scene.disorder.is_some() {
+                let out = a
+                    .out
+                    .clone()
+                    .unwrap_or_else(|| Path::new("results").join(&scene.name));
+                let figures = scene.output.figures;
+                let e = Ensemble::new(scene, out, &|f| format!("disorder.{f}"))?;
+                return ensemble_and_report(&e, a.restart, figures, quiet);
+            }
             let resolved = scene.resolve()?;
             let out = a
                 .out
@@ -264,6 +341,10 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         }
         Some(Command::Chain(a)) => chain(&a, quiet),
         Some(Command::DtCheck) => dt_check(),
+        Some(Command::Ensemble(a)) => {
+            let e = ensemble_of(&a)?;
+            ensemble_and_report(&e, a.restart, !a.no_figures, quiet)
+        }
     }
 }
 
@@ -435,33 +516,144 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
 }
 
 fn paper(a: &PaperArgs, quiet: bool) -> AppResult<()> {
-    IntegratorKind::parse("--integrator", &a.integrator)?;
-    let mut scenes = Vec::new();
-    for (name, _, _) in SYSTEMS {
-        let mut s = Scene::for_system(name)?;
-        s.run.integrator = a.integrator.clone();
-        s.output.figures = !a.no_figures;
-        scenes.push(s.resolve()?);
-    }
-    // Check every folder before running anything.
-    let top = OutDir::prepare(&a.out)?;
-    for s in &scenes {
-        drop(OutDir::prepare(&a.out.join(&s.name))?);
-    }
+    let integrator = IntegratorKind::parse("--integrator", &a.integrator)?;
+    let count = if a.ideal_only {
+        0
+    } else {
+        parse_count("--count", &a.count)?
+    };
+    let o = StudyOptions {
+        out: a.out.clone(),
+        integrator,
+        figures: !a.no_figures,
+        count,
+        restart: a.restart,
+    };
     let multi = MultiProgress::new();
-    let runs: Vec<CrystalRun> = scenes
-        .par_iter()
-        .map(|s| run_and_write(s, &a.out.join(&s.name), progress_bar(quiet, Some(&multi))))
-        .collect::<AppResult<Vec<_>>>()?;
-    if !a.no_figures {
-        comparison_figures(&runs, &top)?;
-    }
-    top.commit()?;
+    let bars: Vec<Option<ProgressBar>> = SYSTEMS
+        .iter()
+        .map(|(name, _, _)| {
+            members_bar(quiet, Some(&multi)).inspect(|b| b.set_prefix(name.to_string()))
+        })
+        .collect();
+    let studies = run_study(&o, &bars)?;
     if !quiet {
-        print_table(&runs);
+        let runs: Vec<CrystalRun> = studies.iter().map(|s| s.ideal.clone()).collect();
+        let ens: Vec<[Option<&EnsembleStats>; 2]> =
+            studies.iter().map(|s| [s.mr(), s.sr()]).collect();
+        print_table_with(&runs, &ens);
         println!("results written to {}/", a.out.display());
     }
     Ok(())
+}
+
+/// A count of members: an integer >= 1.
+fn parse_count(field: &str, s: &str) -> AppResult<usize> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(AppError::invalid(
+            field,
+            s,
+            "an integer >= 1 (members of the ensemble)",
+        )),
+    }
+}
+
+/// The ensemble the `ensemble` flags describe (validated with the flags' names; nothing written).
+pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
+    let mut scene = Scene::for_system(&a.system)?;
+    let mode = EnsembleMode::parse("--mode", &a.mode)?;
+    let distribution = Distribution::parse("--distribution", &a.distribution)?;
+    let count = parse_count("--count", &a.count)?;
+    let seed = a.seed.trim().parse::<u64>().map_err(|_| {
+        AppError::invalid("--seed", &a.seed, format!("an integer in 0..={}", u64::MAX))
+    })?;
+    let realization = match (&a.realization, mode) {
+        (None, _) => 0,
+        (Some(r), EnsembleMode::SrMi) => r.trim().parse::<usize>().map_err(|_| {
+            AppError::invalid(
+                "--realization",
+                r,
+                format!(
+                    "an integer in 0..={} (a realization of the MR set)",
+                    crate::ensemble::MR_SET - 1
+                ),
+            )
+        })?,
+        (Some(r), EnsembleMode::MrSi) => {
+            return Err(AppError::invalid(
+                "--realization",
+                r,
+                "only with --mode sr-mi (MR-SI uses realizations 0..count)",
+            ));
+        }
+    };
+    scene.disorder = Some(DisorderSpec {
+        distribution,
+        seed,
+        tolerance_scale: a.tolerance_scale,
+        mode,
+        count,
+        realization,
+        ..DisorderSpec::default()
+    });
+    let out = a.out.clone().unwrap_or_else(|| {
+        Path::new("results").join(format!("{}-{}", scene.name, mode.name()))
+    });
+    Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))
+}
+
+fn members_bar(quiet: bool, multi: Option<&MultiProgress>) -> Option<ProgressBar> {
+    let pb = progress_bar(quiet, multi)?;
+    pb.set_style(
+        ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} runs {elapsed}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    Some(pb)
+}
+
+fn ensemble_and_report(e: &Ensemble, restart: bool, figures: bool, quiet: bool) -> AppResult<()> {
+    let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(e.resolved.name.clone()));
+    let stats = run_ensemble(e, restart, figures, pb)?;
+    if !quiet {
+        print_ensemble_table(&stats);
+        println!("results written to {}/", e.dir.display());
+    }
+    Ok(())
+}
+
+/// Prints one ensemble's statistics per sensor beside the ideal values.
+pub fn print_ensemble_table(e: &EnsembleStats) {
+    println!(
+        "{} {}, {} members, seed {}, {} distribution, tolerance x{}",
+        e.system,
+        e.spec.mode.name(),
+        e.spec.count,
+        e.spec.seed,
+        e.spec.distribution.name(),
+        e.spec.tolerance_scale
+    );
+    println!(
+        "{:<7} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10} {:>11} {:>9}",
+        "sensor", "ideal", "ideal box", "mean", "std", "min", "max", "Δt mean µs", "Δt std"
+    );
+    for s in &e.sensors {
+        let p = s.peak;
+        let t = s.arrival_rel;
+        println!(
+            "{:<7} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10} {:>11} {:>9}",
+            s.name,
+            fmt_opt(s.ideal.0, 1.0, 1),
+            fmt_opt(s.ideal_box.0, 1.0, 1),
+            fmt_opt(p.map(|p| p.mean), 1.0, 1),
+            fmt_opt(p.and_then(|p| p.std), 1.0, 1),
+            fmt_opt(p.map(|p| p.min), 1.0, 1),
+            fmt_opt(p.map(|p| p.max), 1.0, 1),
+            fmt_opt(t.map(|t| t.mean), 1e6, 1),
+            fmt_opt(t.and_then(|t| t.std), 1e6, 1),
+        );
+    }
 }
 
 fn fmt_opt(v: Option<f64>, scale: f64, prec: usize) -> String {
@@ -470,14 +662,40 @@ fn fmt_opt(v: Option<f64>, scale: f64, prec: usize) -> String {
 
 /// Prints the per-sensor table and the front shapes.
 pub fn print_table(runs: &[CrystalRun]) {
-    println!(
+    print_table_with(runs, &[]);
+}
+
+fn mean_std(s: Option<crate::ensemble::Stats>, scale: f64) -> String {
+    match s {
+        Some(s) => format!(
+            "{:.1} ± {:.1}",
+            s.mean * scale,
+            s.std.unwrap_or(0.0) * scale
+        ),
+        None => "-".into(),
+    }
+}
+
+/// [`print_table`] with ensemble columns: for run `i`, `ensembles[i]` holds its MR-SI and SR-MI
+/// statistics (either may be missing): the box ideal's peak and each ensemble's mean ± std of the
+/// peak and of the arrival relative to X8Y10.
+pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats>; 2]]) {
+    let extra = !ensembles.is_empty();
+    print!(
         "{:<13} {:<7} {:>12} {:>9} {:>12} {:>13}",
         "system", "sensor", "peak (m/s²)", "peak/1A", "arrival (µs)", "Δt vs 1A (µs)"
     );
-    for r in runs {
+    if extra {
+        print!(
+            " {:>10} {:>17} {:>17} {:>13} {:>13}",
+            "box ideal", "MR-SI peak", "SR-MI peak", "MR-SI Δt", "SR-MI Δt"
+        );
+    }
+    println!();
+    for (i, r) in runs.iter().enumerate() {
         let reference = r.sensor("X8Y10").and_then(|k| r.pulses[k]);
         for (s, p) in r.scene.sensors.iter().zip(&r.pulses) {
-            println!(
+            print!(
                 "{:<13} {:<7} {:>12} {:>9} {:>12} {:>13}",
                 r.scene.name,
                 s.name,
@@ -491,6 +709,21 @@ pub fn print_table(runs: &[CrystalRun]) {
                     1
                 ),
             );
+            if let Some([mr, sr]) = ensembles.get(i) {
+                let (m, q) = (
+                    mr.and_then(|e| e.sensor(&s.name)),
+                    sr.and_then(|e| e.sensor(&s.name)),
+                );
+                print!(
+                    " {:>10} {:>17} {:>17} {:>13} {:>13}",
+                    fmt_opt(m.or(q).and_then(|x| x.ideal_box.0), 1.0, 1),
+                    mean_std(m.and_then(|x| x.peak), 1.0),
+                    mean_std(q.and_then(|x| x.peak), 1.0),
+                    mean_std(m.and_then(|x| x.arrival_rel), 1e6),
+                    mean_std(q.and_then(|x| x.arrival_rel), 1e6),
+                );
+            }
+            println!();
         }
     }
     println!();

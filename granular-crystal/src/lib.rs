@@ -14,6 +14,9 @@
 //! * [`chain`]: the solitary-wave chain;
 //! * [`output`]: `summary.json`, CSV files, atomic writes;
 //! * [`figures`]: figures and trajectories (through `dem-viz`);
+//! * [`ensemble`]: MR-SI and SR-MI ensembles: members, resume, statistics;
+//! * [`ensemble_figures`]: the ensembles' figures (the paper's Figs. 4–9);
+//! * [`study`]: the paper's whole numerical study (the default run);
 //! * [`cli`]: the command line;
 //! * [`error`]: the one error type and its exit codes.
 #![warn(missing_docs)]
@@ -22,12 +25,15 @@ pub mod analysis;
 pub mod assemble;
 pub mod chain;
 pub mod cli;
+pub mod ensemble;
+pub mod ensemble_figures;
 pub mod error;
 pub mod figures;
 pub mod materials;
 pub mod output;
 pub mod runner;
 pub mod scene;
+pub mod study;
 pub mod timestep;
 
 pub use error::{AppError, AppResult};

@@ -573,8 +573,10 @@ fn unwritable_output_folder() {
     assert_eq!(std::fs::read(&file).unwrap(), b"x");
 }
 
-/// With no arguments the tool reproduces the paper into ./results/ and prints the table; the
-/// results do not depend on the number of threads (compared with a one-thread `paper` run).
+/// With no arguments the tool runs the paper's whole study into ./results/ (ideal crystals, MR-SI
+/// and SR-MI ensembles of 15, three SR-MI for steel-steel) and prints the table with the ensemble
+/// columns; the results do not depend on the number of threads (compared with a one-thread
+/// `paper --count 2` run: the ideal crystals and the first two members of every ensemble).
 #[test]
 fn no_arguments_reproduces_the_paper_independently_of_threads() {
     let tmp = tempfile::tempdir().unwrap();
@@ -602,13 +604,39 @@ fn no_arguments_reproduces_the_paper_independently_of_threads() {
         );
     }
     assert!(table.contains("X16Y10"));
+    assert!(table.contains("MR-SI peak") && table.contains("SR-MI peak"));
     assert!(tmp.path().join("results/front_shapes.png").is_file());
+    let ensembles = |system: &str| -> Vec<&'static str> {
+        if system == "steel-steel" {
+            vec!["mr-si", "sr-mi-r0", "sr-mi-r1", "sr-mi-r2"]
+        } else {
+            vec!["mr-si", "sr-mi-r0"]
+        }
+    };
+    for system in ["steel-ptfe", "delrin-ptfe", "steel-steel", "delrin-steel"] {
+        let dir = tmp.path().join("results").join(system);
+        for e in ensembles(system) {
+            let j: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.join(e).join("ensemble.json")).unwrap(),
+            )
+            .unwrap();
+            assert_eq!(j["count"], 15, "{system} {e}");
+        }
+        assert!(dir.join("figures/disorder_peaks_x1.png").is_file());
+    }
+    assert!(
+        tmp.path()
+            .join("results/steel-steel/figures/disorder_sr_mi_x1.png")
+            .is_file()
+    );
     let one = tmp.path().join("one-thread");
     let o = Command::new(BIN)
         .args([
             "paper",
             "--no-figures",
             "--quiet",
+            "--count",
+            "2",
             "--out",
             one.to_str().unwrap(),
         ])
@@ -621,6 +649,22 @@ fn no_arguments_reproduces_the_paper_independently_of_threads() {
         let a = std::fs::read(tmp.path().join("results").join(system).join("sensors.csv")).unwrap();
         let b = std::fs::read(one.join(system).join("sensors.csv")).unwrap();
         assert!(a == b, "{system}: results depend on the thread count");
+        for e in ensembles(system) {
+            for k in ["000", "001"] {
+                let sensors = |root: &Path| -> serde_json::Value {
+                    let p = root.join(system).join(e).join("members").join(k);
+                    let v: serde_json::Value =
+                        serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap())
+                            .unwrap();
+                    v["sensors"].clone()
+                };
+                assert_eq!(
+                    sensors(&tmp.path().join("results")),
+                    sensors(&one),
+                    "{system} {e} member {k}: results depend on the thread count"
+                );
+            }
+        }
     }
 }
 
