@@ -2,7 +2,6 @@
 use crate::chain::{ChainSpec, run_chain};
 use crate::disorder::{DisorderSpec, Distribution, EnsembleMode};
 use crate::ensemble::{Ensemble, EnsembleStats, run_ensemble};
-use crate::study::{StudyOptions, run_study};
 use crate::error::{AppError, AppResult, positive};
 use crate::figures::{TrajectorySink, crystal_figures};
 use crate::materials::{MaterialTable, default_striker_speed};
@@ -11,6 +10,7 @@ use crate::output::{
 };
 use crate::runner::{CrystalRun, FrameSink, run_crystal};
 use crate::scene::{IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, parse_sensor};
+use crate::study::{StudyOptions, run_study};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -597,9 +597,10 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
         realization,
         ..DisorderSpec::default()
     });
-    let out = a.out.clone().unwrap_or_else(|| {
-        Path::new("results").join(format!("{}-{}", scene.name, mode.name()))
-    });
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results").join(format!("{}-{}", scene.name, mode.name())));
     Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))
 }
 

@@ -19,12 +19,12 @@
 //!   impact starts from the state the previous one left). All jobs of all ensembles go into one
 //!   rayon pool, longest first. Member `k` depends only on the scene and `k`, so the results are
 //!   the same for any thread count.
+use crate::disorder::{Disorder, DisorderSpec, EnsembleMode};
 use crate::error::{AppError, AppResult};
 use crate::figures::CONFIGS;
 use crate::output::crystal_summary;
 use crate::runner::{CrystalRun, run_crystal};
 use crate::scene::{Resolved, Scene};
-use crate::disorder::{Disorder, DisorderSpec, EnsembleMode};
 use crate::settle::{ideal_member, impact, resettle, settle_member};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -175,7 +175,9 @@ impl Ensemble {
             return Err(AppError::invalid(
                 "sensors",
                 format!("no {REFERENCE}"),
-                format!("a sensor set holding {REFERENCE}, the reference of relative arrival times"),
+                format!(
+                    "a sensor set holding {REFERENCE}, the reference of relative arrival times"
+                ),
             ));
         }
         Ok(Ensemble {
@@ -339,7 +341,8 @@ impl Ensemble {
             Job::Realization(k) => {
                 let m = settle_member(&self.resolved, k as u64)?;
                 let (r, _) = impact(&self.resolved, &m, None)?;
-                let extra = json!({"kind": "mr-si", "realization": k, "impact": 0, "settled": m.report});
+                let extra =
+                    json!({"kind": "mr-si", "realization": k, "impact": 0, "settled": m.report});
                 self.write_member(job, &r, extra)?;
             }
             Job::Impacts { from } => {
@@ -386,9 +389,13 @@ impl Ensemble {
     pub fn collect(&self) -> AppResult<EnsembleStats> {
         let load = |dir: PathBuf| -> AppResult<MemberData> {
             let p = dir.join("summary.json");
-            let v = read_json(&p)
-                .ok_or_else(|| AppError::Write(format!("{}: missing or unreadable", p.display())))?;
-            Ok(MemberData::from_summary(&v, &dir.join("traces_config1.csv")))
+            let v = read_json(&p).ok_or_else(|| {
+                AppError::Write(format!("{}: missing or unreadable", p.display()))
+            })?;
+            Ok(MemberData::from_summary(
+                &v,
+                &dir.join("traces_config1.csv"),
+            ))
         };
         let ideal = load(self.job_dir(Job::IdealFree))?;
         let ideal_box = load(self.job_dir(Job::IdealBox))?;
@@ -453,7 +460,10 @@ fn read_traces(path: &Path) -> Option<Traces> {
             .push((name.trim_end_matches("_ax").to_string(), vec![], vec![]));
     }
     for l in lines {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().ok()).collect::<Option<_>>()?;
+        let v: Vec<f64> = l
+            .split(',')
+            .map(|x| x.parse().ok())
+            .collect::<Option<_>>()?;
         if v.len() != head.len() {
             return None;
         }
@@ -525,9 +535,7 @@ impl MemberData {
                     x: u(&p["x"]),
                     y: u(&p["y"]),
                     peak: f(&p["peak_accel_m_s2"]),
-                    arrival_rel: f(&p["arrival_time_s"])
-                        .zip(t_ref)
-                        .map(|(a, r)| a - r),
+                    arrival_rel: f(&p["arrival_time_s"]).zip(t_ref).map(|(a, r)| a - r),
                 })
                 .collect()
         };
@@ -564,9 +572,8 @@ impl Stats {
         }
         let n = v.len();
         let mean = v.iter().sum::<f64>() / n as f64;
-        let std = (n > 1).then(|| {
-            (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-        });
+        let std = (n > 1)
+            .then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
         Some(Stats {
             n,
             mean,

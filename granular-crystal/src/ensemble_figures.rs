@@ -94,7 +94,10 @@ fn profile_figure(
     let pts = &ideal.lines[line];
     let mut series = Vec::new();
     let mut errors = Vec::new();
-    for (label, boxed) in [("ideal crystal", false), ("ideal, settled in the box", true)] {
+    for (label, boxed) in [
+        ("ideal crystal", false),
+        ("ideal, settled in the box", true),
+    ] {
         let (x, y): (Vec<f64>, Vec<f64>) = pts
             .iter()
             .filter_map(|p| q.ideal(p, boxed).map(|v| (along(line, p), v)))
@@ -148,16 +151,37 @@ fn traces_figure(
         .flat_map(|r| r.sensors.iter().flat_map(|s| pick(s)))
         .fold(0.0f64, |m, v| m.max(v.abs()));
     let offset = nice(0.8 * amp);
+    // A common window: up to the end of the shortest record.
+    let t_max = runs
+        .iter()
+        .filter_map(|r| r.t.last().copied())
+        .fold(f64::INFINITY, f64::min);
+    // dem-viz colours series by index, cycling through a palette of PALETTE entries: each run
+    // takes one block of PALETTE series, sensor k at index k of its block, so that a sensor keeps
+    // its colour across runs. Unused slots get a single point on a trace's start (hidden there).
+    const PALETTE: usize = 8;
     let mut series = Vec::new();
-    for (k, sensor) in first.sensors.iter().enumerate() {
-        for r in runs {
-            let Some(s) = r.sensors.iter().find(|s| s.0 == sensor.0) else {
-                continue;
-            };
-            let us: Vec<f64> = r.t.iter().map(|t| t * 1e6).collect();
-            let y = pick(s).iter().map(|v| v + k as f64 * offset).collect();
-            series.push(Series::new("", us, y));
+    for r in runs {
+        let n = r.t.iter().take_while(|&&t| t <= t_max).count().max(1);
+        let us: Vec<f64> = r.t[..n].iter().map(|t| t * 1e6).collect();
+        let mut block: Vec<Series> = first
+            .sensors
+            .iter()
+            .enumerate()
+            .filter_map(|(k, sensor)| {
+                let s = r.sensors.iter().find(|s| s.0 == sensor.0)?;
+                let y = pick(s)[..n].iter().map(|v| v + k as f64 * offset).collect();
+                Some(Series::new("", us.clone(), y))
+            })
+            .collect();
+        if block.is_empty() {
+            continue;
         }
+        let hidden = Series::new("", vec![block[0].x[0]], vec![block[0].y[0]]);
+        while block.len() % PALETTE != 0 {
+            block.push(hidden.clone());
+        }
+        series.extend(block);
     }
     if series.is_empty() {
         return Ok(Vec::new());

@@ -653,9 +653,10 @@ fn no_arguments_reproduces_the_paper_independently_of_threads() {
             for k in ["000", "001"] {
                 let sensors = |root: &Path| -> serde_json::Value {
                     let p = root.join(system).join(e).join("members").join(k);
-                    let v: serde_json::Value =
-                        serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap())
-                            .unwrap();
+                    let v: serde_json::Value = serde_json::from_str(
+                        &std::fs::read_to_string(p.join("summary.json")).unwrap(),
+                    )
+                    .unwrap();
                     v["sensors"].clone()
                 };
                 assert_eq!(

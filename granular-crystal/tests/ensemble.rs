@@ -80,7 +80,16 @@ fn mr_si_contract_and_statistics() {
     let out = tmp.path().join("mr");
     let o = gc(&ensemble_args(
         out.to_str().unwrap(),
-        &["--system", "steel-steel", "--mode", "mr-si", "--count", "3", "--seed", "7"],
+        &[
+            "--system",
+            "steel-steel",
+            "--mode",
+            "mr-si",
+            "--count",
+            "3",
+            "--seed",
+            "7",
+        ],
     ));
     ok(&o);
     let e = read_json(&out.join("ensemble.json"));
@@ -119,8 +128,16 @@ fn mr_si_contract_and_statistics() {
                 assert!(m.get(key).is_some(), "member {k} lacks {key}");
             }
         }
-        for key in ["open_contacts", "largest_gap_m", "precompressed_contacts", "settling_steps"] {
-            assert!(m["settled"].get(key).is_some(), "member {k} settled lacks {key}");
+        for key in [
+            "open_contacts",
+            "largest_gap_m",
+            "precompressed_contacts",
+            "settling_steps",
+        ] {
+            assert!(
+                m["settled"].get(key).is_some(),
+                "member {k} settled lacks {key}"
+            );
         }
         assert_eq!(m["realization"], k);
     }
@@ -150,7 +167,10 @@ fn mr_si_contract_and_statistics() {
                 x.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             );
         }
-        assert!(v[0].0 != v[1].0 && v[1].0 != v[2].0, "{name}: members identical: {v:?}");
+        assert!(
+            v[0].0 != v[1].0 && v[1].0 != v[2].0,
+            "{name}: members identical: {v:?}"
+        );
     }
 }
 
@@ -164,7 +184,7 @@ fn zero_tolerance_members_are_the_box_ideal() {
         out.to_str().unwrap(),
         &[
             "--system",
-            "delrin-ptfe",
+            "steel-ptfe",
             "--mode",
             "mr-si",
             "--count",
@@ -176,8 +196,17 @@ fn zero_tolerance_members_are_the_box_ideal() {
     ok(&o);
     let e = read_json(&out.join("ensemble.json"));
     for s in e["sensors"].as_array().unwrap() {
-        assert_eq!(s["peak_accel_std_m_s2"].as_f64(), Some(0.0), "{}", s["name"]);
-        assert_eq!(s["peak_accel_mean_m_s2"], s["ideal_box_peak_accel_m_s2"], "{}", s["name"]);
+        assert_eq!(
+            s["peak_accel_std_m_s2"].as_f64(),
+            Some(0.0),
+            "{}",
+            s["name"]
+        );
+        assert_eq!(
+            s["peak_accel_mean_m_s2"], s["ideal_box_peak_accel_m_s2"],
+            "{}",
+            s["name"]
+        );
     }
 }
 
@@ -190,7 +219,7 @@ fn sr_mi_members() {
         out.to_str().unwrap(),
         &[
             "--system",
-            "delrin-ptfe",
+            "steel-ptfe",
             "--mode",
             "sr-mi",
             "--count",
@@ -227,7 +256,7 @@ fn same_results_for_one_and_two_threads() {
         let o = gc_env(
             &ensemble_args(
                 out.to_str().unwrap(),
-                &["--system", "delrin-ptfe", "--mode", "mr-si", "--count", "3"],
+                &["--system", "steel-ptfe", "--mode", "mr-si", "--count", "3"],
             ),
             Some(t),
         );
@@ -248,7 +277,7 @@ fn resume_after_kill_and_refuse_changed_parameters() {
     let o = out.to_str().unwrap();
     let args = ensemble_args(
         o,
-        &["--system", "delrin-ptfe", "--mode", "mr-si", "--count", "5"],
+        &["--system", "steel-ptfe", "--mode", "mr-si", "--count", "5"],
     );
     let mut child = Command::new(BIN)
         .args(&args)
@@ -260,7 +289,10 @@ fn resume_after_kill_and_refuse_changed_parameters() {
     let first = out.join("members/000/summary.json");
     let start = Instant::now();
     while !first.exists() {
-        assert!(start.elapsed() < Duration::from_secs(300), "no member finished");
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no member finished"
+        );
         assert!(child.try_wait().unwrap().is_none(), "run ended early");
         std::thread::sleep(Duration::from_millis(10));
     }
@@ -269,30 +301,49 @@ fn resume_after_kill_and_refuse_changed_parameters() {
     let done: Vec<bool> = (0..5)
         .map(|k| out.join(format!("members/{k:03}/summary.json")).exists())
         .collect();
-    assert!(done.iter().any(|d| !d), "all members finished before the kill: {done:?}");
+    assert!(
+        done.iter().any(|d| !d),
+        "all members finished before the kill: {done:?}"
+    );
     assert!(!out.join("ensemble.json").exists());
     let kept = std::fs::read(&first).unwrap();
     ok(&gc_env(&args, Some("1")));
-    assert_eq!(std::fs::read(&first).unwrap(), kept, "finished member was recomputed");
+    assert_eq!(
+        std::fs::read(&first).unwrap(),
+        kept,
+        "finished member was recomputed"
+    );
     let resumed = sensors_of(&out);
 
     let fresh = tmp.path().join("fresh");
     ok(&gc(&ensemble_args(
         fresh.to_str().unwrap(),
-        &["--system", "delrin-ptfe", "--mode", "mr-si", "--count", "5"],
+        &["--system", "steel-ptfe", "--mode", "mr-si", "--count", "5"],
     )));
     assert_eq!(resumed, sensors_of(&fresh));
 
     // Changed parameters: refused, old results untouched.
     let changed = ensemble_args(
         o,
-        &["--system", "delrin-ptfe", "--mode", "mr-si", "--count", "5", "--seed", "9"],
+        &[
+            "--system",
+            "steel-ptfe",
+            "--mode",
+            "mr-si",
+            "--count",
+            "5",
+            "--seed",
+            "9",
+        ],
     );
     let r = gc(&changed);
     assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(err.contains("--out") && err.contains("disorder.seed"), "{err}");
+    assert!(
+        err.contains("--out") && err.contains("disorder.seed"),
+        "{err}"
+    );
     assert!(err.contains("--restart"), "{err}");
     assert_eq!(std::fs::read(&first).unwrap(), kept);
     // --restart: starts over with the new parameters.
@@ -313,12 +364,32 @@ fn bad_input() {
     let cases: Vec<(Vec<&str>, &str, &str)> = vec![
         (vec!["--mode", "mr-si", "--count", "0"], "--count", "0"),
         (vec!["--mode", "mr-si", "--count", "x"], "--count", "x"),
-        (vec!["--mode", "mr-si", "--tolerance-scale", "-1"], "--tolerance-scale", "-1"),
-        (vec!["--mode", "mr-si", "--tolerance-scale", "NaN"], "--tolerance-scale", "NaN"),
-        (vec!["--mode", "mr-si", "--distribution", "cauchy"], "--distribution", "cauchy"),
+        (
+            vec!["--mode", "mr-si", "--tolerance-scale", "-1"],
+            "--tolerance-scale",
+            "-1",
+        ),
+        (
+            vec!["--mode", "mr-si", "--tolerance-scale", "NaN"],
+            "--tolerance-scale",
+            "NaN",
+        ),
+        (
+            vec!["--mode", "mr-si", "--distribution", "cauchy"],
+            "--distribution",
+            "cauchy",
+        ),
         (vec!["--mode", "mr-sr"], "--mode", "mr-sr"),
-        (vec!["--mode", "sr-mi", "--realization", "15"], "--realization", "15"),
-        (vec!["--mode", "sr-mi", "--realization", "-1"], "--realization", "-1"),
+        (
+            vec!["--mode", "sr-mi", "--realization", "15"],
+            "--realization",
+            "15",
+        ),
+        (
+            vec!["--mode", "sr-mi", "--realization", "-1"],
+            "--realization",
+            "-1",
+        ),
         (vec!["--mode", "mr-si", "--seed", "1.5"], "--seed", "1.5"),
         (vec!["--mode", "mr-si", "--seed", "-3"], "--seed", "-3"),
     ];
@@ -329,7 +400,10 @@ fn bad_input() {
         let err = String::from_utf8_lossy(&r.stderr);
         assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(field) && err.contains(value), "{args:?}: {err}");
+        assert!(
+            err.contains(field) && err.contains(value),
+            "{args:?}: {err}"
+        );
         assert!(err.contains("allowed"), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} left {}", out.display());
     }
@@ -346,7 +420,7 @@ fn scene_path(name: &str) -> PathBuf {
 #[test]
 fn run_scene_with_disorder() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(scene_path("delrin-ptfe-mr-si")).unwrap();
+    let text = std::fs::read_to_string(scene_path("steel-ptfe-mr-si-uniform")).unwrap();
     assert!(text.contains("count = 15"));
     let scene = tmp.path().join("small.toml");
     std::fs::write(&scene, text.replace("count = 15", "count = 2")).unwrap();
@@ -366,7 +440,12 @@ fn run_scene_with_disorder() {
 
     let bad = tmp.path().join("bad.toml");
     std::fs::write(&bad, text.replace("count = 15", "count = 0")).unwrap();
-    let r = gc(&["run", bad.to_str().unwrap(), "--out", tmp.path().join("b").to_str().unwrap()]);
+    let r = gc(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        tmp.path().join("b").to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
     assert!(err.contains("disorder.count"), "{err}");
