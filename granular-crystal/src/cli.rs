@@ -36,7 +36,8 @@ Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failur
 
 /// `granular-crystal`: the experiment-like simulations of Leonard, Daraio, Awasthi, Geubelle (PRE 2012).
 ///
-/// With no subcommand, reproduces the paper's ideal-crystal runs (all four systems) into ./results/.
+/// With no subcommand, runs the paper's whole numerical study into ./results/: for each of the four
+/// systems the ideal crystal, 15 MR-SI and 15 SR-MI members (three SR-MI for steel-steel).
 #[derive(Debug, Parser)]
 #[command(name = "granular-crystal", version, after_long_help = AFTER_HELP)]
 pub struct Cli {
@@ -59,7 +60,7 @@ pub enum Command {
     /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
     #[command(after_long_help = AFTER_HELP)]
     Run(RunArgs),
-    /// The paper's runs (all four systems) with a table; the default.
+    /// The paper's whole study (ideal crystals, MR-SI and SR-MI ensembles) with a table; the default.
     #[command(after_long_help = AFTER_HELP)]
     Paper(PaperArgs),
     /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2

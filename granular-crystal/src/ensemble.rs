@@ -489,11 +489,26 @@ pub struct LinePoint {
     pub arrival_rel: Option<f64>,
 }
 
+/// One sensor of one member.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorValue {
+    /// `XnYm`.
+    pub name: String,
+    /// Column X.
+    pub x: usize,
+    /// Row Y.
+    pub y: usize,
+    /// Leading-pulse peak, m/s².
+    pub peak: Option<f64>,
+    /// Arrival relative to X8Y10's, s.
+    pub arrival_rel: Option<f64>,
+}
+
 /// What the statistics need from one member's `summary.json`.
 #[derive(Debug, Clone)]
 pub struct MemberData {
-    /// Sensors: name, X, Y, peak (m/s²), arrival relative to X8Y10 (s).
-    pub sensors: Vec<(String, usize, usize, Option<f64>, Option<f64>)>,
+    /// Sensors.
+    pub sensors: Vec<SensorValue>,
     /// Lines: X1 column, X2 row, X3 diagonal.
     pub lines: [Vec<LinePoint>; 3],
     /// The settled state's report (null for the free ideal crystal).
@@ -511,14 +526,12 @@ impl MemberData {
             .map(Vec::as_slice)
             .unwrap_or_default()
             .iter()
-            .map(|s| {
-                (
-                    s["name"].as_str().unwrap_or("").to_string(),
-                    u(&s["x"]),
-                    u(&s["y"]),
-                    f(&s["peak_accel_m_s2"]),
-                    f(&s["arrival_rel_x8y10_s"]),
-                )
+            .map(|s| SensorValue {
+                name: s["name"].as_str().unwrap_or("").to_string(),
+                x: u(&s["x"]),
+                y: u(&s["y"]),
+                peak: f(&s["peak_accel_m_s2"]),
+                arrival_rel: f(&s["arrival_rel_x8y10_s"]),
             })
             .collect();
         let t_ref = v["sensors"]
@@ -655,17 +668,19 @@ impl EnsembleStats {
         let sensors = ideal
             .sensors
             .iter()
-            .map(|(name, x, y, p, a)| {
-                let find = |m: &MemberData| m.sensors.iter().find(|s| &s.0 == name).cloned();
+            .map(|q| {
+                let find = |m: &MemberData| m.sensors.iter().find(|s| s.name == q.name).cloned();
                 let b = find(&ideal_box);
                 PointStats {
-                    name: name.clone(),
-                    x: *x,
-                    y: *y,
-                    peak: Stats::of(members.iter().map(|m| find(m).and_then(|s| s.3))),
-                    arrival_rel: Stats::of(members.iter().map(|m| find(m).and_then(|s| s.4))),
-                    ideal: (*p, *a),
-                    ideal_box: b.map_or((None, None), |s| (s.3, s.4)),
+                    name: q.name.clone(),
+                    x: q.x,
+                    y: q.y,
+                    peak: Stats::of(members.iter().map(|m| find(m).and_then(|s| s.peak))),
+                    arrival_rel: Stats::of(
+                        members.iter().map(|m| find(m).and_then(|s| s.arrival_rel)),
+                    ),
+                    ideal: (q.peak, q.arrival_rel),
+                    ideal_box: b.map_or((None, None), |s| (s.peak, s.arrival_rel)),
                 }
             })
             .collect();
@@ -786,4 +801,42 @@ pub fn run_ensemble(
     let stats = e.collect()?;
     e.write_report(&stats, figures)?;
     Ok(stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Mean, sample std (n − 1), min and max against values computed by hand; missing values are
+    /// left out; one value has no std; none gives no statistics.
+    #[test]
+    fn stats_by_hand() {
+        let s = Stats::of([Some(2.0), None, Some(4.0), Some(9.0)]).unwrap();
+        assert_eq!(s.n, 3);
+        assert_eq!(s.mean, 5.0);
+        // Deviations -3, -1, 4: sum of squares 26, / (3 - 1) = 13.
+        assert!((s.std.unwrap() - 13f64.sqrt()).abs() < 1e-15);
+        assert_eq!((s.min, s.max), (2.0, 9.0));
+        let one = Stats::of([Some(1.5)]).unwrap();
+        assert_eq!((one.n, one.mean, one.std), (1, 1.5, None));
+        assert!(Stats::of([None, None]).is_none());
+    }
+
+    /// The manifest comparison names the first differing field with both values.
+    #[test]
+    fn first_difference_names_the_field() {
+        let a = json!({"scene": {"name": "x", "lattice": {"nx": 20}}, "disorder": {"seed": 1}});
+        let mut b = a.clone();
+        assert_eq!(first_difference(&a, &b, ""), None);
+        b["disorder"]["seed"] = json!(2);
+        assert_eq!(
+            first_difference(&a, &b, "").as_deref(),
+            Some("disorder.seed: 1 -> 2")
+        );
+        b["scene"]["extra"] = json!(true);
+        assert_eq!(
+            first_difference(&a, &b, "").as_deref(),
+            Some("disorder.seed: 1 -> 2")
+        );
+    }
 }

@@ -148,7 +148,7 @@ fn traces_figure(
     };
     let amp = runs
         .iter()
-        .flat_map(|r| r.sensors.iter().flat_map(|s| pick(s)))
+        .flat_map(|r| r.sensors.iter().flat_map(&pick))
         .fold(0.0f64, |m, v| m.max(v.abs()));
     let offset = nice(0.8 * amp);
     // A common window: up to the end of the shortest record.
@@ -178,7 +178,7 @@ fn traces_figure(
             continue;
         }
         let hidden = Series::new("", vec![block[0].x[0]], vec![block[0].y[0]]);
-        while block.len() % PALETTE != 0 {
+        while !block.len().is_multiple_of(PALETTE) {
             block.push(hidden.clone());
         }
         series.extend(block);
@@ -231,14 +231,11 @@ pub fn study_figures(
             bands.push((band_label(e), e));
         }
     }
-    for line in 0..3 {
+    for (line, name) in LINE_NAMES.iter().enumerate() {
         files.extend(profile_figure(
             out,
             &format!("{prefix}peaks_x{}", line + 1),
-            format!(
-                "{sys}: leading-pulse peak along {}, ideal and disordered",
-                LINE_NAMES[line]
-            ),
+            format!("{sys}: leading-pulse peak along {name}, ideal and disordered"),
             line,
             Quantity::Peak,
             first,
