@@ -543,6 +543,9 @@ fn paper(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         let ens: Vec<[Option<&EnsembleStats>; 2]> =
             studies.iter().map(|s| [s.mr(), s.sr()]).collect();
         print_table_with(&runs, &ens);
+        if count > 0 {
+            print_findings(&studies);
+        }
         println!("results written to {}/", a.out.display());
     }
     Ok(())
@@ -625,6 +628,59 @@ fn ensemble_and_report(e: &Ensemble, restart: bool, figures: bool, quiet: bool) 
     Ok(())
 }
 
+fn f3(v: Option<f64>) -> String {
+    fmt_opt(v, 1.0, 3)
+}
+
+/// Prints, per system, the X1-line figures behind the paper's findings (see
+/// [`crate::ensemble::X1Summary`]): MR-SI and SR-MI mean over the ideal peak, their RMS deviation
+/// from the box ideal, their mean relative spread, the profile's uniformity (CV) and `r_edge`.
+pub fn print_findings(studies: &[crate::study::SystemStudy]) {
+    println!();
+    println!("X1 line (column X8), mean profiles against the ideal ones:");
+    println!(
+        "{:<13} {:>7} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "system",
+        "MR/id",
+        "MR/box",
+        "SR/box",
+        "MR rms",
+        "SR rms",
+        "MR sd",
+        "SR sd",
+        "CV id",
+        "CV MR",
+        "r_e id",
+        "r_e MR",
+        "r_e SR"
+    );
+    for st in studies {
+        let mr = st.mr().map(EnsembleStats::x1_summary);
+        let sr = st.sr().map(EnsembleStats::x1_summary);
+        println!(
+            "{:<13} {:>7} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+            st.ideal.scene.name,
+            f3(mr.and_then(|m| m.mean_over_ideal)),
+            f3(mr.and_then(|m| m.mean_over_ideal_box)),
+            f3(sr.and_then(|m| m.mean_over_ideal_box)),
+            f3(mr.and_then(|m| m.rms_deviation_from_ideal_box)),
+            f3(sr.and_then(|m| m.rms_deviation_from_ideal_box)),
+            f3(mr.and_then(|m| m.mean_relative_std)),
+            f3(sr.and_then(|m| m.mean_relative_std)),
+            f3(mr.and_then(|m| m.ideal_uniformity_cv)),
+            f3(mr.and_then(|m| m.uniformity_cv)),
+            f3(mr.and_then(|m| m.ideal_r_edge)),
+            f3(mr.and_then(|m| m.r_edge)),
+            f3(sr.and_then(|m| m.r_edge)),
+        );
+    }
+    println!(
+        "(MR/id, MR/box, SR/box: line average of mean peak / ideal peak; rms: RMS of (mean - box \
+         ideal)/box ideal; sd: line average of std/mean; CV: coefficient of variation of the \
+         profile; r_e: p(Y4)/p(Y10), mirror rows averaged)"
+    );
+}
+
 /// Prints one ensemble's statistics per sensor beside the ideal values.
 pub fn print_ensemble_table(e: &EnsembleStats) {
     println!(
@@ -656,6 +712,19 @@ pub fn print_ensemble_table(e: &EnsembleStats) {
             fmt_opt(t.and_then(|t| t.std), 1e6, 1),
         );
     }
+    let x = e.x1_summary();
+    println!(
+        "X1 line: mean/ideal {}, mean/box ideal {}, rms deviation from box ideal {}, \
+         mean std/mean {}, CV ideal {} -> {}, r_edge ideal {} -> {}",
+        f3(x.mean_over_ideal),
+        f3(x.mean_over_ideal_box),
+        f3(x.rms_deviation_from_ideal_box),
+        f3(x.mean_relative_std),
+        f3(x.ideal_uniformity_cv),
+        f3(x.uniformity_cv),
+        f3(x.ideal_r_edge),
+        f3(x.r_edge),
+    );
 }
 
 fn fmt_opt(v: Option<f64>, scale: f64, prec: usize) -> String {

@@ -639,6 +639,49 @@ impl PointStats {
     }
 }
 
+/// The X1 line (X8 column) of an ensemble's mean profile against the ideal ones: the figures
+/// the paper's findings are about. `None` where there is no pulse to compare.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct X1Summary {
+    /// Average over the line of mean peak / the free ideal crystal's peak.
+    pub mean_over_ideal: Option<f64>,
+    /// Average over the line of mean peak / the box ideal's peak.
+    pub mean_over_ideal_box: Option<f64>,
+    /// Root mean square over the line of (mean − box ideal) / box ideal.
+    pub rms_deviation_from_ideal_box: Option<f64>,
+    /// Average over the line of std / mean (the members' spread).
+    pub mean_relative_std: Option<f64>,
+    /// Coefficient of variation of the mean profile along the line (0: perfectly uniform).
+    pub uniformity_cv: Option<f64>,
+    /// The same for the free ideal crystal.
+    pub ideal_uniformity_cv: Option<f64>,
+    /// Mean profile, mirror rows averaged: p(Y4) / p(Y10) (> 1: squared front).
+    pub r_edge: Option<f64>,
+    /// The same for the free ideal crystal.
+    pub ideal_r_edge: Option<f64>,
+}
+
+/// Coefficient of variation (population) of a profile's values.
+fn profile_cv(p: &[Option<f64>]) -> Option<f64> {
+    let v: Vec<f64> = p.iter().flatten().copied().collect();
+    if v.len() < 2 {
+        return None;
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64;
+    Some(var.sqrt() / m)
+}
+
+/// p(Y4) / p(Y10) of a column profile (index Y − 1) with mirror rows `Y ↔ ny + 1 − Y` averaged.
+fn profile_r_edge(p: &[Option<f64>]) -> Option<f64> {
+    let ny = p.len();
+    if ny < 10 {
+        return None;
+    }
+    let at = |y: usize| -> Option<f64> { Some(0.5 * (p[y - 1]? + p[ny - y]?)) };
+    Some(at(4)? / at(10)?)
+}
+
 /// An ensemble's results: per sensor and per line point, plus the members themselves.
 #[derive(Debug, Clone)]
 pub struct EnsembleStats {
@@ -722,6 +765,44 @@ impl EnsembleStats {
         self.sensors.iter().find(|s| s.name == name)
     }
 
+    /// Figures of the X1 line (the X8 column) that the paper's findings are about.
+    pub fn x1_summary(&self) -> X1Summary {
+        let pts = &self.lines[0];
+        let mean: Vec<Option<f64>> = pts.iter().map(|p| p.peak.map(|s| s.mean)).collect();
+        let ideal: Vec<Option<f64>> = pts.iter().map(|p| p.ideal.0).collect();
+        let ideal_box: Vec<Option<f64>> = pts.iter().map(|p| p.ideal_box.0).collect();
+        let avg = |v: Vec<f64>| -> Option<f64> {
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let ratio = |refs: &[Option<f64>]| {
+            avg(mean
+                .iter()
+                .zip(refs)
+                .filter_map(|(m, r)| Some(m.as_ref()? / r.as_ref()?))
+                .collect())
+        };
+        let deviation = avg(mean
+            .iter()
+            .zip(&ideal_box)
+            .filter_map(|(m, r)| Some(((m.as_ref()? - r.as_ref()?) / r.as_ref()?).powi(2)))
+            .collect())
+        .map(f64::sqrt);
+        let relative_std = avg(pts
+            .iter()
+            .filter_map(|p| p.peak.and_then(|s| Some(s.std? / s.mean)))
+            .collect());
+        X1Summary {
+            mean_over_ideal: ratio(&ideal),
+            mean_over_ideal_box: ratio(&ideal_box),
+            rms_deviation_from_ideal_box: deviation,
+            mean_relative_std: relative_std,
+            uniformity_cv: profile_cv(&mean),
+            ideal_uniformity_cv: profile_cv(&ideal),
+            r_edge: profile_r_edge(&mean),
+            ideal_r_edge: profile_r_edge(&ideal),
+        }
+    }
+
     /// `ensemble.json`.
     pub fn to_json(&self) -> Value {
         let line = |i: usize| -> Vec<Value> { self.lines[i].iter().map(|p| p.to_json()).collect() };
@@ -740,6 +821,7 @@ impl EnsembleStats {
             "reference_sensor": REFERENCE,
             "sensors": self.sensors.iter().map(PointStats::to_json).collect::<Vec<_>>(),
             "profiles": {"x1_column": line(0), "x2_row": line(1), "x3_diagonal": line(2)},
+            "x1_summary": self.x1_summary(),
             "settled": {
                 "open_contacts": settled("open_contacts"),
                 "largest_gap_m": settled("largest_gap_m"),
