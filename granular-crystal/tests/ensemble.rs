@@ -279,32 +279,8 @@ fn resume_after_kill_and_refuse_changed_parameters() {
         o,
         &["--system", "steel-ptfe", "--mode", "mr-si", "--count", "5"],
     );
-    let mut child = Command::new(BIN)
-        .args(&args)
-        .env("RAYON_NUM_THREADS", "1")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    kill_after_first_member(&args, &out, 5);
     let first = out.join("members/000/summary.json");
-    let start = Instant::now();
-    while !first.exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(300),
-            "no member finished"
-        );
-        assert!(child.try_wait().unwrap().is_none(), "run ended early");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let done: Vec<bool> = (0..5)
-        .map(|k| out.join(format!("members/{k:03}/summary.json")).exists())
-        .collect();
-    assert!(
-        done.iter().any(|d| !d),
-        "all members finished before the kill: {done:?}"
-    );
     assert!(!out.join("ensemble.json").exists());
     let kept = std::fs::read(&first).unwrap();
     ok(&gc_env(&args, Some("1")));
@@ -352,6 +328,50 @@ fn resume_after_kill_and_refuse_changed_parameters() {
     ok(&gc(&restart));
     assert_eq!(read_json(&out.join("ensemble.json"))["seed"], 9);
     assert_ne!(std::fs::read(&first).unwrap(), kept);
+}
+
+fn kill_after_first_member(args: &[&str], out: &Path, count: usize) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let first = out.join("members/000/summary.json");
+    let start = Instant::now();
+    while !first.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no member finished"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "run ended early");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = (0..count)
+        .filter(|k| out.join(format!("members/{k:03}/summary.json")).exists())
+        .count();
+    assert!(done < count, "all members finished before the kill");
+}
+
+/// SR-MI resumed after an interruption gives the same impacts as an uninterrupted chain (the
+/// missing impacts start from the same states), and keeps the finished ones.
+#[test]
+fn sr_mi_resume_equals_uninterrupted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sr");
+    let extra = ["--system", "steel-ptfe", "--mode", "sr-mi", "--count", "3"];
+    let args = ensemble_args(out.to_str().unwrap(), &extra);
+    kill_after_first_member(&args, &out, 3);
+    let first = out.join("members/000/summary.json");
+    let kept = std::fs::read(&first).unwrap();
+    ok(&gc(&args));
+    assert_eq!(std::fs::read(&first).unwrap(), kept);
+    let fresh = tmp.path().join("fresh");
+    ok(&gc(&ensemble_args(fresh.to_str().unwrap(), &extra)));
+    assert_eq!(sensors_of(&out), sensors_of(&fresh));
 }
 
 /// Bad input: exit 2, one line naming the field, the value and what is allowed; nothing written.
