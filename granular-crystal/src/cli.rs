@@ -107,7 +107,7 @@ pub struct EnsembleArgs {
     /// Multiplies the paper's diameter tolerances (0: the ideal crystal).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub tolerance_scale: f64,
-    /// Output folder (default: results/<system>-<mode>).
+    /// Output folder (default: results/<system>-mr-si or results/<system>-sr-mi-r<K>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Discard earlier results in DIR instead of resuming.
@@ -601,10 +601,13 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
         realization,
         ..DisorderSpec::default()
     });
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("results").join(format!("{}-{}", scene.name, mode.name())));
+    let out = a.out.clone().unwrap_or_else(|| {
+        let tail = match mode {
+            EnsembleMode::MrSi => String::new(),
+            EnsembleMode::SrMi => format!("-r{realization}"),
+        };
+        Path::new("results").join(format!("{}-{}{tail}", scene.name, mode.name()))
+    });
     Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))
 }
 
