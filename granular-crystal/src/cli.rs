@@ -761,7 +761,7 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
     );
     if extra {
         print!(
-            " {:>10} {:>17} {:>17} {:>13} {:>13}",
+            " {:>10} {:>17} {:>17} {:>16} {:>16}",
             "box ideal", "MR-SI peak", "SR-MI peak", "MR-SI Δt", "SR-MI Δt"
         );
     }
@@ -789,7 +789,7 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
                     sr.and_then(|e| e.sensor(&s.name)),
                 );
                 print!(
-                    " {:>10} {:>17} {:>17} {:>13} {:>13}",
+                    " {:>10} {:>17} {:>17} {:>16} {:>16}",
                     fmt_opt(m.or(q).and_then(|x| x.ideal_box.0), 1.0, 1),
                     mean_std(m.and_then(|x| x.peak), 1.0),
                     mean_std(q.and_then(|x| x.peak), 1.0),
