@@ -107,7 +107,7 @@ pub struct EnsembleArgs {
     /// Multiplies the paper's diameter tolerances (0: the ideal crystal).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub tolerance_scale: f64,
-    /// Output folder (default: results/<system>-mr-si or results/<system>-sr-mi-r<K>).
+    /// Output folder (default: results/SYSTEM-mr-si or results/SYSTEM-sr-mi-rK).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Discard earlier results in DIR instead of resuming.
@@ -133,7 +133,7 @@ pub struct CrystalArgs {
     /// End time, s (default: automatic; see below).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub t_end: Option<f64>,
-    /// Output folder (default: results/<system>).
+    /// Output folder (default: results/SYSTEM).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Striker speed, m/s (default 0.73 for steel spheres, 0.92 for delrin).
@@ -207,13 +207,13 @@ pub struct ChainArgs {
 pub struct RunArgs {
     /// The scene file.
     pub scene: PathBuf,
-    /// Output folder (default: results/<scene name>).
+    /// Output folder (default: results/SCENE-NAME).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Skip the figures (overrides the scene's `output.figures`).
     #[arg(long)]
     pub no_figures: bool,
-    /// A scene with [disorder]: discard earlier results in DIR instead of resuming.
+    /// A scene with a disorder section: discard earlier results in DIR instead of resuming.
     #[arg(long)]
     pub restart: bool,
 }
@@ -221,7 +221,7 @@ pub struct RunArgs {
 /// Options of `paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
-    /// Output folder; each system goes to DIR/<system>.
+    /// Output folder; each system goes to DIR/SYSTEM.
     #[arg(long, default_value = "results", value_name = "DIR")]
     pub out: PathBuf,
     /// verlet or rk4.
