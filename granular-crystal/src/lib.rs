@@ -21,6 +21,9 @@
 //! * [`regime`]: regime and front-shape classification of a force field;
 //! * [`regime_figures`]: force-field maps of the extended crystal and the regime map;
 //! * [`regime_map`]: the regime map over mass and stiffness ratios, shards and their merge;
+//! * [`ensemble`]: MR-SI and SR-MI ensembles: members, resume, statistics;
+//! * [`ensemble_figures`]: the ensembles' figures (the paper's Figs. 4–9);
+//! * [`study`]: the paper's whole numerical study (the default run);
 //! * [`cli`]: the command line;
 //! * [`error`]: the one error type and its exit codes.
 #![warn(missing_docs)]
@@ -31,6 +34,8 @@ pub mod assemble;
 pub mod chain;
 pub mod cli;
 pub mod disorder;
+pub mod ensemble;
+pub mod ensemble_figures;
 pub mod error;
 pub mod extended;
 pub mod figures;
@@ -42,6 +47,7 @@ pub mod regime_map;
 pub mod runner;
 pub mod scene;
 pub mod settle;
+pub mod study;
 pub mod timestep;
 
 pub use error::{AppError, AppResult};
