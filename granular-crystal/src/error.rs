@@ -50,6 +50,9 @@ pub enum AppError {
     /// Writing results failed after a run.
     #[error("output: {0}")]
     Write(String),
+    /// A realization did not come to rest within the settling time: a failure during a run.
+    #[error("settling failed: {0}")]
+    NotSettled(String),
 }
 
 impl AppError {
@@ -69,7 +72,7 @@ impl AppError {
     /// The process exit code: 2 for bad input, 1 for failures during or after a run.
     pub fn exit_code(&self) -> i32 {
         match self {
-            AppError::Run(_) | AppError::Write(_) => 1,
+            AppError::Run(_) | AppError::Write(_) | AppError::NotSettled(_) => 1,
             _ => 2,
         }
     }

@@ -142,8 +142,11 @@ fn default_ke_tol() -> f64 {
 fn default_force_tol() -> f64 {
     1e-4
 }
+/// Generous: most realizations are at rest after 0.04-0.08 s, but some creep for longer (a
+/// delrin-steel realization needed 0.112 s at damping 500/s); the cap only guards against a
+/// settling that never ends, and costs nothing to the members that settle earlier.
 fn default_max_time() -> f64 {
-    0.1
+    0.5
 }
 fn default_safety() -> f64 {
     0.8
@@ -524,25 +527,21 @@ fn settle(
             }
         }
         if t >= st.max_time {
-            return Err(AppError::invalid(
-                "settling.max_time",
+            return Err(AppError::NotSettled(format!(
+                "realization {} not at rest after settling.max_time = {} s (kinetic energy {:.3e}, \
+                 residual force {:.3e} of the striker's, fastest particle {} at {:?}); raise \
+                 settling.max_time or settling.damping",
+                realization.index,
                 num(st.max_time),
-                format!(
-                    "enough time to come to rest (realization {}: kinetic energy {:.3e}, \
-                     residual force {:.3e} of the striker's after {} s, fastest particle {} at \
-                     {:?}; raise max_time or damping)",
-                    realization.index,
-                    sim.state().kinetic_energy() / e0,
-                    sim.current_forces()
-                        .iter()
-                        .map(|f| f.norm())
-                        .fold(0.0, f64::max)
-                        / f0,
-                    num(t),
-                    sim.state().fastest_particle(),
-                    sim.state().pos()[sim.state().fastest_particle()],
-                ),
-            ));
+                sim.state().kinetic_energy() / e0,
+                sim.current_forces()
+                    .iter()
+                    .map(|f| f.norm())
+                    .fold(0.0, f64::max)
+                    / f0,
+                sim.state().fastest_particle(),
+                sim.state().pos()[sim.state().fastest_particle()],
+            )));
         }
         let floor = (weight * gravity_ramp.scale(t)).max(rest_force);
         let mut dt = stable_dt(&a, sim.state().pos(), &walls, floor, cap, st.dt_safety);
