@@ -115,6 +115,9 @@ pub struct RegimeMapArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Step the whole crystal every step (default: only the window the wave has reached).
+    #[arg(long)]
+    pub no_active_set: bool,
     /// Output folder.
     #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
     pub out: PathBuf,
@@ -186,6 +189,9 @@ pub struct ExtendedArgs {
     /// Write only DIR/summary.json.
     #[arg(long)]
     pub no_output: bool,
+    /// Step the whole crystal every step (default: only the window the wave has reached).
+    #[arg(long)]
+    pub no_active_set: bool,
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
@@ -774,6 +780,7 @@ fn extended(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
         return Err(AppError::invalid("--steps", 0, "an integer >= 1"));
     }
     scene.steps = a.steps;
+    scene.active_set = !a.no_active_set;
     for &t in &a.field_times {
         if !(t.is_finite() && t >= 0.0) {
             return Err(AppError::invalid(
@@ -832,7 +839,8 @@ fn regime_map(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
                 Some(t) => Shard::parse("--shard", t)?,
                 None => Shard::ALL,
             };
-            let spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
+            let mut spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
+            spec.active_set = !a.no_active_set;
             (a.out.clone(), run_map(&spec, &a.out, !a.no_figures)?)
         }
     };

@@ -23,6 +23,7 @@
 //! nothing later is observed, since reflections from the free edges would then mix into the field.
 //! The regime is measured on the last snapshot before that one. A cap of [`T_CAP_S`] guards runs
 //! whose front never gets there.
+use crate::active::{ActiveSet, ActiveStats};
 use crate::error::{AppError, AppResult, num, positive};
 use crate::materials::MaterialTable;
 use crate::regime::{Classification, FRONT_LEVEL, classify};
@@ -128,6 +129,9 @@ pub struct ExtendedScene {
     pub dt: Option<f64>,
     /// Exactly this many steps (`None`: stop when the front reaches the boundary region).
     pub steps: Option<u64>,
+    /// Simulate only the rings the wave has reached ([`crate::active`]); `false`: the whole
+    /// crystal every step.
+    pub active_set: bool,
 }
 
 /// Checks an extended-crystal size: even, 4..=[`MAX_SIZE`].
@@ -185,6 +189,7 @@ impl ExtendedScene {
             direction: Direction::Outward,
             dt: None,
             steps: None,
+            active_set: true,
         })
     }
 
@@ -226,6 +231,7 @@ impl ExtendedScene {
             direction: Direction::Outward,
             dt: None,
             steps: None,
+            active_set: true,
         })
     }
 
@@ -261,6 +267,8 @@ pub struct ExtendedSystem {
     pub contacts: usize,
     /// Automatic time step, s.
     pub auto_dt: f64,
+    /// Bodies and contact pairs, for [`crate::active`].
+    pub active: ActiveSet,
 }
 
 /// Builds the particles, the contact list and the initial velocities.
@@ -303,12 +311,18 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
     };
     let scales = [scale(&sphere, &sphere)?, scale(&sphere, &cyl)?];
     b.add_contacts(law, &pairs).map_err(AppError::Model)?;
+    let bodies = b.bodies().to_vec();
     let (state, model) = b.build();
     Ok(ExtendedSystem {
         state,
         model,
         contacts: pairs.len(),
         auto_dt: auto_dt(&scales, s.speed).dt,
+        active: ActiveSet {
+            bodies,
+            pairs,
+            radius: r,
+        },
     })
 }
 
@@ -323,6 +337,8 @@ pub struct LoopPlan {
     pub snapshot_every: Option<u64>,
     /// Particles of the boundary region.
     pub boundary: Vec<usize>,
+    /// Step only the window the wave has reached ([`crate::active`]); `None`: everything.
+    pub active: Option<ActiveSet>,
 }
 
 /// One snapshot of the eq. 3 total compressive force field.
@@ -344,6 +360,8 @@ pub struct LoopOutcome {
     pub stop_reason: &'static str,
     /// Wall time of the loop, s.
     pub wall_time_s: f64,
+    /// Steps taken.
+    pub steps: u64,
 }
 
 /// True when the front has reached the boundary region in this field.
@@ -352,9 +370,25 @@ pub fn front_at_boundary(force: &[f64], boundary: &[usize]) -> bool {
     max > 0.0 && boundary.iter().any(|&i| force[i] > FRONT_LEVEL * max)
 }
 
-/// The time loop of an extended run, all of it: stepping, snapshots, the stopping rule. The one
-/// function a faster stepping scheme (active set, fused force loop) replaces.
-pub fn time_loop(sim: &mut Simulation<VelocityVerlet>, plan: &LoopPlan) -> AppResult<LoopOutcome> {
+/// The checks of an extended run's simulation.
+pub fn extended_checks() -> Checks {
+    Checks {
+        finite_every: 100,
+        energy_every: 0,
+        energy_tolerance: 1e-2,
+    }
+}
+
+/// The time loop of an extended run, all of it: stepping, snapshots, the stopping rule; with
+/// [`LoopPlan::active`], [`crate::active::time_loop`] (whose statistics come back too).
+pub fn time_loop(
+    sim: &mut Simulation<VelocityVerlet>,
+    plan: &LoopPlan,
+) -> AppResult<(LoopOutcome, Option<ActiveStats>)> {
+    if let Some(set) = &plan.active {
+        let (out, stats) = crate::active::time_loop(sim, plan, set)?;
+        return Ok((out, Some(stats)));
+    }
     let start = Instant::now();
     let mut frames = Vec::new();
     let snapshot = |sim: &Simulation<VelocityVerlet>| FieldFrame {
@@ -386,11 +420,15 @@ pub fn time_loop(sim: &mut Simulation<VelocityVerlet>, plan: &LoopPlan) -> AppRe
             }
         }
     }
-    Ok(LoopOutcome {
-        frames,
-        stop_reason,
-        wall_time_s: start.elapsed().as_secs_f64(),
-    })
+    Ok((
+        LoopOutcome {
+            frames,
+            stop_reason,
+            wall_time_s: start.elapsed().as_secs_f64(),
+            steps: sim.steps(),
+        },
+        None,
+    ))
 }
 
 /// The particles of the boundary region: those whose centre is within the outer
@@ -443,6 +481,8 @@ pub struct ExtendedRun {
     pub radii: Vec<f64>,
     /// Species.
     pub species: Vec<u32>,
+    /// What the active set saved (`None`: the whole crystal was stepped).
+    pub active: Option<ActiveStats>,
 }
 
 /// Runs an extended scene. `snapshots`: record the force field even in a fixed-step run (for the
@@ -461,17 +501,12 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         max_steps: (T_CAP_S / dt).ceil() as u64,
         snapshot_every: (s.steps.is_none() || snapshots).then_some(every),
         boundary: boundary_region(s, &positions),
+        active: s.active_set.then(|| sys.active.clone()),
     };
     let mut sim = Simulation::new(sys.state, sys.model, VelocityVerlet::new(), dt)
-        .and_then(|sim| {
-            sim.with_checks(Checks {
-                finite_every: 100,
-                energy_every: 0,
-                energy_tolerance: 1e-2,
-            })
-        })
+        .and_then(|sim| sim.with_checks(extended_checks()))
         .map_err(AppError::Model)?;
-    let out = time_loop(&mut sim, &plan)?;
+    let (out, active) = time_loop(&mut sim, &plan)?;
     let state = sim.state();
     let final_frame = || FieldFrame {
         t: state.time(),
@@ -487,7 +522,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         particles: state.len(),
         contacts: sys.contacts,
         dt,
-        steps: sim.steps(),
+        steps: out.steps,
         t_end: state.time(),
         wall_time_s: out.wall_time_s,
         stop_reason: out.stop_reason,
@@ -500,6 +535,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         positions,
         radii,
         species,
+        active,
         scene: s.clone(),
     })
 }
@@ -533,6 +569,13 @@ pub fn extended_summary(r: &ExtendedRun) -> serde_json::Value {
         "initial_energy_j": r.initial_energy_j,
         "energy_error": if r.initial_energy_j > 0.0 { (e_final - r.initial_energy_j).abs() / r.initial_energy_j } else { 0.0 },
         "snapshot_times_s": r.frames.iter().map(|f| f.t).collect::<Vec<_>>(),
+        "active_set": r.active.map(|a| serde_json::json!({
+            "particle_steps": a.particle_steps,
+            "full_particle_steps": a.full_particle_steps,
+            "fraction": a.particle_steps as f64 / a.full_particle_steps.max(1) as f64,
+            "growths": a.growths,
+            "final_window": a.final_window,
+        })),
         "definitions": crate::regime::DEFINITIONS,
     })
 }

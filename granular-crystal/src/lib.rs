@@ -16,6 +16,7 @@
 //! * [`output`]: `summary.json`, CSV files, atomic writes;
 //! * [`figures`]: figures and trajectories (through `dem-viz`);
 //! * [`extended`]: the extended crystal of Figs. 2–3 and its force field;
+//! * [`active`]: the extended crystal's time loop on the window the wave has reached;
 //! * [`regime`]: regime and front-shape classification of a force field;
 //! * [`regime_figures`]: force-field maps of the extended crystal and the regime map;
 //! * [`regime_map`]: the regime map over mass and stiffness ratios, shards and their merge;
@@ -24,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod accuracy;
+pub mod active;
 pub mod analysis;
 pub mod assemble;
 pub mod chain;

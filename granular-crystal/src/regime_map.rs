@@ -141,6 +141,8 @@ pub struct MapSpec {
     pub sphere_material: String,
     /// This folder's shard.
     pub shard: Shard,
+    /// Run each point with the active set ([`crate::active`]; the default, exact).
+    pub active_set: bool,
 }
 
 impl MapSpec {
@@ -161,6 +163,7 @@ impl MapSpec {
             size,
             sphere_material: probe.sphere_name,
             shard,
+            active_set: true,
         })
     }
 
@@ -185,13 +188,15 @@ impl MapSpec {
     /// The scene of point `p`.
     pub fn scene(&self, p: usize) -> AppResult<ExtendedScene> {
         let (i, j) = self.indices(p);
-        ExtendedScene::for_ratios(
+        let mut s = ExtendedScene::for_ratios(
             &self.sphere_material,
             self.mass_ratios[i],
             self.stiffness_ratios[j],
             None,
             self.size,
-        )
+        )?;
+        s.active_set = self.active_set;
+        Ok(s)
     }
 
     /// Same ratios (to [`RATIO_TOLERANCE`]), size and material.
