@@ -26,7 +26,7 @@
 use crate::error::{AppError, AppResult};
 use crate::extended::{FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary};
 use dem_contacts::{Hertz, TensionCutoff};
-use dem_core::{Body, Simulation, State, SystemBuilder, Vec2};
+use dem_core::{Body, Contact, Simulation, State, SystemBuilder, Vec2};
 use dem_integrators::VelocityVerlet;
 use std::time::Instant;
 
@@ -90,18 +90,41 @@ impl Full {
         }
     }
 
-    /// Particle `i`, outside the window since the start, as the full run has it after `steps`
-    /// steps: the same velocity Verlet updates under its constant initial (rounding-level) force.
-    fn replay_at_rest(&mut self, i: usize, f0: &[Vec2], steps: u64, dt: f64, inv_mass: f64) {
+    /// Particles `joining`, outside the window since the start, as the full run has them after
+    /// `steps` steps: the same velocity Verlet updates under their constant initial
+    /// (rounding-level) forces `f0`. Steps outermost, so that the particles' chains overlap.
+    fn replay_at_rest(
+        &mut self,
+        joining: &[usize],
+        f0: &[Vec2],
+        inv_mass: &[f64],
+        steps: u64,
+        dt: f64,
+    ) {
         let half = 0.5 * dt;
-        let (mut x, mut v, a) = (self.pos0[i], Vec2::zeros(), f0[i]);
+        // A zero force leaves a particle exactly at rest.
+        let moving: Vec<usize> = joining
+            .iter()
+            .copied()
+            .filter(|&i| f0[i] != Vec2::zeros())
+            .collect();
+        let kick: Vec<Vec2> = moving
+            .iter()
+            .map(|&i| f0[i] * (half * inv_mass[i]))
+            .collect();
+        let mut x: Vec<Vec2> = moving.iter().map(|&i| self.pos0[i]).collect();
+        let mut v = vec![Vec2::zeros(); moving.len()];
         for _ in 0..steps {
-            v += a * (half * inv_mass);
-            x += v * dt;
-            v += a * (half * inv_mass);
+            for ((x, v), k) in x.iter_mut().zip(v.iter_mut()).zip(&kick) {
+                *v += k;
+                *x += *v * dt;
+                *v += k;
+            }
         }
-        self.pos[i] = x;
-        self.vel[i] = v;
+        for (j, &i) in moving.iter().enumerate() {
+            self.pos[i] = x[j];
+            self.vel[i] = v[j];
+        }
     }
 
     /// A `State` of the full crystal at time `t`.
@@ -117,9 +140,65 @@ impl Full {
     }
 }
 
+type Law = TensionCutoff<Hertz>;
+type LawParams = <Law as Contact>::Params;
+
+/// The extended crystal's law with its pair parameters computed once per pair of bodies: a
+/// sphere–cylinder pair's takes elliptic integrals, and recomputing them for every contact made
+/// each rebuild of the window cost several full-crystal steps. Same parameters, same force code,
+/// so the same numbers to the bit.
+#[derive(Debug, Clone)]
+struct CachedLaw {
+    law: Law,
+    cache: Vec<(Body, Body, LawParams)>,
+}
+
+impl Contact for CachedLaw {
+    type Params = LawParams;
+    fn name(&self) -> &'static str {
+        self.law.name()
+    }
+    fn pair_params(&self, a: &Body, b: &Body) -> dem_core::Result<LawParams> {
+        match self.cache.iter().find(|(x, y, _)| x == a && y == b) {
+            Some(&(_, _, p)) => Ok(p),
+            None => self.law.pair_params(a, b),
+        }
+    }
+    fn contact_distance(&self, a: &Body, b: &Body) -> f64 {
+        self.law.contact_distance(a, b)
+    }
+    #[inline]
+    fn force(&self, params: &LawParams, overlap: f64) -> f64 {
+        self.law.force(params, overlap)
+    }
+    fn energy(&self, params: &LawParams, overlap: f64) -> f64 {
+        self.law.energy(params, overlap)
+    }
+    fn stiffness(&self, params: &LawParams, overlap: f64) -> f64 {
+        self.law.stiffness(params, overlap)
+    }
+    fn compressive_only(&self) -> bool {
+        self.law.compressive_only()
+    }
+}
+
+/// The law with the parameters of every pair of bodies the crystal's contacts join.
+fn cached_law(set: &ActiveSet) -> AppResult<CachedLaw> {
+    let law = TensionCutoff(Hertz);
+    let mut cache: Vec<(Body, Body, LawParams)> = Vec::new();
+    for &[a, c] in &set.pairs {
+        let (x, y) = (set.bodies[a], set.bodies[c]);
+        if !cache.iter().any(|(p, q, _)| *p == x && *q == y) {
+            cache.push((x, y, law.pair_params(&x, &y).map_err(AppError::Model)?));
+        }
+    }
+    Ok(CachedLaw { law, cache })
+}
+
 /// The window of rings `≤ w`: its members (ascending) and its simulation at the current state.
 fn build_window(
     set: &ActiveSet,
+    law: &CachedLaw,
     full: &Full,
     ring: &[usize],
     w: usize,
@@ -139,7 +218,7 @@ fn build_window(
         .filter(|&&[a, c]| local[a] != usize::MAX && local[c] != usize::MAX)
         .map(|&[a, c]| [local[a], local[c]])
         .collect();
-    b.add_contacts(TensionCutoff(Hertz), &pairs)
+    b.add_contacts(law.clone(), &pairs)
         .map_err(AppError::Model)?;
     let (state, model) = b.build();
     let sim = Simulation::new(state, model, VelocityVerlet::new(), dt)
@@ -148,19 +227,28 @@ fn build_window(
     Ok((members, sim))
 }
 
-/// True when a particle of the window's outer margin has moved.
+/// The window's outer margin: `(window index, particle)` of its particles in the outer
+/// [`MARGIN_RINGS`] rings.
+fn margin_of(members: &[usize], ring: &[usize], w: usize) -> Vec<(usize, usize)> {
+    let inner = w.saturating_sub(MARGIN_RINGS);
+    members
+        .iter()
+        .enumerate()
+        .filter(|&(_, &i)| ring[i] > inner)
+        .map(|(k, &i)| (k, i))
+        .collect()
+}
+
+/// True when a particle of the margin has moved (`v_eps2`, `x_eps2`: squared thresholds).
 fn margin_reached(
-    members: &[usize],
-    ring: &[usize],
-    w: usize,
+    margin: &[(usize, usize)],
     st: &State,
     pos0: &[Vec2],
-    v_eps: f64,
-    x_eps: f64,
+    v_eps2: f64,
+    x_eps2: f64,
 ) -> bool {
-    let inner = w.saturating_sub(MARGIN_RINGS);
-    members.iter().enumerate().any(|(k, &i)| {
-        ring[i] > inner && (st.vel()[k].norm() > v_eps || (st.pos()[k] - pos0[i]).norm() > x_eps)
+    margin.iter().any(|&(k, i)| {
+        st.vel()[k].norm_squared() > v_eps2 || (st.pos()[k] - pos0[i]).norm_squared() > x_eps2
     })
 }
 
@@ -179,7 +267,10 @@ pub fn time_loop(
     let ring = rings(st0.pos(), set.radius);
     let max_ring = ring.iter().copied().max().unwrap_or(0);
     let v_scale = st0.vel().iter().map(|v| v.norm()).fold(0.0f64, f64::max);
-    let (v_eps, x_eps) = (SPEED_EPS * v_scale, DISPLACEMENT_EPS * set.radius);
+    let (v_eps2, x_eps2) = (
+        (SPEED_EPS * v_scale).powi(2),
+        (DISPLACEMENT_EPS * set.radius).powi(2),
+    );
     let mut full = Full {
         pos0: st0.pos().to_vec(),
         pos: st0.pos().to_vec(),
@@ -194,9 +285,11 @@ pub fn time_loop(
         .unwrap_or(0);
     // The full run's forces on particles at rest: rounding-level, and constant while they rest.
     let f0 = sim.current_forces().to_vec();
+    let law = cached_law(set)?;
     let inv_mass = sim.state().inv_mass().to_vec();
     let mut w = (moving + 2 * MARGIN_RINGS).min(max_ring);
-    let (mut members, mut win) = build_window(set, &full, &ring, w, dt)?;
+    let (mut members, mut win) = build_window(set, &law, &full, &ring, w, dt)?;
+    let mut margin = margin_of(&members, &ring, w);
     let mut stats = ActiveStats::default();
     let mut frames = Vec::new();
     // Outside the window every particle is where it started, so its field is the initial one.
@@ -233,16 +326,15 @@ pub fn time_loop(
         win.run(1, &mut ()).map_err(AppError::Run)?;
         steps += 1;
         stats.particle_steps += members.len() as u64;
-        if w < max_ring && margin_reached(&members, &ring, w, win.state(), &full.pos0, v_eps, x_eps)
-        {
+        if w < max_ring && margin_reached(&margin, win.state(), &full.pos0, v_eps2, x_eps2) {
             full.gather(&members, win.state());
             let old = w;
             w = (w + GROWTH_RINGS).min(max_ring);
-            for i in (0..n).filter(|&i| ring[i] > old && ring[i] <= w) {
-                full.replay_at_rest(i, &f0, steps, dt, inv_mass[i]);
-            }
+            let joining: Vec<usize> = (0..n).filter(|&i| ring[i] > old && ring[i] <= w).collect();
+            full.replay_at_rest(&joining, &f0, &inv_mass, steps, dt);
             stats.growths += 1;
-            (members, win) = build_window(set, &full, &ring, w, dt)?;
+            (members, win) = build_window(set, &law, &full, &ring, w, dt)?;
+            margin = margin_of(&members, &ring, w);
         }
         if let Some(every) = plan.snapshot_every
             && (steps.is_multiple_of(every) || steps == target)
