@@ -14,29 +14,31 @@
 //!
 //! * **Target:** 1e-3 relative on every sensor's leading-pulse peak and arrival time, for every
 //!   scene (the four 20 × 20 crystals and the chain) and every integrator, against RK4 at 1/8 of
-//!   the step (whose own error is below 4e-8 on peaks and 3e-6 on arrivals).
+//!   the step (whose own error is below 4e-8 on peaks and 3e-6 on arrivals); and, the project's
+//!   standing accuracy, the ideal crystals' peaks within 3e-4 of a converged run.
 //! * **Evidence:** Velocity Verlet sets the step (RK4 and Yoshida4 are 20–600 × more accurate at the
 //!   same step). Its peak error is second order, `≈ c (dt / (t_c,min/100))²` with `c` from
 //!   0.99e-4 (steel–steel) to 2.2e-4 (steel–PTFE); at `t_c,min / 50` steel–PTFE reaches 9.0e-4,
-//!   just inside the target, too close. `N_CONTACT = 70` gives at most ≈ 4.6e-4 (steel–PTFE), a
-//!   factor 2 on the error (test `automatic_step_meets_the_target_against_a_converged_run`), and
-//!   costs 30 % fewer steps than the former 100. Arrival times are limited by sampling (the
-//!   interpolated threshold crossing), ≤ 6e-5 here for every method.
+//!   just inside the 1e-3 target, too close. `t_c,min / 70` would be the cheapest round setting
+//!   for 1e-3 (≈ 4.6e-4 at most, a factor 2, 30 % fewer steps), but it breaks the 3e-4 standing
+//!   accuracy; `N_CONTACT = 100` keeps every peak within ≈ 2.2e-4 (test
+//!   `automatic_step_meets_the_target_against_a_converged_run`). Arrival times are limited by
+//!   sampling (the interpolated threshold crossing), ≤ 6e-5 here for every method.
 //! * **Stability margin:** the measured critical steps (energy growth past 1 %, or a completed run
 //!   losing more than 1 %) are 0.12–0.34 `t_c,min` over all scenes and methods (RK4 on the chain
-//!   lowest, delrin–PTFE Verlet highest), i.e. 8.4–24 × this step.
+//!   lowest, delrin–PTFE Verlet highest), i.e. 12–34 × this step.
 //!
 //! For a Hertz contact the two limits are proportional: `ω = √(15/8) V/δ_max` and
 //! `t_c = 2.9433 δ_max/V`, so `ω t_c = 4.03` for every contact, and both are extreme for the same
 //! (smallest-overlap) contact. With the factors below the contact-time limit binds:
-//! `ω_max dt = 4.03 / 70 = 0.058`. The frequency limit is kept as a guard for other laws.
+//! `ω_max dt = 4.03 / 100 = 0.040`. The frequency limit is kept as a guard for other laws.
 use crate::assemble::ContactScale;
 use crate::error::{AppError, AppResult, num};
 
 /// Safety factor on the highest linearised contact frequency: `dt ≤ C_OMEGA / ω_max`.
-pub const C_OMEGA: f64 = 0.07;
+pub const C_OMEGA: f64 = 0.05;
 /// Steps per shortest binary contact time: `dt ≤ t_c,min / N_CONTACT`.
-pub const N_CONTACT: f64 = 70.0;
+pub const N_CONTACT: f64 = 100.0;
 
 /// The time scales behind the automatic step.
 #[derive(Debug, Clone, Copy, PartialEq)]
