@@ -423,6 +423,16 @@ where
     }
 }
 
+/// One crystal scene into `out` (default `results/<scene name>`), with its table.
+fn run_one(resolved: &Resolved, out: Option<PathBuf>, quiet: bool) -> AppResult<()> {
+    let out = out.unwrap_or_else(|| Path::new("results").join(&resolved.name));
+    let r = run_and_write(resolved, &out, progress_bar(quiet, None))?;
+    if !quiet {
+        print_table(std::slice::from_ref(&r));
+    }
+    Ok(())
+}
+
 fn dispatch(cli: Cli) -> AppResult<()> {
     let quiet = cli.quiet;
     match cli.command {
@@ -438,19 +448,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
             quiet,
         ),
         Some(Command::Paper(a)) => paper(&a, quiet),
-        Some(Command::Crystal(a)) => {
-            let scene = crystal_scene(&a)?;
-            let resolved = scene.resolve()?;
-            let out = a
-                .out
-                .clone()
-                .unwrap_or_else(|| Path::new("results").join(&resolved.name));
-            let r = run_and_write(&resolved, &out, progress_bar(quiet, None))?;
-            if !quiet {
-                print_table(std::slice::from_ref(&r));
-            }
-            Ok(())
-        }
+        Some(Command::Crystal(a)) => run_one(&crystal_scene(&a)?.resolve()?, a.out.clone(), quiet),
         Some(Command::Run(a)) => {
             let mut scene = Scene::from_file(&a.scene)?;
             if a.no_figures {
@@ -465,16 +463,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
                 let e = Ensemble::new(scene, out, &|f| format!("disorder.{f}"))?;
                 return ensemble_and_report(&e, a.restart, figures, quiet);
             }
-            let resolved = scene.resolve()?;
-            let out = a
-                .out
-                .clone()
-                .unwrap_or_else(|| Path::new("results").join(&resolved.name));
-            let r = run_and_write(&resolved, &out, progress_bar(quiet, None))?;
-            if !quiet {
-                print_table(std::slice::from_ref(&r));
-            }
-            Ok(())
+            run_one(&scene.resolve()?, a.out.clone(), quiet)
         }
         Some(Command::Chain(a)) => chain(&a, quiet),
         Some(Command::DtCheck) => dt_check(),

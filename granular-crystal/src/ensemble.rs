@@ -22,7 +22,7 @@
 use crate::disorder::{Disorder, DisorderSpec, EnsembleMode};
 use crate::error::{AppError, AppResult};
 use crate::figures::CONFIGS;
-use crate::output::crystal_summary;
+use crate::output::{crystal_summary, write_atomic};
 use crate::runner::{CrystalRun, run_crystal};
 use crate::scene::{Resolved, Scene};
 use crate::settle::{ideal_member, impact, resettle, settle_member};
@@ -116,13 +116,6 @@ pub fn validate_spec(spec: &DisorderSpec, field: &dyn Fn(&str) -> String) -> App
 
 fn io(path: &Path, e: std::io::Error) -> AppError {
     AppError::Write(format!("{}: {e}", path.display()))
-}
-
-/// Writes `path` atomically: a temporary file beside it, then a rename.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> AppResult<()> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
 fn read_json(path: &Path) -> Option<Value> {

@@ -14,6 +14,14 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// Writes one file atomically through the workspace's one mechanism
+/// ([`dem_viz::atomic::write_atomic`]: a temporary file beside it, then a rename); for files
+/// written one by one as a run goes (ensemble members, regime-map points) rather than staged.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> AppResult<()> {
+    dem_viz::atomic::write_atomic(path, contents)
+        .map_err(|e| AppError::Write(format!("{}: {e}", path.display())))
+}
+
 /// An output folder with a staging area.
 #[derive(Debug)]
 pub struct OutDir {

@@ -10,6 +10,7 @@
 //! points already in `points/`; with other parameters it refuses to touch the folder.
 use crate::error::{AppError, AppResult, num};
 use crate::extended::{ExtendedScene, check_ratio, check_size, run_extended};
+use crate::output::write_atomic;
 use crate::regime::{Classification, FrontShape, Metrics, Regime};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -276,12 +277,6 @@ fn point_name(i: usize, j: usize) -> String {
 
 fn write_err(p: &Path, e: impl std::fmt::Display) -> AppError {
     AppError::Write(format!("{}: {e}", p.display()))
-}
-
-/// Writes `bytes` to `path` atomically, through the workspace's one mechanism
-/// ([`dem_viz::atomic::write_atomic`]: a temporary file in the same folder, then rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> AppResult<()> {
-    dem_viz::atomic::write_atomic(path, bytes).map_err(|e| write_err(path, e))
 }
 
 fn read_spec(dir: &Path) -> AppResult<Option<MapSpec>> {
