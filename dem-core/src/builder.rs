@@ -1,6 +1,6 @@
 use crate::{
-    Body, Contact, ContactList, DemError, ForceModel, ForceTerm, Lattice, Material, Result, Site,
-    State, Vec2, Wall, WallList,
+    Body, Contact, ContactList, DemError, ForceModel, ForceTerm, GridContacts, GridStructure,
+    Lattice, Material, Result, Site, State, Vec2, Wall, WallList,
 };
 use std::collections::HashSet;
 
@@ -126,6 +126,59 @@ impl SystemBuilder {
         self.pairs_seen
             .extend(pairs.iter().map(|&[a, b]| (a.min(b), a.max(b))));
         self.model.push(Box::new(list));
+        Ok(())
+    }
+
+    /// Adds the contacts of a regular lattice as one [`GridContacts`] term (column by column,
+    /// vectorised, on several threads for large lattices).
+    pub fn add_grid_contacts<C: Contact>(
+        &mut self,
+        law: C,
+        structure: GridStructure,
+    ) -> Result<()> {
+        let pairs = structure.contacts();
+        let term = GridContacts::new(law, &self.bodies, structure)?;
+        self.record_pairs(&pairs)?;
+        self.model.push(Box::new(term));
+        Ok(())
+    }
+
+    /// Adds the contacts of `lattice`, whose sites were added from particle `offset` on (what
+    /// [`SystemBuilder::add_lattice`] returned), all with `law`: as a [`GridContacts`] term when
+    /// the lattice is regular ([`Lattice::grid`]), else as a [`ContactList`].
+    pub fn add_lattice_contacts<C: Contact, L: Lattice + ?Sized>(
+        &mut self,
+        law: C,
+        lattice: &L,
+        offset: usize,
+    ) -> Result<()> {
+        match lattice.grid() {
+            Some(mut grid) => {
+                grid.blocks.iter_mut().for_each(|b| b.base += offset);
+                self.add_grid_contacts(law, grid)
+            }
+            None => {
+                let pairs: Vec<[usize; 2]> = lattice
+                    .contacts()
+                    .iter()
+                    .map(|&[a, b]| [a + offset, b + offset])
+                    .collect();
+                self.add_contacts(law, &pairs)
+            }
+        }
+    }
+
+    /// Records `pairs` as taken, refusing any pair already taken (or repeated within `pairs`)
+    /// before recording anything.
+    fn record_pairs(&mut self, pairs: &[[usize; 2]]) -> Result<()> {
+        let mut fresh = HashSet::with_capacity(pairs.len());
+        for &[a, b] in pairs {
+            let key = (a.min(b), a.max(b));
+            if self.pairs_seen.contains(&key) || !fresh.insert(key) {
+                return Err(DemError::DuplicateContact { a, b });
+            }
+        }
+        self.pairs_seen.extend(fresh);
         Ok(())
     }
 

@@ -29,6 +29,14 @@ pub trait Lattice {
     /// Candidate contacts as pairs of site indices, each unordered pair once.
     fn contacts(&self) -> Vec<[usize; 2]>;
 
+    /// The lattice as blocks of particles and bond families ([`crate::GridStructure`]), when it
+    /// is regular: its contacts are then exactly [`Lattice::contacts`] (as unordered pairs) and
+    /// [`crate::SystemBuilder::add_lattice_contacts`] evaluates them with the column-by-column
+    /// [`crate::GridContacts`] instead of a contact list. `None` (the default): not regular.
+    fn grid(&self) -> Option<crate::GridStructure> {
+        None
+    }
+
     /// Candidate contacts grouped by the (sorted) species pair of their ends, e.g. to give
     /// sphere–sphere and sphere–cylinder contacts different laws.
     fn contacts_by_species(&self) -> ContactGroups {

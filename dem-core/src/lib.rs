@@ -8,6 +8,8 @@
 //!   (advances a [`State`] through a [`ForceEval`]) and [`Lattice`] (sites and candidate contacts).
 //! * [`ContactList`]: force evaluation over a fixed contact list, generic over the law (static dispatch),
 //!   with per-contact parameters and contact distances computed once at assembly.
+//! * [`GridContacts`]: the same for a regular lattice ([`GridStructure`]), column by column with
+//!   vector instructions and no index lists, on several threads with identical results.
 //! * [`ForceModel`]: the sum of force terms (contact lists, walls, external and velocity-dependent
 //!   forces), with energy and momentum accounting.
 //! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth) and [`Observer`]s
@@ -22,6 +24,7 @@ mod builder;
 mod contact;
 mod error;
 mod force;
+mod grid;
 mod integrator;
 mod lattice;
 mod observe;
@@ -35,6 +38,7 @@ pub use error::DemError;
 pub use force::{
     CountingForces, ForceEval, ForceModel, ForceTerm, Ramp, UniformAcceleration, ViscousDamping,
 };
+pub use grid::{BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES};
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer};

@@ -11,7 +11,7 @@
 //! All sites of the ideal lattices touch their neighbours exactly (zero initial overlap).
 #![warn(missing_docs)]
 
-use dem_core::{Lattice, Site, Vec2};
+use dem_core::{BondFamily, GridBlock, GridStructure, Lattice, Site, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// Species id of a sphere in [`CenteredSquare`] and [`Chain`].
@@ -116,6 +116,33 @@ impl Lattice for CenteredSquare {
             }
         }
         sites
+    }
+
+    /// Regular: the spheres are block 0 (`nx` columns of `ny`), the cylinders block 1; the
+    /// families are the sphere pairs along a column (`Y`, `Y+1`), along a row (`X`, `X+1`), and each
+    /// cylinder with its four corner spheres.
+    fn grid(&self) -> Option<GridStructure> {
+        let mut blocks = vec![GridBlock {
+            base: 0,
+            cols: self.nx,
+            rows: self.ny,
+        }];
+        let fam = |from, to, di, dj| BondFamily { from, to, di, dj };
+        let mut families = vec![fam(0, 0, 0, 1), fam(0, 0, 1, 0)];
+        if self.intruders {
+            blocks.push(GridBlock {
+                base: self.n_spheres(),
+                cols: self.nx.saturating_sub(1),
+                rows: self.ny.saturating_sub(1),
+            });
+            families.extend([
+                fam(1, 0, 0, 0),
+                fam(1, 0, 1, 0),
+                fam(1, 0, 0, 1),
+                fam(1, 0, 1, 1),
+            ]);
+        }
+        Some(GridStructure { blocks, families })
     }
 
     /// Sphere–sphere contacts along rows and columns, then each cylinder with its four corner

@@ -26,7 +26,7 @@
 use crate::error::{AppError, AppResult};
 use crate::extended::{FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary};
 use dem_contacts::{Hertz, TensionCutoff};
-use dem_core::{Body, Contact, Simulation, State, SystemBuilder, Vec2};
+use dem_core::{Body, Contact, GridStructure, Simulation, State, SystemBuilder, Vec2};
 use dem_integrators::VelocityVerlet;
 use std::time::Instant;
 
@@ -47,6 +47,9 @@ pub struct ActiveSet {
     pub bodies: Vec<Body>,
     /// Contact pairs of the (single) Hertz contact list, in its order.
     pub pairs: Vec<[usize; 2]>,
+    /// The lattice's grid, when its contacts are a [`GridContacts`](dem_core::GridContacts)
+    /// term: each window is then the same term over the window's sub-lattice.
+    pub grid: Option<GridStructure>,
     /// Sphere radius `R`, m (the lattice unit).
     pub radius: f64,
 }
@@ -212,19 +215,47 @@ fn build_window(
         b.add_particle(set.bodies[i], full.pos[i], full.vel[i], full.species[i])
             .map_err(AppError::Model)?;
     }
-    let pairs: Vec<[usize; 2]> = set
-        .pairs
-        .iter()
-        .filter(|&&[a, c]| local[a] != usize::MAX && local[c] != usize::MAX)
-        .map(|&[a, c]| [local[a], local[c]])
-        .collect();
-    b.add_contacts(law.clone(), &pairs)
-        .map_err(AppError::Model)?;
+    match set.grid.as_ref().and_then(|g| sub_grid(g, &members)) {
+        Some(sub) => b.add_grid_contacts(law.clone(), sub),
+        None => {
+            let pairs: Vec<[usize; 2]> = set
+                .pairs
+                .iter()
+                .filter(|&&[a, c]| local[a] != usize::MAX && local[c] != usize::MAX)
+                .map(|&[a, c]| [local[a], local[c]])
+                .collect();
+            b.add_contacts(law.clone(), &pairs)
+        }
+    }
+    .map_err(AppError::Model)?;
     let (state, model) = b.build();
     let sim = Simulation::new(state, model, VelocityVerlet::new(), dt)
         .and_then(|s| s.with_checks(extended_checks()))
         .map_err(AppError::Model)?;
     Ok((members, sim))
+}
+
+/// The sub-lattice of `members` (ascending), when they are one rectangle of columns and rows in
+/// each block of `grid` (the rings of a centered square are): the window's own grid, numbered
+/// like its members.
+fn sub_grid(grid: &GridStructure, members: &[usize]) -> Option<GridStructure> {
+    let ranges: Vec<_> = grid
+        .blocks
+        .iter()
+        .map(|blk| {
+            let (mut lo, mut hi) = ((usize::MAX, usize::MAX), (0, 0));
+            for &m in members {
+                if (blk.base..blk.base + blk.len()).contains(&m) {
+                    let (i, j) = ((m - blk.base) / blk.rows, (m - blk.base) % blk.rows);
+                    lo = (lo.0.min(i), lo.1.min(j));
+                    hi = (hi.0.max(i + 1), hi.1.max(j + 1));
+                }
+            }
+            (lo.0.min(hi.0)..hi.0, lo.1.min(hi.1)..hi.1)
+        })
+        .collect();
+    let (sub, sub_members) = grid.window(&ranges);
+    (sub_members == members).then_some(sub)
 }
 
 /// The window's outer margin: `(window index, particle)` of its particles in the outer

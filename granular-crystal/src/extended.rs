@@ -310,7 +310,8 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
         })
     };
     let scales = [scale(&sphere, &sphere)?, scale(&sphere, &cyl)?];
-    b.add_contacts(law, &pairs).map_err(AppError::Model)?;
+    b.add_lattice_contacts(law, &lattice, 0)
+        .map_err(AppError::Model)?;
     let bodies = b.bodies().to_vec();
     let (state, model) = b.build();
     Ok(ExtendedSystem {
@@ -321,6 +322,7 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
         active: ActiveSet {
             bodies,
             pairs,
+            grid: lattice.grid(),
             radius: r,
         },
     })

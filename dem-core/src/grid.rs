@@ -1,0 +1,647 @@
+//! Contacts of a structured lattice, evaluated column by column: [`GridStructure`] describes the
+//! lattice as rectangular blocks of particles and families of bonds between them, and
+//! [`GridContacts`] is the force term that walks them.
+//!
+//! **Why.** In a regular lattice every contact of a family joins particle `(i, j)` of one block
+//! to particle `(i + di, j + dj)` of another (or the same) block. Numbering each block column by
+//! column makes both ends of a family's bonds in one column two contiguous runs of memory, so the
+//! force loop needs no index lists: it reads two runs of positions, computes the column's forces
+//! into a small buffer with vector instructions (the square roots and divisions of many contacts
+//! at once), and adds the buffer to the two runs of forces. A [`ContactList`](crate::ContactList)
+//! instead gathers positions and scatters forces through per-contact indices, one contact at a
+//! time.
+//!
+//! **Order of the sums, and threads.** Each particle receives its contact forces in a fixed
+//! order — family by family, and within a family from the columns in ascending order, the
+//! "from" side of a column before its "to" side — whatever the number of threads: the columns of
+//! every block are split into bands, one per thread, each band adds only to its own particles,
+//! and a bond whose ends lie in two bands is computed by both (the same arithmetic, hence the same
+//! bits) in that same order. So the forces are bit-identical for any thread count (tested). They
+//! differ from a [`ContactList`](crate::ContactList) over the same pairs only by the order of each
+//! particle's sum, at the rounding level (tested to 1e-12 over 100 steps).
+use crate::force::ForceTerm;
+use crate::{Body, Contact, DemError, Result, Vec2};
+use std::ops::Range;
+
+/// A rectangular block of particles numbered column by column: particle `(i, j)`, column
+/// `i < cols` and row `j < rows`, is `base + i·rows + j`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GridBlock {
+    /// Index of particle `(0, 0)`.
+    pub base: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// Number of rows (particles per column).
+    pub rows: usize,
+}
+
+impl GridBlock {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.cols * self.rows
+    }
+    /// True when the block has no particle.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Index of particle `(i, j)`.
+    pub fn index(&self, i: usize, j: usize) -> usize {
+        self.base + i * self.rows + j
+    }
+}
+
+/// Every contact between particle `(i, j)` of block `from` and particle `(i + di, j + dj)` of
+/// block `to`, for all `(i, j)` where both exist.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BondFamily {
+    /// Block of the first end.
+    pub from: usize,
+    /// Block of the second end.
+    pub to: usize,
+    /// Column offset of the second end.
+    pub di: isize,
+    /// Row offset of the second end.
+    pub dj: isize,
+}
+
+/// The index range `r` such that `r` and `r + d` both lie in `0..n_from` and `0..n_to`.
+fn overlap_range(n_from: usize, n_to: usize, d: isize) -> Range<usize> {
+    let lo = (-d).max(0) as usize;
+    let hi = (n_to as isize - d).clamp(0, n_from as isize) as usize;
+    lo..hi.max(lo)
+}
+
+impl BondFamily {
+    /// The columns and rows `(i, j)` of the `from` block whose bond exists.
+    fn ranges(&self, blocks: &[GridBlock]) -> (Range<usize>, Range<usize>) {
+        let (a, b) = (blocks[self.from], blocks[self.to]);
+        (
+            overlap_range(a.cols, b.cols, self.di),
+            overlap_range(a.rows, b.rows, self.dj),
+        )
+    }
+}
+
+/// A structured lattice: blocks of particles and the bond families between them (see the
+/// [module documentation](self)). Given by a [`crate::Lattice`] that is regular
+/// ([`crate::Lattice::grid`]).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct GridStructure {
+    /// The blocks, disjoint.
+    pub blocks: Vec<GridBlock>,
+    /// The bond families, in the order their forces are added.
+    pub families: Vec<BondFamily>,
+}
+
+impl GridStructure {
+    /// Checks that the blocks are disjoint and inside `0..particles`, that the families name
+    /// existing blocks and that no bond joins a particle to itself.
+    pub fn validate(&self, particles: usize) -> Result<()> {
+        let mut spans: Vec<Range<usize>> = Vec::new();
+        for b in &self.blocks {
+            let span = b.base..b.base + b.len();
+            if span.end > particles {
+                return Err(DemError::IndexOutOfRange {
+                    field: "grid block",
+                    index: span.end - 1,
+                    count: particles,
+                });
+            }
+            if spans
+                .iter()
+                .any(|o| !span.is_empty() && o.start < span.end && span.start < o.end)
+            {
+                return Err(DemError::invalid(
+                    "grid block base",
+                    b.base as f64,
+                    "blocks must not overlap",
+                ));
+            }
+            spans.push(span);
+        }
+        for f in &self.families {
+            for blk in [f.from, f.to] {
+                if blk >= self.blocks.len() {
+                    return Err(DemError::IndexOutOfRange {
+                        field: "grid bond family block",
+                        index: blk,
+                        count: self.blocks.len(),
+                    });
+                }
+            }
+            if f.from == f.to && f.di == 0 && f.dj == 0 {
+                return Err(DemError::invalid(
+                    "grid bond family offset",
+                    0.0,
+                    "a family within one block needs a non-zero offset",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every contact, as `[from, to]` particle pairs, family by family, column by column.
+    pub fn contacts(&self) -> Vec<[usize; 2]> {
+        let mut out = Vec::new();
+        for f in &self.families {
+            let (a, b) = (self.blocks[f.from], self.blocks[f.to]);
+            let (ci, cj) = f.ranges(&self.blocks);
+            for i in ci {
+                for j in cj.clone() {
+                    let (ti, tj) = ((i as isize + f.di) as usize, (j as isize + f.dj) as usize);
+                    out.push([a.index(i, j), b.index(ti, tj)]);
+                }
+            }
+        }
+        out
+    }
+
+    /// The sub-lattice of the particles in `window[b]` (a rectangle of columns and rows of
+    /// block `b`, clamped to the block), renumbered from 0 block by block in the original
+    /// order, and the original index of each of its particles. With blocks ordered by `base`
+    /// (as every lattice of this workspace gives them), the members come out ascending.
+    pub fn window(&self, window: &[(Range<usize>, Range<usize>)]) -> (GridStructure, Vec<usize>) {
+        let mut members = Vec::new();
+        let mut blocks = Vec::with_capacity(self.blocks.len());
+        let mut origin = Vec::with_capacity(self.blocks.len());
+        for (b, (ci, cj)) in self.blocks.iter().zip(window) {
+            let ci = ci.start.min(b.cols)..ci.end.min(b.cols).max(ci.start.min(b.cols));
+            let cj = cj.start.min(b.rows)..cj.end.min(b.rows).max(cj.start.min(b.rows));
+            blocks.push(GridBlock {
+                base: members.len(),
+                cols: ci.len(),
+                rows: cj.len(),
+            });
+            origin.push((ci.start as isize, cj.start as isize));
+            for i in ci {
+                members.extend(cj.clone().map(|j| b.index(i, j)));
+            }
+        }
+        let families = self
+            .families
+            .iter()
+            .map(|f| BondFamily {
+                di: f.di + origin[f.from].0 - origin[f.to].0,
+                dj: f.dj + origin[f.from].1 - origin[f.to].1,
+                ..*f
+            })
+            .collect();
+        (GridStructure { blocks, families }, members)
+    }
+}
+
+/// One bond family's evaluation data: the `from` columns `cols` and rows `rows` where its bonds
+/// exist, and per bond (column by column) the contact distance and the law's parameters.
+#[derive(Debug, Clone)]
+struct Family<P> {
+    from: GridBlock,
+    to: GridBlock,
+    di: isize,
+    dj: isize,
+    cols: Range<usize>,
+    rows: Range<usize>,
+    /// Every bond joins the same two bodies: `contact_distance` and `params` hold one value.
+    uniform: bool,
+    contact_distance: Vec<f64>,
+    params: Vec<P>,
+}
+
+impl<P> Family<P> {
+    /// Index of the first bond of `from` column `i` in the per-bond arrays.
+    fn column_start(&self, i: usize) -> usize {
+        if self.uniform {
+            0
+        } else {
+            (i - self.cols.start) * self.rows.len()
+        }
+    }
+    /// Number of bonds.
+    fn len(&self) -> usize {
+        self.cols.len() * self.rows.len()
+    }
+    /// The column's bond constants: per bond, or the single value of a uniform family.
+    fn column(&self, i: usize, len: usize) -> (&[f64], &[P]) {
+        let c0 = self.column_start(i);
+        let n = if self.uniform { 1 } else { len };
+        (&self.contact_distance[c0..c0 + n], &self.params[c0..c0 + n])
+    }
+    /// Index of the first particle of column `i`'s bonds, at the `from` and at the `to` end.
+    fn ends(&self, i: usize) -> (usize, usize) {
+        let j0 = self.rows.start;
+        let ti = (i as isize + self.di) as usize;
+        let tj = (j0 as isize + self.dj) as usize;
+        (self.from.index(i, j0), self.to.index(ti, tj))
+    }
+}
+
+/// Lattices with fewer particles than this are evaluated on one thread: below it a fork costs
+/// more than it saves.
+pub const PARALLEL_MIN_PARTICLES: usize = 8192;
+
+/// The contacts of a [`GridStructure`], all with one law: the force term of a regular lattice
+/// (see the [module documentation](self)).
+#[derive(Debug, Clone)]
+pub struct GridContacts<C: Contact> {
+    law: C,
+    structure: GridStructure,
+    families: Vec<Family<C::Params>>,
+    particles: usize,
+}
+
+impl<C: Contact> GridContacts<C> {
+    /// The term for `structure` over `bodies` (`bodies[i]` describes particle `i`); per-bond
+    /// parameters and contact distances are computed here, once.
+    pub fn new(law: C, bodies: &[Body], structure: GridStructure) -> Result<Self> {
+        structure.validate(bodies.len())?;
+        let mut families = Vec::with_capacity(structure.families.len());
+        for f in &structure.families {
+            let (cols, rows) = f.ranges(&structure.blocks);
+            let mut fam = Family {
+                from: structure.blocks[f.from],
+                to: structure.blocks[f.to],
+                di: f.di,
+                dj: f.dj,
+                cols: cols.clone(),
+                rows: rows.clone(),
+                uniform: false,
+                contact_distance: Vec::with_capacity(cols.len() * rows.len()),
+                params: Vec::with_capacity(cols.len() * rows.len()),
+            };
+            let mut ends = Vec::with_capacity(cols.len() * rows.len());
+            for i in cols {
+                let (a0, b0) = fam.ends(i);
+                ends.extend((0..rows.len()).map(|k| (a0 + k, b0 + k)));
+            }
+            // Pair constants are a function of the two bodies: one pair of bodies, one value.
+            fam.uniform = ends.first().is_some_and(|&(a, b)| {
+                ends.iter()
+                    .all(|&(x, y)| bodies[x] == bodies[a] && bodies[y] == bodies[b])
+            });
+            let evaluated = if fam.uniform { &ends[..1] } else { &ends[..] };
+            for &(a, b) in evaluated {
+                let (ba, bb) = (&bodies[a], &bodies[b]);
+                let d = law.contact_distance(ba, bb);
+                if !(d.is_finite() && d > 0.0) {
+                    return Err(DemError::invalid(
+                        format!("contact distance of pair ({a}, {b})"),
+                        d,
+                        "must be finite and > 0",
+                    ));
+                }
+                fam.contact_distance.push(d);
+                fam.params.push(law.pair_params(ba, bb)?);
+            }
+            families.push(fam);
+        }
+        Ok(GridContacts {
+            law,
+            structure,
+            families,
+            particles: bodies.len(),
+        })
+    }
+
+    /// The structure.
+    pub fn structure(&self) -> &GridStructure {
+        &self.structure
+    }
+
+    /// The law.
+    pub fn law(&self) -> &C {
+        &self.law
+    }
+
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.families.iter().map(|f| f.len()).sum()
+    }
+
+    /// True when there is no contact.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The bands of columns of every block for `bands` threads: band `t` of block `b` is
+    /// `⌊t·cols/bands⌋ .. ⌊(t+1)·cols/bands⌋`.
+    fn band(block: &GridBlock, t: usize, bands: usize) -> Range<usize> {
+        block.cols * t / bands..block.cols * (t + 1) / bands
+    }
+
+    /// How many bands to split the columns into.
+    fn band_count(&self) -> usize {
+        let min_cols = self
+            .structure
+            .blocks
+            .iter()
+            .map(|b| b.cols)
+            .filter(|&c| c > 0)
+            .min()
+            .unwrap_or(0);
+        if self.particles < PARALLEL_MIN_PARTICLES {
+            1
+        } else {
+            rayon::current_num_threads().clamp(1, (min_cols / 4).max(1))
+        }
+    }
+
+    /// Adds the forces of band `t` of `bands` to `out`, whose pieces are the band's columns of
+    /// every block (`pieces[b]` starts at column `band(b).start` of block `b`).
+    fn accumulate_band(
+        &self,
+        pos: &[Vec2],
+        t: usize,
+        bands: usize,
+        pieces: &mut [&mut [Vec2]],
+        scratch: &mut Vec<Vec2>,
+    ) {
+        let blocks = &self.structure.blocks;
+        for (f, fam) in self.structure.families.iter().zip(&self.families) {
+            let len = fam.rows.len();
+            if len == 0 {
+                continue;
+            }
+            let (band_a, band_b) = (
+                Self::band(&blocks[f.from], t, bands),
+                Self::band(&blocks[f.to], t, bands),
+            );
+            // The `from` columns with an end in this band: those of band_a, and those whose
+            // `to` column lies in band_b.
+            let shifted = (band_b.start as isize - fam.di).max(0) as usize
+                ..(band_b.end as isize - fam.di).max(0) as usize;
+            let lo = band_a.start.min(shifted.start).max(fam.cols.start);
+            let hi = band_a.end.max(shifted.end).min(fam.cols.end);
+            let tj = (fam.rows.start as isize + fam.dj) as usize;
+            for i in lo..hi {
+                let ti = (i as isize + fam.di) as usize;
+                let (in_a, in_b) = (band_a.contains(&i), band_b.contains(&ti));
+                if !(in_a || in_b) {
+                    continue;
+                }
+                let (a0, b0) = fam.ends(i);
+                let (dc, prm) = fam.column(i, len);
+                let (pa, pb) = (&pos[a0..a0 + len], &pos[b0..b0 + len]);
+                let off_a = i.wrapping_sub(band_a.start) * fam.from.rows + fam.rows.start;
+                let off_b = ti.wrapping_sub(band_b.start) * fam.to.rows + tj;
+                match (in_a, in_b) {
+                    (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
+                        Some((oa, ob)) => column(&self.law, pa, pb, dc, prm, |k, v| {
+                            oa[k] -= v;
+                            ob[k] += v;
+                        }),
+                        None => {
+                            // Both ends in one column of one block: the runs overlap.
+                            scratch.resize(len, Vec2::zeros());
+                            column(&self.law, pa, pb, dc, prm, |k, v| scratch[k] = v);
+                            let oa = &mut pieces[f.from][off_a..off_a + len];
+                            oa.iter_mut().zip(scratch.iter()).for_each(|(o, v)| *o -= v);
+                            let ob = &mut pieces[f.to][off_b..off_b + len];
+                            ob.iter_mut().zip(scratch.iter()).for_each(|(o, v)| *o += v);
+                        }
+                    },
+                    (true, false) => {
+                        let oa = &mut pieces[f.from][off_a..off_a + len];
+                        column(&self.law, pa, pb, dc, prm, |k, v| oa[k] -= v);
+                    }
+                    _ => {
+                        let ob = &mut pieces[f.to][off_b..off_b + len];
+                        column(&self.law, pa, pb, dc, prm, |k, v| ob[k] += v);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Splits `out` into each band's columns of each block: `result[t][b]`.
+    fn split_bands<'o>(&self, out: &'o mut [Vec2], bands: usize) -> Vec<Vec<&'o mut [Vec2]>> {
+        let blocks = &self.structure.blocks;
+        // Cut points in ascending particle order, each tagged with (band, block).
+        let mut cuts: Vec<(usize, usize, usize, usize)> = Vec::new();
+        for (b, blk) in blocks.iter().enumerate() {
+            for t in 0..bands {
+                let r = Self::band(blk, t, bands);
+                cuts.push((
+                    blk.base + r.start * blk.rows,
+                    blk.base + r.end * blk.rows,
+                    t,
+                    b,
+                ));
+            }
+        }
+        cuts.sort_unstable();
+        let mut result: Vec<Vec<Option<&'o mut [Vec2]>>> = (0..bands)
+            .map(|_| (0..blocks.len()).map(|_| None).collect())
+            .collect();
+        let mut rest = out;
+        let mut at = 0;
+        for (start, end, t, b) in cuts {
+            let tail = std::mem::take(&mut rest);
+            let (_, tail) = tail.split_at_mut(start - at);
+            let (piece, tail) = tail.split_at_mut(end - start);
+            result[t][b] = Some(piece);
+            rest = tail;
+            at = end;
+        }
+        result
+            .into_iter()
+            .map(|v| v.into_iter().map(|p| p.unwrap_or_default()).collect())
+            .collect()
+    }
+
+    /// Calls `visit(a, b, force_on_b)` for every bond, family by family, column by column.
+    fn for_each_force(&self, pos: &[Vec2], mut visit: impl FnMut(usize, usize, Vec2)) {
+        for fam in &self.families {
+            let len = fam.rows.len();
+            for i in fam.cols.clone() {
+                let (a0, b0) = fam.ends(i);
+                let (dc, prm) = fam.column(i, len);
+                let (pa, pb) = (&pos[a0..a0 + len], &pos[b0..b0 + len]);
+                column(&self.law, pa, pb, dc, prm, |k, v| visit(a0 + k, b0 + k, v));
+            }
+        }
+    }
+}
+
+/// Two disjoint runs of `len` forces: at `off_a` in piece `a` and at `off_b` in piece `b`;
+/// `None` when they overlap (the same piece, overlapping offsets).
+fn two_runs<'p>(
+    pieces: &'p mut [&mut [Vec2]],
+    a: usize,
+    off_a: usize,
+    b: usize,
+    off_b: usize,
+    len: usize,
+) -> Option<(&'p mut [Vec2], &'p mut [Vec2])> {
+    if a != b {
+        let (pa, pb) = if a < b {
+            let (l, r) = pieces.split_at_mut(b);
+            (&mut *l[a], &mut *r[0])
+        } else {
+            let (l, r) = pieces.split_at_mut(a);
+            (&mut *r[0], &mut *l[b])
+        };
+        return Some((&mut pa[off_a..off_a + len], &mut pb[off_b..off_b + len]));
+    }
+    let piece = &mut *pieces[a];
+    if off_a + len <= off_b {
+        let (l, r) = piece.split_at_mut(off_b);
+        Some((&mut l[off_a..off_a + len], &mut r[..len]))
+    } else if off_b + len <= off_a {
+        let (l, r) = piece.split_at_mut(off_a);
+        Some((&mut r[..len], &mut l[off_b..off_b + len]))
+    } else {
+        None
+    }
+}
+
+/// Calls `emit(k, force on b[k])` for each bond `k` of one column, where the force is
+/// `d·F(δ)/|d|` with `d = b − a` and `δ = d_c − |d|`; `dc` and `params` hold one value per bond,
+/// or a single value for all.
+///
+/// Every lane is evaluated (no early exit), so that the loop vectorises; on x86-64 it is
+/// compiled for AVX-512 and AVX2 too and the widest the processor has is chosen at run time.
+/// The results are the same bits on every path: Rust never contracts `a·b + c` into a fused
+/// multiply-add, and square roots and divisions are correctly rounded at every width.
+#[inline]
+fn column<C: Contact>(
+    law: &C,
+    a: &[Vec2],
+    b: &[Vec2],
+    dc: &[f64],
+    params: &[C::Params],
+    emit: impl FnMut(usize, Vec2),
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor supports AVX-512F (checked just above).
+            return unsafe { column_avx512(law, a, b, dc, params, emit) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { column_avx2(law, a, b, dc, params, emit) };
+        }
+    }
+    column_kernel(law, a, b, dc, params, emit)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn column_avx512<C: Contact>(
+    law: &C,
+    a: &[Vec2],
+    b: &[Vec2],
+    dc: &[f64],
+    params: &[C::Params],
+    emit: impl FnMut(usize, Vec2),
+) {
+    column_kernel(law, a, b, dc, params, emit)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn column_avx2<C: Contact>(
+    law: &C,
+    a: &[Vec2],
+    b: &[Vec2],
+    dc: &[f64],
+    params: &[C::Params],
+    emit: impl FnMut(usize, Vec2),
+) {
+    column_kernel(law, a, b, dc, params, emit)
+}
+
+#[inline(always)]
+fn column_kernel<C: Contact>(
+    law: &C,
+    a: &[Vec2],
+    b: &[Vec2],
+    dc: &[f64],
+    params: &[C::Params],
+    mut emit: impl FnMut(usize, Vec2),
+) {
+    let n = a.len();
+    let b = &b[..n];
+    // The parameters are copied before the law sees them: read behind its `δ > 0` branch, they
+    // were loaded with masked gathers.
+    if dc.len() == 1 {
+        let (d, p) = (dc[0], params[0]);
+        for k in 0..n {
+            emit(k, bond_force(law, a[k], b[k], d, &p));
+        }
+    } else {
+        let (dc, params) = (&dc[..n], &params[..n]);
+        for k in 0..n {
+            let p = params[k];
+            emit(k, bond_force(law, a[k], b[k], dc[k], &p));
+        }
+    }
+}
+
+/// The force on `b` of the bond `a`–`b` with contact distance `dc`: the contact list's
+/// arithmetic, operation for operation (one correctly rounded square root for the distance, the
+/// law's own for `δ^{3/2}`, one division), so that the two differ only in the order of each
+/// particle's sum.
+#[inline(always)]
+fn bond_force<C: Contact>(law: &C, a: Vec2, b: Vec2, dc: f64, params: &C::Params) -> Vec2 {
+    let dx = b.x - a.x;
+    let dy = b.y - a.y;
+    let dist = (dx * dx + dy * dy).sqrt();
+    let s = law.force(params, dc - dist) / dist;
+    Vec2::new(dx * s, dy * s)
+}
+
+impl<C: Contact> ForceTerm for GridContacts<C> {
+    fn name(&self) -> &str {
+        self.law.name()
+    }
+
+    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
+        let bands = self.band_count();
+        let mut pieces = self.split_bands(out, bands);
+        if bands == 1 {
+            self.accumulate_band(pos, 0, 1, &mut pieces[0], &mut Vec::new());
+        } else {
+            use rayon::prelude::*;
+            pieces.par_iter_mut().enumerate().for_each(|(t, p)| {
+                self.accumulate_band(pos, t, bands, p, &mut Vec::new());
+            });
+        }
+    }
+
+    fn potential_energy(&self, pos: &[Vec2]) -> f64 {
+        let mut e = 0.0;
+        for fam in &self.families {
+            let len = fam.rows.len();
+            for i in fam.cols.clone() {
+                let (a0, b0) = fam.ends(i);
+                let (dc, prm) = fam.column(i, len);
+                for k in 0..len {
+                    let c = if fam.uniform { 0 } else { k };
+                    let d = (pos[b0 + k] - pos[a0 + k]).norm();
+                    e += self.law.energy(&prm[c], dc[c] - d);
+                }
+            }
+        }
+        e
+    }
+
+    fn accumulate_force_squares(&self, pos: &[Vec2], out: &mut [f64]) {
+        self.for_each_force(pos, |a, b, f| {
+            let s = f.norm_squared();
+            out[a] += s;
+            out[b] += s;
+        });
+    }
+
+    fn contact_pairs(&self) -> Vec<[usize; 2]> {
+        self.structure.contacts()
+    }
+
+    fn clone_box(&self) -> Box<dyn ForceTerm> {
+        Box::new(self.clone())
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

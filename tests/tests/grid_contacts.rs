@@ -1,0 +1,187 @@
+//! The structured-lattice force term ([`GridContacts`]) against the plain contact list over the
+//! same pairs: the same contacts, the same forces to rounding, the same trajectories over 100
+//! steps to 1e-12, and bit-identical forces for any thread count.
+use dem_contacts::{Hertz, TensionCutoff};
+use dem_core::{
+    Body, ForceEval, ForceModel, GridContacts, Lattice, Material, Simulation, State, SystemBuilder,
+    Vec2,
+};
+use dem_integrators::VelocityVerlet;
+use dem_lattices::CenteredSquare;
+use std::collections::BTreeSet;
+
+fn unordered(pairs: &[[usize; 2]]) -> BTreeSet<(usize, usize)> {
+    pairs.iter().map(|&[a, b]| (a.min(b), a.max(b))).collect()
+}
+
+/// A small deterministic generator (xorshift), uniform in [0, 1).
+fn uniform(seed: &mut u64) -> f64 {
+    *seed ^= *seed << 13;
+    *seed ^= *seed >> 7;
+    *seed ^= *seed << 17;
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The crystal with every position displaced by up to `jitter × R` (so that some contacts are
+/// compressed, some open) and random velocities; `grid` chooses the force term.
+fn crystal(n: usize, intruders: bool, jitter: f64, grid: bool, seed: u64) -> (State, ForceModel) {
+    let r = 0.00476;
+    let lattice = CenteredSquare {
+        intruders,
+        ..CenteredSquare::new(n, n + 3, r)
+    };
+    let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
+    let delrin = Material::new(1400.0, 2.5e9, 0.35).unwrap();
+    let mut b = SystemBuilder::new();
+    let mut s = seed;
+    let offset = b
+        .add_lattice(&lattice, Vec2::zeros(), |_, site| {
+            if site.species == 0 {
+                Body::sphere(site.radius, steel)
+            } else {
+                Body::cylinder(site.radius, 2.0 * r, delrin)
+            }
+        })
+        .unwrap();
+    let law = TensionCutoff(Hertz);
+    if grid {
+        b.add_lattice_contacts(law, &lattice, offset).unwrap();
+    } else {
+        b.add_contacts(law, &lattice.contacts()).unwrap();
+    }
+    let (mut state, model) = b.build();
+    let (_, pos, vel, _) = state.kinematics_mut();
+    for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
+        *p += Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * (jitter * r);
+        *v = Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * 0.1;
+    }
+    (state, model)
+}
+
+fn forces(model: &ForceModel, state: &State) -> Vec<Vec2> {
+    let mut f = vec![Vec2::zeros(); state.len()];
+    model.eval_forces(0.0, state.pos(), state.vel(), &mut f);
+    f
+}
+
+#[test]
+fn grid_contacts_are_the_lattice_contacts() {
+    for (nx, ny) in [(1, 1), (1, 4), (2, 2), (3, 5), (6, 4), (20, 20)] {
+        for intruders in [true, false] {
+            let lattice = CenteredSquare {
+                intruders,
+                ..CenteredSquare::new(nx, ny, 0.005)
+            };
+            let grid = lattice.grid().expect("centered square is regular");
+            let from_grid = grid.contacts();
+            assert_eq!(from_grid.len(), lattice.contacts().len(), "{nx}x{ny}");
+            assert_eq!(unordered(&from_grid), unordered(&lattice.contacts()));
+        }
+    }
+}
+
+/// Forces of the grid term and of the contact list agree to 1e-13 of the largest force: the
+/// per-contact arithmetic is the same, only the order of each particle's sum differs.
+#[test]
+fn grid_forces_match_the_contact_list() {
+    for (n, intruders) in [(12, true), (9, false), (40, true)] {
+        let (state, list) = crystal(n, intruders, 2e-3, false, 7 + n as u64);
+        let (state_g, grid) = crystal(n, intruders, 2e-3, true, 7 + n as u64);
+        assert!(grid.find::<GridContacts<TensionCutoff<Hertz>>>().is_some());
+        assert_eq!(state.pos(), state_g.pos());
+        let (fl, fg) = (forces(&list, &state), forces(&grid, &state));
+        let scale = fl.iter().map(|f| f.norm()).fold(0.0, f64::max);
+        assert!(scale > 0.0);
+        let worst = fl
+            .iter()
+            .zip(&fg)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-13 * scale, "{worst:e} of {scale:e}");
+        let (el, eg) = (list.potential_energy(&state), grid.potential_energy(&state));
+        assert!((el - eg).abs() <= 1e-13 * el, "{el} {eg}");
+        let (cl, cg) = (
+            list.compressive_force(&state),
+            grid.compressive_force(&state),
+        );
+        for (a, b) in cl.iter().zip(&cg) {
+            assert!((a - b).abs() <= 1e-13 * scale);
+        }
+    }
+}
+
+/// Bit-identical forces on 1, 2, 3 and 4 threads (the lattice is above the parallel threshold).
+#[test]
+fn grid_forces_are_the_same_bits_for_any_thread_count() {
+    let (state, grid) = crystal(70, true, 2e-3, true, 11);
+    assert!(state.len() >= dem_core::PARALLEL_MIN_PARTICLES);
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| forces(&grid, &state))
+    };
+    let one = on(1);
+    for threads in [2, 3, 4] {
+        let f = on(threads);
+        for (a, b) in one.iter().zip(&f) {
+            assert_eq!(
+                (a.x.to_bits(), a.y.to_bits()),
+                (b.x.to_bits(), b.y.to_bits()),
+                "{threads} threads"
+            );
+        }
+    }
+}
+
+/// 100 velocity Verlet steps of a compressed, moving crystal: positions agree with the contact
+/// list's run to 1e-12 of the distance travelled, energies to 1e-12.
+#[test]
+fn grid_trajectory_matches_the_contact_list_over_100_steps() {
+    let (state, list) = crystal(30, true, 2e-3, false, 5);
+    let (_, grid) = crystal(30, true, 2e-3, true, 5);
+    let start = state.pos().to_vec();
+    let run = |model: ForceModel| {
+        let mut sim = Simulation::new(state.clone(), model, VelocityVerlet::new(), 2e-8).unwrap();
+        sim.run(100, &mut ()).unwrap();
+        let e = sim.model().total_energy(sim.state());
+        (sim.state().pos().to_vec(), e)
+    };
+    let ((pl, el), (pg, eg)) = (run(list), run(grid));
+    let travel = pl
+        .iter()
+        .zip(&start)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(travel > 0.0);
+    let worst = pl
+        .iter()
+        .zip(&pg)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12 * travel, "{worst:e} of {travel:e}");
+    assert!((el - eg).abs() <= 1e-12 * el.abs(), "{el} {eg}");
+}
+
+/// A window of the grid is the sub-lattice of its members: its contacts are exactly the
+/// lattice's contacts among them.
+#[test]
+fn grid_window_is_the_sub_lattice() {
+    let lattice = CenteredSquare::new(10, 8, 0.005);
+    let grid = lattice.grid().unwrap();
+    let (sub, members) = grid.window(&[(2..7, 1..6), (2..6, 1..5)]);
+    let inside: BTreeSet<usize> = members.iter().copied().collect();
+    assert!(members.windows(2).all(|w| w[0] < w[1]));
+    let expected: BTreeSet<(usize, usize)> = unordered(&lattice.contacts())
+        .into_iter()
+        .filter(|(a, b)| inside.contains(a) && inside.contains(b))
+        .collect();
+    let got: BTreeSet<(usize, usize)> = sub
+        .contacts()
+        .iter()
+        .map(|&[a, b]| (members[a].min(members[b]), members[a].max(members[b])))
+        .collect();
+    assert_eq!(got, expected);
+    assert_eq!(sub.contacts().len(), expected.len());
+}
