@@ -55,20 +55,10 @@ impl Integrator for VelocityVerlet {
         self.ensure(f, state);
         let half = 0.5 * dt;
         let (time, pos, vel, inv_mass) = state.kinematics_mut();
-        for (((x, v), a), im) in pos
-            .iter_mut()
-            .zip(vel.iter_mut())
-            .zip(&self.forces)
-            .zip(inv_mass)
-        {
-            *v += a * (half * im);
-            *x += *v * dt;
-        }
+        kick_drift(pos, vel, &self.forces, inv_mass, half, dt);
         *time += dt;
         f.eval_forces(*time, pos, vel, &mut self.forces);
-        for ((v, a), im) in vel.iter_mut().zip(&self.forces).zip(inv_mass) {
-            *v += a * (half * im);
-        }
+        kick(vel, &self.forces, inv_mass, half);
     }
 
     fn current_forces<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) -> &[Vec2] {
@@ -78,6 +68,60 @@ impl Integrator for VelocityVerlet {
 
     fn invalidate(&mut self) {
         self.valid = false;
+    }
+}
+
+/// Particles per parallel chunk of the velocity Verlet updates. Below two chunks, or on one
+/// thread, the updates run on the calling thread; each particle's update is the same arithmetic
+/// either way, so the results are the same bits for any thread count.
+const PARALLEL_CHUNK: usize = 4096;
+
+fn parallel(n: usize) -> bool {
+    n >= 2 * PARALLEL_CHUNK && rayon::current_num_threads() > 1
+}
+
+/// `v += a·dt/(2m)`, then `x += v·dt`.
+fn kick_drift(
+    pos: &mut [Vec2],
+    vel: &mut [Vec2],
+    forces: &[Vec2],
+    inv_mass: &[f64],
+    half: f64,
+    dt: f64,
+) {
+    let serial = |x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64]| {
+        for (((x, v), a), im) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(im) {
+            *v += a * (half * im);
+            *x += *v * dt;
+        }
+    };
+    if parallel(pos.len()) {
+        use rayon::prelude::*;
+        pos.par_chunks_mut(PARALLEL_CHUNK)
+            .zip(vel.par_chunks_mut(PARALLEL_CHUNK))
+            .zip(forces.par_chunks(PARALLEL_CHUNK))
+            .zip(inv_mass.par_chunks(PARALLEL_CHUNK))
+            .for_each(|(((x, v), a), im)| serial(x, v, a, im));
+    } else {
+        serial(pos, vel, forces, inv_mass);
+    }
+}
+
+/// `v += a·dt/(2m)`.
+fn kick(vel: &mut [Vec2], forces: &[Vec2], inv_mass: &[f64], half: f64) {
+    let serial = |v: &mut [Vec2], a: &[Vec2], im: &[f64]| {
+        for ((v, a), im) in v.iter_mut().zip(a).zip(im) {
+            *v += a * (half * im);
+        }
+    };
+    if parallel(vel.len()) {
+        use rayon::prelude::*;
+        vel.par_chunks_mut(PARALLEL_CHUNK)
+            .zip(forces.par_chunks(PARALLEL_CHUNK))
+            .zip(inv_mass.par_chunks(PARALLEL_CHUNK))
+            .for_each(|((v, a), im)| serial(v, a, im));
+    } else {
+        serial(vel, forces, inv_mass);
     }
 }
 

@@ -185,3 +185,32 @@ fn grid_window_is_the_sub_lattice() {
     assert_eq!(got, expected);
     assert_eq!(sub.contacts().len(), expected.len());
 }
+
+/// A whole velocity Verlet run of a lattice above both parallel thresholds (forces and
+/// updates): the same bits on 1 and 2 threads.
+#[test]
+fn verlet_run_is_the_same_bits_on_one_and_two_threads() {
+    let (state, grid) = crystal(70, true, 2e-3, true, 3);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut sim =
+                    Simulation::new(state.clone(), grid.clone(), VelocityVerlet::new(), 2e-8)
+                        .unwrap();
+                sim.run(50, &mut ()).unwrap();
+                sim.state().clone()
+            })
+    };
+    let (one, two) = (run(1), run(2));
+    let bits = |s: &State| -> Vec<u64> {
+        s.pos()
+            .iter()
+            .chain(s.vel())
+            .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+            .collect()
+    };
+    assert_eq!(bits(&one), bits(&two));
+}
