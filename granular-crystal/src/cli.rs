@@ -79,6 +79,31 @@ pub enum Command {
     /// realization impacted N times), settled in the box; statistics per sensor.
     #[command(after_long_help = ENSEMBLE_HELP)]
     Ensemble(EnsembleArgs),
+    /// Time per step against size (~1e2 to ~1e6 particles) and thread count, and memory per
+    /// particle, on the steel-steel extended crystal with every particle moving (see the
+    /// `scaling` module); writes DIR/scaling.csv and DIR/figures/scaling.svg|png.
+    Scaling(ScalingArgs),
+}
+
+/// Options of `scaling`.
+#[derive(Debug, Args)]
+pub struct ScalingArgs {
+    /// Output folder.
+    #[arg(long, default_value = "results/scaling", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Lattice sizes N (spheres per side, even; N^2 + (N-1)^2 particles), comma-separated
+    /// (default 8,22,70,224,708: about 1e2, 1e3, 1e4, 1e5, 1e6 particles).
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    pub sizes: Vec<usize>,
+    /// rayon thread counts, comma-separated (default 1,2).
+    #[arg(long, value_delimiter = ',', value_name = "T,...")]
+    pub threads: Vec<usize>,
+    /// Timed steps per size and thread count (default: 3e7 / particles, within 10..=50000).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Skip the figure.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Options of `accuracy`.
@@ -474,7 +499,41 @@ fn dispatch(cli: Cli) -> AppResult<()> {
             let e = ensemble_of(&a)?;
             ensemble_and_report(&e, a.restart, !a.no_figures, quiet)
         }
+        Some(Command::Scaling(a)) => scaling(&a, quiet),
     }
+}
+
+fn scaling(a: &ScalingArgs, quiet: bool) -> AppResult<()> {
+    use crate::scaling::{ScalingOptions, TABLE_HEADER, run_scaling, table_line, write_scaling};
+    let d = ScalingOptions::default();
+    let opts = ScalingOptions {
+        sizes: if a.sizes.is_empty() {
+            d.sizes
+        } else {
+            a.sizes.clone()
+        },
+        threads: if a.threads.is_empty() {
+            d.threads
+        } else {
+            a.threads.clone()
+        },
+        steps: a.steps,
+    };
+    opts.validate()?;
+    let dir = OutDir::prepare(&a.out)?;
+    if !quiet {
+        println!("{TABLE_HEADER}");
+    }
+    let rows = run_scaling(&opts, &mut |r| {
+        if !quiet {
+            println!("{}", table_line(r));
+        }
+    })?;
+    write_scaling(&rows, dir, !a.no_figures)?;
+    if !quiet {
+        println!("results written to {}/", a.out.display());
+    }
+    Ok(())
 }
 
 fn accuracy(a: &AccuracyArgs, quiet: bool) -> AppResult<()> {

@@ -25,6 +25,7 @@
 //! * [`ensemble`]: MR-SI and SR-MI ensembles: members, resume, statistics;
 //! * [`ensemble_figures`]: the ensembles' figures (the paper's Figs. 4–9);
 //! * [`study`]: the paper's whole numerical study (the default run);
+//! * [`scaling`]: time per step against size and thread count, memory per particle;
 //! * [`cli`]: the command line;
 //! * [`error`]: the one error type and its exit codes.
 #![warn(missing_docs)]
@@ -47,6 +48,7 @@ pub mod regime;
 pub mod regime_figures;
 pub mod regime_map;
 pub mod runner;
+pub mod scaling;
 pub mod scene;
 pub mod settle;
 pub mod study;

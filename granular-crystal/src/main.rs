@@ -1,4 +1,10 @@
 //! `granular-crystal`: see [`granular_crystal::cli`].
+
+/// Counts heap bytes for the memory column of `granular-crystal scaling`.
+#[global_allocator]
+static ALLOCATOR: granular_crystal::scaling::CountingAllocator =
+    granular_crystal::scaling::CountingAllocator;
+
 fn main() {
     std::process::exit(granular_crystal::cli::main_with(std::env::args_os()));
 }
