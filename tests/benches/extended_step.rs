@@ -1,0 +1,116 @@
+//! Criterion benchmark of one step of the extended crystal (`granular-crystal extended`): the
+//! 100 × 100 steel–steel scene (19,801 particles, 59,004 contacts, the LAMMPS `in.perf` run), one
+//! velocity Verlet step with the extended run's checks, dt = 1e-6 s, built through the library
+//! (`assemble_extended`, `scaling::extended_simulation`) so that whatever force path the assembly
+//! chooses is the one timed. Two states: `rest`, the first steps after the excitation (time 0;
+//! almost every contact open), and `wave`, after 2,500 steps (prepared once, outside the timing;
+//! the wave covers most of the lattice). Throughput is in particles, so criterion prints
+//! particle-steps per second; the table after it gives ns per step and per particle-step.
+//!
+//! `cargo bench -p dem-tests --bench extended_step` (under a minute).
+use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
+use dem_core::Simulation;
+use dem_integrators::VelocityVerlet;
+use granular_crystal::extended::{ExtendedScene, assemble_extended};
+use granular_crystal::scaling::extended_simulation;
+use std::hint::black_box;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Spheres per side.
+const SIZE: usize = 100;
+/// Time step, s (the LAMMPS input's).
+const DT: f64 = 1e-6;
+/// Steps from the excitation to the `wave` state (half the 5,000-step LAMMPS run).
+const WAVE_STEPS: u64 = 2500;
+/// The timing restarts from its state every this many steps (outside the timing), so the measured
+/// state stays close to the named one however many iterations criterion asks for.
+const RESTART_EVERY: u64 = 100;
+/// Samples per benchmark.
+const SAMPLES: usize = 10;
+
+/// Per-sample ns per step, per benchmark, for the table.
+static RECORDS: Mutex<Vec<(String, Vec<f64>)>> = Mutex::new(Vec::new());
+
+fn record(id: &str, ns: f64) {
+    let mut recs = RECORDS.lock().expect("not poisoned");
+    match recs.iter_mut().find(|(i, _)| i == id) {
+        Some((_, v)) => v.push(ns),
+        None => recs.push((id.to_string(), vec![ns])),
+    }
+}
+
+/// Times `iters` steps from `start`, restarting from it every [`RESTART_EVERY`] steps.
+fn time_steps(start: &Simulation<VelocityVerlet>, iters: u64) -> Duration {
+    let mut total = Duration::ZERO;
+    let mut done = 0;
+    while done < iters {
+        let mut sim = start.clone();
+        let chunk = (iters - done).min(RESTART_EVERY);
+        let t = Instant::now();
+        for _ in 0..chunk {
+            black_box(&mut sim).step().expect("a stable run");
+        }
+        total += t.elapsed();
+        done += chunk;
+    }
+    total
+}
+
+fn main() {
+    let scene = ExtendedScene::for_system("steel-steel", SIZE).expect("a paper system");
+    let sys = assemble_extended(&scene).expect("assembles");
+    let particles = sys.state.len();
+    let mut rest = extended_simulation(&sys, DT).expect("valid simulation");
+    rest.current_forces();
+    let mut wave = rest.clone();
+    wave.run(WAVE_STEPS, &mut ()).expect("a stable run");
+    wave.current_forces();
+    eprintln!(
+        "extended {SIZE} x {SIZE}: {particles} particles, {} contacts; wave state at t = {:.3e} s",
+        sys.contacts,
+        wave.state().time()
+    );
+
+    let mut c = Criterion::default()
+        .without_plots()
+        .sample_size(SAMPLES)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(4))
+        .configure_from_args();
+    let mut g = c.benchmark_group("extended_step");
+    g.sampling_mode(SamplingMode::Flat);
+    g.throughput(Throughput::Elements(particles as u64));
+    for (label, start) in [("rest", &rest), ("wave", &wave)] {
+        let id = format!("steel-steel-{SIZE}/{label}");
+        g.bench_function(BenchmarkId::from_parameter(&id), |b| {
+            b.iter_custom(|iters| {
+                let e = time_steps(start, iters);
+                record(&id, e.as_nanos() as f64 / iters as f64);
+                e
+            })
+        });
+    }
+    g.finish();
+    c.final_summary();
+
+    let mut recs = RECORDS.lock().expect("not poisoned");
+    if !recs.is_empty() {
+        println!(
+            "\n{:<32} {:>14} {:>16} {:>15}",
+            "benchmark (median of samples)", "ns per step", "ns/particle-step", "ns/contact-step"
+        );
+    }
+    for (id, v) in recs.iter_mut() {
+        // Criterion's warm-up calls come first.
+        let k = v.len().saturating_sub(SAMPLES);
+        let v = &mut v[k..];
+        v.sort_by(f64::total_cmp);
+        let ns = v[v.len() / 2];
+        println!(
+            "{id:<32} {ns:>14.0} {:>16.3} {:>15.3}",
+            ns / particles as f64,
+            ns / sys.contacts as f64
+        );
+    }
+}
