@@ -59,26 +59,30 @@ fn validate_dt(dt: f64) -> Result<f64> {
     }
 }
 
-/// True when every position and velocity is finite. `x·0` is ±0 for finite `x` and NaN for
-/// ±∞ or NaN, and sums of zeros stay exactly zero (they cannot overflow), so the test needs no
-/// early exit and four independent sums let it vectorise: about half the time of the exact scan
-/// [`State::first_non_finite`], which then only runs to name the first bad particle.
-fn all_finite(state: &State) -> bool {
-    let mut acc = [0.0f64; 4];
-    for xs in [state.pos(), state.vel()] {
-        let mut pairs = xs.chunks_exact(2);
-        for c in &mut pairs {
-            acc[0] += c[0].x * 0.0;
-            acc[1] += c[0].y * 0.0;
-            acc[2] += c[1].x * 0.0;
-            acc[3] += c[1].y * 0.0;
-        }
-        for v in pairs.remainder() {
-            acc[0] += v.x * 0.0;
-            acc[1] += v.y * 0.0;
+/// True only if every component of `xs` is finite: their sum is finite (an infinity or a NaN
+/// anywhere makes the sum ±∞ or NaN, IEEE arithmetic never turns them back into a finite value).
+/// The converse can fail, when finite values overflow the sum, so `false` is confirmed by an
+/// exact scan before anything is reported. One add per component, in four independent sums that
+/// vectorise: about a third of the work of the earlier `x·0` test, and no early exit.
+fn sum_is_finite(xs: &[Vec2]) -> bool {
+    let mut acc = [Vec2::zeros(); 4];
+    let mut quads = xs.chunks_exact(4);
+    for c in &mut quads {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v;
         }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
+    for v in quads.remainder() {
+        acc[0] += v;
+    }
+    let total = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    total.x.is_finite() && total.y.is_finite()
+}
+
+/// True only if every position and velocity is finite ([`sum_is_finite`]; `false` may also mean
+/// an overflowing sum, which [`State::first_non_finite`] then clears).
+fn all_finite(state: &State) -> bool {
+    sum_is_finite(state.pos()) && sum_is_finite(state.vel())
 }
 
 /// The step to suggest after the energy changed by `growth` (relative, either sign) at step `dt` against a
@@ -305,9 +309,11 @@ impl<I: Integrator> Simulation<I> {
     /// evaluates the forces at the state it steps to), so the forces are checked here too.
     fn observe<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Result<()> {
         let forces = self.integrator.current_forces(&self.model, &self.state);
-        if let Some(particle) = forces
-            .iter()
-            .position(|f| !(f.x.is_finite() && f.y.is_finite()))
+        // The sum test first: the exact scan, with its early exit, does not vectorise.
+        if !sum_is_finite(forces)
+            && let Some(particle) = forces
+                .iter()
+                .position(|f| !(f.x.is_finite() && f.y.is_finite()))
         {
             return Err(DemError::NonFiniteState {
                 step: self.steps,
@@ -328,15 +334,16 @@ impl<I: Integrator> Simulation<I> {
 
 #[cfg(test)]
 mod tests {
-    use super::all_finite;
+    use super::{all_finite, sum_is_finite};
     use crate::{Body, Material, SystemBuilder, Vec2};
 
     /// The fast test agrees with the exact scan for every placement of ±∞ and NaN (even and odd
-    /// particle, x and y, position and velocity, the unpaired last particle).
+    /// particle, x and y, position and velocity, the unpaired last particles of a block of four),
+    /// and finite values whose sum overflows are only sent on to the scan, which clears them.
     #[test]
     fn all_finite_agrees_with_the_scan() {
         let m = Material::new(8000.0, 193e9, 0.3).unwrap();
-        for n in [1usize, 2, 5] {
+        for n in [1usize, 2, 5, 7] {
             let mut b = SystemBuilder::new();
             for i in 0..n {
                 let p = Vec2::new(i as f64, 1e300);
@@ -356,6 +363,14 @@ mod tests {
                     }
                 }
             }
+            // Opposite infinities in different sums, which a single sum would also catch (NaN).
+            let mut s = state.clone();
+            s.pos[0].x = f64::INFINITY;
+            s.pos[n - 1].y = f64::NEG_INFINITY;
+            assert!(!all_finite(&s));
         }
+        let big = [Vec2::new(f64::MAX, 0.0); 8];
+        assert!(!sum_is_finite(&big), "the overflow goes to the exact scan");
+        assert!(big.iter().all(|v| v.x.is_finite()));
     }
 }

@@ -93,13 +93,23 @@ pub struct ScalingArgs {
     pub out: PathBuf,
     /// Lattice sizes N (spheres per side, even; N^2 + (N-1)^2 particles), comma-separated
     /// (default 8,22,70,224,708: about 1e2, 1e3, 1e4, 1e5, 1e6 particles).
-    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "N,...",
+        allow_hyphen_values = true
+    )]
     pub sizes: Vec<usize>,
     /// rayon thread counts, comma-separated (default 1,2).
-    #[arg(long, value_delimiter = ',', value_name = "T,...")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "T,...",
+        allow_hyphen_values = true
+    )]
     pub threads: Vec<usize>,
     /// Timed steps per size and thread count (default: 3e7 / particles, within 10..=50000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub steps: Option<u64>,
     /// Skip the figure.
     #[arg(long)]
