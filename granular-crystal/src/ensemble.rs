@@ -15,6 +15,12 @@
 //!   resumed ensemble gives the same numbers as an uninterrupted one. A different set of
 //!   parameters (the manifest differs) is refused unless `restart` is asked for, which removes the
 //!   old results first.
+//!   An SR-MI member `j` (but the last) also stores the state the crystal is resettled to after
+//!   its impact ([`crate::settled_state`], exact bits, written before the summary): a resumed
+//!   chain restarts impact `j + 1` from it, bit-identical to an uninterrupted chain. A missing or
+//!   damaged state file is detected (magic, length, checksum, particle count, realization and
+//!   impact) and reported with a warning, and the impacts from the latest readable state (or from
+//!   the fresh realization) are replayed instead: slower, never different.
 //! * **Parallelism**: MR-SI members are independent jobs; an SR-MI ensemble is one job (each
 //!   impact starts from the state the previous one left). All jobs of all ensembles go into one
 //!   rayon pool, longest first. Member `k` depends only on the scene and `k`, so the results are
@@ -26,6 +32,7 @@ use crate::output::{crystal_summary, write_atomic};
 use crate::runner::{CrystalRun, run_crystal};
 use crate::scene::{Resolved, Scene};
 use crate::settle::{ideal_member, impact, resettle, settle_member};
+use crate::settled_state;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -340,18 +347,31 @@ impl Ensemble {
             }
             Job::Impacts { from } => {
                 let k = self.spec.realization as u64;
-                let mut m = settle_member(&self.resolved, k)?;
-                for j in 0..self.spec.count {
+                let (mut m, start) = self.resume_point(from)?;
+                for j in start..self.spec.count {
                     let (r, after) = impact(&self.resolved, &m, None)?;
-                    // Impacts before `from` are already written: replayed only to reach the
-                    // state impact `from` starts from.
+                    let next = if j + 1 < self.spec.count {
+                        Some(resettle(&self.resolved, after)?)
+                    } else {
+                        None
+                    };
+                    // Impacts before `from` are already written: replayed (only when no stored
+                    // state could be read) to reach the state impact `from` starts from.
                     if j >= from {
+                        let dir = self.member_dir(j);
+                        if let Some(n) = &next {
+                            std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+                            write_atomic(
+                                &dir.join(settled_state::FILE),
+                                &settled_state::encode(n),
+                            )?;
+                        }
                         let extra = json!({"kind": "sr-mi", "realization": k, "impact": j, "settled": m.report});
                         self.write_member(Job::Impacts { from: j }, &r, extra)?;
                         done();
                     }
-                    if j + 1 < self.spec.count {
-                        m = resettle(&self.resolved, after)?;
+                    if let Some(n) = next {
+                        m = n;
                     }
                 }
                 return Ok(());
@@ -359,6 +379,29 @@ impl Ensemble {
         }
         done();
         Ok(())
+    }
+
+    /// The settled member that SR-MI impact `from` starts from, and the impact it is for:
+    /// `(member, from)` read from member `from − 1`'s stored state, or, when that file is missing
+    /// or damaged (a warning says which and why), from the latest earlier member whose file
+    /// reads, or from the fresh realization `(settle_member, 0)`: the impacts in between are
+    /// then replayed, never skipped.
+    fn resume_point(&self, from: usize) -> AppResult<(crate::settle::Member, usize)> {
+        let k = self.spec.realization as u64;
+        for j in (0..from).rev() {
+            let path = self.member_dir(j).join(settled_state::FILE);
+            let read = std::fs::read(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|b| settled_state::decode(&b, &self.resolved, k, j + 1));
+            match read {
+                Ok(m) => return Ok((m, j + 1)),
+                Err(why) => eprintln!(
+                    "warning: {}: {why}; resuming from an earlier state (impacts replayed)",
+                    path.display()
+                ),
+            }
+        }
+        Ok((settle_member(&self.resolved, k)?, 0))
     }
 
     fn write_member(&self, job: Job, r: &CrystalRun, extra: Value) -> AppResult<()> {

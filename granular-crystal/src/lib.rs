@@ -12,6 +12,7 @@
 //! * [`accuracy`]: speed against accuracy (work–precision, stability limits, orders);
 //! * [`disorder`]: weak disorder, the realizations' radii;
 //! * [`settle`]: settling a realization in its box, striking it (MR-SI, SR-MI members);
+//! * [`settled_state`]: a settled member stored bit for bit (SR-MI resume);
 //! * [`runner`]: the run, its observers and the stopping rule;
 //! * [`analysis`]: leading pulse, arrival time, front shape;
 //! * [`chain`]: the solitary-wave chain;
@@ -49,6 +50,7 @@ pub mod regime_map;
 pub mod runner;
 pub mod scene;
 pub mod settle;
+pub mod settled_state;
 pub mod study;
 pub mod timestep;
 

@@ -136,8 +136,14 @@ fn default_hold() -> f64 {
 fn default_ramp() -> f64 {
     4e-3
 }
+/// 1e-8: at 1e-6 the crystal is still creeping back from gravity's compression when the check
+/// passes (delrin–steel's ideal crystal: gaps to 0.24 µm, displacements to 0.54 µm, its X8Y10
+/// peak 1.15 % low); 1e-8 cuts the velocities 10×, the gaps to 0.11 µm (X8Y10 0.37 % low).
+/// Tighter is not safe: a few disordered members keep creeping at a kinetic energy of a few
+/// 1e-9 (light cylinders under residual forces ~1e-8 of the striker's, `v = F/(c m)`), and
+/// 1e-9 left delrin–steel's realization 6 unsettled at 0.5 s.
 fn default_ke_tol() -> f64 {
-    1e-6
+    1e-8
 }
 fn default_force_tol() -> f64 {
     1e-4
@@ -214,7 +220,7 @@ impl SettlingSpec {
 }
 
 /// The settled state, as reported per member.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SettledReport {
     /// Realization index.
     pub realization: u64,

@@ -197,19 +197,30 @@ fn striker_touches_the_settled_edge_spheres() {
     assert_eq!(m.assembled.state.time(), 0.0);
 }
 
+/// The criterion, for all four systems: at X8Y10 and X8Y11 (where the walls are not
+/// reached first) the settled ideal crystal in its box and the free ideal crystal agree within
+/// 1 %; a larger difference means the settling left it loaded or gapped (delrin–steel, whose
+/// X8Y10 signal is ~1 % of the striker's, was 1.15 % off with the rest check's earlier
+/// kinetic-energy tolerance 1e-6).
 #[test]
 fn ideal_reference_in_the_box_matches_the_free_crystal_where_walls_come_late() {
-    // The criterion: at X8Y10 and X8Y11 the settled ideal crystal in its box and the free
-    // ideal crystal agree within 1 %; a larger difference means the settling left it loaded or
-    // gapped.
-    let s = scene("steel-steel", normal(0));
-    let free = run_crystal(&s, None, None).unwrap();
-    let m = ideal_member(&s).unwrap();
-    let (boxed, _) = impact(&s, &m, None).unwrap();
-    for name in ["X8Y10", "X8Y11"] {
-        let a = free.pulses[free.sensor(name).unwrap()].unwrap().peak;
-        let b = boxed.pulses[boxed.sensor(name).unwrap()].unwrap().peak;
-        assert!((b / a - 1.0).abs() < 0.01, "{name}: box {b} free {a}");
+    for system in ["steel-ptfe", "delrin-ptfe", "steel-steel", "delrin-steel"] {
+        let s = scene(system, normal(0));
+        let free = run_crystal(&s, None, None).unwrap();
+        let m = ideal_member(&s).unwrap();
+        let (boxed, _) = impact(&s, &m, None).unwrap();
+        for name in ["X8Y10", "X8Y11"] {
+            let a = free.pulses[free.sensor(name).unwrap()].unwrap().peak;
+            let b = boxed.pulses[boxed.sensor(name).unwrap()].unwrap().peak;
+            println!(
+                "{system} {name}: box/free - 1 = {:+.3} %",
+                100.0 * (b / a - 1.0)
+            );
+            assert!(
+                (b / a - 1.0).abs() < 0.01,
+                "{system} {name}: box {b} free {a}"
+            );
+        }
     }
 }
 

@@ -356,21 +356,79 @@ fn kill_after_first_member(args: &[&str], out: &Path, count: usize) {
     assert!(done < count, "all members finished before the kill");
 }
 
-/// SR-MI resumed after an interruption gives the same impacts as an uninterrupted chain (the
-/// missing impacts start from the same states), and keeps the finished ones.
+/// SR-MI resumed after an interruption restarts from the stored settled state and gives the same
+/// impacts as an uninterrupted chain: ensemble.json identical (every statistic, exactly), the
+/// finished member kept. The stored state is what the resumed impact starts from: member 0's
+/// state moved by 1 nm (a valid file, rewritten through the library) changes impact 1. A damaged
+/// state file (one byte flipped) is detected: a warning names it and the impacts are replayed
+/// from the fresh realization, again identical to the uninterrupted chain.
 #[test]
 fn sr_mi_resume_equals_uninterrupted() {
+    use granular_crystal::disorder::{DisorderSpec, EnsembleMode};
+    use granular_crystal::settled_state::{FILE, decode, encode};
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("sr");
     let extra = ["--system", "steel-ptfe", "--mode", "sr-mi", "--count", "3"];
     let args = ensemble_args(out.to_str().unwrap(), &extra);
     kill_after_first_member(&args, &out, 3);
     let first = out.join("members/000/summary.json");
+    let state = out.join("members/000").join(FILE);
+    assert!(state.exists(), "no stored state beside the finished member");
     let kept = std::fs::read(&first).unwrap();
-    ok(&gc(&args));
+    let o = gc(&args);
+    ok(&o);
+    assert!(
+        !String::from_utf8_lossy(&o.stderr).contains("warning"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert_eq!(std::fs::read(&first).unwrap(), kept);
     let fresh = tmp.path().join("fresh");
     ok(&gc(&ensemble_args(fresh.to_str().unwrap(), &extra)));
+    assert_eq!(sensors_of(&out), sensors_of(&fresh));
+    let forget_after_first = || {
+        for j in [1, 2] {
+            std::fs::remove_file(out.join(format!("members/{j:03}/summary.json"))).unwrap();
+        }
+    };
+
+    // The stored state is used: move one sphere of it by 1 nm.
+    let mut scene = granular_crystal::scene::Scene::for_system("steel-ptfe").unwrap();
+    scene.disorder = Some(DisorderSpec {
+        mode: EnsembleMode::SrMi,
+        count: 3,
+        ..Default::default()
+    });
+    let resolved = scene.resolve().unwrap();
+    let good = std::fs::read(&state).unwrap();
+    let mut m = decode(&good, &resolved, 0, 1).unwrap();
+    assert_eq!(encode(&m), good, "decode/encode is not exact");
+    let wrong_impact = decode(&good, &resolved, 0, 2).unwrap_err();
+    assert!(wrong_impact.contains("after 1 impacts"), "{wrong_impact}");
+    assert!(decode(&good[..good.len() - 9], &resolved, 0, 1).is_err());
+    m.assembled.state.kinematics_mut().1[100].x += 1e-9;
+    std::fs::write(&state, encode(&m)).unwrap();
+    forget_after_first();
+    ok(&gc(&args));
+    let peak = |dir: &Path| member_values(dir, 2, "X8Y10")[1].0;
+    assert_ne!(
+        peak(&out),
+        peak(&fresh),
+        "impact 1 ignored the stored state"
+    );
+
+    // A damaged file: detected, replayed, identical.
+    let mut bad = good.clone();
+    bad[100] ^= 1;
+    std::fs::write(&state, &bad).unwrap();
+    forget_after_first();
+    let o = gc(&args);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning") && err.contains(FILE) && err.contains("checksum"),
+        "{err}"
+    );
     assert_eq!(sensors_of(&out), sensors_of(&fresh));
 }
 
