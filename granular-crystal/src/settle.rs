@@ -17,8 +17,10 @@
 //! below `kinetic_tolerance` × the striker's kinetic energy, and the largest net force on any
 //! particle is below `force_tolerance` × the striker's force scale `F₀ = k δ_max^{3/2}` (the peak
 //! force of the striker's binary collision with one edge sphere). The remaining velocities are
-//! then set to zero (with the default tolerances a sphere moves by less than a nanometre over a
-//! millisecond). A settling that is not at rest by `max_time` is an error.
+//! then set to zero (with the default kinetic tolerance 1e-8 a particle of the striker's mass
+//! moves at most at 1e-4 of the striker's speed; 1e-6 let the crystal stop while still creeping
+//! back from gravity's compression: granular-crystal/README.md, "Ideal reference"). A settling
+//! that is not at rest by `max_time` is an error.
 //!
 //! **Time step**: settling needs only the accuracy a rest state requires, so velocity Verlet runs
 //! at the largest stable step of the current state, updated every [`CHECK_EVERY`] steps:
