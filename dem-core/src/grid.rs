@@ -380,8 +380,17 @@ impl<C: Contact> GridContacts<C> {
                 let (a0, b0) = fam.ends(i);
                 let (dc, prm) = fam.column(i, len);
                 let (pa, pb) = (&pos[a0..a0 + len], &pos[b0..b0 + len]);
-                let off_a = i.wrapping_sub(band_a.start) * fam.from.rows + fam.rows.start;
-                let off_b = ti.wrapping_sub(band_b.start) * fam.to.rows + tj;
+                // Offsets into the band's pieces; only that of an end inside the band is used.
+                let off_a = if in_a {
+                    (i - band_a.start) * fam.from.rows + fam.rows.start
+                } else {
+                    0
+                };
+                let off_b = if in_b {
+                    (ti - band_b.start) * fam.to.rows + tj
+                } else {
+                    0
+                };
                 match (in_a, in_b) {
                     (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
                         Some((oa, ob)) => column(&self.law, pa, pb, dc, prm, |k, v| {
