@@ -1,27 +1,13 @@
+use crate::kernel::{FloatLaw, Real, hertz_energy, hertz_force, hertz_stiffness};
 use crate::stiffness::{k_sphere_cylinder, k_sphere_flat, k_sphere_sphere};
 use dem_core::{Body, Contact, DemError, Result, Shape};
 
-/// Per-contact constant of every Hertz law: `F = k δ^{3/2}`.
+/// Per-contact constant of every Hertz law: `F = k δ^{3/2}`. `T = f64` as built at assembly,
+/// `f32` for the displacement-form force path.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HertzParams {
+pub struct HertzParams<T = f64> {
     /// Stiffness constant, N/m^{3/2}.
-    pub k: f64,
-}
-
-/// The shared Hertz kernel, `k δ |δ|^{1/2}`: `δ·√δ`, never `powf`.
-#[inline(always)]
-fn hertz_force(k: f64, overlap: f64) -> f64 {
-    k * overlap * overlap.abs().sqrt()
-}
-
-#[inline(always)]
-fn hertz_energy(k: f64, overlap: f64) -> f64 {
-    0.4 * k * overlap * overlap * overlap.abs().sqrt()
-}
-
-#[inline(always)]
-fn hertz_stiffness(k: f64, overlap: f64) -> f64 {
-    1.5 * k * overlap.abs().sqrt()
+    pub k: T,
 }
 
 fn checked(law: &'static str, k: f64) -> Result<HertzParams> {
@@ -36,6 +22,8 @@ fn checked(law: &'static str, k: f64) -> Result<HertzParams> {
     }
 }
 
+/// The Hertz kernel of every Hertz law: the [`Contact`] methods (f64) and [`FloatLaw`] (any
+/// [`Real`]) both call the generic functions of [`crate::kernel`].
 macro_rules! hertz_kernel {
     () => {
         type Params = HertzParams;
@@ -53,6 +41,37 @@ macro_rules! hertz_kernel {
         }
     };
 }
+
+macro_rules! hertz_float_law {
+    ($($law:ty),*) => {$(
+        impl<T: Real> FloatLaw<T> for $law {
+            type FloatParams = HertzParams<T>;
+            #[inline(always)]
+            fn float_params(&self, p: &HertzParams) -> HertzParams<T> {
+                HertzParams { k: T::of(p.k) }
+            }
+            #[inline(always)]
+            fn float_force(&self, p: &HertzParams<T>, overlap: T) -> T {
+                hertz_force(p.k, overlap)
+            }
+            #[inline(always)]
+            fn float_energy(&self, p: &HertzParams<T>, overlap: T) -> T {
+                hertz_energy(p.k, overlap)
+            }
+            #[inline(always)]
+            fn float_stiffness(&self, p: &HertzParams<T>, overlap: T) -> T {
+                hertz_stiffness(p.k, overlap)
+            }
+        }
+    )*};
+}
+
+hertz_float_law!(
+    HertzSphereSphere,
+    HertzSphereCylinder,
+    HertzSphereWall,
+    Hertz
+);
 
 /// Hertz contact of two spheres (eq. 1 of Leonard et al. 2012).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

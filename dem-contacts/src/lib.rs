@@ -8,7 +8,11 @@
 //! * [`HertzSphereWall`]: a sphere on a flat wall, `k = (4/3) E* √R`;
 //! * [`Hertz`]: picks one of the three by the shapes of the two bodies;
 //! * [`LinearSpring`]: `F = k δ` (exact solutions for integrator tests);
-//! * [`TensionCutoff`]: wraps any law so that it only pushes (zero force and energy for `δ ≤ 0`).
+//! * [`TensionCutoff`]: wraps any law so that it only pushes (zero force and energy for `δ ≤ 0`);
+//! * [`FloatLaw`] and the kernels of [`kernel`]: every law's force, energy and stiffness generic
+//!   over the float type ([`Real`]: `f64`, `f32`), the f64 [`dem_core::Contact`] impls included;
+//! * [`DisplacementContacts`]: a contact list evaluated in f32 from displacements relative to
+//!   reference sites (a [`dem_core::ForceTerm`] replacing a [`dem_core::ContactList`]).
 //!
 //! All Hertz laws share one kernel, [`HertzParams`] with a per-contact `k` computed at assembly.
 //! Without the cut-off a Hertz law is extended to negative overlaps as the odd function
@@ -16,9 +20,14 @@
 //! physical granular contacts use `TensionCutoff<Hertz…>`.
 #![warn(missing_docs)]
 
+mod displacement;
 mod hertz;
+pub mod kernel;
 mod linear;
 mod stiffness;
+
+pub use displacement::DisplacementContacts;
+pub use kernel::{FloatLaw, Real};
 
 pub use hertz::{Hertz, HertzParams, HertzSphereCylinder, HertzSphereSphere, HertzSphereWall};
 pub use linear::{LinearSpring, TensionCutoff};

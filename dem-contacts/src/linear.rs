@@ -1,3 +1,4 @@
+use crate::kernel::{FloatLaw, Real, cut_off, linear_energy, linear_force};
 use dem_core::{Body, Contact, DemError, Result};
 
 /// A linear spring `F = k δ`, `U = ½ k δ²`, the same `k` for every pair. Pulls for `δ < 0`
@@ -37,14 +38,34 @@ impl Contact for LinearSpring {
     }
     #[inline(always)]
     fn force(&self, k: &f64, overlap: f64) -> f64 {
-        k * overlap
+        linear_force(*k, overlap)
     }
     #[inline(always)]
     fn energy(&self, k: &f64, overlap: f64) -> f64 {
-        0.5 * k * overlap * overlap
+        linear_energy(*k, overlap)
     }
     #[inline(always)]
     fn stiffness(&self, k: &f64, _overlap: f64) -> f64 {
+        *k
+    }
+}
+
+impl<T: Real> FloatLaw<T> for LinearSpring {
+    type FloatParams = T;
+    #[inline(always)]
+    fn float_params(&self, k: &f64) -> T {
+        T::of(*k)
+    }
+    #[inline(always)]
+    fn float_force(&self, k: &T, overlap: T) -> T {
+        linear_force(*k, overlap)
+    }
+    #[inline(always)]
+    fn float_energy(&self, k: &T, overlap: T) -> T {
+        linear_energy(*k, overlap)
+    }
+    #[inline(always)]
+    fn float_stiffness(&self, k: &T, _overlap: T) -> T {
         *k
     }
 }
@@ -71,26 +92,34 @@ impl<C: Contact> Contact for TensionCutoff<C> {
     }
     #[inline(always)]
     fn force(&self, p: &C::Params, overlap: f64) -> f64 {
-        if overlap > 0.0 {
-            self.0.force(p, overlap)
-        } else {
-            0.0
-        }
+        cut_off(overlap, |d| self.0.force(p, d))
     }
     #[inline(always)]
     fn energy(&self, p: &C::Params, overlap: f64) -> f64 {
-        if overlap > 0.0 {
-            self.0.energy(p, overlap)
-        } else {
-            0.0
-        }
+        cut_off(overlap, |d| self.0.energy(p, d))
     }
     #[inline(always)]
     fn stiffness(&self, p: &C::Params, overlap: f64) -> f64 {
-        if overlap > 0.0 {
-            self.0.stiffness(p, overlap)
-        } else {
-            0.0
-        }
+        cut_off(overlap, |d| self.0.stiffness(p, d))
+    }
+}
+
+impl<T: Real, C: FloatLaw<T>> FloatLaw<T> for TensionCutoff<C> {
+    type FloatParams = C::FloatParams;
+    #[inline(always)]
+    fn float_params(&self, p: &C::Params) -> C::FloatParams {
+        self.0.float_params(p)
+    }
+    #[inline(always)]
+    fn float_force(&self, p: &C::FloatParams, overlap: T) -> T {
+        cut_off(overlap, |d| self.0.float_force(p, d))
+    }
+    #[inline(always)]
+    fn float_energy(&self, p: &C::FloatParams, overlap: T) -> T {
+        cut_off(overlap, |d| self.0.float_energy(p, d))
+    }
+    #[inline(always)]
+    fn float_stiffness(&self, p: &C::FloatParams, overlap: T) -> T {
+        cut_off(overlap, |d| self.0.float_stiffness(p, d))
     }
 }

@@ -20,6 +20,14 @@
 //! `force_evals` (steps × evaluations per step) and `wall_time_s` (the time loop alone; runs are
 //! made one after another so that they do not share cores).
 //!
+//! **Precision.** Verlet is also swept with its contact forces in f32, in displacement form
+//! ([`crate::precision`]): the `verlet-f32` line of the work–precision charts, and in
+//! `study.json` its difference from f64 Verlet at the same step (`f32_vs_f64`, the precision's own
+//! effect) with the ratio of wall times.
+//!
+//! **dt-halving check.** Per integrator the automatic step against half of it, as
+//! `granular-crystal dt-check` does ([`crate::dt_check`]): `dt_check.csv`, `study.json`.
+//!
 //! **Stability.** For each integrator the step is raised from `dt_auto` (×1, 2, 4, 8, 12, 16, 24, …)
 //! until a run fails (an energy change beyond ±1 % at a check stops it with
 //! [`dem_core::DemError::Unstable`], or the state turns non-finite, or it completes with a final
@@ -27,9 +35,11 @@
 //! critical step is then bisected (geometrically) between the last good and the first failed one.
 use crate::analysis::leading_pulse;
 use crate::chain::{ChainSpec, run_chain};
+use crate::dt_check::HalvingCheck;
 use crate::error::{AppError, AppResult};
 use crate::materials::MaterialTable;
 use crate::output::OutDir;
+use crate::precision::Precision;
 use crate::runner::run_crystal;
 use crate::scene::{IntegratorKind, SYSTEMS, Scene};
 use dem_core::DemError;
@@ -81,13 +91,28 @@ pub struct Observed {
     pub auto_dt: f64,
     /// Shortest binary contact time, s.
     pub t_contact_min: f64,
+    /// Largest contact frequency at the striker speed, rad/s.
+    pub omega_max: f64,
+    /// Per measured point: its name (a sensor, or `contact c` of the chain).
+    pub names: Vec<String>,
 }
 
 /// Runs `system` with `integrator` at step `dt` (automatic when `None`) to `t_end` (automatic
-/// when `None`; the chain always uses its own stopping rule).
+/// when `None`; the chain always uses its own stopping rule), contact forces in f64.
 pub fn observe(
     system: &str,
     integrator: IntegratorKind,
+    dt: Option<f64>,
+    t_end: Option<f64>,
+) -> AppResult<Observed> {
+    observe_at(system, integrator, Precision::F64, dt, t_end)
+}
+
+/// [`observe`] with the contact forces at `precision`.
+pub fn observe_at(
+    system: &str,
+    integrator: IntegratorKind,
+    precision: Precision,
     dt: Option<f64>,
     t_end: Option<f64>,
 ) -> AppResult<Observed> {
@@ -104,6 +129,7 @@ pub fn observe(
             velocity: 0.73,
             integrator,
             dt,
+            precision,
         };
         let r = run_chain(&spec, None)?;
         let (mut peaks, mut arrivals) = (Vec::new(), Vec::new());
@@ -124,10 +150,15 @@ pub fn observe(
             trace: r.forces.iter().map(|f| f[r.contacts[1]]).collect(),
             auto_dt: r.scales.dt,
             t_contact_min: r.scales.t_contact_min,
+            omega_max: r.scales.omega_max,
+            names: (r.contacts[0]..=r.contacts[1])
+                .map(|c| format!("contact {c}"))
+                .collect(),
         });
     }
     let mut s = Scene::for_system(system)?.resolve()?;
     s.integrator = integrator;
+    s.precision = precision;
     s.dt = dt;
     s.t_end = t_end;
     s.figures = false;
@@ -145,6 +176,8 @@ pub fn observe(
         trace: ax.iter().zip(ay).map(|(x, y)| x.hypot(*y)).collect(),
         auto_dt: r.scales.dt,
         t_contact_min: r.scales.t_contact_min,
+        omega_max: r.scales.omega_max,
+        names: r.scene.sensors.iter().map(|p| p.name.clone()).collect(),
     })
 }
 
@@ -276,6 +309,34 @@ pub struct SystemStudy {
     pub stability: Vec<StabilityRow>,
     /// Critical steps.
     pub critical: Vec<Critical>,
+    /// Verlet with f32 contact forces against Verlet in f64 at the same steps.
+    pub f32_vs_f64: Vec<PrecisionRow>,
+    /// The dt-halving check of the automatic step ([`crate::dt_check`]), per integrator.
+    pub dt_check: Vec<HalvingCheck>,
+}
+
+/// The chart label of Verlet with f32 contact forces (displacement form).
+pub const VERLET_F32: &str = "verlet-f32";
+
+/// The lines of the work–precision charts: each integrator, then Verlet in f32.
+pub fn line_names() -> Vec<&'static str> {
+    IntegratorKind::ALL
+        .iter()
+        .map(|k| k.name())
+        .chain([VERLET_F32])
+        .collect()
+}
+
+/// Verlet in f32 against Verlet in f64 at one step: the precision's own effect, separated from
+/// the time-stepping error both share.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct PrecisionRow {
+    /// Step over the automatic step.
+    pub dt_over_auto: f64,
+    /// f32 against f64 (both Verlet, same step).
+    pub difference: Errors,
+    /// Wall time of the f32 run over that of the f64 run (whole time loop, one run each).
+    pub wall_time_ratio: f64,
 }
 
 fn status_of(r: &AppResult<Observed>) -> (&'static str, Option<f64>) {
@@ -349,6 +410,9 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
     let mut rows = Vec::new();
     let mut stability = Vec::new();
     let mut critical = Vec::new();
+    let mut dt_check = Vec::new();
+    // Verlet's f64 runs, kept for the f32 comparison.
+    let mut verlet_runs = Vec::new();
     for integrator in IntegratorKind::ALL {
         let run = |f: f64| {
             let dt = f * auto_dt;
@@ -362,6 +426,9 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
         for &f in sweep {
             // Failed runs appear in the stability scan only: no NaN rows.
             if let Ok(o) = run(f) {
+                if integrator == IntegratorKind::Verlet {
+                    verlet_runs.push(o.clone());
+                }
                 rows.push(Row {
                     system: system.into(),
                     integrator: integrator.name(),
@@ -374,6 +441,7 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
                 });
             }
         }
+        dt_check.push(crate::dt_check::halving_check(system, integrator)?);
         let (s, good) = stability_scan(system, integrator, auto_dt, t_end);
         stability.extend(s);
         critical.push(Critical {
@@ -381,6 +449,38 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
             over_auto: good,
             over_contact_time: good * auto_dt / probe.t_contact_min,
             dt_s: good * auto_dt,
+        });
+    }
+    let mut f32_vs_f64 = Vec::new();
+    for &f in sweep {
+        let Ok(o) = observe_at(
+            system,
+            IntegratorKind::Verlet,
+            Precision::F32,
+            Some(f * auto_dt),
+            t_end,
+        ) else {
+            continue;
+        };
+        if let Some(v) = verlet_runs
+            .iter()
+            .find(|v| (v.dt - o.dt).abs() < 1e-12 * o.dt)
+        {
+            f32_vs_f64.push(PrecisionRow {
+                dt_over_auto: f,
+                difference: compare(&o, v),
+                wall_time_ratio: o.wall_time_s / v.wall_time_s,
+            });
+        }
+        rows.push(Row {
+            system: system.into(),
+            integrator: VERLET_F32,
+            dt_s: o.dt,
+            dt_over_auto: f,
+            force_evals: o.force_evals,
+            wall_time_s: o.wall_time_s,
+            errors: compare(&o, &reference),
+            energy_error: o.energy_error,
         });
     }
     Ok(SystemStudy {
@@ -393,6 +493,8 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
         rows,
         stability,
         critical,
+        f32_vs_f64,
+        dt_check,
     })
 }
 
@@ -452,18 +554,18 @@ fn series_by_integrator<T>(
     name: impl Fn(&T) -> &'static str,
     point: impl Fn(&T) -> Option<(f64, f64)>,
 ) -> Vec<Series> {
-    IntegratorKind::ALL
-        .iter()
+    line_names()
+        .into_iter()
         .filter_map(|k| {
             let mut pts: Vec<(f64, f64)> = items
                 .iter()
-                .filter(|i| name(i) == k.name())
+                .filter(|i| name(i) == k)
                 .filter_map(&point)
                 .collect();
             // Bisection points come after the scan: draw every line in x order.
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
-            (!x.is_empty()).then(|| Series::new(k.name(), x, y))
+            (!x.is_empty()).then(|| Series::new(k, x, y))
         })
         .collect()
 }
@@ -800,6 +902,11 @@ pub fn run_accuracy(opts: &AccuracyOptions, dir: OutDir) -> AppResult<Vec<System
     }
     dir.write("accuracy.csv", accuracy_csv(&studies).as_bytes())?;
     dir.write("stability.csv", stability_csv(&studies).as_bytes())?;
+    let checks: Vec<HalvingCheck> = studies.iter().flat_map(|s| s.dt_check.clone()).collect();
+    dir.write(
+        "dt_check.csv",
+        crate::dt_check::halving_csv(&checks).as_bytes(),
+    )?;
     let orders = if opts.orders {
         let o = orders()?;
         write_orders(&o, &dir)?;
@@ -814,7 +921,10 @@ pub fn run_accuracy(opts: &AccuracyOptions, dir: OutDir) -> AppResult<Vec<System
             "system": s.system, "auto_dt_s": s.auto_dt_s, "t_contact_min_s": s.t_contact_min_s,
             "t_end_s": s.t_end_s, "reference_dt_s": s.reference_dt_s,
             "reference_check": s.reference_check, "critical": s.critical,
+            "dt_check": s.dt_check, "f32_vs_f64": s.f32_vs_f64,
         })).collect::<Vec<_>>(),
+        "dt_check": "per integrator: the automatic step against half of it, same end time (as `granular-crystal dt-check`): largest relative change of a peak and of an arrival time",
+        "f32_vs_f64": "verlet-f32 (contact forces in f32, displacement form) against verlet (f64) at the same step: the precision's own effect; wall_time_ratio = f32 / f64 wall time of the whole time loop",
         "orders": orders.as_ref().map(|o| IntegratorKind::ALL.iter().map(|k| serde_json::json!({
             "integrator": k.name(),
             "linear_spring": fitted_order(o, "linear spring", k.name()),
@@ -870,5 +980,30 @@ pub fn print_study(studies: &[SystemStudy]) {
                 c.over_contact_time
             );
         }
+        let rows: Vec<&Row> = st
+            .rows
+            .iter()
+            .filter(|r| r.integrator == VERLET_F32)
+            .collect();
+        let at_auto = rows.iter().find(|r| r.dt_over_auto == 1.0);
+        let ok = rows
+            .iter()
+            .filter(|r| r.errors.peak_error <= TARGET && r.errors.arrival_error_rel <= TARGET)
+            .map(|r| r.dt_over_auto)
+            .fold(0.0, f64::max);
+        let vs = st.f32_vs_f64.iter().find(|p| p.dt_over_auto == 1.0);
+        println!(
+            "{:<13} {:<9} {:>10.3e} {:>12.2e} {:>12.2e} {:>12} {:>12} {:>11}   f32-f64 peak {:.1e}, wall f32/f64 {:.2}",
+            st.system,
+            VERLET_F32,
+            st.auto_dt_s,
+            at_auto.map_or(f64::NAN, |r| r.errors.peak_error),
+            at_auto.map_or(f64::NAN, |r| r.errors.arrival_error_rel),
+            ok,
+            "-",
+            "-",
+            vs.map_or(f64::NAN, |p| p.difference.peak_error),
+            vs.map_or(f64::NAN, |p| p.wall_time_ratio),
+        );
     }
 }

@@ -39,6 +39,8 @@ pub struct ChainSpec {
     pub integrator: IntegratorKind,
     /// Fixed step, s (default: the rule of [`crate::timestep`]).
     pub dt: Option<f64>,
+    /// Float type of the contact forces.
+    pub precision: crate::precision::Precision,
 }
 
 /// The smallest chain accepted: the wave needs ~5 particles to form and is measured in the middle third.
@@ -173,6 +175,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     b.add_contacts(TensionCutoff(HertzSphereSphere), &pairs)
         .map_err(AppError::Model)?;
     let (state, model) = b.build();
+    let model = crate::precision::model_at(spec.precision, &model, state.pos())?;
     let k = k_sphere_sphere(spec.material.effective_modulus(&spec.material), r, r);
     let scales = auto_dt(
         &[ContactScale {

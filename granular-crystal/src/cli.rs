@@ -13,7 +13,6 @@ use crate::scene::{IntegratorKind, Resolved, SYSTEMS, Scene, TrajectorySpec, par
 use crate::study::{StudyOptions, run_study};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -263,6 +262,9 @@ pub struct CrystalArgs {
     /// verlet, rk4 or yoshida4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
+    /// Contact forces in f64, or f32 in displacement form (see the `precision` module).
+    #[arg(long, default_value = "f64")]
+    pub precision: String,
     /// Time step, s (default: automatic; see below).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -330,6 +332,9 @@ pub struct ChainArgs {
     /// verlet, rk4 or yoshida4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
+    /// Contact forces in f64, or f32 in displacement form.
+    #[arg(long, default_value = "f64")]
+    pub precision: String,
     /// Time step, s (default: automatic).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -507,6 +512,8 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     let mut s = Scene::for_system(&a.system)?;
     IntegratorKind::parse("--integrator", &a.integrator)?;
     s.run.integrator = a.integrator.clone();
+    crate::precision::Precision::parse("--precision", &a.precision)?;
+    s.run.precision = a.precision.clone();
     if let Some(dt) = a.dt {
         s.run.dt = Some(positive("--dt", dt, "s")?);
     }
@@ -1012,6 +1019,7 @@ fn chain(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         velocity,
         integrator,
         dt: a.dt.map(|d| positive("--dt", d, "s")).transpose()?,
+        precision: crate::precision::Precision::parse("--precision", &a.precision)?,
     };
     spec.validate()?;
     let dir = OutDir::prepare(&a.out)?;
@@ -1158,49 +1166,7 @@ fn regime_map(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
 }
 
 fn dt_check() -> AppResult<()> {
-    let cases: Vec<(&str, IntegratorKind)> = IntegratorKind::ALL
-        .into_iter()
-        .flat_map(|i| SYSTEMS.iter().map(move |s| (s.0, i)))
-        .collect();
-    let rows = cases
-        .par_iter()
-        .map(|&(name, integrator)| -> AppResult<String> {
-            let mut s = Scene::for_system(name)?.resolve()?;
-            s.integrator = integrator;
-            let coarse = run_crystal(&s, None, None)?;
-            s.dt = Some(0.5 * coarse.dt);
-            s.t_end = Some(coarse.t_end);
-            let fine = run_crystal(&s, None, None)?;
-            let (mut dp, mut da) = (0.0f64, 0.0f64);
-            let mut worst = String::new();
-            for (k, sensor) in s.sensors.iter().enumerate() {
-                if let (Some(a), Some(b)) = (coarse.pulses[k], fine.pulses[k]) {
-                    let rel = ((a.peak - b.peak) / b.peak).abs();
-                    if rel > dp {
-                        dp = rel;
-                        worst = sensor.name.clone();
-                    }
-                    da = da.max(((a.arrival_time - b.arrival_time) / b.arrival_time).abs());
-                }
-            }
-            Ok(format!(
-                "{:<13} {:<8} {:>10.3e} {:>8.4} {:>12.2e} {:>8} {:>12.2e}",
-                name,
-                integrator.name(),
-                coarse.dt,
-                coarse.scales.omega_max * coarse.dt,
-                dp,
-                worst,
-                da
-            ))
-        })
-        .collect::<AppResult<Vec<_>>>()?;
-    println!(
-        "{:<13} {:<8} {:>10} {:>8} {:>12} {:>8} {:>12}",
-        "system", "integr.", "dt (s)", "w_max dt", "max dpeak", "sensor", "max darrival"
-    );
-    for r in rows {
-        println!("{r}");
-    }
+    let rows = crate::dt_check::halving_checks(&SYSTEMS.map(|s| s.0), &IntegratorKind::ALL)?;
+    crate::dt_check::print_halving(&rows);
     Ok(())
 }

@@ -283,7 +283,8 @@ pub fn run_assembled(
         frames: Vec::new(),
     };
     let integrator = scene.integrator.build();
-    let mut sim = Simulation::new(a.state.clone(), a.model.clone(), integrator, dt)
+    let model = crate::precision::model_at(scene.precision, &a.model, a.state.pos())?;
+    let mut sim = Simulation::new(a.state.clone(), model, integrator, dt)
         .and_then(|s| {
             s.with_checks(Checks {
                 finite_every: 1,
@@ -346,7 +347,13 @@ pub fn run_assembled(
     let t_end = sim.state().time();
     let steps = sim.steps();
     let ((sensors, profile), ((_, fields), _)) = obs;
-    (a.state, a.model, _) = sim.into_parts();
+    let model;
+    (a.state, model, _) = sim.into_parts();
+    // An f32 run hands back the f64 model it was built from (a further impact re-derives the
+    // f32 one, with the positions it starts from as reference sites).
+    if scene.precision == crate::precision::Precision::F64 {
+        a.model = model;
+    }
 
     let times = sensors.times().to_vec();
     let traces = (0..sensors.len())

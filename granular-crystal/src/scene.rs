@@ -4,6 +4,7 @@
 use crate::disorder::{Disorder, DisorderSpec};
 use crate::error::{AppError, AppResult, positive};
 use crate::materials::{MaterialSpec, MaterialTable, default_striker_speed};
+pub use crate::precision::Precision;
 use crate::settle::{Settling, SettlingSpec};
 use dem_core::Material;
 use serde::{Deserialize, Serialize};
@@ -159,6 +160,10 @@ pub struct RunSpec {
     /// Record sensors every this many steps.
     #[serde(default = "one")]
     pub sensor_interval: u64,
+    /// Float type of the contact forces: `"f64"` (default) or `"f32"` (displacement form, see
+    /// [`crate::precision`]).
+    #[serde(default = "default_precision")]
+    pub precision: String,
 }
 
 impl Default for RunSpec {
@@ -168,12 +173,16 @@ impl Default for RunSpec {
             dt: None,
             t_end: None,
             sensor_interval: 1,
+            precision: default_precision(),
         }
     }
 }
 
 fn default_integrator() -> String {
     "verlet".into()
+}
+fn default_precision() -> String {
+    "f64".into()
 }
 fn one() -> u64 {
     1
@@ -359,6 +368,8 @@ pub struct Resolved {
     pub walls: Option<(Material, f64)>,
     /// Integrator.
     pub integrator: IntegratorKind,
+    /// Float type of the contact forces.
+    pub precision: Precision,
     /// Fixed time step, if given.
     pub dt: Option<f64>,
     /// Fixed end time, if given.
@@ -515,6 +526,7 @@ impl Scene {
         };
         let r = &self.run;
         let integrator = IntegratorKind::parse("run.integrator", &r.integrator)?;
+        let precision = Precision::parse("run.precision", &r.precision)?;
         let dt = r.dt.map(|v| positive("run.dt", v, "s")).transpose()?;
         let t_end = r.t_end.map(|v| positive("run.t_end", v, "s")).transpose()?;
         if r.sensor_interval == 0 {
@@ -612,6 +624,7 @@ impl Scene {
             striker_velocity,
             walls,
             integrator,
+            precision,
             dt,
             t_end,
             sensor_interval: r.sensor_interval,

@@ -138,10 +138,11 @@ fn accuracy_csv_contract() {
         ]
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 3 * 2);
+    // Three integrators and Verlet with f32 contact forces, at two steps each.
+    assert_eq!(rows.len(), 4 * 2);
     for r in &rows {
         assert_eq!(r.len(), header.len());
-        assert!(["verlet", "rk4", "yoshida4"].contains(&r[0]));
+        assert!(["verlet", "rk4", "yoshida4", "verlet-f32"].contains(&r[0]));
         for v in &r[1..7] {
             let x: f64 = v.parse().unwrap();
             assert!(x.is_finite() && x >= 0.0, "{v} in {r:?}");
@@ -173,6 +174,20 @@ fn accuracy_csv_contract() {
     let study: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
     assert_eq!(study["studies"][0]["critical"].as_array().unwrap().len(), 3);
+    // verlet-f32 against verlet at both steps; the dt-halving check per integrator, also as CSV.
+    assert_eq!(
+        study["studies"][0]["f32_vs_f64"].as_array().unwrap().len(),
+        2
+    );
+    let checks = study["studies"][0]["dt_check"].as_array().unwrap();
+    assert_eq!(checks.len(), 3);
+    for c in checks {
+        let change = c["max_peak_change"].as_f64().unwrap();
+        assert!(change > 0.0 && change < TARGET, "{c}");
+    }
+    let dt_csv = std::fs::read_to_string(out.join("dt_check.csv")).unwrap();
+    assert!(dt_csv.starts_with("system,integrator,dt_s,omega_dt,max_peak_change,"));
+    assert_eq!(dt_csv.lines().count(), 1 + 3);
 }
 
 /// The automatic step meets the target (1e-3 relative on every sensor's peak and arrival time) on

@@ -118,6 +118,7 @@ fn steel_chain(n: usize, v: f64) -> granular_crystal::chain::ChainRun {
         velocity: v,
         integrator: IntegratorKind::Verlet,
         dt: None,
+        precision: Default::default(),
     };
     run_chain(&spec, None).unwrap()
 }
