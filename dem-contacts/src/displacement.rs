@@ -15,8 +15,12 @@
 //! law in f32 ([`FloatLaw`]); forces are accumulated into the f64 output.
 //!
 //! **Loop.** Three passes over structure-of-arrays data: displacements per particle; per contact a
-//! gather of the two displacements, then a branch-free pass over contiguous f32 arrays that the
-//! compiler vectorises (four contacts per SSE instruction); then a scatter into the f64 forces.
+//! gather of the two displacements; a branch-free pass over contiguous f32 arrays (the cut-off as
+//! a select, [`crate::kernel::cut_off_select`]: with the branch it was 1.5 × slower); then a
+//! scatter into the f64 forces. On the x86-64 baseline target the compiler keeps the middle pass
+//! scalar (`sqrtss`, `divss`), and unlike the f64 [`ContactList`] it computes every contact, open
+//! ones included: measured 1.4–2.0 × the f64 evaluation's time on the 20 × 20 crystals
+//! (`cargo bench -p dem-tests --bench precision`), so it is an option, not the default.
 use crate::kernel::FloatLaw;
 use dem_core::{ContactList, DemError, ForceTerm, Result, Vec2};
 use std::sync::Mutex;
@@ -114,7 +118,7 @@ impl<C: FloatLaw<f32>> DisplacementContacts<C> {
             }
             let sep = sites[b as usize] - sites[a as usize];
             let norm = sep.norm();
-            if !(norm > 0.0) {
+            if norm.is_nan() || norm <= 0.0 {
                 return Err(DemError::invalid(
                     format!("reference separation of pair ({a}, {b})"),
                     norm,
@@ -180,8 +184,8 @@ impl<C: FloatLaw<f32>> DisplacementContacts<C> {
         }
     }
 
-    /// Overwrites the scratch's `Δu` with the force on `b` of every contact (branch-free over
-    /// contiguous arrays: this is the pass that vectorises).
+    /// Overwrites the scratch's `Δu` with the force on `b` of every contact (branch-free, over
+    /// contiguous arrays).
     fn pair_forces(&self, s: &mut Scratch) {
         let reference = self
             .sep_x

@@ -72,6 +72,17 @@ pub fn cut_off<T: Real>(overlap: T, value: impl FnOnce(T) -> T) -> T {
     }
 }
 
+/// [`cut_off`] as a select: `value` is evaluated at `max(δ, 0)` whatever the sign of `δ`, and kept
+/// only in compression. The same results as [`cut_off`] (a NaN overlap gives 0 too) for any law
+/// finite at 0, but without a branch, so that a loop over contacts vectorises; [`FloatLaw`] for
+/// [`crate::TensionCutoff`] uses it (the f64 [`Contact`] impl keeps the branch, which the f64
+/// contact list's loop was tuned with).
+#[inline(always)]
+pub fn cut_off_select<T: Real>(overlap: T, value: impl FnOnce(T) -> T) -> T {
+    let v = value(overlap.max(T::zero()));
+    if overlap > T::zero() { v } else { T::zero() }
+}
+
 /// A [`Contact`] law whose force, energy and stiffness can also be evaluated in float type `T`.
 ///
 /// The per-contact constants are built in f64 by [`Contact::pair_params`] (at assembly, where

@@ -1,4 +1,4 @@
-use crate::kernel::{FloatLaw, Real, cut_off, linear_energy, linear_force};
+use crate::kernel::{FloatLaw, Real, cut_off, cut_off_select, linear_energy, linear_force};
 use dem_core::{Body, Contact, DemError, Result};
 
 /// A linear spring `F = k δ`, `U = ½ k δ²`, the same `k` for every pair. Pulls for `δ < 0`
@@ -112,14 +112,14 @@ impl<T: Real, C: FloatLaw<T>> FloatLaw<T> for TensionCutoff<C> {
     }
     #[inline(always)]
     fn float_force(&self, p: &C::FloatParams, overlap: T) -> T {
-        cut_off(overlap, |d| self.0.float_force(p, d))
+        cut_off_select(overlap, |d| self.0.float_force(p, d))
     }
     #[inline(always)]
     fn float_energy(&self, p: &C::FloatParams, overlap: T) -> T {
-        cut_off(overlap, |d| self.0.float_energy(p, d))
+        cut_off_select(overlap, |d| self.0.float_energy(p, d))
     }
     #[inline(always)]
     fn float_stiffness(&self, p: &C::FloatParams, overlap: T) -> T {
-        cut_off(overlap, |d| self.0.float_stiffness(p, d))
+        cut_off_select(overlap, |d| self.0.float_stiffness(p, d))
     }
 }
