@@ -65,8 +65,8 @@ pub enum Command {
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
     DtCheck,
     /// Speed against accuracy: work-precision sweep, stability limits and orders per integrator
-    /// (see the `accuracy` module); writes DIR/accuracy.csv, stability.csv, orders.csv, study.json
-    /// and figures/.
+    /// (see the `accuracy` module), Verlet with f32 contact forces, the dt-halving check; writes
+    /// DIR/accuracy.csv, stability.csv, orders.csv, dt_check.csv, study.json and figures/.
     Accuracy(AccuracyArgs),
     /// The extended crystal of Figs. 2-3 (N x N spheres + intruders, four central spheres excited):
     /// force field, regime and front shape.
