@@ -195,3 +195,14 @@ fn chain_summary_has_the_accuracy_keys() {
         }
     }
 }
+
+/// In a scene file the field is `run.precision`; a bad value names it.
+#[test]
+fn scene_file_precision_is_validated() {
+    let mut s = Scene::for_system("steel-steel").unwrap();
+    s.run.precision = "f32".into();
+    assert_eq!(s.resolve().unwrap().precision, Precision::F32);
+    s.run.precision = "double".into();
+    let e = s.resolve().unwrap_err().one_line();
+    assert!(e.contains("run.precision") && e.contains("double") && e.contains("f64, f32"), "{e}");
+}
