@@ -204,5 +204,8 @@ fn scene_file_precision_is_validated() {
     assert_eq!(s.resolve().unwrap().precision, Precision::F32);
     s.run.precision = "double".into();
     let e = s.resolve().unwrap_err().one_line();
-    assert!(e.contains("run.precision") && e.contains("double") && e.contains("f64, f32"), "{e}");
+    assert!(
+        e.contains("run.precision") && e.contains("double") && e.contains("f64, f32"),
+        "{e}"
+    );
 }
