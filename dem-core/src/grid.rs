@@ -236,7 +236,7 @@ impl<P> Family<P> {
 
 /// Lattices with fewer particles than this are evaluated on one thread: below it a fork costs
 /// more than it saves.
-pub const PARALLEL_MIN_PARTICLES: usize = 8192;
+pub const PARALLEL_MIN_PARTICLES: usize = 2048;
 
 /// The contacts of a [`GridStructure`], all with one law: the force term of a regular lattice
 /// (see the [module documentation](self)).

@@ -74,7 +74,7 @@ impl Integrator for VelocityVerlet {
 /// Particles per parallel chunk of the velocity Verlet updates. Below two chunks, or on one
 /// thread, the updates run on the calling thread; each particle's update is the same arithmetic
 /// either way, so the results are the same bits for any thread count.
-const PARALLEL_CHUNK: usize = 4096;
+const PARALLEL_CHUNK: usize = 1024;
 
 fn parallel(n: usize) -> bool {
     n >= 2 * PARALLEL_CHUNK && rayon::current_num_threads() > 1
