@@ -73,10 +73,10 @@ fn scaling_csv_and_chart() {
                 r[k]
             );
         }
-        // State (pos, vel 16 B each, inverse mass and radius 8 B, species 4 B), cached forces
-        // (16 B) and at least the contacts' pairs (8 B each): more than 68 B per particle plus
-        // 8 B per contact; and well under a few kB.
-        let floor = 68.0 + 8.0 * contacts as f64 / particles as f64;
+        // State (pos, vel 16 B each, inverse mass and radius 8 B, species 4 B) and cached forces
+        // (16 B): more than 68 B per particle; and well under a few kB. (The lattice's grid term
+        // keeps no per-contact arrays when its bonds are identical, as here.)
+        let floor = 68.0;
         assert!(
             r[6] > floor && r[6] < 4096.0,
             "bytes/particle {} ({csv})",
