@@ -82,8 +82,8 @@ impl BondFamily {
     }
 }
 
-/// A structured lattice: blocks of particles and the bond families between them (see the
-/// [module documentation](self)). Given by a [`crate::Lattice`] that is regular
+/// A structured lattice: blocks of particles and the bond families between them, whose
+/// contacts [`GridContacts`] evaluates. Given by a [`crate::Lattice`] that is regular
 /// ([`crate::Lattice::grid`]).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct GridStructure {
@@ -238,8 +238,14 @@ impl<P> Family<P> {
 /// more than it saves.
 pub const PARALLEL_MIN_PARTICLES: usize = 2048;
 
-/// The contacts of a [`GridStructure`], all with one law: the force term of a regular lattice
-/// (see the [module documentation](self)).
+/// The contacts of a [`GridStructure`], all with one law: the force term of a regular lattice.
+///
+/// Each family's bonds in one column are evaluated in one vectorised loop over two contiguous
+/// runs of positions and added to two contiguous runs of forces, with no index lists. Large
+/// lattices split their columns into one band per rayon thread; each particle receives its
+/// forces in the same order whatever the split, so the results are the same bits for any thread
+/// count. They differ from a [`ContactList`](crate::ContactList) over the same pairs only in the
+/// order of each particle's sum.
 #[derive(Debug, Clone)]
 pub struct GridContacts<C: Contact> {
     law: C,
