@@ -206,6 +206,17 @@ struct Family<P> {
     params: Vec<P>,
 }
 
+/// One column of a family's bonds: the first particle of each end, both ends' positions, and the
+/// bonds' constants (one per bond, or one for all).
+struct Column<'a, P> {
+    a0: usize,
+    b0: usize,
+    a: &'a [Vec2],
+    b: &'a [Vec2],
+    dc: &'a [f64],
+    params: &'a [P],
+}
+
 impl<P> Family<P> {
     /// Index of the first bond of `from` column `i` in the per-bond arrays.
     fn column_start(&self, i: usize) -> usize {
@@ -219,11 +230,21 @@ impl<P> Family<P> {
     fn len(&self) -> usize {
         self.cols.len() * self.rows.len()
     }
-    /// The column's bond constants: per bond, or the single value of a uniform family.
-    fn column(&self, i: usize, len: usize) -> (&[f64], &[P]) {
+    /// `from` column `i`'s bonds at positions `pos`: both ends' positions, and the constants per
+    /// bond, or the single value of a uniform family.
+    fn column<'a>(&'a self, pos: &'a [Vec2], i: usize) -> Column<'a, P> {
+        let len = self.rows.len();
+        let (a0, b0) = self.ends(i);
         let c0 = self.column_start(i);
         let n = if self.uniform { 1 } else { len };
-        (&self.contact_distance[c0..c0 + n], &self.params[c0..c0 + n])
+        Column {
+            a0,
+            b0,
+            a: &pos[a0..a0 + len],
+            b: &pos[b0..b0 + len],
+            dc: &self.contact_distance[c0..c0 + n],
+            params: &self.params[c0..c0 + n],
+        }
     }
     /// Index of the first particle of column `i`'s bonds, at the `from` and at the `to` end.
     fn ends(&self, i: usize) -> (usize, usize) {
@@ -383,9 +404,7 @@ impl<C: Contact> GridContacts<C> {
                 if !(in_a || in_b) {
                     continue;
                 }
-                let (a0, b0) = fam.ends(i);
-                let (dc, prm) = fam.column(i, len);
-                let (pa, pb) = (&pos[a0..a0 + len], &pos[b0..b0 + len]);
+                let col = fam.column(pos, i);
                 // Offsets into the band's pieces; only that of an end inside the band is used.
                 let off_a = if in_a {
                     (i - band_a.start) * fam.from.rows + fam.rows.start
@@ -399,14 +418,14 @@ impl<C: Contact> GridContacts<C> {
                 };
                 match (in_a, in_b) {
                     (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
-                        Some((oa, ob)) => column(&self.law, pa, pb, dc, prm, |k, v| {
+                        Some((oa, ob)) => column(&self.law, &col, |k, v| {
                             oa[k] -= v;
                             ob[k] += v;
                         }),
                         None => {
                             // Both ends in one column of one block: the runs overlap.
                             scratch.resize(len, Vec2::zeros());
-                            column(&self.law, pa, pb, dc, prm, |k, v| scratch[k] = v);
+                            column(&self.law, &col, |k, v| scratch[k] = v);
                             let oa = &mut pieces[f.from][off_a..off_a + len];
                             oa.iter_mut().zip(scratch.iter()).for_each(|(o, v)| *o -= v);
                             let ob = &mut pieces[f.to][off_b..off_b + len];
@@ -415,11 +434,11 @@ impl<C: Contact> GridContacts<C> {
                     },
                     (true, false) => {
                         let oa = &mut pieces[f.from][off_a..off_a + len];
-                        column(&self.law, pa, pb, dc, prm, |k, v| oa[k] -= v);
+                        column(&self.law, &col, |k, v| oa[k] -= v);
                     }
                     _ => {
                         let ob = &mut pieces[f.to][off_b..off_b + len];
-                        column(&self.law, pa, pb, dc, prm, |k, v| ob[k] += v);
+                        column(&self.law, &col, |k, v| ob[k] += v);
                     }
                 }
             }
@@ -465,12 +484,9 @@ impl<C: Contact> GridContacts<C> {
     /// Calls `visit(a, b, force_on_b)` for every bond, family by family, column by column.
     fn for_each_force(&self, pos: &[Vec2], mut visit: impl FnMut(usize, usize, Vec2)) {
         for fam in &self.families {
-            let len = fam.rows.len();
             for i in fam.cols.clone() {
-                let (a0, b0) = fam.ends(i);
-                let (dc, prm) = fam.column(i, len);
-                let (pa, pb) = (&pos[a0..a0 + len], &pos[b0..b0 + len]);
-                column(&self.law, pa, pb, dc, prm, |k, v| visit(a0 + k, b0 + k, v));
+                let col = fam.column(pos, i);
+                column(&self.law, &col, |k, v| visit(col.a0 + k, col.b0 + k, v));
             }
         }
     }
@@ -517,65 +533,38 @@ fn two_runs<'p>(
 /// The results are the same bits on every path: Rust never contracts `a·b + c` into a fused
 /// multiply-add, and square roots and divisions are correctly rounded at every width.
 #[inline]
-fn column<C: Contact>(
-    law: &C,
-    a: &[Vec2],
-    b: &[Vec2],
-    dc: &[f64],
-    params: &[C::Params],
-    emit: impl FnMut(usize, Vec2),
-) {
+fn column<C: Contact>(law: &C, col: &Column<C::Params>, emit: impl FnMut(usize, Vec2)) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor supports AVX-512F (checked just above).
-            return unsafe { column_avx512(law, a, b, dc, params, emit) };
+            return unsafe { column_avx512(law, col, emit) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2 (checked just above).
-            return unsafe { column_avx2(law, a, b, dc, params, emit) };
+            return unsafe { column_avx2(law, col, emit) };
         }
     }
-    column_kernel(law, a, b, dc, params, emit)
+    column_kernel(law, col, emit)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn column_avx512<C: Contact>(
-    law: &C,
-    a: &[Vec2],
-    b: &[Vec2],
-    dc: &[f64],
-    params: &[C::Params],
-    emit: impl FnMut(usize, Vec2),
-) {
-    column_kernel(law, a, b, dc, params, emit)
+fn column_avx512<C: Contact>(law: &C, col: &Column<C::Params>, emit: impl FnMut(usize, Vec2)) {
+    column_kernel(law, col, emit)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn column_avx2<C: Contact>(
-    law: &C,
-    a: &[Vec2],
-    b: &[Vec2],
-    dc: &[f64],
-    params: &[C::Params],
-    emit: impl FnMut(usize, Vec2),
-) {
-    column_kernel(law, a, b, dc, params, emit)
+fn column_avx2<C: Contact>(law: &C, col: &Column<C::Params>, emit: impl FnMut(usize, Vec2)) {
+    column_kernel(law, col, emit)
 }
 
 #[inline(always)]
-fn column_kernel<C: Contact>(
-    law: &C,
-    a: &[Vec2],
-    b: &[Vec2],
-    dc: &[f64],
-    params: &[C::Params],
-    mut emit: impl FnMut(usize, Vec2),
-) {
+fn column_kernel<C: Contact>(law: &C, col: &Column<C::Params>, mut emit: impl FnMut(usize, Vec2)) {
+    let (a, dc, params) = (col.a, col.dc, col.params);
     let n = a.len();
-    let b = &b[..n];
+    let b = &col.b[..n];
     // The parameters are copied before the law sees them: read behind its `δ > 0` branch, they
     // were loaded with masked gathers.
     if dc.len() == 1 {
@@ -626,14 +615,11 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {
         let mut e = 0.0;
         for fam in &self.families {
-            let len = fam.rows.len();
             for i in fam.cols.clone() {
-                let (a0, b0) = fam.ends(i);
-                let (dc, prm) = fam.column(i, len);
-                for k in 0..len {
+                let col = fam.column(pos, i);
+                for (k, (a, b)) in col.a.iter().zip(col.b).enumerate() {
                     let c = if fam.uniform { 0 } else { k };
-                    let d = (pos[b0 + k] - pos[a0 + k]).norm();
-                    e += self.law.energy(&prm[c], dc[c] - d);
+                    e += self.law.energy(&col.params[c], col.dc[c] - (b - a).norm());
                 }
             }
         }
