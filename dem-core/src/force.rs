@@ -45,6 +45,24 @@ pub trait ForceTerm: Send + Sync + Debug {
         true
     }
 
+    /// Overwrites `out` with this term's forces at positions advanced in the same pass:
+    /// [`Stages::before`] is called once for every particle before its position is first read
+    /// (with its previous force still in `out`), and [`Stages::after`] once its new force is
+    /// complete. A term that walks the particles in order (a lattice's grid) thus lets an
+    /// integrator's updates run while each particle's data is in cache, instead of one pass over
+    /// every array per update. Returns false, having touched nothing, when the term cannot (the
+    /// default); the caller then runs the updates and [`ForceTerm::accumulate`] itself.
+    fn accumulate_staged(
+        &self,
+        _t: f64,
+        _pos: &mut [Vec2],
+        _vel: &mut [Vec2],
+        _out: &mut [Vec2],
+        _stages: &dyn Stages,
+    ) -> bool {
+        false
+    }
+
     /// Clones into a box (a model must be cheap to clone for parallel sweeps).
     fn clone_box(&self) -> Box<dyn ForceTerm>;
 
@@ -62,6 +80,32 @@ impl Clone for Box<dyn ForceTerm> {
 pub trait ForceEval {
     /// Overwrites `out` with the total force on every particle at time `t`, N.
     fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]);
+
+    /// [`ForceEval::eval_forces`] with an integrator's per-particle updates done in the same pass
+    /// (see [`ForceTerm::accumulate_staged`]); false, having touched nothing, when the evaluator
+    /// cannot (the default).
+    fn eval_forces_staged(
+        &self,
+        _t: f64,
+        _pos: &mut [Vec2],
+        _vel: &mut [Vec2],
+        _out: &mut [Vec2],
+        _stages: &dyn Stages,
+    ) -> bool {
+        false
+    }
+}
+
+/// An integrator's updates of a run of particles `first .. first + len`, made inside a staged
+/// force evaluation ([`ForceTerm::accumulate_staged`]). Each particle is passed to `before` once
+/// and to `after` once, in runs that may come in any order and from several threads at once, so
+/// each update must depend on its own particles only.
+pub trait Stages: Sync {
+    /// Before the particles' positions are first read: `forces` holds their previous forces
+    /// (the evaluator zeroes them afterwards).
+    fn before(&self, first: usize, pos: &mut [Vec2], vel: &mut [Vec2], forces: &[Vec2]);
+    /// Once the particles' new forces are complete.
+    fn after(&self, first: usize, vel: &mut [Vec2], forces: &[Vec2]);
 }
 
 /// The sum of all force terms of a system.
@@ -140,6 +184,22 @@ impl ForceEval for ForceModel {
             term.accumulate(t, pos, vel, out);
         }
     }
+
+    /// Staged only when the model is one term that can be: with several, a particle's force is
+    /// complete only after the last term, whose sweep would have to carry every other one.
+    fn eval_forces_staged(
+        &self,
+        t: f64,
+        pos: &mut [Vec2],
+        vel: &mut [Vec2],
+        out: &mut [Vec2],
+        stages: &dyn Stages,
+    ) -> bool {
+        match self.terms.as_slice() {
+            [term] => term.accumulate_staged(t, pos, vel, out, stages),
+            _ => false,
+        }
+    }
 }
 
 /// Wraps a [`ForceEval`] and counts how often it is called (to pin an integrator's cost per step).
@@ -171,6 +231,21 @@ impl<F: ForceEval> ForceEval for CountingForces<F> {
     fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
         self.calls.fetch_add(1, Ordering::Relaxed);
         self.inner.eval_forces(t, pos, vel, out);
+    }
+
+    fn eval_forces_staged(
+        &self,
+        t: f64,
+        pos: &mut [Vec2],
+        vel: &mut [Vec2],
+        out: &mut [Vec2],
+        stages: &dyn Stages,
+    ) -> bool {
+        let done = self.inner.eval_forces_staged(t, pos, vel, out, stages);
+        if done {
+            self.calls.fetch_add(1, Ordering::Relaxed);
+        }
+        done
     }
 }
 

@@ -11,15 +11,23 @@
 //! instead gathers positions and scatters forces through per-contact indices, one contact at a
 //! time.
 //!
+//! **One sweep.** The families are evaluated side by side: step `s` of the sweep takes every
+//! family's bonds from column `s`, so the few columns around `s` are all the sweep touches at a
+//! time and stay in cache (one family after another instead made one pass over the whole lattice
+//! per family). An integrator can ride along ([`ForceTerm::accumulate_staged`]): velocity Verlet
+//! kicks and drifts each column just ahead of the sweep and kicks it again just behind, so each
+//! particle's data is read once per step instead of three times.
+//!
 //! **Order of the sums, and threads.** Each particle receives its contact forces in a fixed
-//! order — family by family, and within a family from the columns in ascending order, the
-//! "from" side of a column before its "to" side — whatever the number of threads: the columns of
-//! every block are split into bands, one per thread, each band adds only to its own particles,
-//! and a bond whose ends lie in two bands is computed by both (the same arithmetic, hence the same
-//! bits) in that same order. So the forces are bit-identical for any thread count (tested). They
-//! differ from a [`ContactList`](crate::ContactList) over the same pairs only by the order of each
-//! particle's sum, at the rounding level (tested to 1e-12 over 100 steps).
-use crate::force::ForceTerm;
+//! order — by the sweep's step, then family by family, the "from" side of a column before its
+//! "to" side — whatever the number of threads: the columns of every block are split into bands,
+//! one per thread, each band adds only to its own particles, and a bond whose ends lie in two
+//! bands is computed by both (the same arithmetic, hence the same bits) in that same order. So
+//! the forces are bit-identical for any thread count, and a staged step is bit-identical to the
+//! three separate passes (both tested). They differ from a [`ContactList`](crate::ContactList)
+//! over the same pairs only by the order of each particle's sum, at the rounding level (tested
+//! to 1e-12 over 100 steps).
+use crate::force::{ForceTerm, Stages};
 use crate::{Body, Contact, DemError, Result, Vec2};
 use std::ops::Range;
 
@@ -255,6 +263,13 @@ impl<P> Family<P> {
     }
 }
 
+/// Columns by which a staged sweep advances a column ahead of its first bond. With none, the
+/// kernel's wide loads of the positions just written by the drift (and of the forces just
+/// zeroed) waited on the stores; four columns ahead, the whole 1-thread run was 15–20 % faster.
+const STAGE_LEAD: isize = 4;
+/// Columns by which a staged sweep completes a column after its last bond, for the same reason.
+const STAGE_LAG: isize = 2;
+
 /// Lattices with fewer particles than this are evaluated on one thread: below it a fork costs
 /// more than it saves.
 pub const PARALLEL_MIN_PARTICLES: usize = 2048;
@@ -272,7 +287,71 @@ pub struct GridContacts<C: Contact> {
     law: C,
     structure: GridStructure,
     families: Vec<Family<C::Params>>,
+    /// Per block, the least and greatest column offset `o` at which the sweep's step `s`
+    /// reaches the block's column `s + o` (0 for a family's `from` end, `di` for its `to` end).
+    offsets: Vec<(isize, isize)>,
+    /// The particles in no block (a lattice placed after other particles).
+    uncovered: Vec<Range<usize>>,
     particles: usize,
+}
+
+/// Positions as a band's sweep sees them: owned by the only band, which advances them during the
+/// sweep, or shared by several bands, advanced beforehand.
+enum Positions<'p> {
+    Owned(&'p mut [Vec2]),
+    Shared(&'p [Vec2]),
+}
+
+impl Positions<'_> {
+    fn get(&self) -> &[Vec2] {
+        match self {
+            Positions::Owned(p) => p,
+            Positions::Shared(p) => p,
+        }
+    }
+}
+
+/// The integrator's part in a band's sweep: its updates, and the band's velocities, split like
+/// the band's forces.
+struct Staging<'s, 'v> {
+    stages: &'s dyn Stages,
+    vel: &'s mut [&'v mut [Vec2]],
+}
+
+/// Per block, the range of column offsets at which the families reach it (see
+/// [`GridContacts::sweep_range`]); `(0, 0)` for a block no family reaches.
+fn block_offsets(structure: &GridStructure) -> Vec<(isize, isize)> {
+    (0..structure.blocks.len())
+        .map(|b| {
+            let reach = structure.families.iter().flat_map(|f| {
+                let from = (f.from == b).then_some(0);
+                let to = (f.to == b).then_some(f.di);
+                from.into_iter().chain(to)
+            });
+            reach.fold(None, |acc: Option<(isize, isize)>, o| {
+                Some(acc.map_or((o, o), |(lo, hi)| (lo.min(o), hi.max(o))))
+            })
+        })
+        .map(|r| r.unwrap_or((0, 0)))
+        .collect()
+}
+
+/// The ranges of `0..particles` in no block.
+fn uncovered(blocks: &[GridBlock], particles: usize) -> Vec<Range<usize>> {
+    let mut spans: Vec<Range<usize>> = blocks.iter().map(|b| b.base..b.base + b.len()).collect();
+    spans.sort_by_key(|r| r.start);
+    let mut gaps = Vec::new();
+    let mut at = 0;
+    for r in spans
+        .into_iter()
+        .chain(std::iter::once(particles..particles))
+    {
+        if r.start > at {
+            gaps.push(at..r.start);
+        }
+        at = at.max(r.end);
+    }
+    gaps
 }
 
 impl<C: Contact> GridContacts<C> {
@@ -322,6 +401,8 @@ impl<C: Contact> GridContacts<C> {
         }
         Ok(GridContacts {
             law,
+            offsets: block_offsets(&structure),
+            uncovered: uncovered(&structure.blocks, bodies.len()),
             structure,
             families,
             particles: bodies.len(),
@@ -371,76 +452,161 @@ impl<C: Contact> GridContacts<C> {
         }
     }
 
-    /// Adds the forces of band `t` of `bands` to `out`, whose pieces are the band's columns of
-    /// every block (`pieces[b]` starts at column `band(b).start` of block `b`).
-    fn accumulate_band(
+    /// The sweep of band `t` of `bands`: adds the forces of every bond with an end among the
+    /// band's columns to those ends (`forces[b]` holds the band's columns of block `b`), the
+    /// columns of all families side by side (see [`GridContacts::sweep_range`]), and with
+    /// `staging` hands each of the band's columns to the integrator before its positions are
+    /// first read (only when `pos` is owned: one band) and once its forces are complete.
+    fn sweep_band(
         &self,
-        pos: &[Vec2],
+        pos: &mut Positions,
         t: usize,
         bands: usize,
+        forces: &mut [&mut [Vec2]],
+        mut staging: Option<Staging>,
+        scratch: &mut Vec<Vec2>,
+    ) {
+        let own: Vec<Range<usize>> = (self.structure.blocks.iter())
+            .map(|b| Self::band(b, t, bands))
+            .collect();
+        for s in self.sweep_range(&own) {
+            if let (Some(st), Positions::Owned(p)) = (staging.as_mut(), &mut *pos) {
+                self.stage_before(s, &own, p, forces, st);
+            }
+            for (f, fam) in self.structure.families.iter().zip(&self.families) {
+                if s >= 0 && fam.cols.contains(&(s as usize)) {
+                    self.family_column(f, fam, pos.get(), s as usize, &own, forces, scratch);
+                }
+            }
+            if let Some(st) = staging.as_mut() {
+                self.stage_after(s, &own, forces, st);
+            }
+        }
+    }
+
+    /// The sweep's steps for a band owning columns `own[b]` of each block `b`: at step `s` every
+    /// family evaluates its bonds from column `s`, which reach columns `s + o` of a block for
+    /// `o` in that block's [`GridContacts::offsets`]; so column `c` is first read at step
+    /// `c − max o` and last written at `c − min o`; a staged sweep advances it at step
+    /// `c − max o − STAGE_LEAD` and completes it at `c − min o + STAGE_LAG`. The range covers
+    /// every bond with an end in the band and every column's staging steps.
+    fn sweep_range(&self, own: &[Range<usize>]) -> Range<isize> {
+        let (mut lo, mut hi) = (isize::MAX, isize::MIN);
+        for (r, &(min_o, max_o)) in own.iter().zip(&self.offsets) {
+            if !r.is_empty() {
+                lo = lo.min(r.start as isize - max_o - STAGE_LEAD);
+                hi = hi.max(r.end as isize - min_o + STAGE_LAG);
+            }
+        }
+        lo.min(hi)..hi
+    }
+
+    /// Hands the band's columns first read at step `s + STAGE_LEAD` to the integrator, then
+    /// zeroes their forces.
+    fn stage_before(
+        &self,
+        s: isize,
+        own: &[Range<usize>],
+        pos: &mut [Vec2],
+        forces: &mut [&mut [Vec2]],
+        st: &mut Staging,
+    ) {
+        for (b, blk) in self.structure.blocks.iter().enumerate() {
+            let c = s + self.offsets[b].1 + STAGE_LEAD;
+            if c < 0 || !own[b].contains(&(c as usize)) {
+                continue;
+            }
+            let (first, off) = (
+                blk.index(c as usize, 0),
+                (c as usize - own[b].start) * blk.rows,
+            );
+            let r = off..off + blk.rows;
+            st.stages.before(
+                first,
+                &mut pos[first..first + blk.rows],
+                &mut st.vel[b][r.clone()],
+                &forces[b][r.clone()],
+            );
+            forces[b][r].fill(Vec2::zeros());
+        }
+    }
+
+    /// Hands the band's columns last written at step `s − STAGE_LAG` to the integrator.
+    fn stage_after(
+        &self,
+        s: isize,
+        own: &[Range<usize>],
+        forces: &[&mut [Vec2]],
+        st: &mut Staging,
+    ) {
+        for (b, blk) in self.structure.blocks.iter().enumerate() {
+            let c = s + self.offsets[b].0 - STAGE_LAG;
+            if c < 0 || !own[b].contains(&(c as usize)) {
+                continue;
+            }
+            let (first, off) = (
+                blk.index(c as usize, 0),
+                (c as usize - own[b].start) * blk.rows,
+            );
+            let r = off..off + blk.rows;
+            st.stages
+                .after(first, &mut st.vel[b][r.clone()], &forces[b][r]);
+        }
+    }
+
+    /// Adds the forces of family `fam`'s bonds from column `i` to their ends among the band's
+    /// columns `own`.
+    #[allow(clippy::too_many_arguments)]
+    fn family_column(
+        &self,
+        f: &BondFamily,
+        fam: &Family<C::Params>,
+        pos: &[Vec2],
+        i: usize,
+        own: &[Range<usize>],
         pieces: &mut [&mut [Vec2]],
         scratch: &mut Vec<Vec2>,
     ) {
-        let blocks = &self.structure.blocks;
-        for (f, fam) in self.structure.families.iter().zip(&self.families) {
-            let len = fam.rows.len();
-            if len == 0 {
-                continue;
+        let len = fam.rows.len();
+        let ti = (i as isize + fam.di) as usize;
+        let (band_a, band_b) = (&own[f.from], &own[f.to]);
+        let (in_a, in_b) = (band_a.contains(&i), band_b.contains(&ti));
+        if len == 0 || !(in_a || in_b) {
+            return;
+        }
+        let col = fam.column(pos, i);
+        let tj = (fam.rows.start as isize + fam.dj) as usize;
+        // Offsets into the band's pieces; only that of an end inside the band is used.
+        let off_a = if in_a {
+            (i - band_a.start) * fam.from.rows + fam.rows.start
+        } else {
+            0
+        };
+        let off_b = if in_b {
+            (ti - band_b.start) * fam.to.rows + tj
+        } else {
+            0
+        };
+        match (in_a, in_b) {
+            (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
+                Some((oa, ob)) => column(&self.law, &col, |k, v| {
+                    oa[k] -= v;
+                    ob[k] += v;
+                }),
+                None => {
+                    // Both ends in one column of one block: the runs overlap.
+                    scratch.resize(len, Vec2::zeros());
+                    column(&self.law, &col, |k, v| scratch[k] = v);
+                    sub_then_add(pieces[f.from], off_a, off_b, scratch);
+                }
+            },
+            (true, false) => {
+                let oa = &mut pieces[f.from][off_a..off_a + len];
+                column(&self.law, &col, |k, v| oa[k] -= v);
             }
-            let (band_a, band_b) = (
-                Self::band(&blocks[f.from], t, bands),
-                Self::band(&blocks[f.to], t, bands),
-            );
-            // The `from` columns with an end in this band: those of band_a, and those whose
-            // `to` column lies in band_b.
-            let shifted = (band_b.start as isize - fam.di).max(0) as usize
-                ..(band_b.end as isize - fam.di).max(0) as usize;
-            let lo = band_a.start.min(shifted.start).max(fam.cols.start);
-            let hi = band_a.end.max(shifted.end).min(fam.cols.end);
-            let tj = (fam.rows.start as isize + fam.dj) as usize;
-            for i in lo..hi {
-                let ti = (i as isize + fam.di) as usize;
-                let (in_a, in_b) = (band_a.contains(&i), band_b.contains(&ti));
-                if !(in_a || in_b) {
-                    continue;
-                }
-                let col = fam.column(pos, i);
-                // Offsets into the band's pieces; only that of an end inside the band is used.
-                let off_a = if in_a {
-                    (i - band_a.start) * fam.from.rows + fam.rows.start
-                } else {
-                    0
-                };
-                let off_b = if in_b {
-                    (ti - band_b.start) * fam.to.rows + tj
-                } else {
-                    0
-                };
-                match (in_a, in_b) {
-                    (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
-                        Some((oa, ob)) => column(&self.law, &col, |k, v| {
-                            oa[k] -= v;
-                            ob[k] += v;
-                        }),
-                        None => {
-                            // Both ends in one column of one block: the runs overlap.
-                            scratch.resize(len, Vec2::zeros());
-                            column(&self.law, &col, |k, v| scratch[k] = v);
-                            let oa = &mut pieces[f.from][off_a..off_a + len];
-                            oa.iter_mut().zip(scratch.iter()).for_each(|(o, v)| *o -= v);
-                            let ob = &mut pieces[f.to][off_b..off_b + len];
-                            ob.iter_mut().zip(scratch.iter()).for_each(|(o, v)| *o += v);
-                        }
-                    },
-                    (true, false) => {
-                        let oa = &mut pieces[f.from][off_a..off_a + len];
-                        column(&self.law, &col, |k, v| oa[k] -= v);
-                    }
-                    _ => {
-                        let ob = &mut pieces[f.to][off_b..off_b + len];
-                        column(&self.law, &col, |k, v| ob[k] += v);
-                    }
-                }
+            _ => {
+                let ob = &mut pieces[f.to][off_b..off_b + len];
+                column(&self.law, &col, |k, v| ob[k] += v);
             }
         }
     }
@@ -490,6 +656,39 @@ impl<C: Contact> GridContacts<C> {
             }
         }
     }
+}
+
+/// `out[off_a + k] −= v[k]` for every `k`, then `out[off_b + k] += v[k]`: a column's forces on
+/// its two ends when the two runs overlap. Compiled for AVX-512 and AVX2 too, like [`column`]
+/// (the default target's two-lane loops cost a tenth of the whole step); the same bits on each.
+fn sub_then_add(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
+    #[inline(always)]
+    fn body(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
+        let oa = &mut out[off_a..off_a + v.len()];
+        oa.iter_mut().zip(v).for_each(|(o, v)| *o -= v);
+        let ob = &mut out[off_b..off_b + v.len()];
+        ob.iter_mut().zip(v).for_each(|(o, v)| *o += v);
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        fn wide(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
+            body(out, off_a, off_b, v)
+        }
+        #[target_feature(enable = "avx2")]
+        fn avx2(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
+            body(out, off_a, off_b, v)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor supports AVX-512F (checked just above).
+            return unsafe { wide(out, off_a, off_b, v) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { avx2(out, off_a, off_b, v) };
+        }
+    }
+    body(out, off_a, off_b, v)
 }
 
 /// Two disjoint runs of `len` forces: at `off_a` in piece `a` and at `off_b` in piece `b`;
@@ -603,13 +802,85 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         let bands = self.band_count();
         let mut pieces = self.split_bands(out, bands);
         if bands == 1 {
-            self.accumulate_band(pos, 0, 1, &mut pieces[0], &mut Vec::new());
+            let mut pos = Positions::Shared(pos);
+            self.sweep_band(&mut pos, 0, 1, &mut pieces[0], None, &mut Vec::new());
         } else {
             use rayon::prelude::*;
             pieces.par_iter_mut().enumerate().for_each(|(t, p)| {
-                self.accumulate_band(pos, t, bands, p, &mut Vec::new());
+                let mut pos = Positions::Shared(pos);
+                self.sweep_band(&mut pos, t, bands, p, None, &mut Vec::new());
             });
         }
+    }
+
+    /// One band: a single sweep that advances each column just before it is first read and
+    /// completes it just after its last bond. Several bands: every band's particles are advanced
+    /// first (each band its own, in parallel), then each band sweeps, completing its columns as
+    /// it goes; a band's sweep reads the neighbouring band's edge columns, which must be
+    /// advanced already.
+    fn accumulate_staged(
+        &self,
+        _t: f64,
+        pos: &mut [Vec2],
+        vel: &mut [Vec2],
+        out: &mut [Vec2],
+        stages: &dyn Stages,
+    ) -> bool {
+        for r in &self.uncovered {
+            stages.before(
+                r.start,
+                &mut pos[r.clone()],
+                &mut vel[r.clone()],
+                &out[r.clone()],
+            );
+            out[r.clone()].fill(Vec2::zeros());
+        }
+        let bands = self.band_count();
+        {
+            let mut forces = self.split_bands(out, bands);
+            let mut vels = self.split_bands(vel, bands);
+            if bands == 1 {
+                let staging = Staging {
+                    stages,
+                    vel: &mut vels[0],
+                };
+                let mut pos = Positions::Owned(pos);
+                self.sweep_band(
+                    &mut pos,
+                    0,
+                    1,
+                    &mut forces[0],
+                    Some(staging),
+                    &mut Vec::new(),
+                );
+            } else {
+                use rayon::prelude::*;
+                let mut positions = self.split_bands(pos, bands);
+                let blocks = &self.structure.blocks;
+                (positions.par_iter_mut().zip(&mut vels).zip(&mut forces))
+                    .enumerate()
+                    .for_each(|(t, ((p, v), f))| {
+                        for (b, blk) in blocks.iter().enumerate() {
+                            let first = blk.base + Self::band(blk, t, bands).start * blk.rows;
+                            stages.before(first, p[b], v[b], f[b]);
+                            f[b].fill(Vec2::zeros());
+                        }
+                    });
+                drop(positions);
+                let pos = &*pos;
+                (forces.par_iter_mut().zip(&mut vels))
+                    .enumerate()
+                    .for_each(|(t, (f, v))| {
+                        let staging = Staging { stages, vel: v };
+                        let mut pos = Positions::Shared(pos);
+                        self.sweep_band(&mut pos, t, bands, f, Some(staging), &mut Vec::new());
+                    });
+            }
+        }
+        for r in &self.uncovered {
+            stages.after(r.start, &mut vel[r.clone()], &out[r.clone()]);
+        }
+        true
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {

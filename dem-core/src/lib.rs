@@ -36,7 +36,8 @@ pub use builder::SystemBuilder;
 pub use contact::{Contact, ContactList, Wall, WallList};
 pub use error::DemError;
 pub use force::{
-    CountingForces, ForceEval, ForceModel, ForceTerm, Ramp, UniformAcceleration, ViscousDamping,
+    CountingForces, ForceEval, ForceModel, ForceTerm, Ramp, Stages, UniformAcceleration,
+    ViscousDamping,
 };
 pub use grid::{BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES};
 pub use integrator::Integrator;

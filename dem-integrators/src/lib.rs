@@ -12,7 +12,7 @@
 //! Neither allocates per step: buffers are sized on the first step and kept.
 #![warn(missing_docs)]
 
-use dem_core::{ForceEval, Integrator, State, Vec2};
+use dem_core::{ForceEval, Integrator, Stages, State, Vec2};
 
 /// Velocity Verlet (kick–drift–kick).
 ///
@@ -51,14 +51,20 @@ impl Integrator for VelocityVerlet {
         1
     }
 
+    /// The evaluator does the two updates inside its force pass when it can
+    /// ([`ForceEval::eval_forces_staged`]): the same arithmetic per particle, so the same bits,
+    /// with each particle's data read once per step instead of three times.
     fn step<F: ForceEval + ?Sized>(&mut self, f: &F, state: &mut State, dt: f64) {
         self.ensure(f, state);
         let half = 0.5 * dt;
         let (time, pos, vel, inv_mass) = state.kinematics_mut();
-        kick_drift(pos, vel, &self.forces, inv_mass, half, dt);
         *time += dt;
-        f.eval_forces(*time, pos, vel, &mut self.forces);
-        kick(vel, &self.forces, inv_mass, half);
+        let stages = VerletStages { inv_mass, half, dt };
+        if !f.eval_forces_staged(*time, pos, vel, &mut self.forces, &stages) {
+            kick_drift(pos, vel, &self.forces, inv_mass, half, dt);
+            f.eval_forces(*time, pos, vel, &mut self.forces);
+            kick(vel, &self.forces, inv_mass, half);
+        }
     }
 
     fn current_forces<F: ForceEval + ?Sized>(&mut self, f: &F, state: &State) -> &[Vec2] {
@@ -80,6 +86,90 @@ fn parallel(n: usize) -> bool {
     n >= 2 * PARALLEL_CHUNK && rayon::current_num_threads() > 1
 }
 
+/// Velocity Verlet's two updates, for a staged force evaluation: the first kick and the drift
+/// before a particle's new force, the second kick after it.
+struct VerletStages<'m> {
+    inv_mass: &'m [f64],
+    half: f64,
+    dt: f64,
+}
+
+impl Stages for VerletStages<'_> {
+    fn before(&self, first: usize, pos: &mut [Vec2], vel: &mut [Vec2], forces: &[Vec2]) {
+        let im = &self.inv_mass[first..first + pos.len()];
+        kick_drift_serial(pos, vel, forces, im, self.half, self.dt);
+    }
+    fn after(&self, first: usize, vel: &mut [Vec2], forces: &[Vec2]) {
+        let im = &self.inv_mass[first..first + vel.len()];
+        kick_serial(vel, forces, im, self.half);
+    }
+}
+
+/// `v += a·dt/(2m)`, then `x += v·dt`, on the calling thread.
+///
+/// Compiled for AVX-512 and AVX2 too, the widest the processor has chosen at run time: the
+/// default x86-64 target gets two-lane vectors and spends its time shuffling them. Rust never
+/// contracts `a·b + c`, so every path gives the same bits.
+fn kick_drift_serial(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+    #[inline(always)]
+    fn body(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+        for (((x, v), a), im) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(im) {
+            *v += a * (half * im);
+            *x += *v * dt;
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        fn wide(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+            body(x, v, a, im, half, dt)
+        }
+        #[target_feature(enable = "avx2")]
+        fn avx2(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+            body(x, v, a, im, half, dt)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor supports AVX-512F (checked just above).
+            return unsafe { wide(x, v, a, im, half, dt) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { avx2(x, v, a, im, half, dt) };
+        }
+    }
+    body(x, v, a, im, half, dt)
+}
+
+/// `v += a·dt/(2m)`, on the calling thread; compiled like [`kick_drift_serial`].
+fn kick_serial(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+    #[inline(always)]
+    fn body(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+        for ((v, a), im) in v.iter_mut().zip(a).zip(im) {
+            *v += a * (half * im);
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        fn wide(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+            body(v, a, im, half)
+        }
+        #[target_feature(enable = "avx2")]
+        fn avx2(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+            body(v, a, im, half)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor supports AVX-512F (checked just above).
+            return unsafe { wide(v, a, im, half) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { avx2(v, a, im, half) };
+        }
+    }
+    body(v, a, im, half)
+}
+
 /// `v += a·dt/(2m)`, then `x += v·dt`.
 fn kick_drift(
     pos: &mut [Vec2],
@@ -90,10 +180,7 @@ fn kick_drift(
     dt: f64,
 ) {
     let serial = |x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64]| {
-        for (((x, v), a), im) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(im) {
-            *v += a * (half * im);
-            *x += *v * dt;
-        }
+        kick_drift_serial(x, v, a, im, half, dt)
     };
     if parallel(pos.len()) {
         use rayon::prelude::*;
@@ -109,11 +196,7 @@ fn kick_drift(
 
 /// `v += a·dt/(2m)`.
 fn kick(vel: &mut [Vec2], forces: &[Vec2], inv_mass: &[f64], half: f64) {
-    let serial = |v: &mut [Vec2], a: &[Vec2], im: &[f64]| {
-        for ((v, a), im) in v.iter_mut().zip(a).zip(im) {
-            *v += a * (half * im);
-        }
-    };
+    let serial = |v: &mut [Vec2], a: &[Vec2], im: &[f64]| kick_serial(v, a, im, half);
     if parallel(vel.len()) {
         use rayon::prelude::*;
         vel.par_chunks_mut(PARALLEL_CHUNK)

@@ -214,3 +214,93 @@ fn verlet_run_is_the_same_bits_on_one_and_two_threads() {
     };
     assert_eq!(bits(&one), bits(&two));
 }
+
+/// The model without its staged evaluation: velocity Verlet then runs its three passes (kick and
+/// drift, forces, kick) instead of the grid's single sweep.
+struct Unstaged<'m>(&'m ForceModel);
+
+impl ForceEval for Unstaged<'_> {
+    fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        self.0.eval_forces(t, pos, vel, out);
+    }
+}
+
+fn state_bits(s: &State) -> Vec<u64> {
+    s.pos()
+        .iter()
+        .chain(s.vel())
+        .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+        .collect()
+}
+
+/// `steps` velocity Verlet steps on `threads` threads, staged through the grid's sweep or not.
+fn verlet_steps(
+    state: &State,
+    model: &ForceModel,
+    steps: usize,
+    threads: usize,
+    staged: bool,
+) -> State {
+    use dem_core::Integrator;
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| {
+            let (mut s, mut vv) = (state.clone(), VelocityVerlet::new());
+            for _ in 0..steps {
+                if staged {
+                    vv.step(model, &mut s, 2e-8);
+                } else {
+                    vv.step(&Unstaged(model), &mut s, 2e-8);
+                }
+            }
+            s
+        })
+}
+
+/// The grid's staged sweep (each column advanced just before it is read, completed just after
+/// its last bond) gives the same bits as the three separate passes, on one band and on several.
+#[test]
+fn staged_verlet_steps_are_the_three_pass_steps_bit_for_bit() {
+    for (n, seed) in [(12, 21), (70, 22)] {
+        let (state, grid) = crystal(n, true, 2e-3, true, seed);
+        let reference = state_bits(&verlet_steps(&state, &grid, 30, 1, false));
+        assert_ne!(reference, state_bits(&state));
+        for threads in [1, 2, 3] {
+            let got = state_bits(&verlet_steps(&state, &grid, 30, threads, true));
+            assert!(got == reference, "{n} × {n}, {threads} threads");
+        }
+    }
+}
+
+/// Particles outside the grid's blocks (here a free one placed before the lattice) are advanced
+/// by the staged step too, exactly as by the three passes.
+#[test]
+fn staged_verlet_steps_cover_particles_outside_the_grid() {
+    let r = 0.00476;
+    let lattice = CenteredSquare::new(9, 7, r);
+    let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
+    let mut b = SystemBuilder::new();
+    let free = Body::sphere(r, steel).unwrap();
+    b.add_particle(free, Vec2::new(-1.0, -1.0), Vec2::zeros(), 0)
+        .unwrap();
+    let offset = b
+        .add_lattice(&lattice, Vec2::zeros(), |_, site| {
+            Body::sphere(site.radius, steel)
+        })
+        .unwrap();
+    assert_eq!(offset, 1);
+    b.add_lattice_contacts(TensionCutoff(Hertz), &lattice, offset)
+        .unwrap();
+    let (mut state, model) = b.build();
+    assert!(model.find::<GridContacts<TensionCutoff<Hertz>>>().is_some());
+    let mut seed = 9;
+    for v in state.kinematics_mut().2.iter_mut() {
+        *v = Vec2::new(uniform(&mut seed) - 0.5, uniform(&mut seed) - 0.5) * 0.1;
+    }
+    let reference = verlet_steps(&state, &model, 20, 1, false);
+    let staged = verlet_steps(&state, &model, 20, 1, true);
+    assert_ne!(reference.pos()[0], state.pos()[0]);
+    assert!(state_bits(&staged) == state_bits(&reference));
+}
