@@ -263,12 +263,35 @@ impl<P> Family<P> {
     }
 }
 
-/// Columns by which a staged sweep advances a column ahead of its first bond. With none, the
-/// kernel's wide loads of the positions just written by the drift (and of the forces just
-/// zeroed) waited on the stores; four columns ahead, the whole 1-thread run was 15–20 % faster.
-const STAGE_LEAD: isize = 4;
-/// Columns by which a staged sweep completes a column after its last bond, for the same reason.
-const STAGE_LAG: isize = 2;
+/// Particles by which a staged sweep advances a column ahead of its first bond (rounded up to
+/// whole columns). With none, the kernel's wide loads of the positions just written by the
+/// drift (and of the forces just zeroed) waited on the stores; four columns of a hundred ahead,
+/// the whole 1-thread `in.perf` run was 15–20 % faster. Counted in particles, not columns, so
+/// that short columns keep the same distance (at 8 rows, 4 columns ahead made the 10²-particle
+/// lattice 1.6× slower than the three separate passes).
+const STAGE_LEAD_PARTICLES: usize = 400;
+/// Particles by which a staged sweep completes a column after its last bond, for the same
+/// reason (rounded up to whole columns).
+const STAGE_LAG_PARTICLES: usize = 200;
+
+/// [`STAGE_LEAD_PARTICLES`] and [`STAGE_LAG_PARTICLES`] in columns of the shortest block, at
+/// most the widest block's columns (beyond that the sweep would only step through empty steps).
+fn stage_distances(blocks: &[GridBlock]) -> (isize, isize) {
+    let rows = blocks
+        .iter()
+        .map(|b| b.rows)
+        .filter(|&r| r > 0)
+        .min()
+        .unwrap_or(1);
+    let width = blocks.iter().map(|b| b.cols).max().unwrap_or(0).max(1);
+    let cols = |n: usize| n.div_ceil(rows).min(width) as isize;
+    (cols(STAGE_LEAD_PARTICLES), cols(STAGE_LAG_PARTICLES))
+}
+
+/// Lattices with fewer particles than this are not staged ([`ForceTerm::accumulate_staged`]
+/// returns false): they sit in the core's caches, so the three passes cost little, and the
+/// staged sweep's bookkeeping per column cost more (1.5–2× the step at 10² particles).
+pub const STAGED_MIN_PARTICLES: usize = 2048;
 
 /// Lattices with fewer particles than this are evaluated on one thread: below it a fork costs
 /// more than it saves.
@@ -292,6 +315,9 @@ pub struct GridContacts<C: Contact> {
     offsets: Vec<(isize, isize)>,
     /// The particles in no block (a lattice placed after other particles).
     uncovered: Vec<Range<usize>>,
+    /// Columns by which a staged sweep advances a column before its first bond and completes
+    /// it after its last ([`stage_distances`]).
+    stage: (isize, isize),
     particles: usize,
 }
 
@@ -403,6 +429,7 @@ impl<C: Contact> GridContacts<C> {
             law,
             offsets: block_offsets(&structure),
             uncovered: uncovered(&structure.blocks, bodies.len()),
+            stage: stage_distances(&structure.blocks),
             structure,
             families,
             particles: bodies.len(),
@@ -469,7 +496,7 @@ impl<C: Contact> GridContacts<C> {
         let own: Vec<Range<usize>> = (self.structure.blocks.iter())
             .map(|b| Self::band(b, t, bands))
             .collect();
-        for s in self.sweep_range(&own) {
+        for s in self.sweep_range(&own, staging.is_some()) {
             if let (Some(st), Positions::Owned(p)) = (staging.as_mut(), &mut *pos) {
                 self.stage_before(s, &own, p, forces, st);
             }
@@ -488,20 +515,22 @@ impl<C: Contact> GridContacts<C> {
     /// family evaluates its bonds from column `s`, which reach columns `s + o` of a block for
     /// `o` in that block's [`GridContacts::offsets`]; so column `c` is first read at step
     /// `c − max o` and last written at `c − min o`; a staged sweep advances it at step
-    /// `c − max o − STAGE_LEAD` and completes it at `c − min o + STAGE_LAG`. The range covers
-    /// every bond with an end in the band and every column's staging steps.
-    fn sweep_range(&self, own: &[Range<usize>]) -> Range<isize> {
+    /// `c − max o − lead` and completes it at `c − min o + lag` (see [`stage_distances`]). The
+    /// range covers every bond with an end in the band, and with `staged` every column's
+    /// staging steps.
+    fn sweep_range(&self, own: &[Range<usize>], staged: bool) -> Range<isize> {
+        let (lead, lag) = if staged { self.stage } else { (0, 0) };
         let (mut lo, mut hi) = (isize::MAX, isize::MIN);
         for (r, &(min_o, max_o)) in own.iter().zip(&self.offsets) {
             if !r.is_empty() {
-                lo = lo.min(r.start as isize - max_o - STAGE_LEAD);
-                hi = hi.max(r.end as isize - min_o + STAGE_LAG);
+                lo = lo.min(r.start as isize - max_o - lead);
+                hi = hi.max(r.end as isize - min_o + lag);
             }
         }
         lo.min(hi)..hi
     }
 
-    /// Hands the band's columns first read at step `s + STAGE_LEAD` to the integrator, then
+    /// Hands the band's columns first read at step `s + lead` to the integrator, then
     /// zeroes their forces.
     fn stage_before(
         &self,
@@ -512,7 +541,7 @@ impl<C: Contact> GridContacts<C> {
         st: &mut Staging,
     ) {
         for (b, blk) in self.structure.blocks.iter().enumerate() {
-            let c = s + self.offsets[b].1 + STAGE_LEAD;
+            let c = s + self.offsets[b].1 + self.stage.0;
             if c < 0 || !own[b].contains(&(c as usize)) {
                 continue;
             }
@@ -531,7 +560,7 @@ impl<C: Contact> GridContacts<C> {
         }
     }
 
-    /// Hands the band's columns last written at step `s − STAGE_LAG` to the integrator.
+    /// Hands the band's columns last written at step `s − lag` to the integrator.
     fn stage_after(
         &self,
         s: isize,
@@ -540,7 +569,7 @@ impl<C: Contact> GridContacts<C> {
         st: &mut Staging,
     ) {
         for (b, blk) in self.structure.blocks.iter().enumerate() {
-            let c = s + self.offsets[b].0 - STAGE_LAG;
+            let c = s + self.offsets[b].0 - self.stage.1;
             if c < 0 || !own[b].contains(&(c as usize)) {
                 continue;
             }
@@ -826,6 +855,9 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         out: &mut [Vec2],
         stages: &dyn Stages,
     ) -> bool {
+        if self.particles < STAGED_MIN_PARTICLES {
+            return false;
+        }
         for r in &self.uncovered {
             stages.before(
                 r.start,

@@ -39,7 +39,10 @@ pub use force::{
     CountingForces, ForceEval, ForceModel, ForceTerm, Ramp, Stages, UniformAcceleration,
     ViscousDamping,
 };
-pub use grid::{BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES};
+pub use grid::{
+    BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES,
+    STAGED_MIN_PARTICLES,
+};
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer};

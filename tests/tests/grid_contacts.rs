@@ -263,8 +263,9 @@ fn verlet_steps(
 /// its last bond) gives the same bits as the three separate passes, on one band and on several.
 #[test]
 fn staged_verlet_steps_are_the_three_pass_steps_bit_for_bit() {
-    for (n, seed) in [(12, 21), (70, 22)] {
+    for (n, seed) in [(40, 21), (70, 22)] {
         let (state, grid) = crystal(n, true, 2e-3, true, seed);
+        assert!(state.len() >= dem_core::STAGED_MIN_PARTICLES);
         let reference = state_bits(&verlet_steps(&state, &grid, 30, 1, false));
         assert_ne!(reference, state_bits(&state));
         for threads in [1, 2, 3] {
@@ -279,7 +280,7 @@ fn staged_verlet_steps_are_the_three_pass_steps_bit_for_bit() {
 #[test]
 fn staged_verlet_steps_cover_particles_outside_the_grid() {
     let r = 0.00476;
-    let lattice = CenteredSquare::new(9, 7, r);
+    let lattice = CenteredSquare::new(50, 45, r);
     let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
     let mut b = SystemBuilder::new();
     let free = Body::sphere(r, steel).unwrap();
@@ -294,6 +295,7 @@ fn staged_verlet_steps_cover_particles_outside_the_grid() {
     b.add_lattice_contacts(TensionCutoff(Hertz), &lattice, offset)
         .unwrap();
     let (mut state, model) = b.build();
+    assert!(state.len() >= dem_core::STAGED_MIN_PARTICLES);
     assert!(model.find::<GridContacts<TensionCutoff<Hertz>>>().is_some());
     let mut seed = 9;
     for v in state.kinematics_mut().2.iter_mut() {
