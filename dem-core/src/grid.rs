@@ -541,15 +541,10 @@ impl<C: Contact> GridContacts<C> {
         st: &mut Staging,
     ) {
         for (b, blk) in self.structure.blocks.iter().enumerate() {
-            let c = s + self.offsets[b].1 + self.stage.0;
-            if c < 0 || !own[b].contains(&(c as usize)) {
+            let Some((first, r)) = own_column(blk, &own[b], s + self.offsets[b].1 + self.stage.0)
+            else {
                 continue;
-            }
-            let (first, off) = (
-                blk.index(c as usize, 0),
-                (c as usize - own[b].start) * blk.rows,
-            );
-            let r = off..off + blk.rows;
+            };
             st.stages.before(
                 first,
                 &mut pos[first..first + blk.rows],
@@ -569,15 +564,10 @@ impl<C: Contact> GridContacts<C> {
         st: &mut Staging,
     ) {
         for (b, blk) in self.structure.blocks.iter().enumerate() {
-            let c = s + self.offsets[b].0 - self.stage.1;
-            if c < 0 || !own[b].contains(&(c as usize)) {
+            let Some((first, r)) = own_column(blk, &own[b], s + self.offsets[b].0 - self.stage.1)
+            else {
                 continue;
-            }
-            let (first, off) = (
-                blk.index(c as usize, 0),
-                (c as usize - own[b].start) * blk.rows,
-            );
-            let r = off..off + blk.rows;
+            };
             st.stages
                 .after(first, &mut st.vel[b][r.clone()], &forces[b][r]);
         }
@@ -687,37 +677,24 @@ impl<C: Contact> GridContacts<C> {
     }
 }
 
-/// `out[off_a + k] −= v[k]` for every `k`, then `out[off_b + k] += v[k]`: a column's forces on
-/// its two ends when the two runs overlap. Compiled for AVX-512 and AVX2 too, like [`column`]
-/// (the default target's two-lane loops cost a tenth of the whole step); the same bits on each.
-fn sub_then_add(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
-    #[inline(always)]
-    fn body(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
+/// Column `c` of `blk` when it is one of the band's columns `own`: its first particle, and its
+/// particles' range in the band's piece of the block.
+fn own_column(blk: &GridBlock, own: &Range<usize>, c: isize) -> Option<(usize, Range<usize>)> {
+    let c = usize::try_from(c).ok().filter(|c| own.contains(c))?;
+    let off = (c - own.start) * blk.rows;
+    Some((blk.index(c, 0), off..off + blk.rows))
+}
+
+crate::multiversioned! {
+    /// `out[off_a + k] −= v[k]` for every `k`, then `out[off_b + k] += v[k]`: a column's forces
+    /// on its two ends when the two runs overlap (multiversioned: the default target's two-lane
+    /// loops cost a tenth of the whole step).
+    fn sub_then_add(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
         let oa = &mut out[off_a..off_a + v.len()];
         oa.iter_mut().zip(v).for_each(|(o, v)| *o -= v);
         let ob = &mut out[off_b..off_b + v.len()];
         ob.iter_mut().zip(v).for_each(|(o, v)| *o += v);
     }
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn wide(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
-            body(out, off_a, off_b, v)
-        }
-        #[target_feature(enable = "avx2")]
-        fn avx2(out: &mut [Vec2], off_a: usize, off_b: usize, v: &[Vec2]) {
-            body(out, off_a, off_b, v)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor supports AVX-512F (checked just above).
-            return unsafe { wide(out, off_a, off_b, v) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2 (checked just above).
-            return unsafe { avx2(out, off_a, off_b, v) };
-        }
-    }
-    body(out, off_a, off_b, v)
 }
 
 /// Two disjoint runs of `len` forces: at `off_a` in piece `a` and at `off_b` in piece `b`;

@@ -39,6 +39,7 @@ pub use force::{
     CountingForces, ForceEval, ForceModel, ForceTerm, Ramp, Stages, UniformAcceleration,
     ViscousDamping,
 };
+mod multiversion;
 pub use grid::{
     BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES,
     STAGED_MIN_PARTICLES,

@@ -105,69 +105,31 @@ impl Stages for VerletStages<'_> {
     }
 }
 
-/// `v += a·dt/(2m)`, then `x += v·dt`, on the calling thread.
-///
-/// Compiled for AVX-512 and AVX2 too, the widest the processor has chosen at run time: the
-/// default x86-64 target gets two-lane vectors and spends its time shuffling them. Rust never
-/// contracts `a·b + c`, so every path gives the same bits.
-fn kick_drift_serial(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
-    #[inline(always)]
-    fn body(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+dem_core::multiversioned! {
+    /// `v += a·dt/(2m)`, then `x += v·dt`, on the calling thread (multiversioned: the default
+    /// x86-64 target's two-lane vectors spent their time shuffling).
+    fn kick_drift_serial(
+        x: &mut [Vec2],
+        v: &mut [Vec2],
+        a: &[Vec2],
+        im: &[f64],
+        half: f64,
+        dt: f64,
+    ) {
         for (((x, v), a), im) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(im) {
             *v += a * (half * im);
             *x += *v * dt;
         }
     }
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn wide(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
-            body(x, v, a, im, half, dt)
-        }
-        #[target_feature(enable = "avx2")]
-        fn avx2(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
-            body(x, v, a, im, half, dt)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor supports AVX-512F (checked just above).
-            return unsafe { wide(x, v, a, im, half, dt) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2 (checked just above).
-            return unsafe { avx2(x, v, a, im, half, dt) };
-        }
-    }
-    body(x, v, a, im, half, dt)
 }
 
-/// `v += a·dt/(2m)`, on the calling thread; compiled like [`kick_drift_serial`].
-fn kick_serial(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
-    #[inline(always)]
-    fn body(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+dem_core::multiversioned! {
+    /// `v += a·dt/(2m)`, on the calling thread (multiversioned like [`kick_drift_serial`]).
+    fn kick_serial(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
         for ((v, a), im) in v.iter_mut().zip(a).zip(im) {
             *v += a * (half * im);
         }
     }
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn wide(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
-            body(v, a, im, half)
-        }
-        #[target_feature(enable = "avx2")]
-        fn avx2(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
-            body(v, a, im, half)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor supports AVX-512F (checked just above).
-            return unsafe { wide(v, a, im, half) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2 (checked just above).
-            return unsafe { avx2(v, a, im, half) };
-        }
-    }
-    body(v, a, im, half)
 }
 
 /// `v += a·dt/(2m)`, then `x += v·dt`.
