@@ -2,18 +2,9 @@
 //! built binary; and the automatic time step against a converged run.
 use granular_crystal::accuracy::{REFERENCE_DIVISOR, TARGET, compare, observe, study_systems};
 use granular_crystal::scene::IntegratorKind;
-use std::path::Path;
-use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_granular-crystal");
-
-fn gc(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("binary runs")
-}
+mod common;
+use common::gc;
 
 /// Far past every integrator's stability limit (70 × the automatic step of steel–steel; the
 /// study measures the limits at 20–36 ×): the run stops with exit code 1 and one line naming the

@@ -1,26 +1,9 @@
 //! End-to-end tests of the command-line contract, running the built binary.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_granular-crystal");
-
-fn gc(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("binary runs")
-}
-
-fn scene_path(system: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(format!("{system}.toml"))
-}
-
-fn read_json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
+mod common;
+use common::{BIN, gc, read_json, scene_path};
 
 const SENSORS: [&str; 11] = [
     "X8Y10", "X8Y7", "X8Y4", "X8Y14", "X12Y10", "X16Y10", "X8Y11", "X4Y10", "X4Y11", "X4Y8", "X6Y6",

@@ -2,11 +2,12 @@
 //! against the members' own files, thread-count independence, resume after an interruption,
 //! refusal of changed parameters, and bad input. Small counts keep the suite short; the lattice is
 //! the paper's 20 × 20 (the ensembles always run at full size).
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_granular-crystal");
+mod common;
+use common::{BIN, read_json, scene_path};
 
 fn gc_env(args: &[&str], threads: Option<&str>) -> Output {
     let mut c = Command::new(BIN);
@@ -19,11 +20,6 @@ fn gc_env(args: &[&str], threads: Option<&str>) -> Output {
 
 fn gc(args: &[&str]) -> Output {
     gc_env(args, None)
-}
-
-fn read_json(p: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    serde_json::from_str(&text).unwrap()
 }
 
 fn ok(o: &Output) {
@@ -485,12 +481,6 @@ fn bad_input() {
         assert!(err.contains("allowed"), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} left {}", out.display());
     }
-}
-
-fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(format!("{name}.toml"))
 }
 
 /// `run SCENE.toml` with a `[disorder]` section runs the ensemble it describes (the example

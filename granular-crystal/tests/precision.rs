@@ -5,18 +5,9 @@ use dem_core::{ContactList, ForceEval, Simulation, Vec2};
 use granular_crystal::assemble::assemble;
 use granular_crystal::precision::{Precision, model_at};
 use granular_crystal::scene::{IntegratorKind, SYSTEMS, Scene};
-use std::path::Path;
-use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_granular-crystal");
-
-fn gc(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("binary runs")
-}
+mod common;
+use common::gc;
 
 /// Mid-wave (600 automatic steps after impact, Verlet in f64) on each of the four crystals, the
 /// f32 forces agree with the f64 ones within a bound derived from f32 rounding.

@@ -6,7 +6,8 @@ use granular_crystal::regime_map::{MapSpec, Shard, merge, parse_list, run_map};
 use std::path::Path;
 use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_granular-crystal");
+mod common;
+use common::BIN;
 
 /// Size of the lattices in these tests: the smallest at which all seven points below are
 /// classified as at the default size 70 (at 20–24 the pulsed fronts have not yet separated from

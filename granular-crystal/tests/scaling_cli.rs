@@ -1,18 +1,9 @@
 //! The `scaling` subcommand's contract through the built binary, on small sizes only: the CSV's
 //! columns and rows, the chart, and bad input (exit code 2, one line naming the flag, nothing
 //! written).
-use std::path::Path;
-use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_granular-crystal");
-
-fn gc(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("binary runs")
-}
+mod common;
+use common::gc;
 
 /// `N × N` spheres and `(N − 1)²` intruders; contacts: `2N(N − 1)` sphere–sphere, four per
 /// intruder.
