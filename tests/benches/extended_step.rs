@@ -8,14 +8,14 @@
 //! particle-steps per second; the table after it gives ns per step and per particle-step.
 //!
 //! `cargo bench -p dem-tests --bench extended_step` (under a minute).
+mod common;
+
+use common::time_simulation_steps;
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
-use dem_core::Simulation;
-use dem_integrators::VelocityVerlet;
 use granular_crystal::extended::{ExtendedScene, assemble_extended};
 use granular_crystal::scaling::extended_simulation;
-use std::hint::black_box;
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Spheres per side.
 const SIZE: usize = 100;
@@ -23,9 +23,6 @@ const SIZE: usize = 100;
 const DT: f64 = 1e-6;
 /// Steps from the excitation to the `wave` state (half the 5,000-step LAMMPS run).
 const WAVE_STEPS: u64 = 2500;
-/// The timing restarts from its state every this many steps (outside the timing), so the measured
-/// state stays close to the named one however many iterations criterion asks for.
-const RESTART_EVERY: u64 = 100;
 /// Samples per benchmark.
 const SAMPLES: usize = 10;
 
@@ -38,23 +35,6 @@ fn record(id: &str, ns: f64) {
         Some((_, v)) => v.push(ns),
         None => recs.push((id.to_string(), vec![ns])),
     }
-}
-
-/// Times `iters` steps from `start`, restarting from it every [`RESTART_EVERY`] steps.
-fn time_steps(start: &Simulation<VelocityVerlet>, iters: u64) -> Duration {
-    let mut total = Duration::ZERO;
-    let mut done = 0;
-    while done < iters {
-        let mut sim = start.clone();
-        let chunk = (iters - done).min(RESTART_EVERY);
-        let t = Instant::now();
-        for _ in 0..chunk {
-            black_box(&mut sim).step().expect("a stable run");
-        }
-        total += t.elapsed();
-        done += chunk;
-    }
-    total
 }
 
 fn main() {
@@ -85,7 +65,7 @@ fn main() {
         let id = format!("steel-steel-{SIZE}/{label}");
         g.bench_function(BenchmarkId::from_parameter(&id), |b| {
             b.iter_custom(|iters| {
-                let e = time_steps(start, iters);
+                let e = time_simulation_steps(start, iters);
                 record(&id, e.as_nanos() as f64 / iters as f64);
                 e
             })

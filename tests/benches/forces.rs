@@ -11,6 +11,7 @@
 #[path = "common/mod.rs"]
 mod common;
 
+use common::{RESTART_EVERY, time_simulation_steps};
 use common::{Scene, active_contacts, advanced, crystal20, perf};
 use criterion::{BenchmarkId, Criterion, SamplingMode};
 use dem_core::{Checks, ForceEval, Integrator, Simulation, State, Vec2};
@@ -27,9 +28,6 @@ const DT_PERF: f64 = 1e-6;
 /// across) and 2500 steps in the big lattice (half the LAMMPS run).
 const WAVE_STEPS_CRYSTAL: u64 = 1500;
 const WAVE_STEPS_PERF: u64 = 2500;
-/// Stepping benchmarks restart from the snapshot every this many steps (outside the timing), so
-/// that the measured state stays close to the snapshot however many iterations criterion asks for.
-const RESTART_EVERY: u64 = 100;
 
 /// One benchmark's per-sample times, for the summary table.
 struct Record {
@@ -226,18 +224,7 @@ fn bench_simulation(c: &mut Criterion, cases: &[Case]) {
             sim0.current_forces();
             g.bench_function(BenchmarkId::from_parameter(&id), |b| {
                 b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    let mut done = 0;
-                    while done < iters {
-                        let mut sim = sim0.clone();
-                        let chunk = (iters - done).min(RESTART_EVERY);
-                        let t = Instant::now();
-                        for _ in 0..chunk {
-                            black_box(&mut sim).step().expect("a stable run");
-                        }
-                        total += t.elapsed();
-                        done += chunk;
-                    }
+                    let total = time_simulation_steps(&sim0, iters);
                     record(
                         &format!("sim_step_verlet/{id}"),
                         &case.scene,

@@ -1,15 +1,18 @@
 //! Scenes shared by the criterion suite (`benches/forces.rs`) and the LAMMPS timing example
 //! (`examples/lammps_peer.rs`): the 20 × 20 crystal with its striker and the 100 × 100 lattice
-//! of the LAMMPS `in.perf` input, both steel–steel.
+//! of the LAMMPS `in.perf` input, both steel–steel; and the restart-timing of stepping benchmarks
+//! (also used by `benches/extended_step.rs`).
 #![allow(dead_code)] // each target uses a different subset
 
 use dem_contacts::{Hertz, TensionCutoff};
 use dem_core::{
-    Body, ContactList, ForceModel, Integrator, Lattice, Material, Result, State, SystemBuilder,
-    Vec2,
+    Body, ContactList, ForceModel, Integrator, Lattice, Material, Result, Simulation, State,
+    SystemBuilder, Vec2,
 };
 use dem_integrators::VelocityVerlet;
 use dem_lattices::{CYLINDER, CenteredSquare};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 /// Sphere radius of the experiment, m (19.05 mm diameter).
 pub const R: f64 = 19.05e-3 / 2.0;
@@ -160,4 +163,27 @@ pub fn active_contacts(scene: &Scene, state: &State) -> usize {
     (0..list.len())
         .filter(|&c| list.overlap(c, state.pos()) > 0.0)
         .count()
+}
+
+/// Stepping benchmarks restart from their starting state every this many steps (outside the
+/// timing), so that the measured state stays close to the named one however many iterations
+/// criterion asks for.
+pub const RESTART_EVERY: u64 = 100;
+
+/// Times `iters` steps of `start` (its checks included), restarting from it every
+/// [`RESTART_EVERY`] steps.
+pub fn time_simulation_steps<I: Integrator>(start: &Simulation<I>, iters: u64) -> Duration {
+    let mut total = Duration::ZERO;
+    let mut done = 0;
+    while done < iters {
+        let mut sim = start.clone();
+        let chunk = (iters - done).min(RESTART_EVERY);
+        let t = Instant::now();
+        for _ in 0..chunk {
+            black_box(&mut sim).step().expect("a stable run");
+        }
+        total += t.elapsed();
+        done += chunk;
+    }
+    total
 }
