@@ -5,9 +5,9 @@
 //! **Why.** In a regular lattice every contact of a family joins particle `(i, j)` of one block
 //! to particle `(i + di, j + dj)` of another (or the same) block. Numbering each block column by
 //! column makes both ends of a family's bonds in one column two contiguous runs of memory, so the
-//! force loop needs no index lists: it reads two runs of positions, computes the column's forces
-//! into a small buffer with vector instructions (the square roots and divisions of many contacts
-//! at once), and adds the buffer to the two runs of forces. A [`ContactList`](crate::ContactList)
+//! force loop needs no index lists: it reads two runs of positions and adds the column's forces
+//! to two runs of forces, with vector instructions (the square roots and divisions of four
+//! contacts at once; hand-written for AVX2, see the `kernel` module). A [`ContactList`](crate::ContactList)
 //! instead gathers positions and scatters forces through per-contact indices, one contact at a
 //! time.
 //!
@@ -29,7 +29,10 @@
 //! to 1e-12 over 100 steps).
 use crate::force::{ForceTerm, Stages};
 use crate::{Body, Contact, DemError, Result, Vec2};
+use kernel::{Sink, column};
 use std::ops::Range;
+
+mod kernel;
 
 /// A rectangular block of particles numbered column by column: particle `(i, j)`, column
 /// `i < cols` and row `j < rows`, is `base + i·rows + j`.
@@ -608,24 +611,21 @@ impl<C: Contact> GridContacts<C> {
         };
         match (in_a, in_b) {
             (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
-                Some((oa, ob)) => column(&self.law, &col, |k, v| {
-                    oa[k] -= v;
-                    ob[k] += v;
-                }),
+                Some((oa, ob)) => column(&self.law, &col, Sink::Both(oa, ob)),
                 None => {
                     // Both ends in one column of one block: the runs overlap.
                     scratch.resize(len, Vec2::zeros());
-                    column(&self.law, &col, |k, v| scratch[k] = v);
+                    column(&self.law, &col, Sink::Store(scratch));
                     sub_then_add(pieces[f.from], off_a, off_b, scratch);
                 }
             },
             (true, false) => {
                 let oa = &mut pieces[f.from][off_a..off_a + len];
-                column(&self.law, &col, |k, v| oa[k] -= v);
+                column(&self.law, &col, Sink::From(oa));
             }
             _ => {
                 let ob = &mut pieces[f.to][off_b..off_b + len];
-                column(&self.law, &col, |k, v| ob[k] += v);
+                column(&self.law, &col, Sink::To(ob));
             }
         }
     }
@@ -668,10 +668,15 @@ impl<C: Contact> GridContacts<C> {
 
     /// Calls `visit(a, b, force_on_b)` for every bond, family by family, column by column.
     fn for_each_force(&self, pos: &[Vec2], mut visit: impl FnMut(usize, usize, Vec2)) {
+        let mut forces = Vec::new();
         for fam in &self.families {
+            forces.resize(fam.rows.len(), Vec2::zeros());
             for i in fam.cols.clone() {
                 let col = fam.column(pos, i);
-                column(&self.law, &col, |k, v| visit(col.a0 + k, col.b0 + k, v));
+                column(&self.law, &col, Sink::Store(&mut forces));
+                for (k, &f) in forces.iter().enumerate() {
+                    visit(col.a0 + k, col.b0 + k, f);
+                }
             }
         }
     }
@@ -727,76 +732,6 @@ fn two_runs<'p>(
     } else {
         None
     }
-}
-
-/// Calls `emit(k, force on b[k])` for each bond `k` of one column, where the force is
-/// `d·F(δ)/|d|` with `d = b − a` and `δ = d_c − |d|`; `dc` and `params` hold one value per bond,
-/// or a single value for all.
-///
-/// Every lane is evaluated (no early exit), so that the loop vectorises; on x86-64 it is
-/// compiled for AVX-512 and AVX2 too and the widest the processor has is chosen at run time.
-/// The results are the same bits on every path: Rust never contracts `a·b + c` into a fused
-/// multiply-add, and square roots and divisions are correctly rounded at every width.
-#[inline]
-fn column<C: Contact>(law: &C, col: &Column<C::Params>, emit: impl FnMut(usize, Vec2)) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor supports AVX-512F (checked just above).
-            return unsafe { column_avx512(law, col, emit) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2 (checked just above).
-            return unsafe { column_avx2(law, col, emit) };
-        }
-    }
-    column_kernel(law, col, emit)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn column_avx512<C: Contact>(law: &C, col: &Column<C::Params>, emit: impl FnMut(usize, Vec2)) {
-    column_kernel(law, col, emit)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn column_avx2<C: Contact>(law: &C, col: &Column<C::Params>, emit: impl FnMut(usize, Vec2)) {
-    column_kernel(law, col, emit)
-}
-
-#[inline(always)]
-fn column_kernel<C: Contact>(law: &C, col: &Column<C::Params>, mut emit: impl FnMut(usize, Vec2)) {
-    let (a, dc, params) = (col.a, col.dc, col.params);
-    let n = a.len();
-    let b = &col.b[..n];
-    // The parameters are copied before the law sees them: read behind its `δ > 0` branch, they
-    // were loaded with masked gathers.
-    if dc.len() == 1 {
-        let (d, p) = (dc[0], params[0]);
-        for k in 0..n {
-            emit(k, bond_force(law, a[k], b[k], d, &p));
-        }
-    } else {
-        let (dc, params) = (&dc[..n], &params[..n]);
-        for k in 0..n {
-            let p = params[k];
-            emit(k, bond_force(law, a[k], b[k], dc[k], &p));
-        }
-    }
-}
-
-/// The force on `b` of the bond `a`–`b` with contact distance `dc`: the contact list's
-/// arithmetic, operation for operation (one correctly rounded square root for the distance, the
-/// law's own for `δ^{3/2}`, one division), so that the two differ only in the order of each
-/// particle's sum.
-#[inline(always)]
-fn bond_force<C: Contact>(law: &C, a: Vec2, b: Vec2, dc: f64, params: &C::Params) -> Vec2 {
-    let dx = b.x - a.x;
-    let dy = b.y - a.y;
-    let dist = (dx * dx + dy * dy).sqrt();
-    let s = law.force(params, dc - dist) / dist;
-    Vec2::new(dx * s, dy * s)
 }
 
 impl<C: Contact> ForceTerm for GridContacts<C> {
