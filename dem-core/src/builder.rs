@@ -13,7 +13,7 @@ pub struct SystemBuilder {
     vel: Vec<Vec2>,
     species: Vec<u32>,
     model: ForceModel,
-    pairs_seen: HashSet<(usize, usize)>,
+    pairs_seen: TakenPairs,
 }
 
 fn check_vec(field: &'static str, index: usize, v: Vec2) -> Result<()> {
@@ -115,16 +115,9 @@ impl SystemBuilder {
     /// duplicates, within this list and against every list added before.
     pub fn add_contacts<C: Contact>(&mut self, law: C, pairs: &[[usize; 2]]) -> Result<()> {
         let list = ContactList::new(law, &self.bodies, pairs)?;
-        // Check against the earlier lists before recording anything, so that a refused list
-        // leaves the builder as it was (duplicates within the list were caught above).
-        if let Some(&[a, b]) = pairs
-            .iter()
-            .find(|&&[a, b]| self.pairs_seen.contains(&(a.min(b), a.max(b))))
-        {
-            return Err(DemError::DuplicateContact { a, b });
-        }
-        self.pairs_seen
-            .extend(pairs.iter().map(|&[a, b]| (a.min(b), a.max(b))));
+        // Recorded only once the list is valid, so that a refused list leaves the builder as it
+        // was.
+        self.pairs_seen.record(pairs)?;
         self.model.push(Box::new(list));
         Ok(())
     }
@@ -171,15 +164,7 @@ impl SystemBuilder {
     /// Records `pairs` as taken, refusing any pair already taken (or repeated within `pairs`)
     /// before recording anything.
     fn record_pairs(&mut self, pairs: &[[usize; 2]]) -> Result<()> {
-        let mut fresh = HashSet::with_capacity(pairs.len());
-        for &[a, b] in pairs {
-            let key = (a.min(b), a.max(b));
-            if self.pairs_seen.contains(&key) || !fresh.insert(key) {
-                return Err(DemError::DuplicateContact { a, b });
-            }
-        }
-        self.pairs_seen.extend(fresh);
-        Ok(())
+        self.pairs_seen.record(pairs)
     }
 
     /// Adds fixed walls of `wall_material`, each acting on every particle in `particles` through `law`.
@@ -217,5 +202,53 @@ impl SystemBuilder {
             vel: self.vel,
         };
         (state, self.model)
+    }
+}
+
+/// The contact pairs taken so far, as sorted `(min, max)` keys.
+///
+/// Sorted, not hashed: the extended run rebuilds its window's system about ten times, each time
+/// checking 10⁴–10⁵ pairs, and the SipHash sets this replaced were 6 % of that whole run; a
+/// lattice's pairs come nearly in order, so sorting them is nearly linear.
+#[derive(Debug, Clone, Default)]
+struct TakenPairs(Vec<(usize, usize)>);
+
+impl TakenPairs {
+    fn key(&[a, b]: &[usize; 2]) -> (usize, usize) {
+        (a.min(b), a.max(b))
+    }
+
+    /// Records `pairs`, or refuses them all when one is taken already or repeats an earlier
+    /// one: the error names the first such pair, in the order of `pairs`.
+    fn record(&mut self, pairs: &[[usize; 2]]) -> Result<()> {
+        let mut fresh: Vec<(usize, usize)> = pairs.iter().map(Self::key).collect();
+        fresh.sort_unstable();
+        let repeated = fresh.windows(2).any(|w| w[0] == w[1]);
+        if repeated || fresh.iter().any(|k| self.contains(k)) {
+            return Err(self.first_duplicate(pairs));
+        }
+        if self.0.is_empty() {
+            self.0 = fresh;
+        } else {
+            self.0.extend(fresh);
+            self.0.sort_unstable();
+        }
+        Ok(())
+    }
+
+    fn contains(&self, key: &(usize, usize)) -> bool {
+        self.0.binary_search(key).is_ok()
+    }
+
+    /// The error for the first pair of `pairs` that is taken or repeated (only called when one
+    /// is).
+    fn first_duplicate(&self, pairs: &[[usize; 2]]) -> DemError {
+        let mut within = HashSet::with_capacity(pairs.len());
+        let first = pairs.iter().find(|p| {
+            let k = Self::key(p);
+            self.contains(&k) || !within.insert(k)
+        });
+        let &[a, b] = first.unwrap_or(&[usize::MAX, usize::MAX]);
+        DemError::DuplicateContact { a, b }
     }
 }

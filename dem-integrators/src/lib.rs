@@ -105,10 +105,71 @@ impl Stages for VerletStages<'_> {
     }
 }
 
-dem_core::multiversioned! {
-    /// `v += a·dt/(2m)`, then `x += v·dt`, on the calling thread (multiversioned: the default
-    /// x86-64 target's two-lane vectors spent their time shuffling).
-    fn kick_drift_serial(
+/// `v += a·dt/(2m)`, then `x += v·dt`, on the calling thread: hand-written for AVX2 (see
+/// [`avx2`]), elsewhere the plain loop. Both give the same bits.
+fn kick_drift_serial(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { avx2::kick_drift(x, v, a, im, half, dt) };
+        }
+    }
+    kick_drift_plain(x, v, a, im, half, dt)
+}
+
+/// [`kick_drift_serial`]'s plain loop (over the shortest of the four slices).
+fn kick_drift_plain(x: &mut [Vec2], v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64, dt: f64) {
+    for (((x, v), a), im) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(im) {
+        *v += a * (half * im);
+        *x += *v * dt;
+    }
+}
+
+/// `v += a·dt/(2m)`, on the calling thread (dispatched like [`kick_drift_serial`]).
+fn kick_serial(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { avx2::kick(v, a, im, half) };
+        }
+    }
+    kick_plain(v, a, im, half)
+}
+
+/// [`kick_serial`]'s plain loop (over the shortest of the three slices).
+fn kick_plain(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+    for ((v, a), im) in v.iter_mut().zip(a).zip(im) {
+        *v += a * (half * im);
+    }
+}
+
+/// The velocity Verlet updates for AVX2, four particles at a time.
+///
+/// The compiler's vectorisation of the plain loops split every four `(x, y)` pairs into an `x`
+/// and a `y` vector and back (about 20 shuffles per four particles: 20 % of the `in.perf` run on
+/// AMD Zen 3); these keep the pairs as stored and duplicate each particle's `dt/(2m)` in place
+/// (two shuffles). The same IEEE operations in the same order as the plain loops, without fused
+/// multiply-adds, so the same bits (tested).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use dem_core::Vec2;
+    use std::arch::x86_64::*;
+
+    /// `[c0, c1, c2, c3]` as `([c0, c0, c1, c1], [c2, c2, c3, c3])`, one factor per coordinate.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn pairs(c: __m256d) -> (__m256d, __m256d) {
+        (
+            _mm256_permute4x64_pd::<0b01_01_00_00>(c),
+            _mm256_permute4x64_pd::<0b11_11_10_10>(c),
+        )
+    }
+
+    /// See [`super::kick_drift_serial`].
+    #[target_feature(enable = "avx2")]
+    pub(super) fn kick_drift(
         x: &mut [Vec2],
         v: &mut [Vec2],
         a: &[Vec2],
@@ -116,20 +177,51 @@ dem_core::multiversioned! {
         half: f64,
         dt: f64,
     ) {
-        for (((x, v), a), im) in x.iter_mut().zip(v.iter_mut()).zip(a).zip(im) {
-            *v += a * (half * im);
-            *x += *v * dt;
+        let n = x.len().min(v.len()).min(a.len()).min(im.len());
+        let (px, pv) = (x.as_mut_ptr().cast::<f64>(), v.as_mut_ptr().cast::<f64>());
+        let (pa, pm) = (a.as_ptr().cast::<f64>(), im.as_ptr());
+        let (vhalf, vdt) = (_mm256_set1_pd(half), _mm256_set1_pd(dt));
+        for i in (0..n & !3).step_by(4) {
+            // SAFETY: i + 4 ≤ n, and every slice holds at least n particles (2 f64 each for
+            // the vectors); `Vec2` is `x` then `y`.
+            unsafe {
+                let (c01, c23) = pairs(_mm256_mul_pd(vhalf, _mm256_loadu_pd(pm.add(i))));
+                for (o, c) in [(2 * i, c01), (2 * i + 4, c23)] {
+                    let acc = _mm256_mul_pd(_mm256_loadu_pd(pa.add(o)), c);
+                    let vel = _mm256_add_pd(_mm256_loadu_pd(pv.add(o)), acc);
+                    _mm256_storeu_pd(pv.add(o), vel);
+                    let pos = _mm256_add_pd(_mm256_loadu_pd(px.add(o)), _mm256_mul_pd(vel, vdt));
+                    _mm256_storeu_pd(px.add(o), pos);
+                }
+            }
         }
+        let r = n & !3;
+        super::kick_drift_plain(&mut x[r..n], &mut v[r..n], &a[r..n], &im[r..n], half, dt);
     }
-}
 
-dem_core::multiversioned! {
-    /// `v += a·dt/(2m)`, on the calling thread (multiversioned like [`kick_drift_serial`]).
-    fn kick_serial(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
-        for ((v, a), im) in v.iter_mut().zip(a).zip(im) {
-            *v += a * (half * im);
+    /// See [`super::kick_serial`].
+    #[target_feature(enable = "avx2")]
+    pub(super) fn kick(v: &mut [Vec2], a: &[Vec2], im: &[f64], half: f64) {
+        let n = v.len().min(a.len()).min(im.len());
+        let pv = v.as_mut_ptr().cast::<f64>();
+        let (pa, pm) = (a.as_ptr().cast::<f64>(), im.as_ptr());
+        let vhalf = _mm256_set1_pd(half);
+        for i in (0..n & !3).step_by(4) {
+            // SAFETY: as in `kick_drift`.
+            unsafe {
+                let (c01, c23) = pairs(_mm256_mul_pd(vhalf, _mm256_loadu_pd(pm.add(i))));
+                for (o, c) in [(2 * i, c01), (2 * i + 4, c23)] {
+                    let acc = _mm256_mul_pd(_mm256_loadu_pd(pa.add(o)), c);
+                    _mm256_storeu_pd(pv.add(o), _mm256_add_pd(_mm256_loadu_pd(pv.add(o)), acc));
+                }
+            }
         }
+        let r = n & !3;
+        super::kick_plain(&mut v[r..n], &a[r..n], &im[r..n], half);
     }
+
+    /// `Vec2` must be two `f64`, `x` first, for the casts above.
+    const _: () = assert!(std::mem::size_of::<Vec2>() == 16);
 }
 
 /// `v += a·dt/(2m)`, then `x += v·dt`.
@@ -392,5 +484,51 @@ impl Integrator for AnyIntegrator {
     }
     fn invalidate(&mut self) {
         dispatch!(self, i => i.invalidate())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Uniform in [-1, 1) from a 64-bit LCG.
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    fn bits(v: &[Vec2]) -> Vec<[u64; 2]> {
+        v.iter().map(|p| [p.x.to_bits(), p.y.to_bits()]).collect()
+    }
+
+    /// The dispatched updates (hand-written on AVX2 machines) give the plain loops' bits, for
+    /// every length modulo four.
+    #[test]
+    fn serial_updates_match_plain_loops_bitwise() {
+        let mut rng = 3;
+        for n in (0..14).chain([1000, 1003]) {
+            let mut vecs = |scale: f64| -> Vec<Vec2> {
+                (0..n)
+                    .map(|_| Vec2::new(uniform(&mut rng), uniform(&mut rng)) * scale)
+                    .collect()
+            };
+            let (x, v, a) = (vecs(1.0), vecs(0.5), vecs(1e4));
+            let im: Vec<f64> = (0..n).map(|_| 30.0 + uniform(&mut rng)).collect();
+            let (half, dt) = (0.5e-6, 1e-6);
+            let (mut x1, mut v1, mut x2, mut v2) = (x.clone(), v.clone(), x.clone(), v.clone());
+            kick_drift_serial(&mut x1, &mut v1, &a, &im, half, dt);
+            kick_drift_plain(&mut x2, &mut v2, &a, &im, half, dt);
+            assert_eq!(bits(&x1), bits(&x2), "kick-drift positions, n = {n}");
+            assert_eq!(bits(&v1), bits(&v2), "kick-drift velocities, n = {n}");
+            kick_serial(&mut v1, &a, &im, half);
+            kick_plain(&mut v2, &a, &im, half);
+            assert_eq!(bits(&v1), bits(&v2), "kick velocities, n = {n}");
+            assert!(
+                n == 0 || bits(&v1) != bits(&v),
+                "the updates changed nothing"
+            );
+        }
     }
 }
