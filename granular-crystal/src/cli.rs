@@ -454,7 +454,10 @@ where
             return 2;
         }
     };
-    match dispatch(cli) {
+    // On a thread of rayon's pool, so that each parallel region of a step is shared with the
+    // thread that opens it, instead of being handed to the pool and waited for: two handovers
+    // per step were a quarter of a 2-thread `in.perf` run's stepping time.
+    match rayon::scope(|_| dispatch(cli)) {
         Ok(()) => 0,
         Err(e) => {
             eprintln!("error: {}", e.one_line());

@@ -383,7 +383,18 @@ pub fn extended_checks() -> Checks {
 
 /// The time loop of an extended run, all of it: stepping, snapshots, the stopping rule; with
 /// [`LoopPlan::active`], [`crate::active::time_loop`] (whose statistics come back too).
+///
+/// It runs on a thread of rayon's pool (the calling thread only waits), so that each parallel
+/// region of a step is shared with the thread that opens it instead of handed over to the pool
+/// and waited for: two handovers per step were a quarter of a 2-thread `in.perf` run's stepping.
 pub fn time_loop(
+    sim: &mut Simulation<VelocityVerlet>,
+    plan: &LoopPlan,
+) -> AppResult<(LoopOutcome, Option<ActiveStats>)> {
+    rayon::scope(|_| time_loop_in_pool(sim, plan))
+}
+
+fn time_loop_in_pool(
     sim: &mut Simulation<VelocityVerlet>,
     plan: &LoopPlan,
 ) -> AppResult<(LoopOutcome, Option<ActiveStats>)> {

@@ -171,8 +171,13 @@ pub fn active_contacts(scene: &Scene, state: &State) -> usize {
 pub const RESTART_EVERY: u64 = 100;
 
 /// Times `iters` steps of `start` (its checks included), restarting from it every
-/// [`RESTART_EVERY`] steps.
-pub fn time_simulation_steps<I: Integrator>(start: &Simulation<I>, iters: u64) -> Duration {
+/// [`RESTART_EVERY`] steps; on a thread of rayon's pool, as the CLI steps (see
+/// `granular_crystal::extended::time_loop`).
+pub fn time_simulation_steps<I: Integrator + Sync>(start: &Simulation<I>, iters: u64) -> Duration {
+    rayon::scope(|_| time_steps_in_pool(start, iters))
+}
+
+fn time_steps_in_pool<I: Integrator>(start: &Simulation<I>, iters: u64) -> Duration {
     let mut total = Duration::ZERO;
     let mut done = 0;
     while done < iters {
