@@ -213,6 +213,9 @@ struct Family<P> {
     rows: Range<usize>,
     /// Every bond joins the same two bodies: `contact_distance` and `params` hold one value.
     uniform: bool,
+    /// The law is compressive only and every squared contact distance is a normal number, so
+    /// that `|d|² ≥ fl(d_c²)` proves a zero force (as in [`ContactList`](crate::ContactList)).
+    skip_separated: bool,
     contact_distance: Vec<f64>,
     params: Vec<P>,
 }
@@ -226,6 +229,8 @@ struct Column<'a, P> {
     b: &'a [Vec2],
     dc: &'a [f64],
     params: &'a [P],
+    /// See [`Family::skip_separated`].
+    skip_separated: bool,
 }
 
 impl<P> Family<P> {
@@ -255,6 +260,7 @@ impl<P> Family<P> {
             b: &pos[b0..b0 + len],
             dc: &self.contact_distance[c0..c0 + n],
             params: &self.params[c0..c0 + n],
+            skip_separated: self.skip_separated,
         }
     }
     /// Index of the first particle of column `i`'s bonds, at the `from` and at the `to` end.
@@ -399,6 +405,7 @@ impl<C: Contact> GridContacts<C> {
                 cols: cols.clone(),
                 rows: rows.clone(),
                 uniform: false,
+                skip_separated: false,
                 contact_distance: Vec::with_capacity(cols.len() * rows.len()),
                 params: Vec::with_capacity(cols.len() * rows.len()),
             };
@@ -426,6 +433,8 @@ impl<C: Contact> GridContacts<C> {
                 fam.contact_distance.push(d);
                 fam.params.push(law.pair_params(ba, bb)?);
             }
+            fam.skip_separated =
+                law.compressive_only() && fam.contact_distance.iter().all(|&d| (d * d).is_normal());
             families.push(fam);
         }
         Ok(GridContacts {

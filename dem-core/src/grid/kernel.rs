@@ -143,7 +143,7 @@ mod avx2 {
         match sink {
             Sink::Both(from, to) => {
                 let (pf, pt) = (as_f64(from), as_f64(to));
-                bonds(law, col, |k, f01, f23| unsafe {
+                bonds::<_, false>(law, col, |k, f01, f23| unsafe {
                     // SAFETY: k + 4 ≤ n ≤ both runs' lengths (`super::column`'s assertion).
                     sub_from(pf.add(2 * k), f01, f23);
                     add_to(pt.add(2 * k), f01, f23);
@@ -153,7 +153,7 @@ mod avx2 {
             }
             Sink::From(from) => {
                 let pf = as_f64(from);
-                bonds(law, col, |k, f01, f23| unsafe {
+                bonds::<_, false>(law, col, |k, f01, f23| unsafe {
                     // SAFETY: as above.
                     sub_from(pf.add(2 * k), f01, f23);
                 });
@@ -161,7 +161,7 @@ mod avx2 {
             }
             Sink::To(to) => {
                 let pt = as_f64(to);
-                bonds(law, col, |k, f01, f23| unsafe {
+                bonds::<_, false>(law, col, |k, f01, f23| unsafe {
                     // SAFETY: as above.
                     add_to(pt.add(2 * k), f01, f23);
                 });
@@ -169,7 +169,7 @@ mod avx2 {
             }
             Sink::Store(out) => {
                 let po = as_f64(out);
-                bonds(law, col, |k, f01, f23| unsafe {
+                bonds::<_, true>(law, col, |k, f01, f23| unsafe {
                     // SAFETY: as above.
                     _mm256_storeu_pd(po.add(2 * k), f01);
                     _mm256_storeu_pd(po.add(2 * k + 4), f23);
@@ -213,36 +213,58 @@ mod avx2 {
 
     /// Calls `put(k, f01, f23)` for bonds `k..k + 4` of the column, for every `k` that is a
     /// multiple of four with `k + 4 ≤ n`: `f01` holds the forces of bonds `k`, `k + 1` as
-    /// `[x, y, x, y]`, `f23` those of `k + 2`, `k + 3`.
+    /// `[x, y, x, y]`, `f23` those of `k + 2`, `k + 3`. Four bonds known to carry no force are
+    /// skipped (see [`bonds_with`]) unless `STORE`, where their zeros are put as the full
+    /// evaluation computes them.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn bonds<C: Contact>(
+    fn bonds<C: Contact, const STORE: bool>(
         law: &C,
         col: &Column<C::Params>,
         put: impl FnMut(usize, __m256d, __m256d),
     ) {
         if col.dc.len() == 1 {
             let (dc, p) = (col.dc[0], col.params[0]);
-            bonds_with(col, put, |_, dist| dist.map(|d| law.force(&p, dc - d)));
+            let dc2 = _mm256_set1_pd(dc * dc);
+            bonds_with::<STORE>(
+                col,
+                put,
+                |_| dc2,
+                |_, dist| dist.map(|d| law.force(&p, dc - d)),
+            );
         } else {
             let n = col.a.len();
             let (dc, params) = (&col.dc[..n], &col.params[..n]);
-            bonds_with(col, put, |k, dist| {
-                std::array::from_fn(|l| {
-                    let p = params[k + l];
-                    law.force(&p, dc[k + l] - dist[l])
-                })
-            });
+            bonds_with::<STORE>(
+                col,
+                put,
+                // SAFETY: k + 4 ≤ n (see `bonds_with`).
+                |k| unsafe {
+                    let d = _mm256_loadu_pd(dc.as_ptr().add(k));
+                    _mm256_mul_pd(d, d)
+                },
+                |k, dist| {
+                    std::array::from_fn(|l| {
+                        let p = params[k + l];
+                        law.force(&p, dc[k + l] - dist[l])
+                    })
+                },
+            );
         }
     }
 
-    /// [`bonds`] with `magnitudes(k, |d|)`, the law's force on bonds `k..k + 4` at their
-    /// distances.
+    /// [`bonds`] with `dc2(k)`, the squared contact distances of bonds `k..k + 4`, and
+    /// `magnitudes(k, |d|)`, the law's force on them at their distances. With
+    /// `col.skip_separated`, four bonds with `|d|² ≥ fl(d_c²)` are skipped: their forces are
+    /// exactly zero (see [`ContactList::for_each_force`](crate::ContactList::for_each_force)),
+    /// and adding a zero changes no sum (the sums of a force pass start at `+0`, and in
+    /// round-to-nearest no sum of non-zero terms is `−0`).
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn bonds_with(
+    fn bonds_with<const STORE: bool>(
         col: &Column<impl Sized>,
         mut put: impl FnMut(usize, __m256d, __m256d),
+        dc2: impl Fn(usize) -> __m256d,
         magnitudes: impl Fn(usize, [f64; 4]) -> [f64; 4],
     ) {
         let n = col.a.len();
@@ -264,7 +286,19 @@ mod avx2 {
             };
             // [dx0²+dy0², dx2²+dy2², dx1²+dy1², dx3²+dy3²], put in bond order.
             let r2 = _mm256_hadd_pd(_mm256_mul_pd(d01, d01), _mm256_mul_pd(d23, d23));
-            let dist = _mm256_sqrt_pd(_mm256_permute4x64_pd::<0b11_01_10_00>(r2));
+            let r2 = _mm256_permute4x64_pd::<0b11_01_10_00>(r2);
+            // An ordered comparison: a NaN distance gets the full evaluation.
+            if col.skip_separated
+                && _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(r2, dc2(k))) == 0b1111
+            {
+                if STORE {
+                    // `d·(0/|d|)`: zeros with the signs of `d`.
+                    let zero = _mm256_setzero_pd();
+                    put(k, _mm256_mul_pd(d01, zero), _mm256_mul_pd(d23, zero));
+                }
+                continue;
+            }
+            let dist = _mm256_sqrt_pd(r2);
             let force = load(magnitudes(k, store(dist)));
             let s = _mm256_div_pd(force, dist);
             let f01 = _mm256_mul_pd(d01, _mm256_permute4x64_pd::<0b01_01_00_00>(s));
@@ -339,13 +373,21 @@ mod tests {
             let a: Vec<Vec2> = (0..n)
                 .map(|j| Vec2::new(uniform(&mut rng) * 1e-6, j as f64 * dc0))
                 .collect();
+            // By fours: exactly at contact, open, within ±1e-4 of contact, deeply compressed.
             let b: Vec<Vec2> = (0..n)
-                .map(|j| match j % 5 {
-                    0 => a[j] + Vec2::new(dc0, 0.0),
-                    _ => {
-                        let e = (uniform(&mut rng) - 0.5) * 4e-6;
-                        a[j] + Vec2::new(dc0 * 0.7 + e, dc0 * 0.7 * uniform(&mut rng))
-                    }
+                .map(|j| {
+                    let stretch = match (j / 4 + j / 7) % 4 {
+                        0 => 1.0,
+                        1 => 1.0 + 0.1 * uniform(&mut rng),
+                        2 => 1.0 + 2e-4 * (uniform(&mut rng) - 0.5),
+                        _ => 0.9 + 0.1 * uniform(&mut rng),
+                    };
+                    let angle = if j % 3 == 0 {
+                        0.0
+                    } else {
+                        uniform(&mut rng) * 6.28
+                    };
+                    a[j] + Vec2::new(angle.cos(), angle.sin()) * (dc0 * stretch)
                 })
                 .collect();
             let per_bond_dc: Vec<f64> = (0..n)
@@ -353,7 +395,9 @@ mod tests {
                 .collect();
             let per_bond_k: Vec<f64> = (0..n).map(|_| 1e10 * (1.0 + uniform(&mut rng))).collect();
             let constants = [(vec![dc0], vec![1e10]), (per_bond_dc, per_bond_k)];
-            for (dc, params) in &constants {
+            for ((dc, params), skip_separated) in
+                constants.iter().flat_map(|c| [(c, false), (c, true)])
+            {
                 let col = Column {
                     a0: 0,
                     b0: 0,
@@ -361,6 +405,7 @@ mod tests {
                     b: &b,
                     dc,
                     params,
+                    skip_separated,
                 };
                 let start: Vec<Vec2> = (0..n)
                     .map(|_| Vec2::new(uniform(&mut rng), -uniform(&mut rng)))
@@ -384,9 +429,9 @@ mod tests {
                     assert_eq!(bits(&t1), bits(&t2), "to ends, n = {n}");
                 }
             }
-            // Some bonds of the column must be in compression for the test to mean anything.
+            // Both kinds of bond must be there for the test to mean anything.
             let compressed = (0..n).filter(|&j| (b[j] - a[j]).norm() < dc0).count();
-            assert!(n < 5 || compressed > 0);
+            assert!(n < 16 || (compressed > 0 && compressed < n));
         }
     }
 }
