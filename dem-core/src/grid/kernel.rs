@@ -385,7 +385,7 @@ mod tests {
                     let angle = if j % 3 == 0 {
                         0.0
                     } else {
-                        uniform(&mut rng) * 6.28
+                        uniform(&mut rng) * std::f64::consts::TAU
                     };
                     a[j] + Vec2::new(angle.cos(), angle.sin()) * (dc0 * stretch)
                 })
