@@ -209,7 +209,7 @@ impl SystemBuilder {
 ///
 /// Sorted, not hashed: the extended run rebuilds its window's system about ten times, each time
 /// checking 10⁴–10⁵ pairs, and the SipHash sets this replaced were 6 % of that whole run; a
-/// lattice's pairs come nearly in order, so sorting them is nearly linear.
+/// lattice's pairs come in a few ascending runs, which a merge sort joins in near-linear time.
 #[derive(Debug, Clone, Default)]
 struct TakenPairs(Vec<(usize, usize)>);
 
@@ -222,7 +222,9 @@ impl TakenPairs {
     /// one: the error names the first such pair, in the order of `pairs`.
     fn record(&mut self, pairs: &[[usize; 2]]) -> Result<()> {
         let mut fresh: Vec<(usize, usize)> = pairs.iter().map(Self::key).collect();
-        fresh.sort_unstable();
+        // A stable sort: it merges the ascending runs a lattice's pairs come in (one per bond
+        // family), where an unstable one sorts from scratch.
+        fresh.sort();
         let repeated = fresh.windows(2).any(|w| w[0] == w[1]);
         if repeated || fresh.iter().any(|k| self.contains(k)) {
             return Err(self.first_duplicate(pairs));

@@ -117,13 +117,22 @@ impl Full {
             .collect();
         let mut x: Vec<Vec2> = moving.iter().map(|&i| self.pos0[i]).collect();
         let mut v = vec![Vec2::zeros(); moving.len()];
-        for _ in 0..steps {
-            for ((x, v), k) in x.iter_mut().zip(v.iter_mut()).zip(&kick) {
-                *v += k;
-                *x += *v * dt;
-                *v += k;
+        // Chunks of particles on rayon's threads (each particle's arithmetic is its own, so the
+        // same bits for any thread count).
+        use rayon::prelude::*;
+        const CHUNK: usize = 64;
+        (x.par_chunks_mut(CHUNK)
+            .zip(v.par_chunks_mut(CHUNK))
+            .zip(kick.par_chunks(CHUNK)))
+        .for_each(|((x, v), kick)| {
+            for _ in 0..steps {
+                for ((x, v), k) in x.iter_mut().zip(v.iter_mut()).zip(kick) {
+                    *v += k;
+                    *x += *v * dt;
+                    *v += k;
+                }
             }
-        }
+        });
         for (j, &i) in moving.iter().enumerate() {
             self.pos[i] = x[j];
             self.vel[i] = v[j];
