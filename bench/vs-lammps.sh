@@ -14,7 +14,9 @@
 # On a machine shared with other work, `mpirun`'s ranks busy-poll and lose most when a core is
 # taken away: compare the 2-rank figure only on an otherwise idle machine.
 # Every time is the whole process (wall clock, start to exit). Prints each median and the
-# ratio LAMMPS / ours. The final kinetic energies of both codes are printed too (the two
+# ratio LAMMPS / ours, the 2-thread run against LAMMPS serial too, then the fastest of the rounds
+# and the CPU time the hypervisor took from the machine meanwhile (a VM's "steal": the runs it
+# hits are slower by about as much, so compare on an idle host or look at the fastest). The final kinetic energies of both codes are printed too (the two
 # agree to about 1e-6 relative at step 5000 only: see ../shared/peers/lammps/README.md and
 # `cargo run --release -p dem-tests --example lammps_peer -- perf --given-k` for the
 # comparison at step 1000).
@@ -37,6 +39,11 @@ trap 'rm -rf "$WORK"' EXIT
 cp -r "$PEER"/. "$WORK"/
 (cd "$WORK" && python3 gen_data.py all >/dev/null && mkdir -p work)
 
+# CPU time taken from this VM by the hypervisor so far, in clock ticks (the `steal` column of
+# /proc/stat; 0 where there is none).
+steal() { awk '/^cpu / { print $9 + 0 }' /proc/stat 2>/dev/null || echo 0; }
+STEAL0=$(steal)
+
 # Wall time of one command, seconds (its output goes to $WORK/last.log).
 timed() {
     local t0 t1
@@ -56,10 +63,16 @@ for r in $(seq 1 "$ROUNDS"); do
     echo "round $r: ours(1) ${O1[-1]} s, lammps serial ${L1[-1]} s, ours(2) ${O2[-1]} s, lammps 2 ranks ${L2[-1]} s" >&2
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+fastest() { printf '%s\n' "$@" | sort -g | head -1; }
 m_o1=$(median "${O1[@]}"); m_l1=$(median "${L1[@]}")
 m_o2=$(median "${O2[@]}"); m_l2=$(median "${L2[@]}")
 printf 'median of %d rounds, whole process:\n' "$ROUNDS"
 printf '  1 thread : ours %.3f s, LAMMPS serial  %.3f s, ratio %.2fx\n' "$m_o1" "$m_l1" "$(awk -v a="$m_l1" -v b="$m_o1" 'BEGIN { print a / b }')"
-printf '  2 threads: ours %.3f s, LAMMPS 2 ranks %.3f s, ratio %.2fx\n' "$m_o2" "$m_l2" "$(awk -v a="$m_l2" -v b="$m_o2" 'BEGIN { print a / b }')"
+printf '  2 threads: ours %.3f s, LAMMPS 2 ranks %.3f s, ratio %.2fx; against LAMMPS serial %.2fx\n' "$m_o2" "$m_l2" "$(awk -v a="$m_l2" -v b="$m_o2" 'BEGIN { print a / b }')" "$(awk -v a="$m_l1" -v b="$m_o2" 'BEGIN { print a / b }')"
+printf 'fastest of %d rounds (on a shared machine, what the code costs):\n' "$ROUNDS"
+f_o1=$(fastest "${O1[@]}"); f_l1=$(fastest "${L1[@]}"); f_o2=$(fastest "${O2[@]}"); f_l2=$(fastest "${L2[@]}")
+printf '  1 thread : ours %.3f s, LAMMPS serial  %.3f s, ratio %.2fx\n' "$f_o1" "$f_l1" "$(awk -v a="$f_l1" -v b="$f_o1" 'BEGIN { print a / b }')"
+printf '  2 threads: ours %.3f s, LAMMPS 2 ranks %.3f s, ratio %.2fx; against LAMMPS serial %.2fx\n' "$f_o2" "$f_l2" "$(awk -v a="$f_l2" -v b="$f_o2" 'BEGIN { print a / b }')" "$(awk -v a="$f_l1" -v b="$f_o2" 'BEGIN { print a / b }')"
+printf '  CPU time stolen by the hypervisor during the runs: %s s (over both vCPUs)\n' "$(awk -v a="$STEAL0" -v b="$(steal)" -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.1f", (b - a) / hz }')"
 printf '  LAMMPS final KE (last run): %s\n' "$(awk '$1 == 5000 {print $3}' "$WORK/last.log" | tail -1)"
 printf '  ours final KE: %s\n' "$(grep -o '"kinetic_energy_j": *[0-9.eE+-]*' "$WORK/ours/summary.json" 2>/dev/null || echo '?')"
