@@ -298,9 +298,13 @@ pub fn run_scaling(
     progress: &mut dyn FnMut(&ScalingRow),
 ) -> AppResult<Vec<ScalingRow>> {
     opts.validate()?;
+    // Memory first, before any thread pool exists: a dropped pool's threads exit (and free
+    // their memory) asynchronously, and the live-byte count is global.
+    let memory: Vec<Option<f64>> = (opts.sizes.iter())
+        .map(|&n| memory_per_particle(n))
+        .collect::<AppResult<_>>()?;
     let mut rows = Vec::new();
-    for &n in &opts.sizes {
-        let bytes = memory_per_particle(n)?;
+    for (&n, &bytes) in opts.sizes.iter().zip(&memory) {
         let sys = moving_system(n)?;
         let steps = opts.steps_for(sys.state.len());
         for &threads in &opts.threads {
