@@ -131,7 +131,7 @@ impl SystemBuilder {
     ) -> Result<()> {
         let pairs = structure.contacts();
         let term = GridContacts::new(law, &self.bodies, structure)?;
-        self.record_pairs(&pairs)?;
+        self.pairs_seen.record(&pairs)?;
         self.model.push(Box::new(term));
         Ok(())
     }
@@ -159,12 +159,6 @@ impl SystemBuilder {
                 self.add_contacts(law, &pairs)
             }
         }
-    }
-
-    /// Records `pairs` as taken, refusing any pair already taken (or repeated within `pairs`)
-    /// before recording anything.
-    fn record_pairs(&mut self, pairs: &[[usize; 2]]) -> Result<()> {
-        self.pairs_seen.record(pairs)
     }
 
     /// Adds fixed walls of `wall_material`, each acting on every particle in `particles` through `law`.
