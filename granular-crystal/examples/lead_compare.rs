@@ -1,11 +1,11 @@
 //! Compares the old leading-pulse definition (first local max >= 0.5 of the record's max) with
 //! the distinct-pulse one at several fixed floors (fractions of the striker's peak acceleration),
 //! on the free ideal crystals' sensor traces.
-use granular_crystal::analysis::{leading_pulse_in_box, magnitude};
-use granular_crystal::assemble::assemble;
-use granular_crystal::runner::run_crystal;
-use granular_crystal::scene::{SYSTEMS, Scene};
-use granular_crystal::timestep::peak_overlap;
+use granular_crystal::analysis::pulse::{leading_pulse_in_box, magnitude};
+use granular_crystal::model::assemble::assemble;
+use granular_crystal::model::scene::{SYSTEMS, Scene};
+use granular_crystal::model::timestep::peak_overlap;
+use granular_crystal::run::crystal::run_crystal;
 
 fn old(t: &[f64], m: &[f64]) -> Option<(f64, usize)> {
     let g = m.iter().cloned().fold(0.0, f64::max);
@@ -29,7 +29,7 @@ fn main() {
         let a0 =
             c.k * peak_overlap(c.k, c.mu, s.striker_velocity).powf(1.5) / a.bodies[a.striker].mass;
         let run = run_crystal(&s, None, None).unwrap();
-        for f in [1e-4, granular_crystal::analysis::LEAD_FLOOR] {
+        for f in [1e-4, granular_crystal::analysis::pulse::LEAD_FLOOR] {
             let mut same = 0;
             let mut diff = vec![];
             for (k, (ax, ay)) in run.traces.iter().enumerate() {

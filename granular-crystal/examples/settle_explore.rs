@@ -1,11 +1,10 @@
 //! Settling exploration: `cargo run --release -p granular-crystal --example settle_explore -- SYSTEM DIR CLEARANCE SCALE N`
 //! Prints the settled state and the leading-pulse peaks of a few members against the free ideal crystal.
-use granular_crystal::disorder::DisorderSpec;
-use granular_crystal::runner::run_crystal;
-use granular_crystal::scene::Scene;
-use granular_crystal::settle::{
-    GravityDirection, SettlingSpec, ideal_member, impact, settle_member,
-};
+use granular_crystal::model::disorder::DisorderSpec;
+use granular_crystal::model::scene::Scene;
+use granular_crystal::model::settling::{GravityDirection, SettlingSpec};
+use granular_crystal::run::crystal::run_crystal;
+use granular_crystal::run::settle::{ideal_member, impact, settle_member};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -47,7 +46,7 @@ fn main() {
         free.steps
     );
     let names: Vec<&str> = s.sensors.iter().map(|x| x.name.as_str()).collect();
-    let show = |label: &str, run: &granular_crystal::runner::CrystalRun| {
+    let show = |label: &str, run: &granular_crystal::run::crystal::CrystalRun| {
         let p: Vec<String> = run
             .pulses
             .iter()

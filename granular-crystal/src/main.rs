@@ -2,8 +2,8 @@
 
 /// Counts heap bytes for the memory column of `granular-crystal scaling`.
 #[global_allocator]
-static ALLOCATOR: granular_crystal::scaling::CountingAllocator =
-    granular_crystal::scaling::CountingAllocator;
+static ALLOCATOR: granular_crystal::study::scaling::CountingAllocator =
+    granular_crystal::study::scaling::CountingAllocator;
 
 fn main() {
     std::process::exit(granular_crystal::cli::main_with(std::env::args_os()));

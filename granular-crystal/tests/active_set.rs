@@ -1,4 +1,4 @@
-//! The active set ([`granular_crystal::active`]) against the full crystal over whole runs.
+//! The active set ([`granular_crystal::run::active`]) against the full crystal over whole runs.
 //!
 //! Norms: positions are compared as `max_i |x_i^window − x_i^full|` against `1e-12 R` (the sphere
 //! radius, the scale of the lattice and far above the wave's displacements' rounding); velocities
@@ -6,9 +6,9 @@
 //! snapshots as `max_i |F_i^window − F_i^full|` against `1e-12 ×` the snapshot's largest force.
 use dem_core::Simulation;
 use dem_integrators::VelocityVerlet;
-use granular_crystal::extended::{
-    ExtendedScene, LoopPlan, assemble_extended, boundary_region, extended_checks, run_extended,
-    time_loop,
+use granular_crystal::model::extended::ExtendedScene;
+use granular_crystal::run::extended::{
+    LoopPlan, assemble_extended, boundary_region, extended_checks, run_extended, time_loop,
 };
 
 const TOL: f64 = 1e-12;
@@ -26,10 +26,10 @@ struct Compared {
 fn compare(s: &ExtendedScene, fixed_steps: Option<u64>) -> Compared {
     let sys = assemble_extended(s).unwrap();
     let dt = sys.auto_dt;
-    let every = ((granular_crystal::extended::SNAPSHOT_EVERY_S / dt).round() as u64).max(1);
+    let every = ((granular_crystal::model::extended::SNAPSHOT_EVERY_S / dt).round() as u64).max(1);
     let plan = |active| LoopPlan {
         fixed_steps,
-        max_steps: (granular_crystal::extended::T_CAP_S / dt).ceil() as u64,
+        max_steps: (granular_crystal::model::extended::T_CAP_S / dt).ceil() as u64,
         snapshot_every: Some(every),
         boundary: boundary_region(s, sys.state.pos()),
         active,
@@ -128,7 +128,9 @@ fn regime_and_metrics_identical_with_and_without() {
     assert_eq!(a.stop_reason, b.stop_reason);
     assert_eq!(a.classification, b.classification);
     assert_eq!(a.analysis.t, b.analysis.t);
-    let e = |r: &granular_crystal::extended::ExtendedRun| r.kinetic_energy_j + r.potential_energy_j;
+    let e = |r: &granular_crystal::run::extended::ExtendedRun| {
+        r.kinetic_energy_j + r.potential_energy_j
+    };
     assert!((e(&a) - e(&b)).abs() <= TOL * a.initial_energy_j);
 }
 

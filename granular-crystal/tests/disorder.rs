@@ -1,9 +1,9 @@
 //! Weak disorder: realizations (distribution, golden stream, masses, per-contact k), settling in
 //! the box, the ideal reference under the same conditions.
-use granular_crystal::disorder::{DisorderSpec, Distribution, realize};
-use granular_crystal::runner::run_crystal;
-use granular_crystal::scene::{Resolved, Scene};
-use granular_crystal::settle::{
+use granular_crystal::model::disorder::{DisorderSpec, Distribution, realize};
+use granular_crystal::model::scene::{Resolved, Scene};
+use granular_crystal::run::crystal::run_crystal;
+use granular_crystal::run::settle::{
     Member, contact_params, ideal_member, impact, resettle, settle_member,
 };
 

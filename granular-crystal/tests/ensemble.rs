@@ -360,8 +360,8 @@ fn kill_after_first_member(args: &[&str], out: &Path, count: usize) {
 /// from the fresh realization, again identical to the uninterrupted chain.
 #[test]
 fn sr_mi_resume_equals_uninterrupted() {
-    use granular_crystal::disorder::{DisorderSpec, EnsembleMode};
-    use granular_crystal::settled_state::{FILE, decode, encode};
+    use granular_crystal::model::disorder::{DisorderSpec, EnsembleMode};
+    use granular_crystal::run::settled_state::{FILE, decode, encode};
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("sr");
     let extra = ["--system", "steel-ptfe", "--mode", "sr-mi", "--count", "3"];
@@ -389,7 +389,7 @@ fn sr_mi_resume_equals_uninterrupted() {
     };
 
     // The stored state is used: move one sphere of it by 1 nm.
-    let mut scene = granular_crystal::scene::Scene::for_system("steel-ptfe").unwrap();
+    let mut scene = granular_crystal::model::scene::Scene::for_system("steel-ptfe").unwrap();
     scene.disorder = Some(DisorderSpec {
         mode: EnsembleMode::SrMi,
         count: 3,

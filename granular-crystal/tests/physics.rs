@@ -1,8 +1,8 @@
 //! Physics of the ideal crystal and of the chain, through the library.
-use granular_crystal::chain::{ChainSpec, nesterov_speed, run_chain};
-use granular_crystal::runner::{CrystalRun, run_crystal};
-use granular_crystal::scene::{IntegratorKind, PAPER_SENSORS, SYSTEMS, Scene};
-use granular_crystal::timestep::peak_overlap;
+use granular_crystal::model::scene::{IntegratorKind, PAPER_SENSORS, SYSTEMS, Scene};
+use granular_crystal::model::timestep::peak_overlap;
+use granular_crystal::run::chain::{ChainSpec, nesterov_speed, run_chain};
+use granular_crystal::run::crystal::{CrystalRun, run_crystal};
 
 fn run(system: &str, integrator: IntegratorKind, dt_scale: Option<(f64, f64)>) -> CrystalRun {
     let mut s = Scene::for_system(system).unwrap().resolve().unwrap();
@@ -109,7 +109,7 @@ fn binary_collision_time_scales() {
     assert!((2.9433 * d / 0.92 - 156e-6).abs() < 1e-6);
 }
 
-fn steel_chain(n: usize, v: f64) -> granular_crystal::chain::ChainRun {
+fn steel_chain(n: usize, v: f64) -> granular_crystal::run::chain::ChainRun {
     let spec = ChainSpec {
         n,
         material_name: "steel".into(),

@@ -2,9 +2,9 @@
 //! mid-wave; `--precision` through the CLI; the chain's summary keys.
 use dem_contacts::{Hertz, TensionCutoff};
 use dem_core::{ContactList, ForceEval, Simulation, Vec2};
-use granular_crystal::assemble::assemble;
-use granular_crystal::precision::{Precision, model_at};
-use granular_crystal::scene::{IntegratorKind, SYSTEMS, Scene};
+use granular_crystal::model::assemble::assemble;
+use granular_crystal::model::precision::{Precision, model_at};
+use granular_crystal::model::scene::{IntegratorKind, SYSTEMS, Scene};
 
 mod common;
 use common::gc;
@@ -27,7 +27,7 @@ fn f32_forces_agree_with_f64_mid_wave() {
         s.integrator = IntegratorKind::Verlet;
         let a = assemble(&s).unwrap();
         let sites = a.state.pos().to_vec();
-        let dt = granular_crystal::runner::time_scales(&a, s.striker_velocity).dt;
+        let dt = granular_crystal::run::crystal::time_scales(&a, s.striker_velocity).dt;
         let mut sim =
             Simulation::new(a.state.clone(), a.model.clone(), s.integrator.build(), dt).unwrap();
         sim.run(600, &mut ()).unwrap();

@@ -1,8 +1,10 @@
 //! The extended crystal (Figs. 2–3), its regime classification and the regime map: the paper's
 //! clear-cut points, mirror symmetry, the LAMMPS peer's scene, shards + merge, resume, bad input.
-use granular_crystal::extended::{Direction, ExtendedScene, assemble_extended, run_extended};
-use granular_crystal::regime::{FrontShape, Regime, classify_field};
-use granular_crystal::regime_map::{MapSpec, Shard, merge, parse_list, run_map};
+use granular_crystal::analysis::regime::{FrontShape, Regime, classify_field};
+use granular_crystal::model::extended::{Direction, ExtendedScene};
+use granular_crystal::model::regime_map::{MapSpec, Shard, parse_list};
+use granular_crystal::run::extended::{assemble_extended, run_extended};
+use granular_crystal::study::regime_map::{merge, run_map};
 use std::path::Path;
 use std::process::Command;
 

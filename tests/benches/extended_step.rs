@@ -12,8 +12,9 @@ mod common;
 
 use common::time_simulation_steps;
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
-use granular_crystal::extended::{ExtendedScene, assemble_extended};
-use granular_crystal::scaling::extended_simulation;
+use granular_crystal::model::extended::ExtendedScene;
+use granular_crystal::run::extended::assemble_extended;
+use granular_crystal::study::scaling::extended_simulation;
 use std::sync::Mutex;
 use std::time::Duration;
 

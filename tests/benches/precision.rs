@@ -8,9 +8,9 @@
 //! the per-round ratios f32/f64.
 use criterion::{BenchmarkId, Criterion, SamplingMode};
 use dem_core::{ForceEval, ForceModel, Simulation, State, Vec2};
-use granular_crystal::assemble::assemble;
-use granular_crystal::precision::{Precision, model_at};
-use granular_crystal::scene::{SYSTEMS, Scene};
+use granular_crystal::model::assemble::assemble;
+use granular_crystal::model::precision::{Precision, model_at};
+use granular_crystal::model::scene::{SYSTEMS, Scene};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -30,7 +30,7 @@ fn cases() -> Vec<Case> {
         let a = assemble(&s).expect("assembles");
         let sites = a.state.pos().to_vec();
         let f32_model = model_at(Precision::F32, &a.model, &sites).expect("f32 model");
-        let dt = granular_crystal::runner::time_scales(&a, s.striker_velocity).dt;
+        let dt = granular_crystal::run::crystal::time_scales(&a, s.striker_velocity).dt;
         let mut sim = Simulation::new(a.state.clone(), a.model.clone(), s.integrator.build(), dt)
             .expect("valid simulation");
         sim.run(600, &mut ()).expect("a stable run");

@@ -5,9 +5,9 @@
 //!
 //! `cargo bench -p dem-tests --bench settle` (about a minute).
 use criterion::{Criterion, SamplingMode};
-use granular_crystal::disorder::DisorderSpec;
-use granular_crystal::scene::{Resolved, Scene};
-use granular_crystal::settle::{ideal_member, impact, settle_member};
+use granular_crystal::model::disorder::DisorderSpec;
+use granular_crystal::model::scene::{Resolved, Scene};
+use granular_crystal::run::settle::{ideal_member, impact, settle_member};
 use std::hint::black_box;
 use std::time::Duration;
 

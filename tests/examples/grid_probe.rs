@@ -5,7 +5,8 @@
 use dem_contacts::{Hertz, TensionCutoff};
 use dem_core::{ForceEval, Lattice, SystemBuilder, Vec2};
 use dem_lattices::CenteredSquare;
-use granular_crystal::extended::{ExtendedScene, assemble_extended};
+use granular_crystal::model::extended::ExtendedScene;
+use granular_crystal::run::extended::assemble_extended;
 use std::time::Instant;
 
 fn main() {

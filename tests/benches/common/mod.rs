@@ -172,7 +172,7 @@ pub const RESTART_EVERY: u64 = 100;
 
 /// Times `iters` steps of `start` (its checks included), restarting from it every
 /// [`RESTART_EVERY`] steps; on a thread of rayon's pool, as the CLI steps (see
-/// `granular_crystal::extended::time_loop`).
+/// `granular_crystal::run::extended::time_loop`).
 pub fn time_simulation_steps<I: Integrator + Sync>(start: &Simulation<I>, iters: u64) -> Duration {
     rayon::scope(|_| time_steps_in_pool(start, iters))
 }

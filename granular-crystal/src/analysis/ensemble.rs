@@ -1,0 +1,363 @@
+//! Ensemble statistics: per sensor and per line point, the mean, standard deviation and range of
+//! the members' leading-pulse peaks and arrival times, beside the ideal crystal's values. Reads the
+//! members' records ([`MemberData`]); how they are read from disk is the study's business.
+use crate::model::disorder::{Disorder, EnsembleMode};
+use serde::Serialize;
+use serde_json::{Value, json};
+
+/// Acceleration traces read back from `traces_config1.csv`.
+#[derive(Debug, Clone, Default)]
+pub struct Traces {
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// Per sensor: name, `ax`, `ay` (m/s²).
+    pub sensors: Vec<(String, Vec<f64>, Vec<f64>)>,
+}
+
+/// One point of a line (X1 column, X2 row, X3 diagonal): lattice position, peak, arrival.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinePoint {
+    /// Column X.
+    pub x: usize,
+    /// Row Y.
+    pub y: usize,
+    /// Leading-pulse peak, m/s².
+    pub peak: Option<f64>,
+    /// Arrival time relative to X8Y10's, s.
+    pub arrival_rel: Option<f64>,
+}
+
+/// One sensor of one member.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorValue {
+    /// `XnYm`.
+    pub name: String,
+    /// Column X.
+    pub x: usize,
+    /// Row Y.
+    pub y: usize,
+    /// Leading-pulse peak, m/s².
+    pub peak: Option<f64>,
+    /// Arrival relative to X8Y10's, s.
+    pub arrival_rel: Option<f64>,
+}
+
+/// What the statistics need from one member's `summary.json`.
+#[derive(Debug, Clone)]
+pub struct MemberData {
+    /// Sensors.
+    pub sensors: Vec<SensorValue>,
+    /// Lines: X1 column, X2 row, X3 diagonal.
+    pub lines: [Vec<LinePoint>; 3],
+    /// The settled state's report (null for the free ideal crystal).
+    pub settled: Value,
+    /// Configuration-1 traces (if the file is there).
+    pub traces: Option<Traces>,
+}
+
+/// Mean, sample standard deviation, min and max of a set of values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    /// Values counted.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (n − 1); `None` for a single value.
+    pub std: Option<f64>,
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+impl Stats {
+    /// The statistics of the values present (`None` when there is none).
+    pub fn of(values: impl IntoIterator<Item = Option<f64>>) -> Option<Stats> {
+        let v: Vec<f64> = values.into_iter().flatten().collect();
+        if v.is_empty() {
+            return None;
+        }
+        let n = v.len();
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let std = (n > 1)
+            .then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
+        Some(Stats {
+            n,
+            mean,
+            std,
+            min: v.iter().copied().fold(f64::INFINITY, f64::min),
+            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        })
+    }
+}
+
+/// Statistics of one position over the members, beside the ideal values.
+#[derive(Debug, Clone)]
+pub struct PointStats {
+    /// Name `XnYm`.
+    pub name: String,
+    /// Column X.
+    pub x: usize,
+    /// Row Y.
+    pub y: usize,
+    /// Leading-pulse peak over the members.
+    pub peak: Option<Stats>,
+    /// Arrival relative to X8Y10 over the members.
+    pub arrival_rel: Option<Stats>,
+    /// The free ideal crystal's peak and relative arrival.
+    pub ideal: (Option<f64>, Option<f64>),
+    /// The ideal reference's in the box.
+    pub ideal_box: (Option<f64>, Option<f64>),
+}
+
+impl PointStats {
+    /// The JSON form of `ensemble.json`'s point entries.
+    pub fn to_json(&self) -> Value {
+        let s = |st: &Option<Stats>, f: fn(&Stats) -> Option<f64>| st.as_ref().and_then(f);
+        json!({
+            "name": self.name, "x": self.x, "y": self.y,
+            "peak_accel_mean_m_s2": s(&self.peak, |s| Some(s.mean)),
+            "peak_accel_std_m_s2": s(&self.peak, |s| s.std),
+            "peak_accel_min_m_s2": s(&self.peak, |s| Some(s.min)),
+            "peak_accel_max_m_s2": s(&self.peak, |s| Some(s.max)),
+            "peak_accel_n": self.peak.map_or(0, |s| s.n),
+            "arrival_rel_mean_s": s(&self.arrival_rel, |s| Some(s.mean)),
+            "arrival_rel_std_s": s(&self.arrival_rel, |s| s.std),
+            "arrival_rel_min_s": s(&self.arrival_rel, |s| Some(s.min)),
+            "arrival_rel_max_s": s(&self.arrival_rel, |s| Some(s.max)),
+            "ideal_peak_accel_m_s2": self.ideal.0,
+            "ideal_arrival_rel_s": self.ideal.1,
+            "ideal_box_peak_accel_m_s2": self.ideal_box.0,
+            "ideal_box_arrival_rel_s": self.ideal_box.1,
+            "mean_over_ideal": s(&self.peak, |s| Some(s.mean)).zip(self.ideal.0).map(|(m, i)| m / i),
+        })
+    }
+}
+
+/// The X1 line (X8 column) of an ensemble's mean profile against the ideal ones: the figures
+/// the paper's findings are about. `None` where there is no pulse to compare.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct X1Summary {
+    /// Average over the line of mean peak / the free ideal crystal's peak.
+    pub mean_over_ideal: Option<f64>,
+    /// Average over the line of mean peak / the box ideal's peak.
+    pub mean_over_ideal_box: Option<f64>,
+    /// Root mean square over the line of (mean − box ideal) / box ideal.
+    pub rms_deviation_from_ideal_box: Option<f64>,
+    /// Average over the line of std / mean (the members' spread).
+    pub mean_relative_std: Option<f64>,
+    /// Coefficient of variation of the mean profile along the line (0: perfectly uniform).
+    pub uniformity_cv: Option<f64>,
+    /// The same for the free ideal crystal.
+    pub ideal_uniformity_cv: Option<f64>,
+    /// Mean profile, mirror rows averaged: p(Y4) / p(Y10) (> 1: squared front).
+    pub r_edge: Option<f64>,
+    /// The same for the free ideal crystal.
+    pub ideal_r_edge: Option<f64>,
+}
+
+/// Coefficient of variation (population) of a profile's values.
+fn profile_cv(p: &[Option<f64>]) -> Option<f64> {
+    let v: Vec<f64> = p.iter().flatten().copied().collect();
+    if v.len() < 2 {
+        return None;
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64;
+    Some(var.sqrt() / m)
+}
+
+/// p(Y4) / p(Y10) of a column profile (index Y − 1) with mirror rows `Y ↔ ny + 1 − Y` averaged.
+fn profile_r_edge(p: &[Option<f64>]) -> Option<f64> {
+    let ny = p.len();
+    if ny < 10 {
+        return None;
+    }
+    let at = |y: usize| -> Option<f64> { Some(0.5 * (p[y - 1]? + p[ny - y]?)) };
+    Some(at(4)? / at(10)?)
+}
+
+/// An ensemble's results: per sensor and per line point, plus the members themselves.
+#[derive(Debug, Clone)]
+pub struct EnsembleStats {
+    /// System (scene name).
+    pub system: String,
+    /// The parameters.
+    pub spec: Disorder,
+    /// Per sensor.
+    pub sensors: Vec<PointStats>,
+    /// X1 column, X2 row, X3 diagonal.
+    pub lines: [Vec<PointStats>; 3],
+    /// The free ideal crystal.
+    pub ideal: MemberData,
+    /// The ideal reference in the box.
+    pub ideal_box: MemberData,
+    /// The members, in order.
+    pub members: Vec<MemberData>,
+}
+
+impl EnsembleStats {
+    /// The statistics of `members` about the ideal crystals of system `system`.
+    pub fn new(
+        system: String,
+        spec: Disorder,
+        ideal: MemberData,
+        ideal_box: MemberData,
+        members: Vec<MemberData>,
+    ) -> EnsembleStats {
+        let sensors = ideal
+            .sensors
+            .iter()
+            .map(|q| {
+                let find = |m: &MemberData| m.sensors.iter().find(|s| s.name == q.name).cloned();
+                let b = find(&ideal_box);
+                PointStats {
+                    name: q.name.clone(),
+                    x: q.x,
+                    y: q.y,
+                    peak: Stats::of(members.iter().map(|m| find(m).and_then(|s| s.peak))),
+                    arrival_rel: Stats::of(
+                        members.iter().map(|m| find(m).and_then(|s| s.arrival_rel)),
+                    ),
+                    ideal: (q.peak, q.arrival_rel),
+                    ideal_box: b.map_or((None, None), |s| (s.peak, s.arrival_rel)),
+                }
+            })
+            .collect();
+        let line = |i: usize| -> Vec<PointStats> {
+            ideal.lines[i]
+                .iter()
+                .enumerate()
+                .map(|(j, q)| {
+                    let at = |m: &MemberData| m.lines[i].get(j).copied();
+                    let b = at(&ideal_box);
+                    PointStats {
+                        name: format!("X{}Y{}", q.x, q.y),
+                        x: q.x,
+                        y: q.y,
+                        peak: Stats::of(members.iter().map(|m| at(m).and_then(|p| p.peak))),
+                        arrival_rel: Stats::of(
+                            members.iter().map(|m| at(m).and_then(|p| p.arrival_rel)),
+                        ),
+                        ideal: (q.peak, q.arrival_rel),
+                        ideal_box: b.map_or((None, None), |p| (p.peak, p.arrival_rel)),
+                    }
+                })
+                .collect()
+        };
+        let lines = [line(0), line(1), line(2)];
+        EnsembleStats {
+            system,
+            spec,
+            sensors,
+            lines,
+            ideal,
+            ideal_box,
+            members,
+        }
+    }
+
+    /// The statistics of sensor `name`.
+    pub fn sensor(&self, name: &str) -> Option<&PointStats> {
+        self.sensors.iter().find(|s| s.name == name)
+    }
+
+    /// Figures of the X1 line (the X8 column) that the paper's findings are about.
+    pub fn x1_summary(&self) -> X1Summary {
+        let pts = &self.lines[0];
+        let mean: Vec<Option<f64>> = pts.iter().map(|p| p.peak.map(|s| s.mean)).collect();
+        let ideal: Vec<Option<f64>> = pts.iter().map(|p| p.ideal.0).collect();
+        let ideal_box: Vec<Option<f64>> = pts.iter().map(|p| p.ideal_box.0).collect();
+        let avg = |v: Vec<f64>| -> Option<f64> {
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let ratio = |refs: &[Option<f64>]| {
+            avg(mean
+                .iter()
+                .zip(refs)
+                .filter_map(|(m, r)| Some(m.as_ref()? / r.as_ref()?))
+                .collect())
+        };
+        let deviation = avg(mean
+            .iter()
+            .zip(&ideal_box)
+            .filter_map(|(m, r)| Some(((m.as_ref()? - r.as_ref()?) / r.as_ref()?).powi(2)))
+            .collect())
+        .map(f64::sqrt);
+        let relative_std = avg(pts
+            .iter()
+            .filter_map(|p| p.peak.and_then(|s| Some(s.std? / s.mean)))
+            .collect());
+        X1Summary {
+            mean_over_ideal: ratio(&ideal),
+            mean_over_ideal_box: ratio(&ideal_box),
+            rms_deviation_from_ideal_box: deviation,
+            mean_relative_std: relative_std,
+            uniformity_cv: profile_cv(&mean),
+            ideal_uniformity_cv: profile_cv(&ideal),
+            r_edge: profile_r_edge(&mean),
+            ideal_r_edge: profile_r_edge(&ideal),
+        }
+    }
+
+    /// `ensemble.json`.
+    pub fn to_json(&self) -> Value {
+        let line = |i: usize| -> Vec<Value> { self.lines[i].iter().map(|p| p.to_json()).collect() };
+        let settled = |key: &str| -> Value {
+            let st = Stats::of(self.members.iter().map(|m| m.settled[key].as_f64()));
+            serde_json::to_value(st).expect("serialisable")
+        };
+        json!({
+            "system": self.system,
+            "mode": self.spec.mode.name(),
+            "count": self.spec.count,
+            "seed": self.spec.seed,
+            "distribution": self.spec.distribution,
+            "tolerance_scale": self.spec.tolerance_scale,
+            "realization": (self.spec.mode == EnsembleMode::SrMi).then_some(self.spec.realization),
+            "reference_sensor": REFERENCE,
+            "sensors": self.sensors.iter().map(PointStats::to_json).collect::<Vec<_>>(),
+            "profiles": {"x1_column": line(0), "x2_row": line(1), "x3_diagonal": line(2)},
+            "x1_summary": self.x1_summary(),
+            "settled": {
+                "open_contacts": settled("open_contacts"),
+                "largest_gap_m": settled("largest_gap_m"),
+                "precompressed_contacts": settled("precompressed_contacts"),
+                "largest_overlap_m": settled("largest_overlap_m"),
+                "settling_steps": settled("settling_steps"),
+                "settling_time_s": settled("settling_time_s"),
+                "ideal_box": self.ideal_box.settled,
+            },
+            "definitions": {
+                "statistics": "over the members: mean, sample standard deviation (n - 1; null for one member), min, max; members without a pulse at a position are left out (peak_accel_n counts the others)",
+                "arrival_rel": "arrival time minus the same run's arrival time at X8Y10 (location 1A), s",
+                "ideal": "the free ideal crystal (no box, no disorder)",
+                "ideal_box": "the ideal reference: zero tolerance, the same box and settling",
+                "members": "members/NNN/summary.json: MR-SI member k is realization k; SR-MI member j is impact j of the one realization",
+            },
+        })
+    }
+}
+
+/// The reference sensor of relative arrival times (the paper's location 1A).
+pub const REFERENCE: &str = "X8Y10";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Mean, sample std (n − 1), min and max against values computed by hand; missing values are
+    /// left out; one value has no std; none gives no statistics.
+    #[test]
+    fn stats_by_hand() {
+        let s = Stats::of([Some(2.0), None, Some(4.0), Some(9.0)]).unwrap();
+        assert_eq!(s.n, 3);
+        assert_eq!(s.mean, 5.0);
+        // Deviations -3, -1, 4: sum of squares 26, / (3 - 1) = 13.
+        assert!((s.std.unwrap() - 13f64.sqrt()).abs() < 1e-15);
+        assert_eq!((s.min, s.max), (2.0, 9.0));
+        let one = Stats::of([Some(1.5)]).unwrap();
+        assert_eq!((one.n, one.mean, one.std), (1, 1.5, None));
+        assert!(Stats::of([None, None]).is_none());
+    }
+}

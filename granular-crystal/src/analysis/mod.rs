@@ -1,0 +1,7 @@
+//! Analysis of records: leading pulses, arrival times, front shapes, regime metrics and
+//! classification. Functions here read series and force fields (plain slices), never a simulation
+//! or a scene; they may use the model's error type only.
+
+pub mod ensemble;
+pub mod pulse;
+pub mod regime;

@@ -1,0 +1,138 @@
+//! `granular-crystal ensemble`: one MR-SI or SR-MI ensemble of weakly disordered crystals.
+use crate::model::disorder::{DisorderSpec, Distribution, EnsembleMode};
+use crate::model::error::{AppError, AppResult};
+use crate::model::scene::Scene;
+use crate::report::progress::members_bar;
+use crate::report::tables::print_ensemble_table;
+use crate::study::ensemble::{Ensemble, run_ensemble};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// The long help of `ensemble`.
+pub const ENSEMBLE_HELP: &str = "\
+Outputs: DIR/ensemble.json (per sensor and along X1, X2, X3: mean, sample std, min, max of the \
+leading-pulse peak and of the arrival time relative to X8Y10, beside the free ideal crystal's and \
+the ideal reference's settled in the same box), DIR/members/NNN/summary.json (the crystal summary \
+plus the settled state), DIR/ideal/, DIR/ideal-box/, DIR/manifest.json, DIR/figures/.
+
+Resume: each member is written as it finishes; running the same command again skips finished \
+members. Different parameters in an existing DIR are refused unless --restart is given.
+
+Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
+
+/// Options of `ensemble`.
+#[derive(Debug, Args)]
+pub struct EnsembleArgs {
+    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel.
+    #[arg(long)]
+    pub system: String,
+    /// mr-si (multiple realizations, single impacts) or sr-mi (single realization, multiple impacts).
+    #[arg(long)]
+    pub mode: String,
+    /// Members: realizations (mr-si) or impacts (sr-mi).
+    #[arg(long, default_value = "15", allow_hyphen_values = true)]
+    pub count: String,
+    /// Seed of the realizations (an unsigned integer).
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub seed: String,
+    /// sr-mi: the realization struck, an index of the MR set of 15.
+    #[arg(long, allow_hyphen_values = true)]
+    pub realization: Option<String>,
+    /// normal (sigma = tol/3) or uniform (over +-tol).
+    #[arg(long, default_value = "normal")]
+    pub distribution: String,
+    /// Multiplies the paper's diameter tolerances (0: the ideal crystal).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub tolerance_scale: f64,
+    /// Output folder (default: results/SYSTEM-mr-si or results/SYSTEM-sr-mi-rK).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Discard earlier results in DIR instead of resuming.
+    #[arg(long)]
+    pub restart: bool,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// A count of members: an integer >= 1.
+pub fn parse_count(field: &str, s: &str) -> AppResult<usize> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(AppError::invalid(
+            field,
+            s,
+            "an integer >= 1 (members of the ensemble)",
+        )),
+    }
+}
+
+/// The ensemble the `ensemble` flags describe (validated with the flags' names; nothing written).
+pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
+    let mut scene = Scene::for_system(&a.system)?;
+    let mode = EnsembleMode::parse("--mode", &a.mode)?;
+    let distribution = Distribution::parse("--distribution", &a.distribution)?;
+    let count = parse_count("--count", &a.count)?;
+    let seed = a.seed.trim().parse::<u64>().map_err(|_| {
+        AppError::invalid("--seed", &a.seed, format!("an integer in 0..={}", u64::MAX))
+    })?;
+    let realization = match (&a.realization, mode) {
+        (None, _) => 0,
+        (Some(r), EnsembleMode::SrMi) => r.trim().parse::<usize>().map_err(|_| {
+            AppError::invalid(
+                "--realization",
+                r,
+                format!(
+                    "an integer in 0..={} (a realization of the MR set)",
+                    crate::study::ensemble::MR_SET - 1
+                ),
+            )
+        })?,
+        (Some(r), EnsembleMode::MrSi) => {
+            return Err(AppError::invalid(
+                "--realization",
+                r,
+                "only with --mode sr-mi (MR-SI uses realizations 0..count)",
+            ));
+        }
+    };
+    scene.disorder = Some(DisorderSpec {
+        distribution,
+        seed,
+        tolerance_scale: a.tolerance_scale,
+        mode,
+        count,
+        realization,
+        ..DisorderSpec::default()
+    });
+    let out = a.out.clone().unwrap_or_else(|| {
+        let tail = match mode {
+            EnsembleMode::MrSi => String::new(),
+            EnsembleMode::SrMi => format!("-r{realization}"),
+        };
+        Path::new("results").join(format!("{}-{}{tail}", scene.name, mode.name()))
+    });
+    Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))
+}
+
+/// Runs (or resumes) the ensemble `e` and reports it.
+pub fn ensemble_and_report(
+    e: &Ensemble,
+    restart: bool,
+    figures: bool,
+    quiet: bool,
+) -> AppResult<()> {
+    let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(e.resolved.name.clone()));
+    let stats = run_ensemble(e, restart, figures, pb)?;
+    if !quiet {
+        print_ensemble_table(&stats);
+        println!("results written to {}/", e.dir.display());
+    }
+    Ok(())
+}
+
+/// Runs `ensemble` with these flags.
+pub fn run(a: &EnsembleArgs, quiet: bool) -> AppResult<()> {
+    let e = ensemble_of(a)?;
+    ensemble_and_report(&e, a.restart, !a.no_figures, quiet)
+}

@@ -1,0 +1,159 @@
+//! The command line: one file per subcommand, each declaring its flags and calling one library
+//! function of [`crate::study`] (or a run and a report); this file only parses and dispatches.
+mod accuracy;
+mod chain;
+mod crystal;
+mod dt_check;
+mod ensemble;
+mod extended;
+mod paper;
+mod regime_map;
+mod run;
+mod scaling;
+
+pub use accuracy::AccuracyArgs;
+pub use chain::ChainArgs;
+pub use crystal::{CrystalArgs, crystal_scene};
+pub use ensemble::{ENSEMBLE_HELP, EnsembleArgs, ensemble_of};
+pub use extended::ExtendedArgs;
+pub use paper::PaperArgs;
+pub use regime_map::{MergeArgs, RegimeMapAction, RegimeMapArgs};
+pub use run::RunArgs;
+pub use scaling::ScalingArgs;
+
+use crate::model::error::AppResult;
+use clap::{Parser, Subcommand};
+
+const AFTER_HELP: &str = "\
+Time step (automatic unless --dt): for every contact, the binary Hertz collision at the striker \
+speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
+w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
+dt = min(0.05 / w_max, t_c,min / 100). From the work-precision study (`granular-crystal accuracy`): against a converged run (RK4 at dt/8) every sensor's peak and arrival time is within 1e-3 (the target) for all four systems and the chain with verlet, rk4 and yoshida4, and the ideal crystals' peaks stay within 3e-4 (Verlet's worst, steel-ptfe, about 2.2e-4; t_c,min/70 would meet 1e-3 with 30 % fewer steps but not 3e-4); the step is 12-34x below the measured stability limits (0.12-0.34 t_c,min). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.040. A run whose energy changes by more than 1 % (grows, or is lost) stops as unstable, naming the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
+
+End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
+pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
+maximum, after that maximum exceeded 1e-4 of the striker's peak acceleration; hard cap 0.05 s.
+
+Analysis (per sensor, on |a| = sqrt(ax^2 + ay^2)): the leading pulse is the first local maximum reaching 0.5 of the record's largest |a|; its peak is refined by a parabola through 3 samples; the arrival time is the last upward crossing of 0.1 x that peak before it (interpolated). Front shape along X1 from the X8 column's peaks p(Y) (mirror rows averaged), r_mid = p(Y7)/p(Y10), r_edge = p(Y4)/p(Y10): squared if r_edge > 1, else directional if r_mid < 0.25, else circular if r_edge >= 0.5, else triangular.
+
+Outputs: DIR/summary.json, DIR/sensors.csv (t_s,<sensor>_ax,<sensor>_ay,... in s and m/s^2), DIR/force_field.csv (eq. 3 total compressive force per particle at the snapshot times), DIR/figures/*.svg|png, and on request DIR/trajectory.xyz or DIR/trajectory.dump (OVITO).
+
+Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
+
+/// `granular-crystal`: the experiment-like simulations of Leonard, Daraio, Awasthi, Geubelle (PRE 2012).
+///
+/// With no subcommand, runs the paper's whole numerical study into ./results/: for each of the four
+/// systems the ideal crystal, 15 MR-SI and 15 SR-MI members (three SR-MI for steel-steel).
+#[derive(Debug, Parser)]
+#[command(name = "granular-crystal", version, after_long_help = AFTER_HELP)]
+pub struct Cli {
+    /// No progress bars and no table.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// The subcommand (default: `paper`).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// One of the paper's four systems, ideal crystal, struck at the mid-line.
+    #[command(after_long_help = AFTER_HELP)]
+    Crystal(CrystalArgs),
+    /// A straight chain of N spheres struck at one end: the solitary wave.
+    Chain(ChainArgs),
+    /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
+    #[command(after_long_help = AFTER_HELP)]
+    Run(RunArgs),
+    /// The paper's whole study (ideal crystals, MR-SI and SR-MI ensembles) with a table; the default.
+    #[command(after_long_help = AFTER_HELP)]
+    Paper(PaperArgs),
+    /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
+    /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
+    DtCheck,
+    /// Speed against accuracy: work-precision sweep, stability limits and orders per integrator
+    /// (see the `accuracy` module), Verlet with f32 contact forces, the dt-halving check; writes
+    /// DIR/accuracy.csv, stability.csv, orders.csv, dt_check.csv, study.json and figures/.
+    Accuracy(AccuracyArgs),
+    /// The extended crystal of Figs. 2-3 (N x N spheres + intruders, four central spheres excited):
+    /// force field, regime and front shape.
+    Extended(ExtendedArgs),
+    /// The regime map over mass and stiffness ratios (Fig. 3): one extended run per point,
+    /// resumable, shardable (`regime-map merge DIR...` joins shards).
+    RegimeMap(RegimeMapArgs),
+    /// A weakly disordered ensemble: MR-SI (N realizations, one impact each) or SR-MI (one
+    /// realization impacted N times), settled in the box; statistics per sensor.
+    #[command(after_long_help = ENSEMBLE_HELP)]
+    Ensemble(EnsembleArgs),
+    /// Time per step against size (~1e2 to ~1e6 particles) and thread count, and memory per
+    /// particle, on the steel-steel extended crystal with every particle moving (see the
+    /// `scaling` module); writes DIR/scaling.csv and DIR/figures/scaling.svg|png.
+    Scaling(ScalingArgs),
+}
+
+/// Runs the tool on `args` (program name first) and returns the exit code.
+pub fn main_with<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return 0;
+            }
+            // Clap's messages span several lines; fold them into one.
+            let text = e.to_string();
+            let line = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| {
+                    !l.is_empty()
+                        && !l.starts_with("Usage:")
+                        && !l.starts_with("For more information")
+                })
+                .collect::<Vec<_>>()
+                .join(" ");
+            eprintln!(
+                "{}",
+                if line.starts_with("error:") {
+                    line
+                } else {
+                    format!("error: {line}")
+                }
+            );
+            return 2;
+        }
+    };
+    // On a thread of rayon's pool, so that each parallel region of a step is shared with the
+    // thread that opens it, instead of being handed to the pool and waited for: two handovers
+    // per step were a quarter of a 2-thread `in.perf` run's stepping time.
+    match rayon::scope(|_| dispatch(cli)) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {}", e.one_line());
+            e.exit_code()
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> AppResult<()> {
+    let quiet = cli.quiet;
+    match cli.command {
+        None => paper::run(&PaperArgs::default(), quiet),
+        Some(Command::Paper(a)) => paper::run(&a, quiet),
+        Some(Command::Crystal(a)) => crystal::run(&a, quiet),
+        Some(Command::Run(a)) => run::run(&a, quiet),
+        Some(Command::Chain(a)) => chain::run(&a, quiet),
+        Some(Command::DtCheck) => dt_check::run(),
+        Some(Command::Accuracy(a)) => accuracy::run(&a, quiet),
+        Some(Command::Extended(a)) => extended::run(&a, quiet),
+        Some(Command::RegimeMap(a)) => regime_map::run(&a, quiet),
+        Some(Command::Ensemble(a)) => ensemble::run(&a, quiet),
+        Some(Command::Scaling(a)) => scaling::run(&a, quiet),
+    }
+}

@@ -1,0 +1,89 @@
+//! `granular-crystal paper` (and the default run): the paper's whole numerical study.
+use super::ensemble::parse_count;
+use crate::analysis::ensemble::EnsembleStats;
+use crate::model::error::AppResult;
+use crate::model::scene::{IntegratorKind, SYSTEMS};
+use crate::report::progress::members_bar;
+use crate::report::tables::{print_findings, print_table_with};
+use crate::run::crystal::CrystalRun;
+use crate::study::paper::{StudyOptions, run_study};
+use clap::Args;
+use indicatif::{MultiProgress, ProgressBar};
+use std::path::PathBuf;
+
+/// Options of `paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Output folder; each system goes to DIR/SYSTEM.
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+    /// verlet, rk4 or yoshida4.
+    #[arg(long, default_value = "verlet")]
+    pub integrator: String,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Members of each ensemble (the paper: 15).
+    #[arg(long, default_value = "15", allow_hyphen_values = true)]
+    pub count: String,
+    /// Only the ideal crystals (no ensembles).
+    #[arg(long)]
+    pub ideal_only: bool,
+    /// Discard earlier ensemble results instead of resuming.
+    #[arg(long)]
+    pub restart: bool,
+}
+
+/// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
+impl Default for PaperArgs {
+    fn default() -> Self {
+        PaperArgs {
+            out: "results".into(),
+            integrator: "verlet".into(),
+            no_figures: false,
+            count: "15".into(),
+            ideal_only: false,
+            restart: false,
+        }
+    }
+}
+
+/// Runs the paper study with these flags.
+pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
+    let integrator = IntegratorKind::parse("--integrator", &a.integrator)?;
+    let count = if a.ideal_only {
+        0
+    } else {
+        parse_count("--count", &a.count)?
+    };
+    let o = StudyOptions {
+        out: a.out.clone(),
+        integrator,
+        figures: !a.no_figures,
+        count,
+        restart: a.restart,
+    };
+    let multi = MultiProgress::new();
+    let bars: Vec<Option<ProgressBar>> = SYSTEMS
+        .iter()
+        .map(|(name, _, _)| {
+            members_bar(quiet, Some(&multi)).inspect(|b| b.set_prefix(name.to_string()))
+        })
+        .collect();
+    let studies = run_study(&o, &bars)?;
+    if !quiet {
+        let runs: Vec<CrystalRun> = studies.iter().map(|s| s.ideal.clone()).collect();
+        let ens: Vec<[Option<&EnsembleStats>; 2]> =
+            studies.iter().map(|s| [s.mr(), s.sr()]).collect();
+        print_table_with(&runs, &ens);
+        if count > 0 {
+            let systems: Vec<_> = studies
+                .iter()
+                .map(|s| (s.ideal.scene.name.as_str(), s.mr(), s.sr()))
+                .collect();
+            print_findings(&systems);
+        }
+        println!("results written to {}/", a.out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,97 @@
+//! `granular-crystal regime-map`: the regime map over mass and stiffness ratios, and `merge` of its shards.
+use crate::model::error::AppResult;
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
+
+/// Options of `regime-map`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct RegimeMapArgs {
+    /// `merge DIR...`: join shard folders.
+    #[command(subcommand)]
+    pub action: Option<RegimeMapAction>,
+    /// Mass ratios m_c/m_s: comma-separated, or log:MIN:MAX:COUNT.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub mass_ratios: Option<String>,
+    /// Stiffness ratios E_c/E_s: comma-separated, or log:MIN:MAX:COUNT.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub stiffness_ratios: Option<String>,
+    /// Spheres per side, even, >= 4.
+    #[arg(long, default_value_t = crate::model::extended::DEFAULT_SIZE)]
+    pub size: usize,
+    /// Sphere material.
+    #[arg(long, default_value = "steel")]
+    pub sphere_material: String,
+    /// Run only every N-th point, starting with the K-th (K/N, 1 <= K <= N).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Step the whole crystal every step (default: only the window the wave has reached).
+    #[arg(long)]
+    pub no_active_set: bool,
+    /// Output folder.
+    #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Subcommands of `regime-map`.
+#[derive(Debug, Subcommand)]
+pub enum RegimeMapAction {
+    /// Joins shard folders into one map (refuses overlaps, gaps and mismatched parameters).
+    Merge(MergeArgs),
+}
+
+/// Options of `regime-map merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder of the merged map.
+    #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// Runs `regime-map` (or its `merge`) with these flags.
+pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
+    use crate::model::regime_map::{MapSpec, Shard, parse_list};
+    use crate::study::regime_map::{merge, run_map};
+    let start = std::time::Instant::now();
+    let (out, outcome) = match &a.action {
+        Some(RegimeMapAction::Merge(m)) => (m.out.clone(), merge(&m.dirs, &m.out, !m.no_figures)?),
+        None => {
+            let masses = parse_list("--mass-ratios", a.mass_ratios.as_deref().unwrap_or(""))?;
+            let stiff = parse_list(
+                "--stiffness-ratios",
+                a.stiffness_ratios.as_deref().unwrap_or(""),
+            )?;
+            let shard = match &a.shard {
+                Some(t) => Shard::parse("--shard", t)?,
+                None => Shard::ALL,
+            };
+            let mut spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
+            spec.active_set = !a.no_active_set;
+            (a.out.clone(), run_map(&spec, &a.out, !a.no_figures)?)
+        }
+    };
+    if !quiet {
+        let count = |r: &str| outcome.points.iter().filter(|p| p.1.regime == r).count();
+        println!(
+            "regime map: {} points in this folder ({} run now, {} already done), {} directional, {} transitional, {} pulsed; {:.1} s -> {}",
+            outcome.points.len(),
+            outcome.ran,
+            outcome.skipped,
+            count("directional"),
+            count("transitional"),
+            count("pulsed"),
+            start.elapsed().as_secs_f64(),
+            out.join("regime_map.csv").display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,254 @@
+//! Scene → system: bodies, positions, one Hertz contact list (sphere–sphere and sphere–cylinder
+//! alike, `k` per contact computed once here), optional box walls, and the striker.
+//!
+//! Geometry: the mirror line of the crystal is exactly `y = 0`. Sphere `(X, Y)` sits at
+//! `x = 2(X−1)R`, `y = (2Y − ny − 1)R`, computed as an integer times `R`, so that the mirror image
+//! `Y ↔ ny + 1 − Y` of every position is its exact negative (the symmetry test relies on it).
+//! The striker's centre is at `(−√3 R, 0)`: it touches the two middle edge spheres with zero overlap,
+//! so time zero is the moment of impact.
+use crate::model::disorder::Realization;
+use crate::model::error::{AppError, AppResult};
+use crate::model::scene::Resolved;
+use dem_contacts::{Hertz, HertzParams, HertzSphereWall, TensionCutoff};
+use dem_core::{Body, Contact, ForceModel, Lattice, Material, State, SystemBuilder, Vec2, Wall};
+use dem_lattices::{CYLINDER, CenteredSquare, SPHERE};
+
+/// Species id of the striker.
+pub const STRIKER: u32 = 2;
+
+/// A contact's stiffness constant and reduced mass (for choosing the time step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactScale {
+    /// Hertz constant `k`, N/m^{3/2}.
+    pub k: f64,
+    /// Reduced mass `m₁m₂/(m₁+m₂)` (the particle's mass against a wall), kg.
+    pub mu: f64,
+}
+
+/// An assembled crystal.
+#[derive(Debug, Clone)]
+pub struct Assembled {
+    /// Initial state (t = 0, the impact).
+    pub state: State,
+    /// Forces.
+    pub model: ForceModel,
+    /// Topology and indexing.
+    pub lattice: CenteredSquare,
+    /// Index of the striker.
+    pub striker: usize,
+    /// Bodies, indexed like particles.
+    pub bodies: Vec<Body>,
+    /// Per contact (walls included): `k` and reduced mass.
+    pub scales: Vec<ContactScale>,
+    /// The striker's contact with an edge sphere.
+    pub striker_contact: ContactScale,
+}
+
+impl Assembled {
+    /// Particle index of sphere `(X, Y)`.
+    pub fn sphere(&self, x: usize, y: usize) -> usize {
+        self.lattice
+            .sphere_index(x, y)
+            .expect("sensor positions are validated against the lattice")
+    }
+}
+
+/// Position of sphere `(X, Y)` (1-based) with the mirror line at `y = 0`.
+pub fn sphere_position(x: usize, y: usize, ny: usize, r: f64) -> Vec2 {
+    Vec2::new(
+        (2 * (x - 1)) as f64 * r,
+        (2 * y as i64 - ny as i64 - 1) as f64 * r,
+    )
+}
+
+/// Position of the cylinder in cell `(i, j)` (1-based).
+pub fn cylinder_position(i: usize, j: usize, ny: usize, r: f64) -> Vec2 {
+    Vec2::new(
+        (2 * i - 1) as f64 * r,
+        (2 * j as i64 - ny as i64) as f64 * r,
+    )
+}
+
+fn scale(law: &impl Contact<Params = HertzParams>, a: &Body, b: &Body) -> AppResult<ContactScale> {
+    let p = law.pair_params(a, b).map_err(AppError::Model)?;
+    let mu = if b.mass.is_infinite() {
+        a.mass
+    } else {
+        a.mass * b.mass / (a.mass + b.mass)
+    };
+    Ok(ContactScale { k: p.k, mu })
+}
+
+/// The confining box: flat walls at the nominal crystal's outline plus `gap`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoxWalls {
+    /// Wall material.
+    pub material: Material,
+    /// Clearance between each wall and the nominal crystal's outer spheres, m.
+    pub gap: f64,
+    /// Also close the struck edge (`x = −R − gap`) with a wall that has an opening for the
+    /// striker on the mid-line: wider than the striker's section in the wall's plane (`1.37 R`
+    /// at the moment of impact) and narrower than a sphere, so that every X1 sphere, the two the
+    /// striker hits included, still rests on the wall (the two middle ones on the opening's rims)
+    /// and the striker never touches it. Without it the struck edge is open (three walls).
+    pub struck_wall: bool,
+}
+
+/// Builds the system of a resolved scene: the ideal crystal, free or in the scene's three-wall box.
+pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
+    let walls = s.walls.map(|(material, gap)| BoxWalls {
+        material,
+        gap,
+        struck_wall: false,
+    });
+    assemble_with(s, &Realization::nominal(s), walls)
+}
+
+/// Builds the system of a resolved scene with the radii of `realization` (spheres on the ideal
+/// sites whatever their radii: the gaps and overlaps this leaves are what settling resolves) and
+/// the given walls. Masses follow the radii; every contact's `k` comes from its own pair of radii.
+pub fn assemble_with(
+    s: &Resolved,
+    realization: &Realization,
+    walls: Option<BoxWalls>,
+) -> AppResult<Assembled> {
+    let r = s.radius;
+    let lattice = CenteredSquare {
+        nx: s.nx,
+        ny: s.ny,
+        sphere_radius: r,
+        intruders: s.intruders,
+    };
+    if realization.sphere_radii.len() != lattice.n_spheres()
+        || realization.cylinder_radii.len() != lattice.n_cylinders()
+    {
+        return Err(AppError::invalid(
+            "realization",
+            format!(
+                "{} spheres, {} cylinders",
+                realization.sphere_radii.len(),
+                realization.cylinder_radii.len()
+            ),
+            format!(
+                "{} spheres, {} cylinders (the scene's lattice)",
+                lattice.n_spheres(),
+                lattice.n_cylinders()
+            ),
+        ));
+    }
+    let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
+    let mut b = SystemBuilder::new();
+    // Same particle order as `CenteredSquare` (and the LAMMPS peer): spheres column by column,
+    // then cylinders, so the lattice's contact list applies unchanged.
+    for (site_index, &ri) in realization.sphere_radii.iter().enumerate() {
+        let (x, y) = (site_index / s.ny + 1, site_index % s.ny + 1);
+        b.add_particle(
+            Body::sphere(ri, s.sphere).map_err(AppError::Model)?,
+            sphere_position(x, y, s.ny, r),
+            Vec2::zeros(),
+            SPHERE,
+        )
+        .map_err(AppError::Model)?;
+    }
+    if s.intruders {
+        let mut radii = realization.cylinder_radii.iter();
+        for i in 1..s.nx {
+            for j in 1..s.ny {
+                let ri = *radii.next().expect("length checked above");
+                // The height stays nominal: the tolerance is on the diameter.
+                let cyl = Body::cylinder(ri, 2.0 * r, s.cylinder).map_err(AppError::Model)?;
+                b.add_particle(
+                    cyl,
+                    cylinder_position(i, j, s.ny, r),
+                    Vec2::zeros(),
+                    CYLINDER,
+                )
+                .map_err(AppError::Model)?;
+            }
+        }
+    }
+    debug_assert_eq!(b.len(), lattice.n_spheres() + lattice.n_cylinders());
+    let striker = b
+        .add_particle(
+            sphere,
+            Vec2::new(-3f64.sqrt() * r, 0.0),
+            Vec2::new(s.striker_velocity, 0.0),
+            STRIKER,
+        )
+        .map_err(AppError::Model)?;
+    let mut pairs = lattice.contacts();
+    pairs.push([striker, lattice.sphere_index(1, s.ny / 2).expect("ny >= 2")]);
+    pairs.push([
+        striker,
+        lattice.sphere_index(1, s.ny / 2 + 1).expect("ny >= 2"),
+    ]);
+    let law = TensionCutoff(Hertz);
+    let bodies = b.bodies().to_vec();
+    let mut scales = pairs
+        .iter()
+        .map(|&[i, j]| scale(&law, &bodies[i], &bodies[j]))
+        .collect::<AppResult<Vec<_>>>()?;
+    let striker_contact = *scales.last().expect("the striker's two contacts are last");
+    b.add_contacts(law, &pairs).map_err(AppError::Model)?;
+    if let Some(w) = walls {
+        add_box(&mut b, s, &lattice, &w, &mut scales)?;
+    }
+    let (state, model) = b.build();
+    Ok(Assembled {
+        state,
+        model,
+        lattice,
+        striker,
+        bodies,
+        scales,
+        striker_contact,
+    })
+}
+
+/// Adds the box's walls. Only spheres can touch them (the intruders sit inside the cells); each
+/// edge sphere gets a contact with every wall (a contact that never closes costs one distance).
+fn add_box(
+    b: &mut SystemBuilder,
+    s: &Resolved,
+    lattice: &CenteredSquare,
+    w: &BoxWalls,
+    scales: &mut Vec<ContactScale>,
+) -> AppResult<()> {
+    let r = s.radius;
+    let gap = w.gap;
+    let ext = s.ny as f64 * r + gap;
+    let far = (2 * s.nx - 1) as f64 * r + gap;
+    let mut walls = vec![
+        Wall::new(Vec2::new(0.0, -ext), Vec2::new(0.0, 1.0)).map_err(AppError::Model)?,
+        Wall::new(Vec2::new(0.0, ext), Vec2::new(0.0, -1.0)).map_err(AppError::Model)?,
+        Wall::new(Vec2::new(far, 0.0), Vec2::new(-1.0, 0.0)).map_err(AppError::Model)?,
+    ];
+    let edge: Vec<usize> = (1..=s.nx)
+        .flat_map(|x| (1..=s.ny).map(move |y| (x, y)))
+        .filter(|&(x, y)| x == s.nx || y == 1 || y == s.ny)
+        .map(|(x, y)| lattice.sphere_index(x, y).expect("inside"))
+        .collect();
+    let wall_body = Body::wall(w.material).map_err(AppError::Model)?;
+    let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
+    scales.push(scale(&TensionCutoff(HertzSphereWall), &sphere, &wall_body)?);
+    // The wall contacts take each sphere's own radius from its body (a bigger sphere is stiffer).
+    b.add_walls(
+        TensionCutoff(HertzSphereWall),
+        walls.clone(),
+        w.material,
+        &edge,
+    )
+    .map_err(AppError::Model)?;
+    if w.struck_wall {
+        walls.clear();
+        walls.push(
+            Wall::new(Vec2::new(-r - gap, 0.0), Vec2::new(1.0, 0.0)).map_err(AppError::Model)?,
+        );
+        let struck: Vec<usize> = (1..=s.ny)
+            .map(|y| lattice.sphere_index(1, y).expect("inside"))
+            .collect();
+        b.add_walls(TensionCutoff(HertzSphereWall), walls, w.material, &struck)
+            .map_err(AppError::Model)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,316 @@
+//! Weak disorder (Leonard et al. 2012, section II.B.2): every particle's diameter drawn about its
+//! nominal value from the manufacturer's tolerance.
+//!
+//! * **Tolerances** are on the *diameter*, as the paper gives them: steel spheres ±0.0127 mm,
+//!   delrin spheres ±0.0254 mm, cylinders ±0.0127 mm ([`paper_sphere_tolerance`],
+//!   [`PAPER_CYLINDER_TOLERANCE`]). Both can be overridden (`sphere_tolerance`,
+//!   `cylinder_tolerance`, m) and all are multiplied by `tolerance_scale`.
+//! * **Distribution**: `normal` with `σ_d = tol/3` (the ±tol band spans 6σ; on the radius
+//!   `σ_R = tol/6`), not truncated; or `uniform` over `±tol`.
+//! * **Masses follow the radii** through the bodies: a sphere's mass `∝ R³`, a cylinder's
+//!   `∝ r² h` with the nominal height `h = 2R`. Every contact's Hertz constant, and for
+//!   sphere–cylinder contacts the contact ellipse's eccentricity, are then computed per pair from
+//!   that pair's own radii when the contact list is built (`dem_contacts::Hertz::pair_params`).
+//! * **Random numbers**: ChaCha8 seeded with `seed`, stream `k` for realization `k`
+//!   (`ChaCha8Rng::seed_from_u64(seed)` then `set_stream(k)`), so that realization `k` is rebuilt
+//!   alone and identically whatever the thread count or order. Within a stream the draws are in
+//!   particle order: the spheres column by column (as [`crate::model::assemble`] numbers them), then the
+//!   cylinders. The striker keeps its nominal radius: it is one and the same sphere in every
+//!   realization.
+use crate::model::error::{AppError, AppResult, num};
+use crate::model::scene::Resolved;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution as _, StandardNormal, Uniform};
+use serde::{Deserialize, Serialize};
+
+/// Diameter tolerance of the paper's cylinders, m (7.8908 ± 0.0127 mm).
+pub const PAPER_CYLINDER_TOLERANCE: f64 = 0.0127e-3;
+
+/// The paper's diameter tolerance for spheres of a built-in material, m: steel ±0.0127 mm,
+/// delrin ±0.0254 mm; `None` for other materials (a scene must then give `sphere_tolerance`).
+pub fn paper_sphere_tolerance(material: &str) -> Option<f64> {
+    match material {
+        "steel" => Some(0.0127e-3),
+        "delrin" => Some(0.0254e-3),
+        _ => None,
+    }
+}
+
+/// How diameters scatter about their nominal value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Distribution {
+    /// Normal, `σ_d = tol/3` (the paper's reading of a mechanical tolerance).
+    #[default]
+    Normal,
+    /// Uniform over `±tol` (the paper's comparison case).
+    Uniform,
+}
+
+impl Distribution {
+    /// Parses `normal` or `uniform`; `field` names the field in the error.
+    pub fn parse(field: &str, s: &str) -> AppResult<Self> {
+        match s {
+            "normal" => Ok(Distribution::Normal),
+            "uniform" => Ok(Distribution::Uniform),
+            _ => Err(AppError::invalid(field, s, "normal, uniform")),
+        }
+    }
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Distribution::Normal => "normal",
+            Distribution::Uniform => "uniform",
+        }
+    }
+}
+
+/// Which ensemble: many realizations struck once, or one realization struck many times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum EnsembleMode {
+    /// Multiple realizations, single impacts.
+    #[default]
+    #[serde(rename = "mr-si")]
+    MrSi,
+    /// Single realization, multiple impacts.
+    #[serde(rename = "sr-mi")]
+    SrMi,
+}
+
+impl EnsembleMode {
+    /// Parses `mr-si` or `sr-mi`; `field` names the field in the error.
+    pub fn parse(field: &str, s: &str) -> AppResult<Self> {
+        match s {
+            "mr-si" => Ok(EnsembleMode::MrSi),
+            "sr-mi" => Ok(EnsembleMode::SrMi),
+            _ => Err(AppError::invalid(field, s, "mr-si, sr-mi")),
+        }
+    }
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            EnsembleMode::MrSi => "mr-si",
+            EnsembleMode::SrMi => "sr-mi",
+        }
+    }
+}
+
+/// The scene section `[disorder]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisorderSpec {
+    /// `"normal"` (default) or `"uniform"`.
+    #[serde(default)]
+    pub distribution: Distribution,
+    /// Seed of the realizations' random streams.
+    #[serde(default)]
+    pub seed: u64,
+    /// Multiplies every tolerance (0: the ideal crystal).
+    #[serde(default = "one")]
+    pub tolerance_scale: f64,
+    /// Sphere diameter tolerance, m (default: the paper's, by sphere material).
+    pub sphere_tolerance: Option<f64>,
+    /// Cylinder diameter tolerance, m (default: the paper's ±0.0127 mm).
+    pub cylinder_tolerance: Option<f64>,
+    /// Ensemble mode (used by [`crate::model::scene`]'s ensemble runs).
+    #[serde(default)]
+    pub mode: EnsembleMode,
+    /// Members of the ensemble: realizations (MR-SI) or impacts (SR-MI).
+    #[serde(default = "fifteen")]
+    pub count: usize,
+    /// The realization struck in SR-MI (an index of the MR-SI set).
+    #[serde(default)]
+    pub realization: usize,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn fifteen() -> usize {
+    15
+}
+
+impl Default for DisorderSpec {
+    fn default() -> Self {
+        DisorderSpec {
+            distribution: Distribution::Normal,
+            seed: 0,
+            tolerance_scale: 1.0,
+            sphere_tolerance: None,
+            cylinder_tolerance: None,
+            mode: EnsembleMode::MrSi,
+            count: 15,
+            realization: 0,
+        }
+    }
+}
+
+/// Validated disorder: every tolerance known.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Disorder {
+    /// Distribution.
+    pub distribution: Distribution,
+    /// Seed.
+    pub seed: u64,
+    /// Scale applied to both tolerances below.
+    pub tolerance_scale: f64,
+    /// Sphere diameter tolerance before scaling, m.
+    pub sphere_tolerance: f64,
+    /// Cylinder diameter tolerance before scaling, m.
+    pub cylinder_tolerance: f64,
+    /// Ensemble mode.
+    pub mode: EnsembleMode,
+    /// Ensemble size.
+    pub count: usize,
+    /// SR-MI's realization.
+    pub realization: usize,
+}
+
+fn tolerance(field: &str, v: f64) -> AppResult<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(AppError::invalid(
+            field,
+            num(v),
+            "a finite number >= 0 (m, on the diameter)",
+        ))
+    }
+}
+
+impl DisorderSpec {
+    /// Validates; `sphere_material` is the canonical name of the spheres' material.
+    pub fn resolve(&self, sphere_material: &str) -> AppResult<Disorder> {
+        let tolerance_scale = tolerance("disorder.tolerance_scale", self.tolerance_scale)?;
+        let sphere_tolerance = match self.sphere_tolerance {
+            Some(v) => tolerance("disorder.sphere_tolerance", v)?,
+            None => paper_sphere_tolerance(sphere_material).ok_or_else(|| {
+                AppError::invalid(
+                    "disorder.sphere_tolerance",
+                    "(missing)",
+                    format!(
+                        "a finite number >= 0 m; required for sphere material '{sphere_material}' \
+                         (the paper gives tolerances for steel and delrin spheres only)"
+                    ),
+                )
+            })?,
+        };
+        let cylinder_tolerance = match self.cylinder_tolerance {
+            Some(v) => tolerance("disorder.cylinder_tolerance", v)?,
+            None => PAPER_CYLINDER_TOLERANCE,
+        };
+        if self.count == 0 {
+            return Err(AppError::invalid("disorder.count", 0, "an integer >= 1"));
+        }
+        Ok(Disorder {
+            distribution: self.distribution,
+            seed: self.seed,
+            tolerance_scale,
+            sphere_tolerance,
+            cylinder_tolerance,
+            mode: self.mode,
+            count: self.count,
+            realization: self.realization,
+        })
+    }
+}
+
+/// The radii of one realization, indexed like the crystal's particles (spheres column by column,
+/// then cylinders; the striker is not included: it stays nominal).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Realization {
+    /// Realization index (the random stream).
+    pub index: u64,
+    /// Sphere radii, m, `nx · ny` of them.
+    pub sphere_radii: Vec<f64>,
+    /// Cylinder radii, m, `(nx − 1)(ny − 1)` of them (empty without intruders).
+    pub cylinder_radii: Vec<f64>,
+}
+
+impl Realization {
+    /// The ideal crystal: every radius nominal.
+    pub fn nominal(scene: &Resolved) -> Realization {
+        let n_cyl = if scene.intruders {
+            (scene.nx - 1) * (scene.ny - 1)
+        } else {
+            0
+        };
+        Realization {
+            index: 0,
+            sphere_radii: vec![scene.radius; scene.nx * scene.ny],
+            cylinder_radii: vec![intruder_radius(scene.radius); n_cyl],
+        }
+    }
+
+    /// True when every radius is nominal.
+    pub fn is_nominal(&self, scene: &Resolved) -> bool {
+        *self
+            == Realization {
+                index: self.index,
+                ..Realization::nominal(scene)
+            }
+    }
+}
+
+/// The intruder radius fixed by the geometry, `(√2 − 1) R` (as `dem_lattices::CenteredSquare`).
+pub fn intruder_radius(sphere_radius: f64) -> f64 {
+    (std::f64::consts::SQRT_2 - 1.0) * sphere_radius
+}
+
+/// The random generator of realization `k`.
+pub fn realization_rng(seed: u64, k: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(k);
+    rng
+}
+
+/// One radius drawn about `nominal` for a diameter tolerance `tol`.
+fn draw(rng: &mut ChaCha8Rng, distribution: Distribution, nominal: f64, tol: f64) -> f64 {
+    if tol == 0.0 {
+        return nominal;
+    }
+    let diameter_deviation = match distribution {
+        Distribution::Normal => {
+            let z: f64 = StandardNormal.sample(rng);
+            z * tol / 3.0
+        }
+        Distribution::Uniform => Uniform::new_inclusive(-tol, tol)
+            .expect("tol is finite and > 0")
+            .sample(rng),
+    };
+    nominal + 0.5 * diameter_deviation
+}
+
+/// The radii of realization `k` of a scene (nominal radii when the scene has no `[disorder]`).
+///
+/// Fails when a drawn radius would not be positive (a tolerance as large as the particle).
+pub fn realize(scene: &Resolved, realization: u64) -> AppResult<Realization> {
+    let mut out = Realization::nominal(scene);
+    out.index = realization;
+    let Some(d) = &scene.disorder else {
+        return Ok(out);
+    };
+    let mut rng = realization_rng(d.seed, realization);
+    let ts = d.sphere_tolerance * d.tolerance_scale;
+    let tc = d.cylinder_tolerance * d.tolerance_scale;
+    for r in out.sphere_radii.iter_mut() {
+        *r = draw(&mut rng, d.distribution, *r, ts);
+    }
+    for r in out.cylinder_radii.iter_mut() {
+        *r = draw(&mut rng, d.distribution, *r, tc);
+    }
+    if let Some(bad) = out
+        .sphere_radii
+        .iter()
+        .chain(&out.cylinder_radii)
+        .find(|r| !(r.is_finite() && **r > 0.0))
+    {
+        return Err(AppError::invalid(
+            "disorder.tolerance_scale",
+            num(d.tolerance_scale),
+            format!("a scale that keeps every radius > 0 (realization {realization} drew {bad} m)"),
+        ));
+    }
+    Ok(out)
+}

@@ -1,0 +1,14 @@
+//! The scene model: what is simulated, before anything runs. Scenes and their specs, materials,
+//! weak-disorder realizations, assembly into a `dem-core` system, time scales and the automatic
+//! step, precision, and the one error type. Imports no other layer of this crate.
+
+pub mod assemble;
+pub mod disorder;
+pub mod error;
+pub mod extended;
+pub mod materials;
+pub mod precision;
+pub mod regime_map;
+pub mod scene;
+pub mod settling;
+pub mod timestep;

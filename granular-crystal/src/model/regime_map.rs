@@ -1,0 +1,207 @@
+//! The regime map's parameters (what `map.json` holds): the ratio lists, size, material and shard.
+//! The map itself runs in [`crate::study::regime_map`].
+use crate::model::error::{AppError, AppResult, num};
+use crate::model::extended::{ExtendedScene, check_ratio, check_size};
+use serde::{Deserialize, Serialize};
+
+/// Ratios read back from a folder's JSON files match the map's to this relative tolerance:
+/// serde_json's default number parser may land one unit in the last place off the written value.
+pub const RATIO_TOLERANCE: f64 = 1e-12;
+
+/// Whether two ratios agree to [`RATIO_TOLERANCE`].
+pub fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= RATIO_TOLERANCE * a.abs().max(b.abs())
+}
+
+/// Largest number of values in one ratio list.
+pub const MAX_LIST: usize = 1000;
+
+/// Parses a ratio list: comma-separated values, or `log:MIN:MAX:COUNT` (COUNT values spaced
+/// evenly in log between MIN and MAX, both included; COUNT = 1 gives MIN, which must then equal
+/// MAX). Every value must be finite and > 0.
+pub fn parse_list(field: &str, text: &str) -> AppResult<Vec<f64>> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Err(AppError::invalid(
+            field,
+            "(empty)",
+            "comma-separated ratios > 0, or log:MIN:MAX:COUNT",
+        ));
+    }
+    if let Some(spec) = t.strip_prefix("log:") {
+        let parts: Vec<&str> = spec.split(':').collect();
+        let bad = || {
+            AppError::invalid(
+                field,
+                text,
+                "log:MIN:MAX:COUNT with 0 < MIN < MAX finite and COUNT an integer in 2..=1000",
+            )
+        };
+        if parts.len() != 3 {
+            return Err(bad());
+        }
+        let lo: f64 = parts[0].trim().parse().map_err(|_| bad())?;
+        let hi: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+        let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
+        let valid = lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo;
+        if !valid || !(2..=MAX_LIST).contains(&n) {
+            return Err(bad());
+        }
+        let (a, b) = (lo.ln(), hi.ln());
+        return Ok((0..n)
+            .map(|k| match k {
+                0 => lo,
+                k if k == n - 1 => hi,
+                k => (a + (b - a) * k as f64 / (n - 1) as f64).exp(),
+            })
+            .collect());
+    }
+    let mut out = Vec::new();
+    for item in t.split(',') {
+        let v: f64 = item.trim().parse().map_err(|_| {
+            AppError::invalid(
+                field,
+                format!("'{}'", item.trim()),
+                "comma-separated numbers > 0, or log:MIN:MAX:COUNT",
+            )
+        })?;
+        out.push(check_ratio(field, v)?);
+    }
+    if out.len() > MAX_LIST {
+        return Err(AppError::invalid(
+            field,
+            format!("{} values", out.len()),
+            format!("at most {MAX_LIST} values"),
+        ));
+    }
+    for w in out.windows(2) {
+        if w[0] == w[1] {
+            return Err(AppError::invalid(
+                field,
+                num(w[0]),
+                "distinct values (this one is repeated)",
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// A shard `K/N`: this run does the points whose index `p` (row-major over mass × stiffness) has
+/// `p mod N == K − 1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 1-based shard number.
+    pub k: usize,
+    /// Number of shards.
+    pub n: usize,
+}
+
+impl Shard {
+    /// The whole map.
+    pub const ALL: Shard = Shard { k: 1, n: 1 };
+
+    /// Parses `K/N` with `1 ≤ K ≤ N`.
+    pub fn parse(field: &str, text: &str) -> AppResult<Shard> {
+        let bad = || AppError::invalid(field, text, "K/N with integers 1 <= K <= N");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let k: usize = k.trim().parse().map_err(|_| bad())?;
+        let n: usize = n.trim().parse().map_err(|_| bad())?;
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// Whether point `p` belongs to this shard.
+    pub fn holds(&self, p: usize) -> bool {
+        p % self.n == self.k - 1
+    }
+}
+
+/// The parameters of a map (what `map.json` holds).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapSpec {
+    /// Mass ratios `m_c/m_s`.
+    pub mass_ratios: Vec<f64>,
+    /// Stiffness ratios `E_c/E_s`.
+    pub stiffness_ratios: Vec<f64>,
+    /// Spheres per side.
+    pub size: usize,
+    /// Sphere material.
+    pub sphere_material: String,
+    /// This folder's shard.
+    pub shard: Shard,
+    /// Run each point with the active set ([`crate::run::active`]; the default, exact).
+    pub active_set: bool,
+}
+
+impl MapSpec {
+    /// Validates the parts.
+    pub fn new(
+        mass_ratios: Vec<f64>,
+        stiffness_ratios: Vec<f64>,
+        size: usize,
+        sphere_material: &str,
+        shard: Shard,
+    ) -> AppResult<Self> {
+        check_size("--size", size)?;
+        // Resolves the material name (and fails early on an unknown one).
+        let probe = ExtendedScene::for_ratios(sphere_material, 1.0, 1.0, None, size)?;
+        Ok(MapSpec {
+            mass_ratios,
+            stiffness_ratios,
+            size,
+            sphere_material: probe.sphere_name,
+            shard,
+            active_set: true,
+        })
+    }
+
+    /// Number of points of the whole map.
+    pub fn len(&self) -> usize {
+        self.mass_ratios.len() * self.stiffness_ratios.len()
+    }
+
+    /// True for a map without points (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `(i, j)` of point `p` (row-major: mass ratio outer).
+    pub fn indices(&self, p: usize) -> (usize, usize) {
+        (
+            p / self.stiffness_ratios.len(),
+            p % self.stiffness_ratios.len(),
+        )
+    }
+
+    /// The scene of point `p`.
+    pub fn scene(&self, p: usize) -> AppResult<ExtendedScene> {
+        let (i, j) = self.indices(p);
+        let mut s = ExtendedScene::for_ratios(
+            &self.sphere_material,
+            self.mass_ratios[i],
+            self.stiffness_ratios[j],
+            None,
+            self.size,
+        )?;
+        s.active_set = self.active_set;
+        Ok(s)
+    }
+
+    /// Same ratios (to [`RATIO_TOLERANCE`]), size and material.
+    pub fn same_map(&self, other: &MapSpec) -> bool {
+        let lists = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| close(*x, *y))
+        };
+        lists(&self.mass_ratios, &other.mass_ratios)
+            && lists(&self.stiffness_ratios, &other.stiffness_ratios)
+            && self.size == other.size
+            && self.sphere_material == other.sphere_material
+    }
+
+    /// The same map and the same shard.
+    pub fn same_as(&self, other: &MapSpec) -> bool {
+        self.same_map(other) && self.shard == other.shard
+    }
+}

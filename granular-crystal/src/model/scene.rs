@@ -1,0 +1,640 @@
+//! The scene model: what a TOML scene file holds, its defaults, and its validation into a
+//! [`Resolved`] scene that the assembler and the runner use. The `crystal` subcommand builds the
+//! same model from its flags, so that a scene file and the command line give identical runs.
+use crate::model::disorder::{Disorder, DisorderSpec};
+use crate::model::error::{AppError, AppResult, positive};
+use crate::model::materials::{MaterialSpec, MaterialTable, default_striker_speed};
+pub use crate::model::precision::Precision;
+use crate::model::settling::{Settling, SettlingSpec};
+use dem_core::Material;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The four sphere–cylinder systems of the paper: `(name, sphere material, cylinder material)`.
+pub const SYSTEMS: [(&str, &str, &str); 4] = [
+    ("steel-ptfe", "steel", "ptfe"),
+    ("delrin-ptfe", "delrin", "ptfe"),
+    ("steel-steel", "steel", "steel"),
+    ("delrin-steel", "delrin", "steel"),
+];
+
+/// The sensor positions of Fig. 1 (all three configurations, the delrin–steel shift included).
+pub const PAPER_SENSORS: [&str; 11] = [
+    "X8Y10", "X8Y7", "X8Y4", "X8Y14", "X12Y10", "X16Y10", "X8Y11", "X4Y10", "X4Y11", "X4Y8", "X6Y6",
+];
+
+/// Names of the four systems, for messages.
+pub fn system_names() -> String {
+    SYSTEMS.map(|s| s.0).join(", ")
+}
+
+/// A whole scene, as in a TOML file. Every table but `[lattice]` may be left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A label for the run (`system` in `summary.json`).
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// User-defined materials, by name (the built-ins steel, delrin, ptfe need no entry).
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialSpec>,
+    /// The crystal.
+    pub lattice: LatticeSpec,
+    /// The striker.
+    #[serde(default)]
+    pub excitation: ExcitationSpec,
+    /// Free edges or a confining box.
+    #[serde(default)]
+    pub boundaries: BoundarySpec,
+    /// Integrator, time step, end time.
+    #[serde(default)]
+    pub run: RunSpec,
+    /// Sensors.
+    #[serde(default)]
+    pub sensors: SensorSpec,
+    /// What to write besides `summary.json` and `sensors.csv`.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Weak disorder: diameter tolerances, seed, ensemble (see [`crate::model::disorder`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disorder: Option<DisorderSpec>,
+    /// Settling in the box before an impact (see [`crate::run::settle`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settling: Option<SettlingSpec>,
+}
+
+fn default_name() -> String {
+    "scene".into()
+}
+
+/// The centered-square crystal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSpec {
+    /// Lattice kind; only `"centered-square"` for now.
+    #[serde(default = "default_kind")]
+    pub kind: String,
+    /// Columns of spheres, counted from the impacted edge (X).
+    #[serde(default = "default_n")]
+    pub nx: usize,
+    /// Rows of spheres along the impacted edge (Y). Even, so that the striker sits between two rows.
+    #[serde(default = "default_n")]
+    pub ny: usize,
+    /// Sphere radius, m (the paper: 19.05 mm / 2).
+    #[serde(default = "default_radius")]
+    pub sphere_radius: f64,
+    /// Whether the cells hold cylindrical intruders.
+    #[serde(default = "yes")]
+    pub intruders: bool,
+    /// Sphere material (a built-in name or a key of `[materials]`).
+    pub sphere_material: String,
+    /// Cylinder material.
+    #[serde(default = "default_cyl")]
+    pub cylinder_material: String,
+}
+
+fn default_kind() -> String {
+    "centered-square".into()
+}
+fn default_n() -> usize {
+    20
+}
+fn default_radius() -> f64 {
+    19.05e-3 / 2.0
+}
+fn default_cyl() -> String {
+    "steel".into()
+}
+fn yes() -> bool {
+    true
+}
+
+/// The striker: a sphere identical to the crystal's spheres, touching the two mid-line edge spheres.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExcitationSpec {
+    /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin spheres).
+    pub striker_velocity: Option<f64>,
+}
+
+/// Boundaries: free edges (default) or a confining box of flat walls.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySpec {
+    /// `"free"` or `"box"`.
+    #[serde(default = "default_free")]
+    pub kind: String,
+    /// Wall material for the box (default: the sphere material).
+    pub wall_material: Option<String>,
+    /// Gap between the walls and the outer spheres, m (0: just touching).
+    #[serde(default)]
+    pub gap: f64,
+}
+
+impl Default for BoundarySpec {
+    fn default() -> Self {
+        BoundarySpec {
+            kind: default_free(),
+            wall_material: None,
+            gap: 0.0,
+        }
+    }
+}
+
+fn default_free() -> String {
+    "free".into()
+}
+
+/// The run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// `"verlet"`, `"rk4"` or `"yoshida4"`.
+    #[serde(default = "default_integrator")]
+    pub integrator: String,
+    /// Time step, s (default: automatic, see [`crate::model::timestep`]).
+    pub dt: Option<f64>,
+    /// End time, s (default: automatic, see [`crate::run::crystal`]).
+    pub t_end: Option<f64>,
+    /// Record sensors every this many steps.
+    #[serde(default = "one")]
+    pub sensor_interval: u64,
+    /// Float type of the contact forces: `"f64"` (default) or `"f32"` (displacement form, see
+    /// [`crate::model::precision`]).
+    #[serde(default = "default_precision")]
+    pub precision: String,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        RunSpec {
+            integrator: default_integrator(),
+            dt: None,
+            t_end: None,
+            sensor_interval: 1,
+            precision: default_precision(),
+        }
+    }
+}
+
+fn default_integrator() -> String {
+    "verlet".into()
+}
+fn default_precision() -> String {
+    "f64".into()
+}
+fn one() -> u64 {
+    1
+}
+
+/// Sensors: the paper's positions (unless `paper = false`) plus the user's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Include the 11 positions of Fig. 1.
+    #[serde(default = "yes")]
+    pub paper: bool,
+    /// More sensors, named `X<col>Y<row>`.
+    #[serde(default)]
+    pub extra: Vec<String>,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        SensorSpec {
+            paper: true,
+            extra: Vec::new(),
+        }
+    }
+}
+
+/// Optional outputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Write figures (SVG + PNG).
+    #[serde(default = "yes")]
+    pub figures: bool,
+    /// Times (s) at which to record the compressive force field (eq. 3); default: every
+    /// `force_field_every_s` (see below), of which the figures show four.
+    pub force_field_times: Option<Vec<f64>>,
+    /// Spacing of the default force-field snapshots, s.
+    #[serde(default = "default_field_every")]
+    pub force_field_every_s: f64,
+    /// An OVITO-readable trajectory.
+    pub trajectory: Option<TrajectorySpec>,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            figures: true,
+            force_field_times: None,
+            force_field_every_s: default_field_every(),
+            trajectory: None,
+        }
+    }
+}
+
+fn default_field_every() -> f64 {
+    1e-4
+}
+
+/// Trajectory output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySpec {
+    /// `"extxyz"` (`trajectory.xyz`) or `"lammps"` (`trajectory.dump`).
+    #[serde(default = "default_traj")]
+    pub format: String,
+    /// A frame every this many steps.
+    #[serde(default = "default_traj_every")]
+    pub every: u64,
+}
+
+fn default_traj() -> String {
+    "extxyz".into()
+}
+fn default_traj_every() -> u64 {
+    20
+}
+
+/// Which integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// Velocity Verlet.
+    Verlet,
+    /// Classic RK4.
+    Rk4,
+    /// Fourth-order symplectic composition (Forest–Ruth / Yoshida).
+    Yoshida4,
+}
+
+impl IntegratorKind {
+    /// Every kind, in the order of the charts.
+    pub const ALL: [IntegratorKind; 3] = [
+        IntegratorKind::Verlet,
+        IntegratorKind::Rk4,
+        IntegratorKind::Yoshida4,
+    ];
+    /// Parses `verlet`, `rk4` or `yoshida4`; `field` names the field in the error.
+    pub fn parse(field: &str, s: &str) -> AppResult<Self> {
+        match s {
+            "verlet" => Ok(IntegratorKind::Verlet),
+            "rk4" => Ok(IntegratorKind::Rk4),
+            "yoshida4" => Ok(IntegratorKind::Yoshida4),
+            _ => Err(AppError::invalid(field, s, "verlet, rk4, yoshida4")),
+        }
+    }
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Verlet => "verlet",
+            IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::Yoshida4 => "yoshida4",
+        }
+    }
+    /// A fresh integrator of this kind.
+    pub fn build(self) -> dem_integrators::AnyIntegrator {
+        use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet, Yoshida4};
+        match self {
+            IntegratorKind::Verlet => AnyIntegrator::Verlet(VelocityVerlet::new()),
+            IntegratorKind::Rk4 => AnyIntegrator::Rk4(RungeKutta4::new()),
+            IntegratorKind::Yoshida4 => AnyIntegrator::Yoshida4(Yoshida4::new()),
+        }
+    }
+}
+
+/// Trajectory file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrajectoryFormat {
+    /// Extended XYZ.
+    ExtXyz,
+    /// LAMMPS dump text.
+    Lammps,
+}
+
+/// A sensor: a name and its sphere's lattice position.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SensorPos {
+    /// `X<col>Y<row>`.
+    pub name: String,
+    /// Column, 1 = the impacted edge.
+    pub x: usize,
+    /// Row along the impacted edge.
+    pub y: usize,
+}
+
+/// Parses `X<col>Y<row>` (case-insensitive) and checks it lies in the lattice.
+pub fn parse_sensor(field: &str, s: &str, nx: usize, ny: usize) -> AppResult<SensorPos> {
+    let allowed = || format!("X<1..{nx}>Y<1..{ny}>, e.g. X8Y10");
+    let u = s.trim().to_ascii_uppercase();
+    let parsed = u
+        .strip_prefix('X')
+        .and_then(|r| r.split_once('Y'))
+        .and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)));
+    match parsed {
+        Some((x, y)) if (1..=nx).contains(&x) && (1..=ny).contains(&y) => Ok(SensorPos {
+            name: format!("X{x}Y{y}"),
+            x,
+            y,
+        }),
+        _ => Err(AppError::invalid(field, s, allowed())),
+    }
+}
+
+/// A validated scene: materials resolved, numbers checked, sensors placed.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// Label.
+    pub name: String,
+    /// Columns.
+    pub nx: usize,
+    /// Rows.
+    pub ny: usize,
+    /// Sphere radius, m.
+    pub radius: f64,
+    /// Whether there are intruders.
+    pub intruders: bool,
+    /// Sphere material.
+    pub sphere: Material,
+    /// Cylinder material.
+    pub cylinder: Material,
+    /// Striker speed, m/s.
+    pub striker_velocity: f64,
+    /// Confining box: wall material and gap, if any.
+    pub walls: Option<(Material, f64)>,
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Float type of the contact forces.
+    pub precision: Precision,
+    /// Fixed time step, if given.
+    pub dt: Option<f64>,
+    /// Fixed end time, if given.
+    pub t_end: Option<f64>,
+    /// Sensor recording interval, steps.
+    pub sensor_interval: u64,
+    /// Sensors, in output order.
+    pub sensors: Vec<SensorPos>,
+    /// Figures on/off.
+    pub figures: bool,
+    /// Explicit force-field times.
+    pub field_times: Option<Vec<f64>>,
+    /// Spacing of default force-field snapshots, s.
+    pub field_every_s: f64,
+    /// Trajectory format and interval.
+    pub trajectory: Option<(TrajectoryFormat, u64)>,
+    /// Weak disorder, if the scene has a `[disorder]` section.
+    pub disorder: Option<Disorder>,
+    /// How members are settled (defaults when the scene has no `[settling]` section).
+    pub settling: Settling,
+}
+
+impl Scene {
+    /// The scene of one of the paper's four systems with every default (`system` must be one of
+    /// [`SYSTEMS`]).
+    pub fn for_system(system: &str) -> AppResult<Scene> {
+        let (name, s, c) = SYSTEMS
+            .iter()
+            .find(|s| s.0 == system)
+            .ok_or_else(|| AppError::invalid("--system", system, system_names()))?;
+        Ok(Scene {
+            name: name.to_string(),
+            materials: BTreeMap::new(),
+            lattice: LatticeSpec {
+                kind: default_kind(),
+                nx: 20,
+                ny: 20,
+                sphere_radius: default_radius(),
+                intruders: true,
+                sphere_material: s.to_string(),
+                cylinder_material: c.to_string(),
+            },
+            excitation: ExcitationSpec::default(),
+            boundaries: BoundarySpec::default(),
+            run: RunSpec::default(),
+            sensors: SensorSpec::default(),
+            output: OutputSpec::default(),
+            disorder: None,
+            settling: None,
+        })
+    }
+
+    /// Reads a scene file. A missing or malformed file is a one-line [`AppError`].
+    pub fn from_file(path: &Path) -> AppResult<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| AppError::SceneRead {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        Scene::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses scene text (`origin` names it in messages).
+    pub fn from_toml(text: &str, origin: &str) -> AppResult<Scene> {
+        toml::from_str(text).map_err(|e: toml::de::Error| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+                .unwrap_or(0);
+            let mut message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+            // Serde's type errors do not name the key: quote the offending line, which does.
+            if let Some(l) = text.lines().nth(line.wrapping_sub(1)) {
+                let l: String = l.trim().chars().take(60).collect();
+                if !l.is_empty() {
+                    message.push_str(&format!(" (at `{l}`)"));
+                }
+            }
+            AppError::SceneParse {
+                path: origin.to_string(),
+                line,
+                message,
+            }
+        })
+    }
+
+    /// Validates everything and resolves names.
+    pub fn resolve(&self) -> AppResult<Resolved> {
+        let table = MaterialTable::new(&self.materials)?;
+        // The name becomes a folder name (results/<name>): keep it to one plain path component.
+        let plain = |c: char| c.is_ascii_alphanumeric() || "._-".contains(c);
+        if self.name.is_empty() || !self.name.chars().all(plain) || self.name.starts_with('.') {
+            return Err(AppError::invalid(
+                "name",
+                &self.name,
+                "letters, digits, '.', '_', '-' (not starting with '.')",
+            ));
+        }
+        let l = &self.lattice;
+        if l.kind != "centered-square" {
+            return Err(AppError::invalid(
+                "lattice.kind",
+                &l.kind,
+                "centered-square",
+            ));
+        }
+        if !(2..=2000).contains(&l.nx) {
+            return Err(AppError::invalid(
+                "lattice.nx",
+                l.nx,
+                "an integer in 2..=2000",
+            ));
+        }
+        if !(2..=2000).contains(&l.ny) || !l.ny.is_multiple_of(2) {
+            return Err(AppError::invalid(
+                "lattice.ny",
+                l.ny,
+                "an even integer in 2..=2000 (the striker hits between the two middle rows)",
+            ));
+        }
+        let radius = positive("lattice.sphere_radius", l.sphere_radius, "m")?;
+        let sphere = table.get("lattice.sphere_material", &l.sphere_material)?;
+        let cylinder = table.get("lattice.cylinder_material", &l.cylinder_material)?;
+        let sphere_name = table.canonical_name(&l.sphere_material);
+        let striker_velocity = match self.excitation.striker_velocity {
+            Some(v) => positive("excitation.striker_velocity", v, "m/s")?,
+            None => default_striker_speed(&sphere_name).ok_or_else(|| {
+                AppError::invalid(
+                    "excitation.striker_velocity",
+                    "(missing)",
+                    format!(
+                        "a finite number > 0 m/s; required for sphere material '{sphere_name}' \
+                         (defaults exist for steel and delrin only)"
+                    ),
+                )
+            })?,
+        };
+        let b = &self.boundaries;
+        let walls = match b.kind.as_str() {
+            "free" => None,
+            "box" => {
+                let m = match &b.wall_material {
+                    Some(n) => table.get("boundaries.wall_material", n)?,
+                    None => sphere,
+                };
+                if !(b.gap.is_finite() && b.gap >= 0.0) {
+                    return Err(AppError::invalid(
+                        "boundaries.gap",
+                        crate::model::error::num(b.gap),
+                        "a finite number >= 0 m",
+                    ));
+                }
+                Some((m, b.gap))
+            }
+            k => return Err(AppError::invalid("boundaries.kind", k, "free, box")),
+        };
+        let r = &self.run;
+        let integrator = IntegratorKind::parse("run.integrator", &r.integrator)?;
+        let precision = Precision::parse("run.precision", &r.precision)?;
+        let dt = r.dt.map(|v| positive("run.dt", v, "s")).transpose()?;
+        let t_end = r.t_end.map(|v| positive("run.t_end", v, "s")).transpose()?;
+        if r.sensor_interval == 0 {
+            return Err(AppError::invalid(
+                "run.sensor_interval",
+                0,
+                "an integer >= 1 (steps)",
+            ));
+        }
+        let mut sensors: Vec<SensorPos> = Vec::new();
+        let paper: &[&str] = if self.sensors.paper {
+            &PAPER_SENSORS
+        } else {
+            &[]
+        };
+        let mut push = |field: &str, s: &str| -> AppResult<()> {
+            let p = parse_sensor(field, s, l.nx, l.ny)?;
+            if !sensors.iter().any(|q| q.name == p.name) {
+                sensors.push(p);
+            }
+            Ok(())
+        };
+        for s in paper {
+            // The paper's positions are those of a 20 × 20 crystal: on a smaller one say so.
+            push(
+                "sensors.paper (lattice too small for the paper's positions; set paper = false)",
+                s,
+            )?;
+        }
+        for s in &self.sensors.extra {
+            push("sensors.extra", s)?;
+        }
+        if sensors.is_empty() {
+            return Err(AppError::invalid(
+                "sensors.extra",
+                "[]",
+                "at least one sensor (or paper = true)",
+            ));
+        }
+        let o = &self.output;
+        let field_times = match &o.force_field_times {
+            Some(ts) => {
+                for &t in ts {
+                    if !(t.is_finite() && t >= 0.0) {
+                        return Err(AppError::invalid(
+                            "output.force_field_times",
+                            t,
+                            "finite times >= 0 s",
+                        ));
+                    }
+                }
+                Some(ts.clone())
+            }
+            None => None,
+        };
+        let field_every_s = positive("output.force_field_every_s", o.force_field_every_s, "s")?;
+        let trajectory = match &o.trajectory {
+            None => None,
+            Some(t) => {
+                let f = match t.format.as_str() {
+                    "extxyz" | "xyz" => TrajectoryFormat::ExtXyz,
+                    "lammps" | "dump" => TrajectoryFormat::Lammps,
+                    other => {
+                        return Err(AppError::invalid(
+                            "output.trajectory.format",
+                            other,
+                            "extxyz, lammps",
+                        ));
+                    }
+                };
+                if t.every == 0 {
+                    return Err(AppError::invalid(
+                        "output.trajectory.every",
+                        0,
+                        "an integer >= 1 (steps)",
+                    ));
+                }
+                Some((f, t.every))
+            }
+        };
+        let disorder = self
+            .disorder
+            .as_ref()
+            .map(|d| d.resolve(&sphere_name))
+            .transpose()?;
+        let settling = self.settling.clone().unwrap_or_default().resolve()?;
+        Ok(Resolved {
+            name: self.name.clone(),
+            nx: l.nx,
+            ny: l.ny,
+            radius,
+            intruders: l.intruders,
+            sphere,
+            cylinder,
+            striker_velocity,
+            walls,
+            integrator,
+            precision,
+            dt,
+            t_end,
+            sensor_interval: r.sensor_interval,
+            sensors,
+            figures: o.figures,
+            field_times,
+            field_every_s,
+            trajectory,
+            disorder,
+            settling,
+        })
+    }
+}

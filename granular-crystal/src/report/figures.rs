@@ -1,0 +1,351 @@
+//! Figures (through `dem-viz`) and the trajectory writer.
+//!
+//! Per crystal run, in `DIR/figures/`:
+//! * `traces_config{1,2,3}_{ax,ay}`: acceleration–time traces of each sensor configuration of
+//!   Fig. 1, offset as in Fig. 7a;
+//! * `peaks_x1`, `peaks_x2`, `peaks_x3`: leading-pulse peak against position along X1 (the X8
+//!   column), X2 (the mid row) and X3 (the 45° line), Fig. 4/8/9 style, with the sensors marked;
+//! * `force_field`: colour maps of the total compressive force (eq. 3) at four times.
+use crate::analysis::pulse::Pulse;
+use crate::model::error::{AppError, AppResult};
+use crate::model::scene::TrajectoryFormat;
+use crate::report::output::OutDir;
+use crate::run::crystal::{CrystalRun, FrameSink};
+use dem_core::State;
+use dem_viz::trajectory::{ExtXyzWriter, Frame, LammpsDumpWriter};
+use dem_viz::{Axes, ParticleField, Series, VizError};
+use std::path::PathBuf;
+
+fn viz(e: VizError) -> AppError {
+    AppError::Write(e.to_string())
+}
+
+/// The sensor configurations of Fig. 1 (the second one as for the delrin–steel crystal too).
+pub const CONFIGS: [(&str, &[&str]); 4] = [
+    ("config1", &["X8Y10", "X8Y7", "X8Y14", "X8Y4"]),
+    ("config2", &["X8Y10", "X12Y10", "X16Y10", "X8Y11"]),
+    (
+        "config2_delrin_steel",
+        &["X4Y10", "X8Y10", "X12Y10", "X4Y11"],
+    ),
+    ("config3", &["X4Y8", "X6Y6", "X8Y4", "X8Y10"]),
+];
+
+/// A "nice" offset (1, 2 or 5 × 10ⁿ) close to `x`.
+fn nice(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    let m = x / p;
+    let f = if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    f * p
+}
+
+fn peaks_series(label: &str, pts: &[(f64, Option<Pulse>)]) -> Series {
+    let (x, y): (Vec<f64>, Vec<f64>) = pts
+        .iter()
+        .filter_map(|(x, p)| p.map(|p| (*x, p.peak)))
+        .unzip();
+    Series::new(label, x, y)
+}
+
+/// Writes the figures of one crystal run into `out`'s `figures/`.
+pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let sys = &r.scene.name;
+    let us: Vec<f64> = r.times.iter().map(|t| t * 1e6).collect();
+    for (cfg, names) in CONFIGS {
+        let ks: Vec<(usize, &str)> = names
+            .iter()
+            .filter_map(|n| r.sensor(n).map(|k| (k, *n)))
+            .collect();
+        if ks.len() < 2 {
+            continue;
+        }
+        for (comp, label) in [(0, "x"), (1, "y")] {
+            let series: Vec<Series> = ks
+                .iter()
+                .map(|&(k, n)| {
+                    let v = if comp == 0 {
+                        &r.traces[k].0
+                    } else {
+                        &r.traces[k].1
+                    };
+                    Series::new(n, us.clone(), v.clone())
+                })
+                .collect();
+            let amp = series
+                .iter()
+                .flat_map(|s| s.y.iter())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let offset = nice(0.8 * amp);
+            let axes = Axes::new(
+                format!("{sys}: a_{label} at sensors ({cfg}), traces offset by {offset} m/s²"),
+                "time since impact (µs)",
+                format!("a_{label} (m/s²), offset"),
+            );
+            let stem = out.staged(&format!("figures/traces_{cfg}_a{label}"))?;
+            files.extend(dem_viz::offset_traces(&stem, &axes, &series, offset).map_err(viz)?);
+        }
+    }
+    // Peak profiles.
+    let yc = r.scene.ny / 2;
+    let sensors_on = |f: &dyn Fn(usize, usize) -> Option<f64>| -> Vec<(f64, Option<Pulse>)> {
+        r.scene
+            .sensors
+            .iter()
+            .zip(&r.pulses)
+            .filter_map(|(s, p)| f(s.x, s.y).map(|pos| (pos, *p)))
+            .collect()
+    };
+    let col = r.column_x;
+    let x1_line: Vec<(f64, Option<Pulse>)> = r
+        .column
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((i + 1) as f64, *p))
+        .collect();
+    let x1_s = sensors_on(&|x, y| (x == col).then_some(y as f64));
+    let x2_line: Vec<(f64, Option<Pulse>)> = r
+        .row
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((i + 1) as f64, *p))
+        .collect();
+    let x2_s = sensors_on(&|x, y| (y == yc).then_some(x as f64));
+    let x3_line: Vec<(f64, Option<Pulse>)> = r
+        .diagonal
+        .iter()
+        .map(|((x, _), p)| (*x as f64, *p))
+        .collect();
+    let x3_s = sensors_on(&|x, y| (x + y == yc + 2).then_some(x as f64));
+    let profiles = [
+        (
+            "peaks_x1",
+            x1_line,
+            x1_s,
+            format!("row Y along X1 (column X{col})"),
+            "X1",
+        ),
+        (
+            "peaks_x2",
+            x2_line,
+            x2_s,
+            format!("column X along X2 (row Y{yc})"),
+            "X2",
+        ),
+        (
+            "peaks_x3",
+            x3_line,
+            x3_s,
+            format!("column X along X3 (45° line X + Y = {})", yc + 2),
+            "X3",
+        ),
+    ];
+    for (stem, line, sens, xlabel, name) in profiles {
+        let mut series = vec![peaks_series("every sphere on the line", &line)];
+        let mut sens = sens;
+        sens.sort_by(|a, b| a.0.total_cmp(&b.0));
+        sens.dedup_by(|a, b| a.0 == b.0);
+        let s = peaks_series("sensor positions", &sens);
+        if !s.x.is_empty() {
+            series.push(s);
+        }
+        if series[0].x.is_empty() {
+            continue;
+        }
+        let axes = Axes::new(
+            format!("{sys}: leading-pulse peak acceleration along {name}"),
+            xlabel,
+            "peak |a| (m/s²)",
+        );
+        let p = out.staged(&format!("figures/{stem}"))?;
+        files.extend(dem_viz::profile_plot(&p, &axes, &series, true).map_err(viz)?);
+    }
+    // Force field at four times.
+    if !r.fields.is_empty() {
+        let chosen = pick_frames(r);
+        let x: Vec<f64> = r.positions.iter().map(|p| p.x).collect();
+        let y: Vec<f64> = r.positions.iter().map(|p| p.y).collect();
+        let fields: Vec<ParticleField> = chosen
+            .iter()
+            .map(|&k| ParticleField {
+                x: &x,
+                y: &y,
+                radius: &r.radii,
+                value: &r.fields[k].force,
+            })
+            .collect();
+        let titles: Vec<String> = chosen
+            .iter()
+            .map(|&k| format!("{sys}, t = {:.0} µs", r.fields[k].t * 1e6))
+            .collect();
+        let p = out.staged("figures/force_field")?;
+        files.extend(
+            dem_viz::particle_field_panels(
+                &p,
+                &titles,
+                "total compressive force, eq. 3 (N)",
+                &fields,
+                None,
+            )
+            .map_err(viz)?,
+        );
+    }
+    Ok(files)
+}
+
+/// Four snapshots spread over the leading pulse's transit: the recorded frames nearest to 1/8, 2/8,
+/// 3/8 and 4/8 of the end time (the automatic end time is twice the pass time), or all explicit ones
+/// (up to four).
+fn pick_frames(r: &CrystalRun) -> Vec<usize> {
+    let n = r.fields.len();
+    if r.scene.field_times.is_some() || n <= 4 {
+        return (0..n.min(4)).collect();
+    }
+    let mut out: Vec<usize> = (1..=4)
+        .map(|q| {
+            let target = r.t_end * q as f64 / 8.0;
+            (0..n)
+                .min_by(|&a, &b| {
+                    (r.fields[a].t - target)
+                        .abs()
+                        .total_cmp(&(r.fields[b].t - target).abs())
+                })
+                .expect("n > 0")
+        })
+        .collect();
+    out.dedup();
+    out
+}
+
+/// Figures comparing the four systems of the default run: X8-column peaks normalised by the
+/// centre row (the wave-front shapes side by side).
+pub fn comparison_figures(runs: &[CrystalRun], out: &OutDir) -> AppResult<Vec<PathBuf>> {
+    let series: Vec<Series> = runs
+        .iter()
+        .filter_map(|r| {
+            let c = r.column.get(r.scene.ny / 2 - 1).copied().flatten()?;
+            let (x, y): (Vec<f64>, Vec<f64>) = r
+                .column
+                .iter()
+                .enumerate()
+                .filter_map(|(i, p)| p.map(|p| ((i + 1) as f64, p.peak / c.peak)))
+                .unzip();
+            Some(Series::new(
+                format!("{} ({})", r.scene.name, r.front.shape.name()),
+                x,
+                y,
+            ))
+        })
+        .collect();
+    if series.is_empty() {
+        return Ok(Vec::new());
+    }
+    let axes = Axes::new(
+        "Wave fronts along X1: X8 peaks relative to X8Y10 (ideal crystals)",
+        "row Y along X1 (column X8)",
+        "peak |a| / peak at X8Y10",
+    );
+    let p = out.staged("front_shapes")?;
+    dem_viz::profile_plot(&p, &axes, &series, true).map_err(viz)
+}
+
+/// Writes trajectory frames with a `dem-viz` writer; the first error is kept and reported by
+/// [`TrajectorySink::finish`].
+pub struct TrajectorySink {
+    writer: Writer,
+    every: u64,
+    species: Vec<usize>,
+    radius: Vec<f64>,
+    error: Option<VizError>,
+}
+
+enum Writer {
+    Xyz(ExtXyzWriter),
+    Dump(LammpsDumpWriter),
+}
+
+/// Species names in trajectory files (indexed by the species ids of the assembly).
+pub const SPECIES_NAMES: [&str; 3] = ["sphere", "cylinder", "striker"];
+
+impl TrajectorySink {
+    /// Opens `trajectory.xyz` or `trajectory.dump` in `out`'s staging area.
+    pub fn new(
+        out: &OutDir,
+        format: TrajectoryFormat,
+        every: u64,
+        species: &[u32],
+        radius: &[f64],
+    ) -> AppResult<Self> {
+        let writer = match format {
+            TrajectoryFormat::ExtXyz => {
+                Writer::Xyz(ExtXyzWriter::new(out.staged("trajectory.xyz")?).map_err(viz)?)
+            }
+            TrajectoryFormat::Lammps => {
+                Writer::Dump(LammpsDumpWriter::new(out.staged("trajectory.dump")?).map_err(viz)?)
+            }
+        };
+        Ok(TrajectorySink {
+            writer,
+            every,
+            species: species.iter().map(|&s| s as usize).collect(),
+            radius: radius.to_vec(),
+            error: None,
+        })
+    }
+
+    /// Finishes the file (or reports the first error).
+    pub fn finish(self) -> AppResult<PathBuf> {
+        if let Some(e) = self.error {
+            return Err(viz(e));
+        }
+        match self.writer {
+            Writer::Xyz(w) => w.finish(),
+            Writer::Dump(w) => w.finish(),
+        }
+        .map_err(viz)
+    }
+}
+
+impl FrameSink for TrajectorySink {
+    fn every(&self) -> u64 {
+        self.every
+    }
+    fn frame(&mut self, step: u64, state: &State, force: &[f64]) {
+        if self.error.is_some() {
+            return;
+        }
+        let (x, y): (Vec<f64>, Vec<f64>) = state.pos().iter().map(|p| (p.x, p.y)).unzip();
+        let (vx, vy): (Vec<f64>, Vec<f64>) = state.vel().iter().map(|v| (v.x, v.y)).unzip();
+        let f = Frame {
+            step,
+            time: state.time(),
+            species: &self.species,
+            species_names: &SPECIES_NAMES,
+            x: &x,
+            y: &y,
+            vx: &vx,
+            vy: &vy,
+            radius: &self.radius,
+            force,
+            bounds: None,
+        };
+        let r = match &mut self.writer {
+            Writer::Xyz(w) => w.write_frame(&f),
+            Writer::Dump(w) => w.write_frame(&f),
+        };
+        if let Err(e) = r {
+            self.error = Some(e);
+        }
+    }
+}

@@ -1,0 +1,619 @@
+//! Weakly disordered ensembles, the paper's section II.B.2: **MR-SI** (multiple realizations, a
+//! single impact each) and **SR-MI** (a single realization impacted several times, brought back to
+//! rest between impacts), with statistics per sensor beside the ideal values.
+//!
+//! The physics (realizations, settling in the box, an impact from a settled state, resettling)
+//! lives in [`crate::model::disorder`] and [`crate::run::settle`]; this module orchestrates it:
+//!
+//! * **Layout** of an ensemble folder `DIR`: `manifest.json` (the resolved parameters),
+//!   `ideal/` (the free ideal crystal), `ideal-box/` (the ideal reference: zero tolerance, same box
+//!   and settling), `members/NNN/` (`summary.json` = the ideal-crystal summary's keys plus
+//!   `settled`, `realization`, `impact`; `traces_config1.csv`), then `ensemble.json` and `figures/`.
+//! * **Resume**: every member's files are written to temporary names and renamed, the summary
+//!   last, so a member is finished exactly when its `summary.json` exists. Re-running the same
+//!   command skips finished members; the statistics are always computed from the files, so a
+//!   resumed ensemble gives the same numbers as an uninterrupted one. A different set of
+//!   parameters (the manifest differs) is refused unless `restart` is asked for, which removes the
+//!   old results first.
+//!   An SR-MI member `j` (but the last) also stores the state the crystal is resettled to after
+//!   its impact ([`crate::run::settled_state`], exact bits, written before the summary): a resumed
+//!   chain restarts impact `j + 1` from it, bit-identical to an uninterrupted chain. A missing or
+//!   damaged state file is detected (magic, length, checksum, particle count, realization and
+//!   impact) and reported with a warning, and the impacts from the latest readable state (or from
+//!   the fresh realization) are replayed instead: slower, never different.
+//! * **Parallelism**: MR-SI members are independent jobs; an SR-MI ensemble is one job (each
+//!   impact starts from the state the previous one left). All jobs of all ensembles go into one
+//!   rayon pool, longest first. Member `k` depends only on the scene and `k`, so the results are
+//!   the same for any thread count.
+use crate::analysis::ensemble::{
+    EnsembleStats, LinePoint, MemberData, REFERENCE, SensorValue, Traces,
+};
+use crate::model::disorder::{Disorder, DisorderSpec, EnsembleMode};
+use crate::model::error::{AppError, AppResult};
+use crate::model::scene::{Resolved, Scene};
+use crate::report::figures::CONFIGS;
+use crate::report::output::{crystal_summary, write_atomic};
+use crate::run::crystal::{CrystalRun, run_crystal};
+use crate::run::settle::{ideal_member, impact, resettle, settle_member};
+use crate::run::settled_state;
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Members of an ensemble by default (the paper's 15 realizations, or 15 impacts).
+pub const DEFAULT_COUNT: usize = 15;
+/// Realizations in the MR set from which an SR-MI realization is chosen.
+pub const MR_SET: usize = DEFAULT_COUNT;
+/// Largest number of rows kept in a member's `traces_config1.csv` (every k-th recorded step).
+pub const TRACE_ROWS: usize = 3000;
+/// The manifest's format version (a change of it is a change of parameters).
+const FORMAT: u32 = 1;
+
+/// One ensemble: a scene with a `[disorder]` section, and its folder.
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    /// The scene as given (its `output` section does not count as a parameter).
+    pub scene: Scene,
+    /// The scene resolved.
+    pub resolved: Resolved,
+    /// Mode, count, seed, realization, distribution, tolerances (from `resolved`).
+    pub spec: Disorder,
+    /// The ensemble's folder.
+    pub dir: PathBuf,
+}
+
+/// A unit of work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Job {
+    /// The free ideal crystal (`ideal/`).
+    IdealFree,
+    /// The ideal reference in the box (`ideal-box/`): zero tolerance, the same settling.
+    IdealBox,
+    /// MR-SI member `k` (realization `k`).
+    Realization(usize),
+    /// The SR-MI chain of impacts, of which impacts `from..count` are still missing.
+    Impacts {
+        /// First missing impact.
+        from: usize,
+    },
+}
+
+impl Job {
+    /// A rough cost in impacts, for scheduling the longest jobs first.
+    fn cost(&self, count: usize) -> usize {
+        match self {
+            Job::Impacts { .. } => count,
+            _ => 1,
+        }
+    }
+}
+
+/// Checks the ensemble fields of a disorder spec. `field` maps a field name (`count`, `seed`,
+/// `realization`, `tolerance_scale`) to the name the user wrote (`--count` or `disorder.count`).
+pub fn validate_spec(spec: &DisorderSpec, field: &dyn Fn(&str) -> String) -> AppResult<()> {
+    if spec.count == 0 {
+        return Err(AppError::invalid(
+            field("count"),
+            0,
+            "an integer >= 1 (members of the ensemble)",
+        ));
+    }
+    if !(spec.tolerance_scale.is_finite() && spec.tolerance_scale >= 0.0) {
+        return Err(AppError::invalid(
+            field("tolerance_scale"),
+            crate::model::error::num(spec.tolerance_scale),
+            "a finite number >= 0 (1 = the paper's tolerances)",
+        ));
+    }
+    if spec.mode == EnsembleMode::SrMi && spec.realization >= MR_SET {
+        return Err(AppError::invalid(
+            field("realization"),
+            spec.realization,
+            format!(
+                "an integer in 0..={} (a realization of the MR set of {MR_SET})",
+                MR_SET - 1
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn io(path: &Path, e: std::io::Error) -> AppError {
+    AppError::Write(format!("{}: {e}", path.display()))
+}
+
+fn read_json(path: &Path) -> Option<Value> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
+/// The first place where two JSON values differ, as `path: old -> new`.
+fn first_difference(old: &Value, new: &Value, path: &str) -> Option<String> {
+    match (old, new) {
+        (Value::Object(a), Value::Object(b)) => {
+            let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter().find_map(|k| {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                first_difference(
+                    a.get(k).unwrap_or(&Value::Null),
+                    b.get(k).unwrap_or(&Value::Null),
+                    &p,
+                )
+            })
+        }
+        _ if old == new => None,
+        _ => Some(format!("{path}: {old} -> {new}")),
+    }
+}
+
+impl Ensemble {
+    /// Resolves `scene` (which must have a `[disorder]` section) and checks its ensemble fields
+    /// (`field` names them in messages, see [`validate_spec`]). Nothing is written.
+    pub fn new(scene: Scene, dir: PathBuf, field: &dyn Fn(&str) -> String) -> AppResult<Ensemble> {
+        let Some(d) = &scene.disorder else {
+            return Err(AppError::invalid(
+                "disorder",
+                "(missing)",
+                "a [disorder] section for an ensemble",
+            ));
+        };
+        validate_spec(d, field)?;
+        let resolved = scene.resolve()?;
+        let spec = resolved
+            .disorder
+            .clone()
+            .expect("a scene with [disorder] resolves to a disorder");
+        if resolved.sensors.iter().all(|s| s.name != REFERENCE) {
+            return Err(AppError::invalid(
+                "sensors",
+                format!("no {REFERENCE}"),
+                format!(
+                    "a sensor set holding {REFERENCE}, the reference of relative arrival times"
+                ),
+            ));
+        }
+        Ok(Ensemble {
+            scene,
+            resolved,
+            spec,
+            dir,
+        })
+    }
+
+    /// The resolved parameters, as written to `manifest.json`.
+    pub fn manifest(&self) -> Value {
+        let mut scene = serde_json::to_value(&self.scene).expect("serialisable");
+        if let Value::Object(m) = &mut scene {
+            // Figures, trajectories and force-field snapshots do not change the members.
+            m.remove("output");
+        }
+        json!({
+            "format": FORMAT,
+            "tool": concat!("granular-crystal ", env!("CARGO_PKG_VERSION")),
+            "scene": scene,
+            "disorder": self.spec,
+        })
+    }
+
+    fn member_dir(&self, k: usize) -> PathBuf {
+        self.dir.join("members").join(format!("{k:03}"))
+    }
+
+    fn job_dir(&self, job: Job) -> PathBuf {
+        match job {
+            Job::IdealFree => self.dir.join("ideal"),
+            Job::IdealBox => self.dir.join("ideal-box"),
+            Job::Realization(k) | Job::Impacts { from: k } => self.member_dir(k),
+        }
+    }
+
+    fn finished(dir: &Path) -> bool {
+        read_json(&dir.join("summary.json")).is_some()
+    }
+
+    /// Creates the folder, or checks that the one there holds the same parameters. With
+    /// `restart`, earlier results are removed first. Returns how many members were finished.
+    pub fn open(&self, restart: bool) -> AppResult<usize> {
+        let fail = |reason: String| AppError::OutputDir {
+            path: self.dir.display().to_string(),
+            reason,
+        };
+        if self.dir.exists() && !self.dir.is_dir() {
+            return Err(fail("exists and is not a folder".into()));
+        }
+        let manifest_path = self.dir.join("manifest.json");
+        let new = self.manifest();
+        if restart {
+            self.remove_results()?;
+        } else if manifest_path.exists() {
+            let old = read_json(&manifest_path).ok_or_else(|| {
+                AppError::invalid(
+                    "--out",
+                    format!("{} (unreadable manifest.json)", self.dir.display()),
+                    "a folder of this ensemble, a new folder, or --restart to start over",
+                )
+            })?;
+            if let Some(diff) = first_difference(&old, &new, "") {
+                return Err(AppError::invalid(
+                    "--out",
+                    format!(
+                        "{} holds an ensemble with other parameters ({diff})",
+                        self.dir.display()
+                    ),
+                    "the same parameters to resume, --restart to discard the old results, or another folder",
+                ));
+            }
+        } else if self.dir.join("members").exists() {
+            return Err(AppError::invalid(
+                "--out",
+                format!("{} holds members but no manifest.json", self.dir.display()),
+                "a new folder, or --restart to start over",
+            ));
+        }
+        std::fs::create_dir_all(self.dir.join("members")).map_err(|e| fail(e.to_string()))?;
+        write_atomic(
+            &manifest_path,
+            serde_json::to_string_pretty(&new)
+                .expect("serialisable")
+                .as_bytes(),
+        )
+        .map_err(|e| fail(e.to_string()))?;
+        Ok((0..self.spec.count)
+            .filter(|&k| Self::finished(&self.member_dir(k)))
+            .count())
+    }
+
+    /// Removes what an earlier run of an ensemble wrote here (and nothing else).
+    fn remove_results(&self) -> AppResult<()> {
+        for d in ["members", "ideal", "ideal-box", "figures"] {
+            let p = self.dir.join(d);
+            if p.exists() {
+                std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
+            }
+        }
+        for f in ["manifest.json", "ensemble.json"] {
+            let p = self.dir.join(f);
+            if p.exists() {
+                std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The work still to do (after [`Ensemble::open`]).
+    pub fn pending(&self) -> Vec<Job> {
+        let mut jobs: Vec<Job> = [Job::IdealFree, Job::IdealBox]
+            .into_iter()
+            .filter(|&j| !Self::finished(&self.job_dir(j)))
+            .collect();
+        let missing = (0..self.spec.count).filter(|&k| !Self::finished(&self.member_dir(k)));
+        match self.spec.mode {
+            EnsembleMode::MrSi => jobs.extend(missing.map(Job::Realization)),
+            EnsembleMode::SrMi => {
+                if let Some(from) = missing.min() {
+                    jobs.push(Job::Impacts { from });
+                }
+            }
+        }
+        jobs
+    }
+
+    /// Units of progress (members, ideal runs included) still to do.
+    pub fn pending_units(&self) -> u64 {
+        self.pending()
+            .iter()
+            .map(|j| match j {
+                Job::Impacts { from } => (self.spec.count - from) as u64,
+                _ => 1,
+            })
+            .sum()
+    }
+
+    /// The free ideal crystal: the scene without box and without disorder.
+    fn ideal_free_scene(&self) -> Resolved {
+        let mut s = self.resolved.clone();
+        s.walls = None;
+        s.disorder = None;
+        s
+    }
+
+    /// Runs one job, writing each member as it finishes; `done` is called once per member.
+    pub fn run_job(&self, job: Job, done: &(dyn Fn() + Sync)) -> AppResult<()> {
+        match job {
+            Job::IdealFree => {
+                let r = run_crystal(&self.ideal_free_scene(), None, None)?;
+                self.write_member(job, &r, json!({"kind": "ideal, free boundaries"}))?;
+            }
+            Job::IdealBox => {
+                let m = ideal_member(&self.resolved)?;
+                let (r, _) = impact(&self.resolved, &m, None)?;
+                let extra = json!({"kind": "ideal reference: zero tolerance, settled in the box", "settled": m.report});
+                self.write_member(job, &r, extra)?;
+            }
+            Job::Realization(k) => {
+                let m = settle_member(&self.resolved, k as u64)?;
+                let (r, _) = impact(&self.resolved, &m, None)?;
+                let extra =
+                    json!({"kind": "mr-si", "realization": k, "impact": 0, "settled": m.report});
+                self.write_member(job, &r, extra)?;
+            }
+            Job::Impacts { from } => {
+                let k = self.spec.realization as u64;
+                let (mut m, start) = self.resume_point(from)?;
+                for j in start..self.spec.count {
+                    let (r, after) = impact(&self.resolved, &m, None)?;
+                    let next = if j + 1 < self.spec.count {
+                        Some(resettle(&self.resolved, after)?)
+                    } else {
+                        None
+                    };
+                    // Impacts before `from` are already written: replayed (only when no stored
+                    // state could be read) to reach the state impact `from` starts from.
+                    if j >= from {
+                        let dir = self.member_dir(j);
+                        if let Some(n) = &next {
+                            std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+                            write_atomic(
+                                &dir.join(settled_state::FILE),
+                                &settled_state::encode(n),
+                            )?;
+                        }
+                        let extra = json!({"kind": "sr-mi", "realization": k, "impact": j, "settled": m.report});
+                        self.write_member(Job::Impacts { from: j }, &r, extra)?;
+                        done();
+                    }
+                    if let Some(n) = next {
+                        m = n;
+                    }
+                }
+                return Ok(());
+            }
+        }
+        done();
+        Ok(())
+    }
+
+    /// The settled member that SR-MI impact `from` starts from, and the impact it is for:
+    /// `(member, from)` read from member `from − 1`'s stored state, or, when that file is missing
+    /// or damaged (a warning says which and why), from the latest earlier member whose file
+    /// reads, or from the fresh realization `(settle_member, 0)`: the impacts in between are
+    /// then replayed, never skipped.
+    fn resume_point(&self, from: usize) -> AppResult<(crate::run::settle::Member, usize)> {
+        let k = self.spec.realization as u64;
+        for j in (0..from).rev() {
+            let path = self.member_dir(j).join(settled_state::FILE);
+            let read = std::fs::read(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|b| settled_state::decode(&b, &self.resolved, k, j + 1));
+            match read {
+                Ok(m) => return Ok((m, j + 1)),
+                Err(why) => eprintln!(
+                    "warning: {}: {why}; resuming from an earlier state (impacts replayed)",
+                    path.display()
+                ),
+            }
+        }
+        Ok((settle_member(&self.resolved, k)?, 0))
+    }
+
+    fn write_member(&self, job: Job, r: &CrystalRun, extra: Value) -> AppResult<()> {
+        let dir = self.job_dir(job);
+        std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+        let mut summary = crystal_summary(r);
+        if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
+            s.extend(e);
+        }
+        write_atomic(&dir.join("traces_config1.csv"), traces_csv(r).as_bytes())?;
+        // The summary last: its presence marks the member finished.
+        write_atomic(
+            &dir.join("summary.json"),
+            serde_json::to_string_pretty(&summary)
+                .expect("serialisable")
+                .as_bytes(),
+        )
+    }
+
+    /// Reads every member back and computes the statistics.
+    pub fn collect(&self) -> AppResult<EnsembleStats> {
+        let load = |dir: PathBuf| -> AppResult<MemberData> {
+            let p = dir.join("summary.json");
+            let v = read_json(&p).ok_or_else(|| {
+                AppError::Write(format!("{}: missing or unreadable", p.display()))
+            })?;
+            Ok(MemberData::from_summary(
+                &v,
+                &dir.join("traces_config1.csv"),
+            ))
+        };
+        let ideal = load(self.job_dir(Job::IdealFree))?;
+        let ideal_box = load(self.job_dir(Job::IdealBox))?;
+        let members = (0..self.spec.count)
+            .map(|k| load(self.member_dir(k)))
+            .collect::<AppResult<Vec<_>>>()?;
+        Ok(EnsembleStats::new(
+            self.resolved.name.clone(),
+            self.spec.clone(),
+            ideal,
+            ideal_box,
+            members,
+        ))
+    }
+
+    /// Writes `ensemble.json` (and the figures, unless `figures` is false).
+    pub fn write_report(&self, stats: &EnsembleStats, figures: bool) -> AppResult<()> {
+        let out = crate::report::output::OutDir::prepare(&self.dir)?;
+        out.write(
+            "ensemble.json",
+            serde_json::to_string_pretty(&stats.to_json())
+                .expect("serialisable")
+                .as_bytes(),
+        )?;
+        if figures {
+            crate::report::ensemble_figures::ensemble_figures(stats, &out, "figures/")?;
+        }
+        out.commit()?;
+        Ok(())
+    }
+}
+
+/// Sensor traces of configuration 1 (Fig. 7), thinned to at most [`TRACE_ROWS`] rows.
+fn traces_csv(r: &CrystalRun) -> String {
+    let ks: Vec<usize> = CONFIGS[0].1.iter().filter_map(|n| r.sensor(n)).collect();
+    let mut s = String::from("t_s");
+    for &k in &ks {
+        let _ = write!(s, ",{0}_ax,{0}_ay", r.scene.sensors[k].name);
+    }
+    s.push('\n');
+    let every = r.times.len().div_ceil(TRACE_ROWS).max(1);
+    for i in (0..r.times.len()).step_by(every) {
+        let _ = write!(s, "{:e}", r.times[i]);
+        for &k in &ks {
+            let _ = write!(s, ",{:e},{:e}", r.traces[k].0[i], r.traces[k].1[i]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn read_traces(path: &Path) -> Option<Traces> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next()?.split(',').collect();
+    let mut tr = Traces::default();
+    for name in head[1..].iter().step_by(2) {
+        tr.sensors
+            .push((name.trim_end_matches("_ax").to_string(), vec![], vec![]));
+    }
+    for l in lines {
+        let v: Vec<f64> = l
+            .split(',')
+            .map(|x| x.parse().ok())
+            .collect::<Option<_>>()?;
+        if v.len() != head.len() {
+            return None;
+        }
+        tr.t.push(v[0]);
+        for (k, s) in tr.sensors.iter_mut().enumerate() {
+            s.1.push(v[1 + 2 * k]);
+            s.2.push(v[2 + 2 * k]);
+        }
+    }
+    Some(tr)
+}
+
+impl MemberData {
+    fn from_summary(v: &Value, traces: &Path) -> MemberData {
+        let f = |x: &Value| x.as_f64();
+        let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
+        let sensors: Vec<_> = v["sensors"]
+            .as_array()
+            .map(Vec::as_slice)
+            .unwrap_or_default()
+            .iter()
+            .map(|s| SensorValue {
+                name: s["name"].as_str().unwrap_or("").to_string(),
+                x: u(&s["x"]),
+                y: u(&s["y"]),
+                peak: f(&s["peak_accel_m_s2"]),
+                arrival_rel: f(&s["arrival_rel_x8y10_s"]),
+            })
+            .collect();
+        let t_ref = v["sensors"]
+            .as_array()
+            .and_then(|a| a.iter().find(|s| s["name"] == REFERENCE))
+            .and_then(|s| s["arrival_time_s"].as_f64());
+        let line = |key: &str| -> Vec<LinePoint> {
+            v["profiles"][key]
+                .as_array()
+                .map(Vec::as_slice)
+                .unwrap_or_default()
+                .iter()
+                .map(|p| LinePoint {
+                    x: u(&p["x"]),
+                    y: u(&p["y"]),
+                    peak: f(&p["peak_accel_m_s2"]),
+                    arrival_rel: f(&p["arrival_time_s"]).zip(t_ref).map(|(a, r)| a - r),
+                })
+                .collect()
+        };
+        MemberData {
+            sensors,
+            lines: [line("x1_column"), line("x2_row"), line("x3_diagonal")],
+            settled: v.get("settled").cloned().unwrap_or(Value::Null),
+            traces: read_traces(traces),
+        }
+    }
+}
+
+/// Runs all pending jobs of `ensembles` in one rayon pool (longest first). `progress[i]`, if
+/// given, advances by one per finished member of ensemble `i`.
+pub fn run_all(ensembles: &[Ensemble], progress: &[Option<ProgressBar>]) -> AppResult<()> {
+    let mut jobs: Vec<(usize, Job)> = ensembles
+        .iter()
+        .enumerate()
+        .flat_map(|(i, e)| e.pending().into_iter().map(move |j| (i, j)))
+        .collect();
+    jobs.sort_by_key(|&(i, j)| std::cmp::Reverse(j.cost(ensembles[i].spec.count)));
+    jobs.par_iter()
+        .with_max_len(1)
+        .map(|&(i, job)| {
+            let bar = progress.get(i).and_then(Option::as_ref);
+            ensembles[i].run_job(job, &|| {
+                if let Some(b) = bar {
+                    b.inc(1);
+                }
+            })
+        })
+        .collect::<AppResult<Vec<()>>>()?;
+    Ok(())
+}
+
+/// Opens, runs, collects and reports one ensemble.
+pub fn run_ensemble(
+    e: &Ensemble,
+    restart: bool,
+    figures: bool,
+    progress: Option<ProgressBar>,
+) -> AppResult<EnsembleStats> {
+    e.open(restart)?;
+    if let Some(p) = &progress {
+        p.set_length(e.pending_units());
+    }
+    run_all(std::slice::from_ref(e), std::slice::from_ref(&progress))?;
+    if let Some(p) = &progress {
+        p.finish_and_clear();
+    }
+    let stats = e.collect()?;
+    e.write_report(&stats, figures)?;
+    Ok(stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The manifest comparison names the first differing field with both values.
+    #[test]
+    fn first_difference_names_the_field() {
+        let a = json!({"scene": {"name": "x", "lattice": {"nx": 20}}, "disorder": {"seed": 1}});
+        let mut b = a.clone();
+        assert_eq!(first_difference(&a, &b, ""), None);
+        b["disorder"]["seed"] = json!(2);
+        assert_eq!(
+            first_difference(&a, &b, "").as_deref(),
+            Some("disorder.seed: 1 -> 2")
+        );
+        b["scene"]["extra"] = json!(true);
+        assert_eq!(
+            first_difference(&a, &b, "").as_deref(),
+            Some("disorder.seed: 1 -> 2")
+        );
+    }
+}

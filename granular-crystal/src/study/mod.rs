@@ -1,0 +1,12 @@
+//! Studies: one run with its outputs, or many runs composed with their analysis and reports. The
+//! paper's whole study (the default run), ensembles, the regime map, accuracy, dt-check, scaling.
+
+pub mod accuracy;
+pub mod chain;
+pub mod crystal;
+pub mod dt_check;
+pub mod ensemble;
+pub mod extended;
+pub mod paper;
+pub mod regime_map;
+pub mod scaling;
