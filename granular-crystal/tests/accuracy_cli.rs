@@ -1,9 +1,9 @@
 //! The accuracy study's contracts, the instability error and the accuracy warning, through the
 //! built binary; and the automatic time step against a converged run.
+use granular_crystal::analysis::accuracy::{TARGET, compare};
 use granular_crystal::model::scene::IntegratorKind;
-use granular_crystal::study::accuracy::{
-    REFERENCE_DIVISOR, TARGET, compare, observe, study_systems,
-};
+use granular_crystal::run::observe::observe;
+use granular_crystal::study::accuracy::{REFERENCE_DIVISOR, study_systems};
 
 mod common;
 use common::gc;

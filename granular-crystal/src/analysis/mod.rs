@@ -2,6 +2,8 @@
 //! classification. Functions here read series and force fields (plain slices), never a simulation
 //! or a scene; they may use the model's error type only.
 
+pub mod accuracy;
 pub mod ensemble;
 pub mod pulse;
 pub mod regime;
+pub mod scaling;

@@ -23,9 +23,8 @@ pub struct AccuracyArgs {
 
 /// Runs `accuracy` with these flags.
 pub fn run(a: &AccuracyArgs, quiet: bool) -> AppResult<()> {
-    use crate::study::accuracy::{
-        AccuracyOptions, SWEEP, print_study, run_accuracy, study_systems,
-    };
+    use crate::report::accuracy::print_study;
+    use crate::study::accuracy::{AccuracyOptions, SWEEP, run_accuracy, study_systems};
     for &f in &a.sweep {
         positive("--sweep", f, "(multiples of the automatic step)")?;
     }

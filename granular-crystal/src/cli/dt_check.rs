@@ -5,6 +5,6 @@ use crate::model::scene::{IntegratorKind, SYSTEMS};
 /// Runs `dt-check`: prints the halving table of every system and integrator.
 pub fn run() -> AppResult<()> {
     let rows = crate::study::dt_check::halving_checks(&SYSTEMS.map(|s| s.0), &IntegratorKind::ALL)?;
-    crate::study::dt_check::print_halving(&rows);
+    crate::report::accuracy::print_halving(&rows);
     Ok(())
 }

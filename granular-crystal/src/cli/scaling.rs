@@ -37,9 +37,8 @@ pub struct ScalingArgs {
 
 /// Runs `scaling` with these flags.
 pub fn run(a: &ScalingArgs, quiet: bool) -> AppResult<()> {
-    use crate::study::scaling::{
-        ScalingOptions, TABLE_HEADER, run_scaling, table_line, write_scaling,
-    };
+    use crate::report::scaling::{TABLE_HEADER, table_line, write_scaling};
+    use crate::study::scaling::{ScalingOptions, run_scaling};
     let d = ScalingOptions::default();
     let opts = ScalingOptions {
         sizes: if a.sizes.is_empty() {

@@ -1,10 +1,12 @@
 //! What a person reads: figures (through `dem-viz`), tables and the findings block, output folders
 //! and their atomic writes, JSON summaries and CSV files. Presents records; runs nothing.
 
+pub mod accuracy;
 pub mod ensemble_figures;
 pub mod extended;
 pub mod figures;
 pub mod output;
 pub mod progress;
 pub mod regime_figures;
+pub mod scaling;
 pub mod tables;

@@ -6,5 +6,6 @@ pub mod active;
 pub mod chain;
 pub mod crystal;
 pub mod extended;
+pub mod observe;
 pub mod settle;
 pub mod settled_state;
