@@ -8,8 +8,9 @@ use dem_core::Simulation;
 use dem_integrators::VelocityVerlet;
 use granular_crystal::model::extended::ExtendedScene;
 use granular_crystal::run::extended::{
-    LoopPlan, assemble_extended, boundary_region, extended_checks, run_extended, time_loop,
+    assemble_extended, boundary_region, run_extended, time_loop,
 };
+use granular_crystal::run::time_loop::{LoopPlan, extended_checks};
 
 const TOL: f64 = 1e-12;
 

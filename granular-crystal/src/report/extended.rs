@@ -1,5 +1,6 @@
 //! What an extended run writes: `summary.json` and `force_field.csv` at chosen snapshots.
-use crate::run::extended::{ExtendedRun, FieldFrame};
+use crate::run::extended::ExtendedRun;
+use crate::run::time_loop::FieldFrame;
 use dem_core::Material;
 use dem_lattices::CYLINDER;
 

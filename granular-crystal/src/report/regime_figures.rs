@@ -2,7 +2,8 @@
 //! of regimes over the mass and stiffness ratios, through `dem-viz`.
 use crate::model::error::{AppError, AppResult};
 use crate::report::output::OutDir;
-use crate::run::extended::{ExtendedRun, FieldFrame};
+use crate::run::extended::ExtendedRun;
+use crate::run::time_loop::FieldFrame;
 use dem_viz::{ParticleField, VizError};
 use std::path::PathBuf;
 

@@ -24,7 +24,9 @@
 //! `k δ^{3/2}` at `δ ≤ 1e-14 R` is below 1e-13 N). `tests/active_set.rs` checks that the result equals the full
 //! run to 1e-12 of the wave's scale over whole runs.
 use crate::model::error::{AppError, AppResult};
-use crate::run::extended::{FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary};
+use crate::run::time_loop::{
+    ActiveSet, FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary,
+};
 use dem_contacts::{Hertz, TensionCutoff};
 use dem_core::{Body, Contact, GridStructure, Simulation, State, SystemBuilder, Vec2};
 use dem_integrators::VelocityVerlet;
@@ -39,20 +41,6 @@ pub const GROWTH_RINGS: usize = 4;
 pub const SPEED_EPS: f64 = 1e-12;
 /// A watched particle displaced by more than this × the sphere radius has been reached.
 pub const DISPLACEMENT_EPS: f64 = 1e-14;
-
-/// What the windowed loop needs beyond the simulation: the crystal's bodies and contacts.
-#[derive(Debug, Clone)]
-pub struct ActiveSet {
-    /// Body of every particle.
-    pub bodies: Vec<Body>,
-    /// Contact pairs of the (single) Hertz contact list, in its order.
-    pub pairs: Vec<[usize; 2]>,
-    /// The lattice's grid, when its contacts are a [`GridContacts`](dem_core::GridContacts)
-    /// term: each window is then the same term over the window's sub-lattice.
-    pub grid: Option<GridStructure>,
-    /// Sphere radius `R`, m (the lattice unit).
-    pub radius: f64,
-}
 
 /// How much the window saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -23,15 +23,19 @@
 //! nothing later is observed, since reflections from the free edges would then mix into the field.
 //! The regime is measured on the last snapshot before that one. A cap of [`T_CAP_S`] guards runs
 //! whose front never gets there.
-use crate::analysis::regime::{Classification, FRONT_LEVEL, classify_field};
+use crate::analysis::regime::{Classification, classify_field};
 use crate::model::error::{AppError, AppResult};
 use crate::model::extended::{
     BOUNDARY_FRACTION, BOUNDARY_MIN_LAYERS, ExtendedScene, SNAPSHOT_EVERY_S, T_CAP_S,
 };
 use crate::model::timestep::{auto_dt, check_step_budget};
-use crate::run::active::{ActiveSet, ActiveStats};
+use crate::run::active::ActiveStats;
+use crate::run::time_loop::ActiveSet;
+use crate::run::time_loop::{
+    FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary,
+};
 use dem_contacts::{Hertz, HertzParams, TensionCutoff};
-use dem_core::{Body, Checks, Contact, ForceModel, Lattice, Simulation, State};
+use dem_core::{Body, Contact, ForceModel, Lattice, Simulation, State};
 use dem_core::{SystemBuilder, Vec2};
 use dem_integrators::VelocityVerlet;
 use dem_lattices::{CYLINDER, SPHERE};
@@ -107,59 +111,6 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
             radius: r,
         },
     })
-}
-
-/// What the time loop is asked to do.
-#[derive(Debug, Clone)]
-pub struct LoopPlan {
-    /// Exactly this many steps (no stopping rule); `None`: stop at the boundary region.
-    pub fixed_steps: Option<u64>,
-    /// Most steps of an automatically stopped run (the cap).
-    pub max_steps: u64,
-    /// Snapshot the force field every this many steps (`None`: never).
-    pub snapshot_every: Option<u64>,
-    /// Particles of the boundary region.
-    pub boundary: Vec<usize>,
-    /// Step only the window the wave has reached ([`crate::run::active`]); `None`: everything.
-    pub active: Option<ActiveSet>,
-}
-
-/// One snapshot of the eq. 3 total compressive force field.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FieldFrame {
-    /// Time, s.
-    pub t: f64,
-    /// Per particle, N.
-    pub force: Vec<f64>,
-}
-
-/// What the time loop gives back.
-#[derive(Debug, Clone)]
-pub struct LoopOutcome {
-    /// Snapshots, in time order (the last one is where the front reached the boundary region, when
-    /// it did).
-    pub frames: Vec<FieldFrame>,
-    /// `"steps"` (fixed count), `"boundary"` (front reached the boundary region) or `"cap"`.
-    pub stop_reason: &'static str,
-    /// Wall time of the loop, s.
-    pub wall_time_s: f64,
-    /// Steps taken.
-    pub steps: u64,
-}
-
-/// True when the front has reached the boundary region in this field.
-pub fn front_at_boundary(force: &[f64], boundary: &[usize]) -> bool {
-    let max = force.iter().cloned().fold(0.0f64, f64::max);
-    max > 0.0 && boundary.iter().any(|&i| force[i] > FRONT_LEVEL * max)
-}
-
-/// The checks of an extended run's simulation.
-pub fn extended_checks() -> Checks {
-    Checks {
-        finite_every: 100,
-        energy_every: 0,
-        energy_tolerance: 1e-2,
-    }
 }
 
 /// The time loop of an extended run, all of it: stepping, snapshots, the stopping rule; with

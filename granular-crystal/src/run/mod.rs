@@ -9,3 +9,4 @@ pub mod extended;
 pub mod observe;
 pub mod settle;
 pub mod settled_state;
+pub mod time_loop;

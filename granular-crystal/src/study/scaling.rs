@@ -27,7 +27,8 @@
 use crate::analysis::scaling::ScalingRow;
 use crate::model::error::{AppError, AppResult};
 use crate::model::extended::{ExtendedScene, check_size};
-use crate::run::extended::{ExtendedSystem, assemble_extended, extended_checks};
+use crate::run::extended::{ExtendedSystem, assemble_extended};
+use crate::run::time_loop::extended_checks;
 use dem_core::{Simulation, Vec2};
 use dem_integrators::VelocityVerlet;
 use rand::{RngExt, SeedableRng};
