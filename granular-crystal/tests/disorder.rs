@@ -1,6 +1,7 @@
 //! Weak disorder: realizations (distribution, golden stream, masses, per-contact k), settling in
 //! the box, the ideal reference under the same conditions.
-use granular_crystal::model::disorder::{DisorderSpec, Distribution, realize};
+use granular_crystal::model::disorder::{DisorderSpec, Distribution};
+use granular_crystal::model::realization::realize;
 use granular_crystal::model::scene::{Resolved, Scene};
 use granular_crystal::run::crystal::run_crystal;
 use granular_crystal::run::settle::{

@@ -6,8 +6,8 @@
 //! `Y ↔ ny + 1 − Y` of every position is its exact negative (the symmetry test relies on it).
 //! The striker's centre is at `(−√3 R, 0)`: it touches the two middle edge spheres with zero overlap,
 //! so time zero is the moment of impact.
-use crate::model::disorder::Realization;
 use crate::model::error::{AppError, AppResult};
+use crate::model::realization::Realization;
 use crate::model::scene::Resolved;
 use dem_contacts::{Hertz, HertzParams, HertzSphereWall, TensionCutoff};
 use dem_core::{Body, Contact, ForceModel, Lattice, Material, State, SystemBuilder, Vec2, Wall};

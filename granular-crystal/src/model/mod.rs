@@ -8,6 +8,7 @@ pub mod error;
 pub mod extended;
 pub mod materials;
 pub mod precision;
+pub mod realization;
 pub mod regime_map;
 pub mod scene;
 pub mod settling;

@@ -33,8 +33,8 @@
 //! paths that differ only in their steps end in slightly different rest states (a few % in
 //! single-member peaks), which is part of the ensembles' scatter.
 use crate::model::assemble::{Assembled, BoxWalls, assemble_with};
-use crate::model::disorder::{Realization, realize};
 use crate::model::error::{AppError, AppResult, num};
+use crate::model::realization::{Realization, realize};
 use crate::model::scene::Resolved;
 use crate::model::timestep::peak_overlap;
 use crate::run::crystal::{CrystalRun, run_assembled};

@@ -15,7 +15,7 @@
 //! wrong length or checksum, another particle count, non-finite values or a report of another
 //! realization or impact: a damaged file is never taken for a state.
 use crate::model::assemble::assemble_with;
-use crate::model::disorder::realize;
+use crate::model::realization::realize;
 use crate::model::scene::Resolved;
 use crate::run::settle::{Member, SettledReport, member_box};
 use dem_core::Vec2;
