@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::scale::{AxisCoord, Scale};
 use crate::style::{
     Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, series_color, title_strip,
 };
@@ -42,9 +43,13 @@ struct CategoryFigure<'a> {
 }
 
 /// Writes `<stem>.svg` and `<stem>.png`: every cell a filled rectangle of half-widths `half`
-/// (axis units) coloured by its category (legend from `names`), the markers as black diamonds with
-/// their labels. Axes are linear in the units given (pass log10 values for a log map and say so in
-/// the labels).
+/// coloured by its category (legend from `names`), the markers as black diamonds with
+/// their labels.
+///
+/// On a linear axis ([`Axes::x_scale`], [`Axes::y_scale`]) `half` is in axis units. On a
+/// logarithmic axis the cells and markers are given in their own units (all > 0) and `half`
+/// is in decades: the cell at `x` spans `x·10^(−half.0) … x·10^(half.0)`, so a grid regular
+/// in `log10` gets touching cells with `half` = half its step in `log10`.
 pub fn category_map(
     stem: &Path,
     axes: &Axes,
@@ -70,6 +75,15 @@ pub fn category_map(
             value: "non-finite or non-positive".into(),
             allowed: "finite coordinates and half-widths > 0".into(),
         });
+    }
+    let (sx, sy) = (axes.x_scale, axes.y_scale);
+    let cx: Vec<f64> = cells.iter().map(|c| c.x).collect();
+    let cy: Vec<f64> = cells.iter().map(|c| c.y).collect();
+    sx.check("cells x", &cx)?;
+    sy.check("cells y", &cy)?;
+    for m in markers {
+        sx.check(&format!("marker '{}' x", m.label), &[m.x])?;
+        sy.check(&format!("marker '{}' y", m.label), &[m.y])?;
     }
     if let Some(c) = cells.iter().find(|c| c.category >= names.len()) {
         return Err(VizError::InvalidArgument {
@@ -105,20 +119,29 @@ impl Figure for CategoryFigure<'_> {
         } else {
             title_strip(root, &self.axes.title, TITLE_PX, TITLE_PX * 2, sc)?
         };
+        // Extents in each axis' linear space (`v` or `log10 v`), where `half` applies.
+        let (sx, sy) = (self.axes.x_scale, self.axes.y_scale);
         let (mut xlo, mut xhi, mut ylo, mut yhi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for c in self.cells {
-            xlo = xlo.min(c.x - self.half.0);
-            xhi = xhi.max(c.x + self.half.0);
-            ylo = ylo.min(c.y - self.half.1);
-            yhi = yhi.max(c.y + self.half.1);
+            let (x, y) = (sx.fwd(c.x), sy.fwd(c.y));
+            xlo = xlo.min(x - self.half.0);
+            xhi = xhi.max(x + self.half.0);
+            ylo = ylo.min(y - self.half.1);
+            yhi = yhi.max(y + self.half.1);
         }
         // Markers outside the grid get a little room, not a whole cell.
         for m in self.markers {
-            xlo = xlo.min(m.x - 0.2 * self.half.0);
-            xhi = xhi.max(m.x + 0.2 * self.half.0);
-            ylo = ylo.min(m.y - 0.2 * self.half.1);
-            yhi = yhi.max(m.y + 0.2 * self.half.1);
+            let (x, y) = (sx.fwd(m.x), sy.fwd(m.y));
+            xlo = xlo.min(x - 0.2 * self.half.0);
+            xhi = xhi.max(x + 0.2 * self.half.0);
+            ylo = ylo.min(y - 0.2 * self.half.1);
+            yhi = yhi.max(y + 0.2 * self.half.1);
         }
+        let (xlo, xhi, ylo, yhi) = (sx.inv(xlo), sx.inv(xhi), sy.inv(ylo), sy.inv(yhi));
+        // plotters' default label count on a linear axis (as before log axes existed).
+        let xc = AxisCoord::new(sx, xlo, xhi, 10);
+        let yc = AxisCoord::new(sy, ylo, yhi, 10);
+        let (xl, yl) = (xc.formatter(), yc.formatter());
         let legend_w = self
             .names
             .iter()
@@ -133,14 +156,22 @@ impl Figure for CategoryFigure<'_> {
             .margin_right(sc.px(legend_w))
             .x_label_area_size(sc.px(LABEL_PX + TICK_PX + 36))
             .y_label_area_size(sc.px(LABEL_PX + TICK_PX + 60))
-            .build_cartesian_2d(xlo..xhi, ylo..yhi)
+            .build_cartesian_2d(xc, yc)
             .map_err(de)?;
         let f = |v: &f64| format!("{v:.1}");
+        let fx = |v: &f64| match sx {
+            Scale::Linear => f(v),
+            Scale::Log => xl(v),
+        };
+        let fy = |v: &f64| match sy {
+            Scale::Linear => f(v),
+            Scale::Log => yl(v),
+        };
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_label_formatter(&f)
-            .y_label_formatter(&f)
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
             .label_style(sc.text(TICK_PX))
             .axis_desc_style(sc.text(LABEL_PX))
             .x_desc(self.axes.x_label.as_str())
@@ -150,12 +181,11 @@ impl Figure for CategoryFigure<'_> {
             .draw()
             .map_err(de)?;
         let (hx, hy) = self.half;
+        let span = |s: Scale, v: f64, h: f64| (s.inv(s.fwd(v) - h), s.inv(s.fwd(v) + h));
         chart
             .draw_series(self.cells.iter().map(|c| {
-                Rectangle::new(
-                    [(c.x - hx, c.y - hy), (c.x + hx, c.y + hy)],
-                    series_color(c.category).filled(),
-                )
+                let ((x0, x1), (y0, y1)) = (span(sx, c.x, hx), span(sy, c.y, hy));
+                Rectangle::new([(x0, y0), (x1, y1)], series_color(c.category).filled())
             }))
             .map_err(de)?;
         let r = sc.i(11);

@@ -55,7 +55,9 @@ use std::path::PathBuf;
 pub mod atomic;
 mod category;
 mod field;
+mod marks;
 mod plots;
+mod scale;
 mod style;
 pub mod trajectory;
 
@@ -64,6 +66,7 @@ pub use field::{ParticleField, particle_field, particle_field_panels};
 pub use plots::{
     ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors,
 };
+pub use scale::Scale;
 pub use style::{TickFormat, viridis};
 
 /// One named curve: `y[i]` against `x[i]`.
@@ -88,7 +91,21 @@ impl Series {
     }
 }
 
-/// Title and axis labels of a 2-D chart. Put the units in the labels, e.g. `"time (µs)"`.
+/// Title, axis labels and axis scales of a 2-D chart. Put the units in the labels, e.g.
+/// `"time (µs)"`.
+///
+/// Both axes are linear unless set otherwise; a quantity spanning decades gets a log axis
+/// with [`log_x`](Self::log_x) / [`log_y`](Self::log_y) (or [`with_scales`](Self::with_scales)),
+/// and is then passed in its own units (not as `log10` values): the axis is labelled in
+/// powers of ten.
+///
+/// ```
+/// use dem_viz::{Axes, Scale};
+/// let axes = Axes::new("work–precision", "force evaluations", "max relative peak error")
+///     .log_x()
+///     .log_y();
+/// assert_eq!((axes.x_scale, axes.y_scale), (Scale::Log, Scale::Log));
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Axes {
     /// Figure title (may be empty: no title line is drawn then).
@@ -97,10 +114,14 @@ pub struct Axes {
     pub x_label: String,
     /// Vertical axis label, with units.
     pub y_label: String,
+    /// Scale of the horizontal axis (default [`Scale::Linear`]).
+    pub x_scale: Scale,
+    /// Scale of the vertical axis (default [`Scale::Linear`]).
+    pub y_scale: Scale,
 }
 
 impl Axes {
-    /// Convenience constructor.
+    /// Convenience constructor (both axes linear).
     pub fn new(
         title: impl Into<String>,
         x_label: impl Into<String>,
@@ -110,7 +131,27 @@ impl Axes {
             title: title.into(),
             x_label: x_label.into(),
             y_label: y_label.into(),
+            ..Self::default()
         }
+    }
+
+    /// The same axes with the given scales of x and y.
+    pub fn with_scales(mut self, x: Scale, y: Scale) -> Self {
+        self.x_scale = x;
+        self.y_scale = y;
+        self
+    }
+
+    /// The same axes with a logarithmic x axis.
+    pub fn log_x(mut self) -> Self {
+        self.x_scale = Scale::Log;
+        self
+    }
+
+    /// The same axes with a logarithmic y axis.
+    pub fn log_y(mut self) -> Self {
+        self.y_scale = Scale::Log;
+        self
     }
 }
 
@@ -147,6 +188,19 @@ pub enum VizError {
     #[error("{what}[{index}] = {value} is not finite: only finite numbers are allowed")]
     NonFinite {
         /// Which input, e.g. `series 'sensor 1A' y`.
+        what: String,
+        /// Position of the offending value.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A value on a logarithmic axis is zero or negative; such a point cannot be drawn and is
+    /// never dropped silently.
+    #[error(
+        "{what}[{index}] = {value} cannot be drawn on a logarithmic axis: only values > 0 are allowed"
+    )]
+    NonPositiveOnLogAxis {
+        /// Which input, e.g. `series 'verlet' y`.
         what: String,
         /// Position of the offending value.
         index: usize,
@@ -217,6 +271,27 @@ pub(crate) fn check_len(
     Ok(())
 }
 
+/// The name of series `k` in error messages.
+pub(crate) fn series_name(k: usize, s: &Series) -> String {
+    if s.label.is_empty() {
+        format!("series #{k}")
+    } else {
+        format!("series '{}'", s.label)
+    }
+}
+
+/// Validates a set of series: non-empty list, each series non-empty, parallel x/y, finite,
+/// and > 0 on a logarithmic axis of `axes`.
+pub(crate) fn check_series_on(series: &[Series], axes: &Axes) -> Result<(), VizError> {
+    check_series(series)?;
+    for (k, s) in series.iter().enumerate() {
+        let name = series_name(k, s);
+        axes.x_scale.check(&format!("{name} x"), &s.x)?;
+        axes.y_scale.check(&format!("{name} y"), &s.y)?;
+    }
+    Ok(())
+}
+
 /// Validates a set of series: non-empty list, each series non-empty, parallel x/y, finite.
 pub(crate) fn check_series(series: &[Series]) -> Result<(), VizError> {
     if series.is_empty() {
@@ -225,11 +300,7 @@ pub(crate) fn check_series(series: &[Series]) -> Result<(), VizError> {
         });
     }
     for (k, s) in series.iter().enumerate() {
-        let name = if s.label.is_empty() {
-            format!("series #{k}")
-        } else {
-            format!("series '{}'", s.label)
-        };
+        let name = series_name(k, s);
         if s.x.is_empty() {
             return Err(VizError::EmptyData { what: name });
         }

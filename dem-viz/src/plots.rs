@@ -7,11 +7,13 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::marks::{SAMPLE_SLOT, draw_line, draw_markers, legend_sample, look};
+use crate::scale::{AxisCoord, Scale};
 use crate::style::{
-    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, TickFormat, de, draw_exponents,
-    padded_range, render, series_color, text_width, title_strip,
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_exponents, render,
+    series_color, text_width, title_strip,
 };
-use crate::{Axes, Series, VizError, check_finite, check_len, check_series};
+use crate::{Axes, Series, VizError, check_finite, check_len, check_series_on};
 
 /// Lower and upper bounds of a series' uncertainty, in the same units as its `y`
 /// (absolute values, e.g. mean − std and mean + std, or min and max over realizations).
@@ -37,8 +39,14 @@ pub enum ErrorStyle {
 ///
 /// Series with an empty label are drawn but get no legend entry. The legend goes to the
 /// corner of the plot with the fewest data points.
+///
+/// Each series has its own colour; every series after the first is drawn dashed (its own
+/// pattern) over a hairline of its colour, so a series identical to an earlier one still
+/// shows (the legend samples are drawn the same way). Either axis may be logarithmic
+/// ([`Axes::x_scale`], [`Axes::y_scale`]); every value on a log axis must then be > 0
+/// ([`VizError::NonPositiveOnLogAxis`] otherwise).
 pub fn line_plot(stem: &Path, axes: &Axes, series: &[Series]) -> Result<Vec<PathBuf>, VizError> {
-    check_series(series)?;
+    check_series_on(series, axes)?;
     render(
         stem,
         &LineFigure {
@@ -51,13 +59,17 @@ pub fn line_plot(stem: &Path, axes: &Axes, series: &[Series]) -> Result<Vec<Path
 
 /// Line plot with markers and optional error bars/bands (for peak acceleration vs position
 /// along a line). With `markers == false` this is [`line_plot`].
+///
+/// Series `k` gets its own marker shape (circle, square, triangle, diamond, …) as well as
+/// its own colour and line (see [`line_plot`]); the first series' markers are filled, later
+/// ones are outlines, so coinciding series all stay visible. Log axes as in [`line_plot`].
 pub fn profile_plot(
     stem: &Path,
     axes: &Axes,
     series: &[Series],
     markers: bool,
 ) -> Result<Vec<PathBuf>, VizError> {
-    check_series(series)?;
+    check_series_on(series, axes)?;
     render(
         stem,
         &LineFigure {
@@ -73,7 +85,8 @@ pub fn profile_plot(
 }
 
 /// [`profile_plot`] with an uncertainty per series: `errors[k]` belongs to `series[k]`
-/// (`None` for a series without one; `errors` may be shorter than `series`).
+/// (`None` for a series without one; `errors` may be shorter than `series`). On a log y axis
+/// the bounds must be > 0 as well.
 pub fn profile_plot_with_errors(
     stem: &Path,
     axes: &Axes,
@@ -82,7 +95,7 @@ pub fn profile_plot_with_errors(
     style: ErrorStyle,
     markers: bool,
 ) -> Result<Vec<PathBuf>, VizError> {
-    check_series(series)?;
+    check_series_on(series, axes)?;
     if errors.len() > series.len() {
         return Err(VizError::InvalidArgument {
             what: "errors.len()".into(),
@@ -111,6 +124,8 @@ pub fn profile_plot_with_errors(
         )?;
         check_finite(&format!("{name} lower"), &band.lower)?;
         check_finite(&format!("{name} upper"), &band.upper)?;
+        axes.y_scale.check(&format!("{name} lower"), &band.lower)?;
+        axes.y_scale.check(&format!("{name} upper"), &band.upper)?;
         if let Some(i) = (0..band.lower.len()).find(|&i| band.lower[i] > band.upper[i]) {
             return Err(VizError::InvalidArgument {
                 what: format!("{name} at index {i}"),
@@ -139,13 +154,23 @@ pub fn profile_plot_with_errors(
 /// Trace `k` is drawn at `y + k * offset`; a thin grey baseline marks each `k * offset`, and
 /// the y axis keeps its numeric ticks (as in the paper, where traces are "shifted by
 /// 1000, 2000, 3000 m/s²"). A negative `offset` stacks downwards.
+///
+/// The traces are drawn solid (they never coincide). The x axis may be logarithmic; the
+/// y axis must be linear, since the traces are shifted by adding `k * offset`.
 pub fn offset_traces(
     stem: &Path,
     axes: &Axes,
     series: &[Series],
     offset: f64,
 ) -> Result<Vec<PathBuf>, VizError> {
-    check_series(series)?;
+    if axes.y_scale != Scale::Linear {
+        return Err(VizError::InvalidArgument {
+            what: "axes.y_scale of offset_traces".into(),
+            value: format!("{:?}", axes.y_scale),
+            allowed: "Scale::Linear (the traces are shifted by adding k * offset)".into(),
+        });
+    }
+    check_series_on(series, axes)?;
     check_finite("offset", &[offset])?;
     render(
         stem,
@@ -291,7 +316,10 @@ impl LineFigure<'_> {
         } else {
             0.0
         };
-        (padded_range(xlo, xhi, xpad), padded_range(ylo, yhi, 0.06))
+        (
+            self.axes.x_scale.padded(xlo, xhi, xpad),
+            self.axes.y_scale.padded(ylo, yhi, 0.06),
+        )
     }
 
     /// The corner where a legend box of `box_frac` (width, height as fractions of the plot
@@ -308,7 +336,9 @@ impl LineFigure<'_> {
     ) -> SeriesLabelPosition {
         const G: usize = 48;
         let mut cell = vec![false; G * G];
-        let to_uv = |x: f64, y: f64| ((x - xlo) / (xhi - xlo), (y - ylo) / (yhi - ylo));
+        let (sx, sy) = (self.axes.x_scale, self.axes.y_scale);
+        let (u0, u1, v0, v1) = (sx.fwd(xlo), sx.fwd(xhi), sy.fwd(ylo), sy.fwd(yhi));
+        let to_uv = |x: f64, y: f64| ((sx.fwd(x) - u0) / (u1 - u0), (sy.fwd(y) - v0) / (v1 - v0));
         let mut mark = |u: f64, v: f64| {
             if (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v) {
                 let i = ((u * G as f64) as usize).min(G - 1);
@@ -386,17 +416,20 @@ impl Figure for LineFigure<'_> {
             title_strip(root, &self.axes.title, TITLE_PX, TITLE_PX * 2, sc)?
         };
         let ((xlo, xhi), (ylo, yhi)) = self.ranges();
-        let (nx, ny) = (10, 8);
-        let (xt, yt) = (TickFormat::new(xlo, xhi, nx), TickFormat::new(ylo, yhi, ny));
-        let xf = move |v: &f64| xt.label(*v);
-        let yf = move |v: &f64| yt.label(*v);
+        // Log labels (`2×10⁻³`) are wider than plain ones: fewer of them along x.
+        let nx = match self.axes.x_scale {
+            Scale::Linear => 10,
+            Scale::Log => 8,
+        };
+        let ny = 8;
+        let xc = AxisCoord::new(self.axes.x_scale, xlo, xhi, nx);
+        let yc = AxisCoord::new(self.axes.y_scale, ylo, yhi, ny);
+        let (xt, yt) = (xc.tick_format(), yc.tick_format());
+        let xf = xc.formatter();
+        let yf = yc.formatter();
 
         // Reserve room for the widest y tick label plus the rotated axis title.
-        let y_ticks: Vec<String> = {
-            use plotters::coord::ranged1d::Ranged;
-            let r: plotters::coord::types::RangedCoordf64 = (ylo..yhi).into();
-            r.key_points(ny).iter().map(&yf).collect()
-        };
+        let y_ticks: Vec<String> = yc.labelled().iter().map(&yf).collect();
         let widest = y_ticks
             .iter()
             .map(|s| text_width(s, TICK_PX))
@@ -422,7 +455,7 @@ impl Figure for LineFigure<'_> {
             .margin_right(sc.px(right))
             .x_label_area_size(sc.px(LABEL_PX + TICK_PX + 36))
             .y_label_area_size(sc.px(y_area))
-            .build_cartesian_2d(xlo..xhi, ylo..yhi)
+            .build_cartesian_2d(xc, yc)
             .map_err(de)?;
 
         chart
@@ -444,8 +477,8 @@ impl Figure for LineFigure<'_> {
         draw_exponents(
             root,
             chart.plotting_area().get_pixel_range(),
-            Some(&xt),
-            Some(&yt),
+            xt.as_ref(),
+            yt.as_ref(),
             false,
             sc,
         )?;
@@ -504,43 +537,25 @@ impl Figure for LineFigure<'_> {
                 }
             }
         }
+        let offset = matches!(self.kind, Kind::Offset { .. });
         for (k, s) in self.series.iter().enumerate() {
-            let color = series_color(k);
+            let lk = look(k);
+            let color = lk.color;
             let d = self.shift(k);
             let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
             let pieces = drawable_pieces(&pts, |p| chart.backend_coord(p));
-            let style = color.stroke_width(sc.px(3));
-            let anno = chart
-                .draw_series(pieces.into_iter().map(|p| PathElement::new(p, style)))
-                .map_err(de)?;
-            if !s.label.is_empty() && !matches!(self.kind, Kind::Offset { .. }) {
+            draw_line(&mut chart, &pieces, &lk, offset, sc)?;
+            if !s.label.is_empty() && !offset {
                 any_label = true;
-                if markers {
-                    anno.label(s.label.as_str()).legend(move |(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(
-                                vec![(sc.i(-4), 0), (sc.i(28), 0)],
-                                color.stroke_width(sc.px(3)),
-                            )
-                            + Circle::new((sc.i(12), 0), sc.px(6), color.filled())
-                    });
-                } else {
-                    anno.label(s.label.as_str()).legend(move |(x, y)| {
-                        PathElement::new(
-                            vec![(x - sc.i(4), y), (x + sc.i(28), y)],
-                            color.stroke_width(sc.px(3)),
-                        )
-                    });
-                }
+                // An empty series drawn only to carry the legend entry.
+                chart
+                    .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                    .map_err(de)?
+                    .label(s.label.as_str())
+                    .legend(move |p| legend_sample(lk, markers, sc, p));
             }
             if markers {
-                chart
-                    .draw_series(pts.iter().map(|&p| {
-                        EmptyElement::at(p)
-                            + Circle::new((0, 0), sc.px(7), color.filled())
-                            + Circle::new((0, 0), sc.px(7), WHITE.stroke_width(sc.px(1)))
-                    }))
-                    .map_err(de)?;
+                draw_markers(&mut chart, &pts, &lk, sc)?;
             }
             if let Kind::Offset { .. } = self.kind
                 && !s.label.is_empty()
@@ -565,7 +580,8 @@ impl Figure for LineFigure<'_> {
                 .map(|s| text_width(&s.label, LEGEND_PX))
                 .max()
                 .unwrap_or(0)
-                + 80;
+                + SAMPLE_SLOT as u32
+                + 52;
             let box_h = labelled.len() as u32 * (LEGEND_PX + 6) + 40;
             let frac = (
                 sc.px(box_w) as f64 / plot_w.max(1) as f64,
@@ -576,7 +592,7 @@ impl Figure for LineFigure<'_> {
                 .configure_series_labels()
                 .position(corner)
                 .margin(sc.px(14))
-                .legend_area_size(sc.px(40))
+                .legend_area_size(sc.px(SAMPLE_SLOT as u32 + 12))
                 .label_font(sc.text(LEGEND_PX))
                 .background_style(WHITE.mix(0.9))
                 .border_style(RGBColor(120, 120, 120))

@@ -106,7 +106,8 @@ pub(crate) fn viridis_color(t: f64) -> RGBColor {
     RGBColor(r, g, b)
 }
 
-fn superscript(n: i32) -> String {
+/// `n` in Unicode superscript digits (`-3` → `⁻³`); DejaVu Sans has all of these glyphs.
+pub(crate) fn superscript(n: i32) -> String {
     const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     let mut s = String::new();
     if n < 0 {
