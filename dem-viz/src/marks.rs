@@ -336,8 +336,33 @@ pub(crate) fn legend_sample<'a, DB: DrawingBackend + 'a>(
         + Polygon::new(poly.1, poly.3)
 }
 
-/// Draws series `k`'s line through the drawable `pieces` (data coordinates) on `chart`.
-/// `solid` forces a solid line (offset traces, which never coincide).
+/// Draws the hairline of a dashed look through `pieces` (nothing for a solid one).
+///
+/// The hairlines of all series go down before any series' line: where a dashed series
+/// runs over an earlier one, the earlier line then shows whole in the gaps, and where it
+/// runs alone its hairline joins its dashes.
+pub(crate) fn draw_hairline<DB: DrawingBackend, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    pieces: &[Vec<(f64, f64)>],
+    look: &Look,
+    sc: Sc,
+) -> Result<(), String>
+where
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+    Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+{
+    if look.dash.is_some() {
+        let style = look.color.stroke_width(sc.px(HAIRLINE_W));
+        chart
+            .draw_series(pieces.iter().map(|p| PathElement::new(p.clone(), style)))
+            .map_err(crate::style::de)?;
+    }
+    Ok(())
+}
+
+/// Draws series `k`'s line through the drawable `pieces` (data coordinates) on `chart`:
+/// solid, or its dashes (the hairline is [`draw_hairline`]'s). `solid` forces a solid line
+/// (offset traces, which never coincide).
 pub(crate) fn draw_line<DB: DrawingBackend, X, Y>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
     pieces: &[Vec<(f64, f64)>],
@@ -353,13 +378,6 @@ where
     let c = look.color;
     match look.dash {
         Some((d, g)) if !solid => {
-            chart
-                .draw_series(
-                    pieces
-                        .iter()
-                        .map(|p| PathElement::new(p.clone(), c.stroke_width(sc.px(HAIRLINE_W)))),
-                )
-                .map_err(de)?;
             let (d, g) = (sc.f(d as f64), sc.f(g as f64));
             let mut elems = Vec::new();
             for p in pieces {

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::marks::{SAMPLE_SLOT, draw_line, draw_markers, legend_sample, look};
+use crate::marks::{SAMPLE_SLOT, draw_hairline, draw_line, draw_markers, legend_sample, look};
 use crate::scale::{AxisCoord, Scale};
 use crate::style::{
     Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_exponents, render,
@@ -538,13 +538,21 @@ impl Figure for LineFigure<'_> {
             }
         }
         let offset = matches!(self.kind, Kind::Offset { .. });
+        let mut drawn = Vec::with_capacity(self.series.len());
         for (k, s) in self.series.iter().enumerate() {
-            let lk = look(k);
-            let color = lk.color;
             let d = self.shift(k);
             let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
             let pieces = drawable_pieces(&pts, |p| chart.backend_coord(p));
-            draw_line(&mut chart, &pieces, &lk, offset, sc)?;
+            if !offset {
+                draw_hairline(&mut chart, &pieces, &look(k), sc)?;
+            }
+            drawn.push((pts, pieces));
+        }
+        for (k, (s, (pts, pieces))) in self.series.iter().zip(&drawn).enumerate() {
+            let lk = look(k);
+            let color = lk.color;
+            let d = self.shift(k);
+            draw_line(&mut chart, pieces, &lk, offset, sc)?;
             if !s.label.is_empty() && !offset {
                 any_label = true;
                 // An empty series drawn only to carry the legend entry.
@@ -555,7 +563,7 @@ impl Figure for LineFigure<'_> {
                     .legend(move |p| legend_sample(lk, markers, sc, p));
             }
             if markers {
-                draw_markers(&mut chart, &pts, &lk, sc)?;
+                draw_markers(&mut chart, pts, &lk, sc)?;
             }
             if let Kind::Offset { .. } = self.kind
                 && !s.label.is_empty()
@@ -606,8 +614,73 @@ impl Figure for LineFigure<'_> {
 #[cfg(test)]
 mod tests {
     use super::{Kind, LineFigure, drawable_pieces};
+    use crate::style::{Figure, Sc, ensure_font, series_color};
     use crate::{Axes, Series};
-    use plotters::prelude::SeriesLabelPosition;
+    use plotters::prelude::*;
+
+    /// Draws `fig` into an RGB buffer at scale 1 (no supersampling, so every pixel of a
+    /// line or marker has its series' exact colour) and counts the pixels of each colour.
+    fn pixel_counts(fig: &LineFigure, colors: &[RGBColor]) -> Vec<usize> {
+        ensure_font().unwrap();
+        let (w, h) = fig.size();
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            fig.draw(&root, Sc(1)).unwrap();
+            root.present().unwrap();
+        }
+        colors
+            .iter()
+            .map(|c| {
+                buf.chunks_exact(3)
+                    .filter(|p| (p[0], p[1], p[2]) == (c.0, c.1, c.2))
+                    .count()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn an_identical_series_does_not_hide_the_one_below() {
+        // Unlabelled series: no legend, so every counted pixel is a drawn line or marker.
+        let x: Vec<f64> = (0..12).map(|i| 10f64.powf(i as f64 * 0.4)).collect();
+        let y: Vec<f64> = x.iter().map(|x| 1.0 / (x * x)).collect();
+        let a = Series::new("", x.clone(), y.clone());
+        let axes = Axes::new("", "cost", "error").log_x().log_y();
+        let (c0, c1) = (series_color(0), series_color(1));
+        for kind in [
+            || Kind::Lines,
+            || Kind::Profile {
+                markers: true,
+                errors: &[],
+                style: super::ErrorStyle::Bars,
+            },
+        ] {
+            let alone = [a.clone()];
+            let fig = LineFigure {
+                axes: &axes,
+                series: &alone,
+                kind: kind(),
+            };
+            let base = pixel_counts(&fig, &[c0, c1]);
+            assert!(base[0] > 1000 && base[1] == 0, "{base:?}");
+            let pair = [a.clone(), a.clone()];
+            let fig = LineFigure {
+                axes: &axes,
+                series: &pair,
+                kind: kind(),
+            };
+            let both = pixel_counts(&fig, &[c0, c1]);
+            // Both colours keep a good share of what the first one covers alone.
+            assert!(
+                both[0] * 4 > base[0] && both[1] * 4 > base[0],
+                "first alone {} px; with an identical second: {} and {} px",
+                base[0],
+                both[0],
+                both[1]
+            );
+        }
+    }
 
     fn corner(series: &[Series]) -> SeriesLabelPosition {
         let axes = Axes::default();
