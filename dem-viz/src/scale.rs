@@ -141,7 +141,17 @@ pub(crate) fn log_label(v: f64) -> String {
 ///   than four labels, all of 1…9 × 10ᵏ if still fewer, thinned so that neighbours stay
 ///   apart), the rest of 1…9 × 10ᵏ are light lines. Such labels are plain decimals (`20`,
 ///   `0.05`) when they all lie in 10⁻³ … 10⁵.
+///
+/// An axis that cannot be a log axis (`lo <= 0`, not finite, or `hi <= lo`: never after
+/// validation) gets no ticks rather than a loop over every `i32` decade.
 pub(crate) fn log_ticks(lo: f64, hi: f64, max_labels: usize) -> LogTicks {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return LogTicks {
+            labelled: Vec::new(),
+            minor: Vec::new(),
+            plain: false,
+        };
+    }
     let max_labels = max_labels.max(2);
     let (a, b) = (lo.log10(), hi.log10());
     let eps = 1e-9;
@@ -396,6 +406,9 @@ mod tests {
         let (lo, hi) = Scale::Log.padded(3e-4, 3e-4, 0.1);
         assert!(((hi / lo).log10() - MIN_DECADES).abs() < 1e-9);
         assert!(log_ticks(lo, hi, 8).labelled.len() >= 2);
+        // A range no log axis can have (only reachable without validation): no ticks, at once.
+        assert!(log_ticks(0.0, 1.0, 8).labelled.is_empty());
+        assert!(log_ticks(1.0, f64::INFINITY, 8).minor.is_empty());
     }
 
     #[test]
