@@ -272,8 +272,11 @@ fn regime_map_on_log_axes_spans_cells_in_decades() {
     }
 }
 
-/// The stroke colours and widths of every `<polyline>`, and the fills of `<polygon>`s.
-fn strokes(svg: &str) -> Vec<(String, f64, Vec<(f64, f64)>)> {
+/// One `<polyline>`: stroke colour, stroke width, points.
+type Stroke = (String, f64, Vec<(f64, f64)>);
+
+/// Every `<polyline>` of the SVG.
+fn strokes(svg: &str) -> Vec<Stroke> {
     elements(svg, "polyline")
         .iter()
         .map(|e| {
