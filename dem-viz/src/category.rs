@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::scale::{AxisCoord, Scale};
+use crate::scale::{AxisCoord, Scale, draw_minor_ticks};
 use crate::style::{
     Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, series_color, title_strip,
 };
@@ -180,6 +180,7 @@ impl Figure for CategoryFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        draw_minor_ticks(root, &chart, sc)?;
         let (hx, hy) = self.half;
         let span = |s: Scale, v: f64, h: f64| (s.inv(s.fwd(v) - h), s.inv(s.fwd(v) + h));
         chart

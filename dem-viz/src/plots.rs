@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::marks::{SAMPLE_SLOT, draw_hairline, draw_line, draw_markers, legend_sample, look};
-use crate::scale::{AxisCoord, Scale};
+use crate::scale::{AxisCoord, Scale, draw_minor_ticks};
 use crate::style::{
     Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_exponents, render,
     series_color, text_width, title_strip,
@@ -482,6 +482,7 @@ impl Figure for LineFigure<'_> {
             false,
             sc,
         )?;
+        draw_minor_ticks(root, &chart, sc)?;
 
         let markers = matches!(self.kind, Kind::Profile { markers: true, .. });
         let mut any_label = false;

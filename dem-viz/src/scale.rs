@@ -10,8 +10,11 @@ use std::ops::Range;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
 
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
 use crate::VizError;
-use crate::style::{TickFormat, padded_range, superscript};
+use crate::style::{Sc, TickFormat, de, padded_range, superscript};
 
 /// How a chart axis maps data values to positions; set per axis on [`Axes`](crate::Axes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -272,6 +275,11 @@ impl AxisCoord {
         }
     }
 
+    /// The unlabelled ticks of a log axis (none on a linear one).
+    pub(crate) fn minor(&self) -> &[f64] {
+        self.ticks.as_ref().map_or(&[], |t| &t.minor)
+    }
+
     /// The shared-exponent format of a linear axis (`None` on a log axis, whose labels
     /// carry their own powers of ten).
     pub(crate) fn tick_format(&self) -> Option<TickFormat> {
@@ -288,6 +296,41 @@ impl AxisCoord {
             None => log_label(*v),
         }
     }
+}
+
+/// Short outward tick marks at the unlabelled ticks of the log axes of `chart` (x along
+/// the bottom, y along the left), so the uneven spacing of 2…9 × 10ᵏ shows on the axis
+/// itself, not only in the faint grid.
+pub(crate) fn draw_minor_ticks<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<AxisCoord, AxisCoord>>,
+    sc: Sc,
+) -> Result<(), String> {
+    let (xc, yc) = (chart.x_range(), chart.y_range());
+    let (xs, ys) = {
+        let spec = chart.plotting_area().as_coord_spec();
+        (
+            spec.x_spec().minor().to_vec(),
+            spec.y_spec().minor().to_vec(),
+        )
+    };
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let (bx, by) = root.get_base_pixel();
+    let style = BLACK.stroke_width(sc.px(1));
+    let len = sc.i(4);
+    for v in xs {
+        let x = chart.backend_coord(&(v, yc.start)).0 - bx;
+        let y = yr.end - by;
+        root.draw(&PathElement::new(vec![(x, y), (x, y + len)], style))
+            .map_err(de)?;
+    }
+    for v in ys {
+        let y = chart.backend_coord(&(xc.start, v)).1 - by;
+        let x = xr.start - bx;
+        root.draw(&PathElement::new(vec![(x - len, y), (x, y)], style))
+            .map_err(de)?;
+    }
+    Ok(())
 }
 
 impl Ranged for AxisCoord {
