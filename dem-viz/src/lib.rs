@@ -19,6 +19,12 @@
 //! anti-alias), dense series are min/max-decimated per pixel column (peaks survive), and tick
 //! labels use one shared power of ten per axis when values are very large or small.
 //!
+//! Quantities spanning decades get logarithmic axes ([`Axes::log_x`], [`Axes::log_y`],
+//! [`Scale`]): values are passed as they are (not as `log10`), ticks are labelled as powers of
+//! ten, and a value ≤ 0 on such an axis is a [`VizError::NonPositiveOnLogAxis`]. In the line-type
+//! charts every series after the first is dashed over a hairline and has hollow markers of its
+//! own shape, so a series identical to an earlier one still shows, and the legend says so.
+//!
 //! ```
 //! use dem_viz::{Axes, ParticleField, Series, line_plot, particle_field};
 //! use dem_viz::trajectory::{ExtXyzWriter, Frame};
