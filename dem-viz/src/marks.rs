@@ -384,6 +384,15 @@ where
                 let anchor = p[0];
                 let a = chart.backend_coord(&anchor);
                 let px: Vec<(i32, i32)> = p.iter().map(|q| chart.backend_coord(q)).collect();
+                if px.iter().all(|q| *q == a) {
+                    // A lone point (drawable_pieces' two copies) has no length to dash: it
+                    // is drawn as the solid line draws it, a dot of the line width.
+                    elems.push(
+                        EmptyElement::at(anchor)
+                            + PathElement::new(vec![(0, 0), (0, 0)], c.stroke_width(sc.px(LINE_W))),
+                    );
+                    continue;
+                }
                 for dash in dashes(&px, d, g) {
                     let rel: Vec<(i32, i32)> =
                         dash.iter().map(|q| (q.0 - a.0, q.1 - a.1)).collect();

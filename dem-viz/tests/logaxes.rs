@@ -376,3 +376,21 @@ fn an_identical_second_series_is_drawn_differently_and_so_is_its_legend() {
         .count();
     assert!(on_sample >= 2, "{on_sample} dashes in the legend sample");
 }
+
+#[test]
+fn a_lone_point_of_a_dashed_series_is_still_drawn() {
+    let dir = fresh_dir("lone-point");
+    let series = [
+        Series::new("", vec![1.0, 10.0], vec![1.0, 100.0]),
+        Series::new("", vec![3.0], vec![9.0]),
+    ];
+    let axes = Axes::new("", "x", "y").log_x().log_y();
+    let paths = line_plot(&dir.join("lone"), &axes, &series).unwrap();
+    let svg = std::fs::read_to_string(&paths[0]).unwrap();
+    // No dash can be cut from a zero-length path: the point is a dot of the line width.
+    let dots = strokes(&svg)
+        .into_iter()
+        .filter(|(c, w, p)| c == "#D55E00" && *w == 3.0 && p.len() == 2 && p[0] == p[1])
+        .count();
+    assert_eq!(dots, 1);
+}
