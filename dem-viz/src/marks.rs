@@ -45,7 +45,9 @@ pub(crate) const LINE_W: u32 = 3;
 const HAIRLINE_W: u32 = 1;
 
 /// Length of the legend's line sample slot (base pixels); the text starts after it.
-pub(crate) const SAMPLE_SLOT: i32 = 56;
+/// Long enough for three dashes and two gaps of the longest pattern, so that a gap shows on
+/// either side of a marker drawn in the middle.
+pub(crate) const SAMPLE_SLOT: i32 = 74;
 
 /// Everything that tells series `k` apart from the others.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -420,6 +422,13 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn legend_samples_fit_three_dashes() {
+        for (d, g) in DASHES {
+            assert!(3 * d + 2 * g <= SAMPLE_SLOT as u32, "({d}, {g})");
+        }
+    }
 
     #[test]
     fn every_series_looks_different() {
