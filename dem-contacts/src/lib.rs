@@ -14,6 +14,10 @@
 //! * [`DisplacementContacts`]: a contact list evaluated in f32 from displacements relative to
 //!   reference sites (a [`dem_core::ForceTerm`] replacing a [`dem_core::ContactList`]).
 //!
+//! Every law here gives its binary collision at an impact speed ([`dem_core::Contact::impact_scale`];
+//! for Hertz, [`hertz_impact`]), so that a model built with them has an automatic time step
+//! ([`dem_core::ForceModel::time_scales`], [`dem_core::SystemBuilder::time_scales`]).
+//!
 //! All Hertz laws share one kernel, [`HertzParams`] with a per-contact `k` computed at assembly.
 //! Without the cut-off a Hertz law is extended to negative overlaps as the odd function
 //! `F = k δ |δ|^{1/2}` with `U = (2/5) k |δ|^{5/2}` (a smooth "bonded" law, still `F = dU/dδ`);
@@ -29,7 +33,10 @@ mod stiffness;
 pub use displacement::DisplacementContacts;
 pub use kernel::{FloatLaw, Real};
 
-pub use hertz::{Hertz, HertzParams, HertzSphereCylinder, HertzSphereSphere, HertzSphereWall};
+pub use hertz::{
+    HERTZ_CONTACT_TIME, Hertz, HertzParams, HertzSphereCylinder, HertzSphereSphere,
+    HertzSphereWall, hertz_impact,
+};
 pub use linear::{LinearSpring, TensionCutoff};
 pub use stiffness::{
     EllipticError, k_sphere_cylinder, k_sphere_flat, k_sphere_sphere, sphere_cylinder_eccentricity,

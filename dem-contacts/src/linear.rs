@@ -1,5 +1,5 @@
 use crate::kernel::{FloatLaw, Real, cut_off, cut_off_select, linear_energy, linear_force};
-use dem_core::{Body, Contact, DemError, Result};
+use dem_core::{Body, Contact, DemError, ImpactScale, Result};
 
 /// A linear spring `F = k δ`, `U = ½ k δ²`, the same `k` for every pair. Pulls for `δ < 0`
 /// (a bonded spring) unless wrapped in [`TensionCutoff`]. Its exact harmonic solutions make it the
@@ -47,6 +47,16 @@ impl Contact for LinearSpring {
     #[inline(always)]
     fn stiffness(&self, k: &f64, _overlap: f64) -> f64 {
         *k
+    }
+    /// Half a period of `ω = √(k/μ)` (the collision of the compressive spring; a bonded one
+    /// oscillates with that period): `t_c = π/ω`, `δ_max = v/ω`.
+    fn impact_scale(&self, k: &f64, reduced_mass: f64, speed: f64) -> Option<ImpactScale> {
+        let omega = (k / reduced_mass).sqrt();
+        Some(ImpactScale {
+            peak_overlap: speed / omega,
+            omega,
+            contact_time: std::f64::consts::PI / omega,
+        })
     }
 }
 
@@ -101,6 +111,10 @@ impl<C: Contact> Contact for TensionCutoff<C> {
     #[inline(always)]
     fn stiffness(&self, p: &C::Params, overlap: f64) -> f64 {
         cut_off(overlap, |d| self.0.stiffness(p, d))
+    }
+    /// The wrapped law's: a collision is all compression.
+    fn impact_scale(&self, p: &C::Params, reduced_mass: f64, speed: f64) -> Option<ImpactScale> {
+        self.0.impact_scale(p, reduced_mass, speed)
     }
 }
 

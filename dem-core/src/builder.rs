@@ -185,6 +185,14 @@ impl SystemBuilder {
         self.bodies.iter().map(|b| b.mass).collect()
     }
 
+    /// The automatic time step of the system so far hit at `speed` (m/s): every contact's
+    /// binary collision by [`crate::StepRule::DEFAULT`], with these bodies' masses (see
+    /// [`crate::StepRule::time_scales`]). Call it before [`SystemBuilder::build`], or keep
+    /// [`SystemBuilder::masses`] for [`ForceModel::time_scales`] after it.
+    pub fn time_scales(&self, speed: f64) -> Result<crate::TimeScales> {
+        self.model.time_scales(&self.masses(), speed)
+    }
+
     /// Finishes: the state (at time 0) and the force model.
     pub fn build(self) -> (State, ForceModel) {
         let state = State {

@@ -45,6 +45,35 @@ pub trait Contact: Clone + Send + Sync + Debug + 'static {
     fn compressive_only(&self) -> bool {
         false
     }
+
+    /// The binary collision of a contact with constants `params` and reduced mass
+    /// `reduced_mass` (kg) at approach speed `speed` (m/s, > 0): peak overlap, linearised
+    /// frequency and contact time, for the automatic time step ([`crate::StepRule`]). `None`
+    /// (the default): the law does not say, and the automatic step of a model using it fails
+    /// with [`DemError::NoTimeScale`] instead of leaving its contacts out.
+    fn impact_scale(
+        &self,
+        _params: &Self::Params,
+        _reduced_mass: f64,
+        _speed: f64,
+    ) -> Option<crate::ImpactScale> {
+        None
+    }
+}
+
+/// One contact's collision scale for [`ForceTerm::impact_scales`]: the law's, or the error
+/// naming it.
+pub(crate) fn law_impact<C: Contact>(
+    law: &C,
+    params: &C::Params,
+    m1: f64,
+    m2: f64,
+    speed: f64,
+) -> Result<crate::ImpactScale> {
+    law.impact_scale(params, crate::reduced_mass(m1, m2), speed)
+        .ok_or_else(|| DemError::NoTimeScale {
+            term: law.name().to_string(),
+        })
 }
 
 /// A fixed list of pair contacts, all governed by one law: the hot loop of a lattice simulation.
@@ -245,6 +274,19 @@ impl<C: Contact> ForceTerm for ContactList<C> {
             .collect()
     }
 
+    fn impact_scales(
+        &self,
+        masses: &[f64],
+        speed: f64,
+        visit: &mut dyn FnMut(crate::ImpactScale),
+    ) -> Result<()> {
+        for (&[a, b], p) in self.pairs.iter().zip(&self.params) {
+            let (ma, mb) = crate::timestep::pair_masses(masses, a as usize, b as usize)?;
+            visit(law_impact(&self.law, p, ma, mb, speed)?);
+        }
+        Ok(())
+    }
+
     fn clone_box(&self) -> Box<dyn ForceTerm> {
         Box::new(self.clone())
     }
@@ -381,6 +423,20 @@ impl<C: Contact> ForceTerm for WallList<C> {
 
     fn accumulate_force_squares(&self, pos: &[Vec2], out: &mut [f64]) {
         self.for_each_force(pos, |p, f| out[p] += f.norm_squared());
+    }
+
+    /// Each (particle, wall) contact with the particle's own mass (a wall does not move).
+    fn impact_scales(
+        &self,
+        masses: &[f64],
+        speed: f64,
+        visit: &mut dyn FnMut(crate::ImpactScale),
+    ) -> Result<()> {
+        for (&[p, _], prm) in self.pairs.iter().zip(&self.params) {
+            let (m, _) = crate::timestep::pair_masses(masses, p as usize, p as usize)?;
+            visit(law_impact(&self.law, prm, m, f64::INFINITY, speed)?);
+        }
+        Ok(())
     }
 
     fn external(&self) -> bool {

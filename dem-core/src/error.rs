@@ -118,6 +118,16 @@ pub enum DemError {
         /// [`crate::suggested_dt`]).
         suggested_dt: f64,
     },
+    /// The automatic time step met contacts whose law gives no binary-collision scale
+    /// ([`crate::Contact::impact_scale`] or [`crate::ForceTerm::impact_scales`] not
+    /// implemented).
+    #[error(
+        "the automatic time step cannot use the contacts of {term}: its law gives no impact time scale (implement Contact::impact_scale, or choose dt yourself)"
+    )]
+    NoTimeScale {
+        /// The law's or the force term's name.
+        term: String,
+    },
 }
 
 impl DemError {
@@ -137,5 +147,66 @@ pub(crate) fn require_positive(field: &str, value: f64) -> crate::Result<f64> {
         Ok(value)
     } else {
         Err(DemError::invalid(field, value, "must be finite and > 0"))
+    }
+}
+
+/// A [`DemError`] for a program's `main`: `fn main() -> Result<(), Report>` shows a failure by
+/// its message and exits with status 1.
+///
+/// `main` returning `Result<(), DemError>` would print the error's `Debug` form (the variant
+/// and its fields, e.g. `Error: InvalidParameter { field: "dt", … }`); `Report`'s `Debug` is the
+/// `Display` message instead (`Error: dt = -1 is invalid: must be finite and > 0 s`). `?`
+/// converts a [`DemError`] into it.
+///
+/// ```
+/// use dem_core::{DemError, ForceModel, Report, Simulation, SystemBuilder};
+/// use std::process::ExitCode;
+///
+/// # #[derive(Debug, Clone)] struct Euler;
+/// # impl dem_core::Integrator for Euler {
+/// #     fn name(&self) -> &'static str { "euler" }
+/// #     fn order(&self) -> u32 { 1 }
+/// #     fn evaluations_per_step(&self) -> u32 { 1 }
+/// #     fn step<F: dem_core::ForceEval + ?Sized>(&mut self, _: &F, _: &mut dem_core::State, _: f64) {}
+/// #     fn current_forces<F: dem_core::ForceEval + ?Sized>(&mut self, _: &F, _: &dem_core::State) -> &[dem_core::Vec2] { &[] }
+/// #     fn invalidate(&mut self) {}
+/// # }
+/// fn run() -> Result<(), DemError> {
+///     let (state, model) = SystemBuilder::new().build();
+///     Simulation::new(state, model, Euler, -1.0)?; // a negative step: refused
+///     Ok(())
+/// }
+///
+/// // In a program: `fn main() -> Result<(), Report> { run()?; Ok(()) }`.
+/// let shown = format!("{:?}", Report::from(run().unwrap_err()));
+/// assert_eq!(shown, "dt = -1 is invalid: must be finite and > 0 s");
+/// // Or, to choose the exit status yourself:
+/// let code = match run() {
+///     Ok(()) => ExitCode::SUCCESS,
+///     Err(e) => {
+///         eprintln!("error: {e}");
+///         ExitCode::FAILURE
+///     }
+/// };
+/// # let _ = (code, ForceModel::new());
+/// ```
+pub struct Report(pub DemError);
+
+impl From<DemError> for Report {
+    fn from(e: DemError) -> Self {
+        Report(e)
+    }
+}
+
+impl std::fmt::Debug for Report {
+    /// The error's message (what `main` prints after `Error: `).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(&self.0, f)
+    }
+}
+
+impl std::fmt::Display for Report {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(&self.0, f)
     }
 }

@@ -63,6 +63,32 @@ pub trait ForceTerm: Send + Sync + Debug {
         false
     }
 
+    /// Shows `visit` the binary collision at `speed` (m/s) of each of this term's contacts
+    /// ([`crate::Contact::impact_scale`]), with the reduced mass from `masses` (kg, indexed like
+    /// the particles), for the automatic time step ([`crate::StepRule`]). The contact terms of
+    /// this crate ([`crate::ContactList`], [`crate::WallList`], [`crate::GridContacts`])
+    /// implement it.
+    ///
+    /// The default: nothing to show for a term without contact pairs
+    /// ([`ForceTerm::contact_pairs`] empty: a body force, a damping), and
+    /// [`crate::DemError::NoTimeScale`] for one with pairs, so that an automatic step never
+    /// silently ignores contacts it was not told about. Called once per time-step choice, never
+    /// in the time loop.
+    fn impact_scales(
+        &self,
+        _masses: &[f64],
+        _speed: f64,
+        _visit: &mut dyn FnMut(crate::ImpactScale),
+    ) -> crate::Result<()> {
+        if self.contact_pairs().is_empty() {
+            Ok(())
+        } else {
+            Err(crate::DemError::NoTimeScale {
+                term: self.name().to_string(),
+            })
+        }
+    }
+
     /// Clones into a box (a model must be cheap to clone for parallel sweeps).
     fn clone_box(&self) -> Box<dyn ForceTerm>;
 

@@ -862,6 +862,26 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         self.structure.contacts()
     }
 
+    fn impact_scales(
+        &self,
+        masses: &[f64],
+        speed: f64,
+        visit: &mut dyn FnMut(crate::ImpactScale),
+    ) -> Result<()> {
+        for fam in &self.families {
+            for i in fam.cols.clone() {
+                let (a0, b0) = fam.ends(i);
+                let c0 = fam.column_start(i);
+                for k in 0..fam.rows.len() {
+                    let p = &fam.params[if fam.uniform { 0 } else { c0 + k }];
+                    let (ma, mb) = crate::timestep::pair_masses(masses, a0 + k, b0 + k)?;
+                    visit(crate::contact::law_impact(&self.law, p, ma, mb, speed)?);
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn clone_box(&self) -> Box<dyn ForceTerm> {
         Box::new(self.clone())
     }

@@ -13,10 +13,21 @@
 //! * [`ForceModel`]: the sum of force terms (contact lists, walls, external and velocity-dependent
 //!   forces), with energy and momentum accounting.
 //! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth) and [`Observer`]s
-//!   such as [`AccelerationSensors`].
+//!   such as [`AccelerationSensors`] and [`ParticleRecorder`] (positions and velocities of chosen
+//!   particles); [`Simulation::run_until_condition`] stops a run on a condition of yours.
+//! * The automatic time step ([`StepRule`], [`ForceModel::time_scales`],
+//!   [`SystemBuilder::time_scales`]): `t_c`, `ω_max` and `dt` from every contact's binary
+//!   collision at an impact speed. ([`suggested_dt`] is something else: the smaller step an
+//!   [`DemError::Unstable`] error proposes after a run failed.)
+//! * Leading-pulse analysis of any non-negative series (speed, `|a|`, force): [`leading_pulse`],
+//!   [`leading_pulse_in_box`] (module [`pulse`]).
 //!
 //! Errors are structured ([`DemError`]); everything is validated at construction so that the kernels
-//! stay infallible.
+//! stay infallible. A program's `main` shows them by their message with [`Report`]
+//! (`fn main() -> Result<(), dem_core::Report>`).
+//!
+//! The library guide, from a dependency line to a lattice, law or integrator of your own, is
+//! `docs/library.md` in the repository.
 #![warn(missing_docs)]
 
 mod body;
@@ -28,8 +39,10 @@ mod grid;
 mod integrator;
 mod lattice;
 mod observe;
+pub mod pulse;
 mod sim;
 mod state;
+mod timestep;
 
 pub use body::{Body, Material, Shape};
 pub use builder::SystemBuilder;
@@ -40,15 +53,18 @@ pub use force::{
     ViscousDamping,
 };
 mod multiversion;
+pub use error::Report;
 pub use grid::{
     BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES,
     STAGED_MIN_PARTICLES,
 };
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
-pub use observe::{AccelerationSensors, EnergyTrace, Observer};
-pub use sim::{Checks, RunStats, Simulation, suggested_dt};
+pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
+pub use pulse::{Pulse, leading_pulse, leading_pulse_in_box};
+pub use sim::{Checks, RunEnd, RunStats, Simulation, StopReason, suggested_dt};
 pub use state::State;
+pub use timestep::{ImpactScale, StepRule, TimeScales, reduced_mass};
 
 /// A vector in the plane.
 pub type Vec2 = nalgebra::Vector2<f64>;

@@ -196,3 +196,160 @@ impl Observer for EnergyTrace {
         self.potential.push(model.potential_energy(state));
     }
 }
+
+/// Records the positions and velocities of chosen particles every `interval` steps: their
+/// trajectories, for plots, for [`crate::leading_pulse`] on their speeds, or for a stopping
+/// condition ([`crate::Simulation::run_until_condition`] shows it the recorder).
+///
+/// Storage is one row per record, `x, y, vx, vy` of every particle in the order given; a record
+/// costs `4 · 8` bytes per particle and nothing is computed (no forces are read).
+///
+/// ```
+/// use dem_core::{Body, Material, ParticleRecorder, Simulation, SystemBuilder, Vec2};
+/// # #[derive(Debug, Clone)] struct Drift(Vec<Vec2>);
+/// # impl dem_core::Integrator for Drift {
+/// #     fn name(&self) -> &'static str { "drift" }
+/// #     fn order(&self) -> u32 { 1 }
+/// #     fn evaluations_per_step(&self) -> u32 { 0 }
+/// #     fn step<F: dem_core::ForceEval + ?Sized>(&mut self, _: &F, s: &mut dem_core::State, dt: f64) {
+/// #         let (_, pos, vel, _) = s.kinematics_mut();
+/// #         for (x, v) in pos.iter_mut().zip(vel.iter()) { *x += v * dt; }
+/// #     }
+/// #     fn current_forces<F: dem_core::ForceEval + ?Sized>(&mut self, _: &F, s: &dem_core::State) -> &[Vec2] {
+/// #         self.0.resize(s.len(), Vec2::zeros());
+/// #         &self.0
+/// #     }
+/// #     fn invalidate(&mut self) {}
+/// # }
+///
+/// let steel = Material::new(8000.0, 193e9, 0.30)?;
+/// let mut b = SystemBuilder::new();
+/// let p = b.add_particle(Body::sphere(0.01, steel)?, Vec2::zeros(), Vec2::new(1.0, 0.0), 0)?;
+/// let (state, model) = b.build();
+/// let mut sim = Simulation::new(state, model, Drift(Vec::new()), 1e-3)?; // a force-free drift
+/// let mut rec = ParticleRecorder::new(vec![p], 10, sim.state().len())?;
+/// sim.run(100, &mut rec)?;
+/// assert_eq!(rec.times().len(), 11); // steps 0, 10, …, 100
+/// assert!((rec.position_series(0)[10].x - 0.1).abs() < 1e-12);
+/// assert_eq!(rec.speed_series(0)[5], 1.0);
+/// # Ok::<(), dem_core::DemError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct ParticleRecorder {
+    particles: Vec<usize>,
+    interval: u64,
+    times: Vec<f64>,
+    steps: Vec<u64>,
+    /// Row-major: for each record, `x, y, vx, vy` of every particle.
+    values: Vec<f64>,
+}
+
+impl ParticleRecorder {
+    /// A recorder of `particles` (indices into a system of `n_particles`; repeats allowed) every
+    /// `interval` (≥ 1) steps, the initial state included.
+    pub fn new(particles: Vec<usize>, interval: u64, n_particles: usize) -> Result<Self> {
+        if interval == 0 {
+            return Err(DemError::invalid(
+                "recorder interval",
+                0.0,
+                "must be at least 1 step",
+            ));
+        }
+        if let Some(&p) = particles.iter().find(|&&p| p >= n_particles) {
+            return Err(DemError::IndexOutOfRange {
+                field: "recorder",
+                index: p,
+                count: n_particles,
+            });
+        }
+        Ok(ParticleRecorder {
+            particles,
+            interval,
+            times: Vec::new(),
+            steps: Vec::new(),
+            values: Vec::new(),
+        })
+    }
+
+    /// The recorded particles, in the order of the series (`k` below indexes this list).
+    pub fn particles(&self) -> &[usize] {
+        &self.particles
+    }
+    /// Steps between records.
+    pub fn interval(&self) -> u64 {
+        self.interval
+    }
+    /// Number of recorded particles.
+    pub fn len(&self) -> usize {
+        self.particles.len()
+    }
+    /// True when no particle is recorded.
+    pub fn is_empty(&self) -> bool {
+        self.particles.is_empty()
+    }
+    /// Times of the records, s.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+    /// Step numbers of the records.
+    pub fn steps(&self) -> &[u64] {
+        &self.steps
+    }
+    /// Number of records so far.
+    pub fn records(&self) -> usize {
+        self.times.len()
+    }
+    /// Position of the `k`-th recorded particle at record `r`, m.
+    pub fn position(&self, r: usize, k: usize) -> Vec2 {
+        let o = 4 * (r * self.len() + k);
+        Vec2::new(self.values[o], self.values[o + 1])
+    }
+    /// Velocity of the `k`-th recorded particle at record `r`, m/s.
+    pub fn velocity(&self, r: usize, k: usize) -> Vec2 {
+        let o = 4 * (r * self.len() + k);
+        Vec2::new(self.values[o + 2], self.values[o + 3])
+    }
+    /// The latest recorded velocity of the `k`-th recorded particle, if any record was made, m/s.
+    pub fn last_velocity(&self, k: usize) -> Option<Vec2> {
+        self.records().checked_sub(1).map(|r| self.velocity(r, k))
+    }
+    /// The position history of the `k`-th recorded particle, m.
+    pub fn position_series(&self, k: usize) -> Vec<Vec2> {
+        (0..self.records()).map(|r| self.position(r, k)).collect()
+    }
+    /// The velocity history of the `k`-th recorded particle, m/s.
+    pub fn velocity_series(&self, k: usize) -> Vec<Vec2> {
+        (0..self.records()).map(|r| self.velocity(r, k)).collect()
+    }
+    /// The speed `|v|` history of the `k`-th recorded particle, m/s (e.g. for
+    /// [`crate::leading_pulse`]).
+    pub fn speed_series(&self, k: usize) -> Vec<f64> {
+        (0..self.records())
+            .map(|r| self.velocity(r, k).norm())
+            .collect()
+    }
+    /// The displacement history of the `k`-th recorded particle from its first record, m.
+    pub fn displacement_series(&self, k: usize) -> Vec<Vec2> {
+        let Some(first) = (self.records() > 0).then(|| self.position(0, k)) else {
+            return Vec::new();
+        };
+        (0..self.records())
+            .map(|r| self.position(r, k) - first)
+            .collect()
+    }
+}
+
+impl Observer for ParticleRecorder {
+    fn wants(&self, step: u64) -> bool {
+        step.is_multiple_of(self.interval)
+    }
+    fn observe(&mut self, step: u64, state: &State, _forces: &[Vec2], _model: &ForceModel) {
+        self.times.push(state.time());
+        self.steps.push(step);
+        let (pos, vel) = (state.pos(), state.vel());
+        for &p in &self.particles {
+            self.values
+                .extend_from_slice(&[pos[p].x, pos[p].y, vel[p].x, vel[p].y]);
+        }
+    }
+}

@@ -37,6 +37,24 @@ pub struct RunStats {
     pub max_energy_error: f64,
 }
 
+/// Why [`Simulation::run_until_condition`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The condition returned true.
+    Condition,
+    /// The step limit was reached first.
+    StepLimit,
+}
+
+/// The end of a [`Simulation::run_until_condition`]: what the run measured and why it stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunEnd {
+    /// The simulation's statistics at the end (its step count included).
+    pub stats: RunStats,
+    /// Why the run stopped.
+    pub reason: StopReason,
+}
+
 /// The time loop: a state, its force model, an integrator and a fixed time step.
 #[derive(Debug, Clone)]
 pub struct Simulation<I: Integrator> {
@@ -85,6 +103,10 @@ fn all_finite(state: &State) -> bool {
     sum_is_finite(state.pos()) && sum_is_finite(state.vel())
 }
 
+/// **A step after a failure, not the step to start with** (for that, see [`crate::StepRule`],
+/// [`crate::ForceModel::time_scales`] and [`crate::SystemBuilder::time_scales`]: the automatic step
+/// from the contacts' binary collisions at an impact speed).
+///
 /// The step to suggest after the energy changed by `growth` (relative, either sign) at step `dt` against a
 /// `tolerance`, for a method of order `order`: if the growth were the method's truncation error
 /// (`∝ dt^order`), `dt (tolerance / growth)^{1/order}` would just meet the tolerance; half of that
@@ -289,6 +311,84 @@ impl<I: Integrator> Simulation<I> {
             }
         }
         Ok(self.stats())
+    }
+
+    /// Takes steps until `stop(state, observer)` returns true, at most `max_steps` of them:
+    /// the condition is asked after the observer has seen the state it is asked about (the
+    /// initial state first, then after every step), so it can read the observer's records, e.g.
+    /// a [`crate::ParticleRecorder`]'s latest velocities, as well as the state. Otherwise as
+    /// [`Simulation::run`], whose steps it takes (the same bits), with the same checks and errors.
+    ///
+    /// The condition is called every step: keep it cheap (read a few particles, compare a
+    /// time), or test it only every so many steps (`sim_steps % 100 == 0` through the
+    /// observer's [`crate::ParticleRecorder::steps`], or `state.time()`).
+    ///
+    /// ```
+    /// use dem_core::{Body, Material, ParticleRecorder, Simulation, StopReason, SystemBuilder, Vec2};
+    /// # #[derive(Debug, Clone)] struct Drift(Vec<Vec2>);
+    /// # impl dem_core::Integrator for Drift {
+    /// #     fn name(&self) -> &'static str { "drift" }
+    /// #     fn order(&self) -> u32 { 1 }
+    /// #     fn evaluations_per_step(&self) -> u32 { 0 }
+    /// #     fn step<F: dem_core::ForceEval + ?Sized>(&mut self, _: &F, s: &mut dem_core::State, dt: f64) {
+    /// #         let (_, pos, vel, _) = s.kinematics_mut();
+    /// #         for (x, v) in pos.iter_mut().zip(vel.iter()) { *x += v * dt; }
+    /// #     }
+    /// #     fn current_forces<F: dem_core::ForceEval + ?Sized>(&mut self, _: &F, s: &dem_core::State) -> &[Vec2] {
+    /// #         self.0.resize(s.len(), Vec2::zeros());
+    /// #         &self.0
+    /// #     }
+    /// #     fn invalidate(&mut self) {}
+    /// # }
+    /// let steel = Material::new(8000.0, 193e9, 0.30)?;
+    /// let mut b = SystemBuilder::new();
+    /// let p = b.add_particle(Body::sphere(0.01, steel)?, Vec2::zeros(), Vec2::new(1.0, 0.0), 0)?;
+    /// let (state, model) = b.build();
+    /// let mut sim = Simulation::new(state, model, Drift(Vec::new()), 1e-3)?;
+    /// let mut rec = ParticleRecorder::new(vec![p], 1, 1)?;
+    /// // Stop once the particle has travelled 5 cm (at 1 m/s and 1 ms a step: step 50).
+    /// let end = sim.run_until_condition(1_000, &mut rec, |s, _| s.pos()[p].x >= 0.05 - 1e-12)?;
+    /// assert_eq!(end.reason, StopReason::Condition);
+    /// assert_eq!(end.stats.steps, 50);
+    /// assert_eq!(rec.records(), 51);
+    /// # Ok::<(), dem_core::DemError>(())
+    /// ```
+    pub fn run_until_condition<O, S>(
+        &mut self,
+        max_steps: u64,
+        observer: &mut O,
+        mut stop: S,
+    ) -> Result<RunEnd>
+    where
+        O: Observer + ?Sized,
+        S: FnMut(&State, &O) -> bool,
+    {
+        if self.stats.initial_energy.is_none()
+            && self.checks.energy_every > 0
+            && self.model.conservative()
+        {
+            self.check_energy()?;
+        }
+        if self.steps == 0 && observer.wants(0) {
+            self.observe(observer)?;
+        }
+        let end = |sim: &Self, reason| RunEnd {
+            stats: sim.stats(),
+            reason,
+        };
+        if stop(&self.state, observer) {
+            return Ok(end(self, StopReason::Condition));
+        }
+        for _ in 0..max_steps {
+            self.step()?;
+            if observer.wants(self.steps) {
+                self.observe(observer)?;
+            }
+            if stop(&self.state, observer) {
+                return Ok(end(self, StopReason::Condition));
+            }
+        }
+        Ok(end(self, StopReason::StepLimit))
     }
 
     /// Runs until the time reaches `t_end` (s), to within half a step.

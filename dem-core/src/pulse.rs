@@ -1,0 +1,204 @@
+//! Leading-pulse analysis of a sampled, non-negative series `m(t)`: the speed `|v|` of a
+//! particle ([`crate::ParticleRecorder::speed_series`]), the magnitude of its acceleration
+//! `|a|` ([`crate::AccelerationSensors`], [`magnitude`]), a compressive force
+//! ([`crate::ForceModel::compressive_force`]), or anything else that rises from rest as a wave
+//! arrives. Nothing here assumes a unit: the peak has the series' unit.
+//!
+//! Definitions:
+//! * **Leading pulse** ([`leading_pulse`]): the first local maximum of `m` (in time) that reaches
+//!   at least [`LEAD_FRACTION`] of the largest `m` in the record. Smaller earlier bumps
+//!   (precursors, ripples) are passed over; later, larger bumps do not hide an earlier distinct
+//!   pulse. For records that may hold reflections larger than the pulse, use
+//!   [`leading_pulse_in_box`], which does not depend on the record's length.
+//! * **Peak** and **peak time**: that maximum refined by a parabola through the sample and its
+//!   two neighbours (removes most of the sampling error of a discrete record).
+//! * **Arrival time**: on the leading pulse's rising edge, the last time before the peak at which
+//!   `m` crosses [`ARRIVAL_FRACTION`] of the peak, linearly interpolated between samples.
+//!
+//! These are the definitions (and the same arithmetic, bit for bit) of `granular-crystal`'s
+//! `analysis` module, which measured the accelerometer traces of Leonard et al. 2012 with them.
+//!
+//! ```
+//! use dem_core::leading_pulse;
+//!
+//! // A bump of 0.2 at t = 50, then the pulse, 1.0 at t = 150, sampled once per unit of time.
+//! let t: Vec<f64> = (0..300).map(|i| i as f64).collect();
+//! let bump = |s: f64, c: f64, a: f64| a * (-((s - c) / 5.0).powi(2)).exp();
+//! let m: Vec<f64> = t.iter().map(|&s| bump(s, 50.0, 0.2) + bump(s, 150.0, 1.0)).collect();
+//! let p = leading_pulse(&t, &m).expect("a pulse");
+//! assert!((p.peak - 1.0).abs() < 1e-3 && (p.peak_time - 150.0).abs() < 1e-6);
+//! // 10 % of the peak on the rising edge: exp(-u²) = 0.1 at u = √ln 10.
+//! assert!((p.arrival_time - (150.0 - 5.0 * 10f64.ln().sqrt())).abs() < 0.1);
+//! ```
+use serde::{Deserialize, Serialize};
+
+/// A local maximum must reach this fraction of the record's largest value to count as the
+/// leading pulse.
+pub const LEAD_FRACTION: f64 = 0.5;
+/// The arrival time is where the rising edge crosses this fraction of the leading peak.
+pub const ARRIVAL_FRACTION: f64 = 0.1;
+/// [`leading_pulse_in_box`] compares a candidate with the record up to `(1 + LOOKAHEAD)` times
+/// its own time (from the record's start).
+pub const LOOKAHEAD: f64 = 0.25;
+
+/// The leading pulse of one series.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pulse {
+    /// Peak value, in the series' unit (m/s for a speed, m/s² for `|a|`, N for a force).
+    pub peak: f64,
+    /// Time of the peak, s.
+    pub peak_time: f64,
+    /// Arrival time, s.
+    pub arrival_time: f64,
+}
+
+/// `√(x² + y²)` of a series given as `x, y` component slices (e.g. `|a|` of an acceleration
+/// trace), as long as the shorter one.
+pub fn magnitude(x: &[f64], y: &[f64]) -> Vec<f64> {
+    x.iter().zip(y).map(|(a, b)| a.hypot(*b)).collect()
+}
+
+/// The first local maximum of `m(t)` (sampled at times `t`, uniform spacing; `m ≥ 0`) that reaches
+/// [`LEAD_FRACTION`] of the record's largest value, or `None` when the record is silent (all
+/// zero or not finite), shorter than three samples, or the pulse has no sample on both sides.
+/// Right for records without reflections larger than the pulse; otherwise see
+/// [`leading_pulse_in_box`].
+pub fn leading_pulse(t: &[f64], m: &[f64]) -> Option<Pulse> {
+    let n = m.len().min(t.len());
+    if n < 3 {
+        return None;
+    }
+    let global = m[..n].iter().cloned().fold(0.0, f64::max);
+    if !(global > 0.0 && global.is_finite()) {
+        return None;
+    }
+    let level = LEAD_FRACTION * global;
+    let i = (1..n - 1).find(|&i| m[i] >= level && m[i] >= m[i - 1] && m[i] > m[i + 1])?;
+    Some(refine(t, m, i))
+}
+
+/// The leading pulse of a record that may hold later reflections (a crystal in a box): the first
+/// local maximum `m_i` that
+/// * reaches `floor` (a fixed signal scale in the series' unit, e.g. a small fraction of the
+///   excitation's peak, so that rounding noise and faint precursors never count),
+/// * reaches [`LEAD_FRACTION`] of every sample up to `(1 + `[`LOOKAHEAD`]`) t_i` (smaller earlier
+///   bumps and a slightly later, larger main pulse are passed over, as [`leading_pulse`] does),
+/// * and is followed by a fall below [`LEAD_FRACTION`]` · m_i` before anything exceeds it
+///   (ripples on a rising edge are passed over).
+///
+/// Nothing after `(1 + LOOKAHEAD) t_i` or after the pulse has fallen away enters the decision, so
+/// the result does not depend on the record's length or on what arrives after the front passed.
+/// Times are counted from the record's first sample `t[0]`; start the record at the excitation.
+/// `None` when no maximum qualifies, the record is shorter than three samples or `floor` is not
+/// finite and > 0.
+pub fn leading_pulse_in_box(t: &[f64], m: &[f64], floor: f64) -> Option<Pulse> {
+    let n = m.len().min(t.len());
+    if n < 3 || !(floor.is_finite() && floor > 0.0) {
+        return None;
+    }
+    let t0 = t[0];
+    // Running maximum with a moving end: samples up to the window's end are folded in lazily.
+    let mut window_end = 0;
+    let mut window_max = 0.0f64;
+    for i in 1..n - 1 {
+        let local_max = m[i] >= m[i - 1] && m[i] > m[i + 1];
+        if !(local_max && m[i] >= floor) {
+            continue;
+        }
+        let horizon = t0 + (1.0 + LOOKAHEAD) * (t[i] - t0);
+        while window_end < n && t[window_end] <= horizon {
+            window_max = window_max.max(m[window_end]);
+            window_end += 1;
+        }
+        if m[i] < LEAD_FRACTION * window_max {
+            continue;
+        }
+        let fall = LEAD_FRACTION * m[i];
+        let distinct = m[i + 1..n]
+            .iter()
+            .find(|&&x| x > m[i] || x < fall)
+            .is_none_or(|&x| x < fall);
+        if distinct {
+            return Some(refine(t, m, i));
+        }
+    }
+    None
+}
+
+/// Peak by a parabola through sample `i` and its neighbours; arrival on the rising edge.
+fn refine(t: &[f64], m: &[f64], i: usize) -> Pulse {
+    let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
+    let h = t[i + 1] - t[i];
+    let denom = a - 2.0 * b + c;
+    let (shift, peak) = if denom < 0.0 {
+        let s = 0.5 * (a - c) / denom;
+        (s, b - 0.25 * (a - c) * s)
+    } else {
+        (0.0, b)
+    };
+    let peak_time = t[i] + shift * h;
+    let thr = ARRIVAL_FRACTION * peak;
+    let mut arrival_time = t[0];
+    for j in (0..i).rev() {
+        if m[j] < thr {
+            let f = (thr - m[j]) / (m[j + 1] - m[j]);
+            arrival_time = t[j] + f * (t[j + 1] - t[j]);
+            break;
+        }
+    }
+    Pulse {
+        peak,
+        peak_time,
+        arrival_time,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pulse of 500 at 0.5 ms, a reflection of 1550 at 2 ms and a ripple on the rising edge,
+    /// sampled every 1 µs.
+    fn box_record(len: usize) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..len).map(|i| i as f64 * 1e-6).collect();
+        let g = |s: f64, c: f64, w: f64, a: f64| a * (-((s - c) / w).powi(2)).exp();
+        let m = t
+            .iter()
+            .map(|&s| {
+                g(s, 0.5e-3, 3e-5, 500.0) + g(s, 0.44e-3, 5e-6, 60.0) + g(s, 2e-3, 5e-5, 1550.0)
+            })
+            .collect();
+        (t, m)
+    }
+
+    #[test]
+    fn parabolic_peak_and_arrival_of_a_sampled_gaussian() {
+        let t: Vec<f64> = (0..200).map(|i| i as f64 * 1e-6).collect();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| 5.0 * (-((s - 1.0037e-4) / 1e-5).powi(2)).exp())
+            .collect();
+        let p = leading_pulse(&t, &m).unwrap();
+        assert!((p.peak - 5.0).abs() < 5.0 * 1e-4, "{p:?}");
+        assert!((p.peak_time - 1.0037e-4).abs() < 2e-8, "{p:?}");
+        let expect = 1.0037e-4 - 1e-5 * (10f64.ln()).sqrt();
+        assert!((p.arrival_time - expect).abs() < 1e-7, "{p:?}");
+        assert!(leading_pulse(&t, &vec![0.0; 200]).is_none());
+        assert!(leading_pulse(&t[..2], &m[..2]).is_none());
+    }
+
+    #[test]
+    fn the_box_rule_ignores_a_later_larger_reflection_and_the_record_length() {
+        let (t, m) = box_record(3000);
+        let p = leading_pulse_in_box(&t, &m, 10.0).unwrap();
+        assert!((p.peak - 500.0).abs() < 0.5, "{p:?}");
+        assert!((p.peak_time - 0.5e-3).abs() < 1e-7, "{p:?}");
+        // The record-relative rule takes the reflection: 500 < 0.5 · 1550.
+        let q = leading_pulse(&t, &m).unwrap();
+        assert!((q.peak_time - 2e-3).abs() < 1e-6, "{q:?}");
+        for len in [700, 1900, 2500] {
+            assert_eq!(leading_pulse_in_box(&t[..len], &m[..len], 10.0), Some(p));
+        }
+        assert!(leading_pulse_in_box(&t, &m, 0.0).is_none());
+    }
+}
