@@ -6,7 +6,8 @@
 //!   cylindrical intruder of radius `(√2 − 1) R` in every cell (optional: without them it is the
 //!   plain square packing), the crystal of Leonard et al. 2012;
 //! * [`Chain`]: a straight 1D chain of touching spheres;
-//! * [`Hexagonal`]: a triangular (hexagonal close-packed) array of touching discs, coordination 6.
+//! * [`Hexagonal`]: the triangular packing of touching discs (the close packing of equal discs in
+//!   the plane; each disc has six neighbours on a hexagon), coordination 6.
 //!
 //! All sites of the ideal lattices touch their neighbours exactly (zero initial overlap).
 #![warn(missing_docs)]
@@ -202,8 +203,34 @@ impl Lattice for Chain {
     }
 }
 
-/// A triangular (hexagonal close-packed) array of touching discs: `ny` rows of `nx`, odd rows
-/// shifted by one radius, row spacing `√3 R`. Interior coordination 6.
+/// The triangular packing of touching discs (spheres in the plane): `ny` rows of `nx`, odd rows
+/// shifted by one radius, row spacing `√3 R`; each interior disc touches six neighbours on a
+/// hexagon (the plane's close packing, hence the name; not the 3D "hexagonal close-packed" stacking).
+///
+/// **Sites.** Site `(i, j)`, `i = 0…nx−1` along row `j = 0…ny−1` (both 0-based), is particle
+/// `j·nx + i` (row by row, [`Hexagonal::site_index`]), at
+/// `(2R·i + (R if j is odd), √3 R·j)` ([`Hexagonal::site_position`]): rows run along `x`, row 0
+/// lies on `y = 0`, site `(0, 0)` is at the origin. Species [`SPHERE`], radius `R`.
+///
+/// **Edges.** The left edge is `i = 0` (at `x = 0` on even rows, `x = R` on odd rows), the right
+/// edge `i = nx−1`; the bottom row is `j = 0`, the top row `j = ny−1`. A row is a straight line of
+/// touching discs, so a disc kicked along `+x` at `i = 0` sends its pulse straight along its row
+/// (and, through the oblique contacts, into the rows around it).
+///
+/// **Contacts** ([`Lattice::contacts`]): `(i, j)–(i+1, j)` along each row, and each site with its
+/// neighbours in the row above: `(i−1, j+1)` and `(i, j+1)` from an even row, `(i, j+1)` and
+/// `(i+1, j+1)` from an odd row (where they exist). Interior sites have 6 contacts, edge sites 2–4.
+///
+/// ```
+/// use dem_core::Lattice;
+/// use dem_lattices::Hexagonal;
+///
+/// let hex = Hexagonal::new(4, 3, 0.01);
+/// assert_eq!(hex.site_index(1, 2), Some(9));
+/// assert_eq!(hex.sites()[9].position, hex.site_position(1, 2));
+/// // Regular: the column-by-column GridContacts evaluate it (SystemBuilder::add_lattice_contacts).
+/// assert!(hex.grid().is_some());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Hexagonal {
     /// Sites per row.
@@ -215,6 +242,29 @@ pub struct Hexagonal {
 }
 
 impl Hexagonal {
+    /// `ny` rows of `nx` discs of radius `radius` (m).
+    pub fn new(nx: usize, ny: usize, radius: f64) -> Self {
+        Hexagonal { nx, ny, radius }
+    }
+
+    /// Number of sites, `nx·ny`.
+    pub fn n_sites(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Index of site `(i, j)` (0-based: `i` along row `j`), `j·nx + i`, if it exists.
+    pub fn site_index(&self, i: usize, j: usize) -> Option<usize> {
+        (i < self.nx && j < self.ny).then(|| self.index(i, j))
+    }
+
+    /// Position of site `(i, j)` (0-based), `(2R·i + (R if j is odd), √3 R·j)`, m; the same bits
+    /// as [`Lattice::sites`] gives it.
+    pub fn site_position(&self, i: usize, j: usize) -> Vec2 {
+        let r = self.radius;
+        let shift = if j % 2 == 1 { r } else { 0.0 };
+        Vec2::new(shift + i as f64 * 2.0 * r, j as f64 * 3f64.sqrt() * r)
+    }
+
     fn index(&self, i: usize, j: usize) -> usize {
         j * self.nx + i
     }
@@ -239,6 +289,44 @@ impl Lattice for Hexagonal {
         }
         out
     }
+
+    /// Regular: one block per row (block `j` is row `j`, one column of `nx` particles, so that
+    /// [`GridBlock`]'s column-by-column numbering is the row-by-row order of the sites), and per
+    /// row the families along the row, `(i, j)–(i+1, j)`, then to the row above: offsets −1 and 0
+    /// in `i` from an even row, 0 and +1 from an odd row.
+    ///
+    /// Why not fewer, larger blocks: the neighbours above a site sit at offsets that alternate
+    /// with the row's parity, and a bond family has one offset for all its bonds, so even and odd
+    /// rows would have to be separate blocks; but a block is a contiguous run of particles and
+    /// the sites are numbered row by row (kept, so that existing indices stay valid), so even rows
+    /// cannot form one block. With one column per block, [`dem_core::GridContacts`] evaluates
+    /// each family's row as one contiguous, vectorised run, but stays on one thread (its threads
+    /// split a block's columns).
+    fn grid(&self) -> Option<GridStructure> {
+        let blocks = (0..self.ny)
+            .map(|j| GridBlock {
+                base: j * self.nx,
+                cols: 1,
+                rows: self.nx,
+            })
+            .collect();
+        let fam = |from, to, dj| BondFamily {
+            from,
+            to,
+            di: 0,
+            dj,
+        };
+        let mut families = Vec::with_capacity(3 * self.ny);
+        for j in 0..self.ny {
+            families.push(fam(j, j, 1));
+            if j + 1 < self.ny {
+                let up = if j % 2 == 0 { [-1, 0] } else { [0, 1] };
+                families.extend(up.map(|dj| fam(j, j + 1, dj)));
+            }
+        }
+        Some(GridStructure { blocks, families })
+    }
+
     fn contacts(&self) -> Vec<[usize; 2]> {
         let mut c = Vec::new();
         for j in 0..self.ny {
@@ -261,5 +349,44 @@ impl Lattice for Hexagonal {
             }
         }
         c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sorted(pairs: Vec<[usize; 2]>) -> Vec<(usize, usize)> {
+        let mut v: Vec<_> = pairs.iter().map(|&[a, b]| (a.min(b), a.max(b))).collect();
+        v.sort_unstable();
+        v
+    }
+
+    /// The grid's bonds are exactly the contact list's, as unordered pairs, for every size up
+    /// to 8 × 8 (empty and single rows and columns included), and the site helpers agree with
+    /// `sites()` to the bit.
+    #[test]
+    fn hexagonal_grid_is_its_contact_list() {
+        for nx in 0..9 {
+            for ny in 0..9 {
+                let hex = Hexagonal::new(nx, ny, 4.7e-3);
+                let grid = hex.grid().unwrap();
+                grid.validate(hex.n_sites()).unwrap();
+                assert_eq!(
+                    sorted(grid.contacts()),
+                    sorted(hex.contacts()),
+                    "{nx} x {ny}"
+                );
+                let sites = hex.sites();
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let s = hex.site_index(i, j).unwrap();
+                        assert_eq!(sites[s].position, hex.site_position(i, j));
+                    }
+                }
+                assert_eq!(hex.site_index(nx, 0), None);
+                assert_eq!(hex.site_index(0, ny), None);
+            }
+        }
     }
 }
