@@ -319,9 +319,9 @@ impl<I: Integrator> Simulation<I> {
     /// a [`crate::ParticleRecorder`]'s latest velocities, as well as the state. Otherwise as
     /// [`Simulation::run`], whose steps it takes (the same bits), with the same checks and errors.
     ///
-    /// The condition is called every step: keep it cheap (read a few particles, compare a
-    /// time), or test it only every so many steps (`sim_steps % 100 == 0` through the
-    /// observer's [`crate::ParticleRecorder::steps`], or `state.time()`).
+    /// The condition is called every step: keep it cheap (read a few particles or the
+    /// observer's latest record, compare a time), or let it do its expensive part only now and
+    /// then (when `state.time()` has passed the next multiple of an interval of yours).
     ///
     /// ```
     /// use dem_core::{Body, Material, ParticleRecorder, Simulation, StopReason, SystemBuilder, Vec2};
