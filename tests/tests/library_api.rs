@@ -196,6 +196,21 @@ fn automatic_step_refuses_what_it_cannot_see() {
     c.add_contacts(TensionCutoff(Hertz), &[[0, 1]]).unwrap();
     assert!(c.time_scales(0.0).is_err() && c.time_scales(f64::NAN).is_err());
     assert!(c.time_scales(1.0).is_ok());
+    // The f32 displacement form keeps no f64 constants: it refuses too (take the step first).
+    let sites = c.positions().to_vec();
+    let list = dem_core::ContactList::new(TensionCutoff(Hertz), c.bodies(), &[[0, 1]]).unwrap();
+    let mut d = SystemBuilder::new();
+    for &x in &sites {
+        d.add_particle(Body::sphere(0.01, steel).unwrap(), x, Vec2::zeros(), 0)
+            .unwrap();
+    }
+    d.add_term(Box::new(
+        dem_contacts::DisplacementContacts::new(&list, &sites).unwrap(),
+    ));
+    assert!(matches!(
+        d.time_scales(1.0),
+        Err(DemError::NoTimeScale { .. })
+    ));
 }
 
 fn pulse_bits(p: Option<dem_core::Pulse>) -> Option<[u64; 3]> {
