@@ -447,3 +447,88 @@ fn grid_time_scales_follow_each_bond() {
     let nominal = build(true, &vec![9.525e-3; hex.n_sites()]);
     assert_ne!(bits(&g), bits(&nominal));
 }
+
+/// The model without its staged evaluation: velocity Verlet then runs its three passes.
+struct Unstaged<'m>(&'m ForceModel);
+
+impl ForceEval for Unstaged<'_> {
+    fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        self.0.eval_forces(t, pos, vel, out);
+    }
+}
+
+/// A triangular packing large enough for the staged sweep (one block per row, one column each):
+/// staged velocity Verlet steps are the three-pass steps bit for bit, on one thread and on two,
+/// and follow the contact list's trajectory to 1e-12 of the lattice scale.
+#[test]
+fn staged_steps_on_the_hexagonal_grid() {
+    use dem_core::Integrator;
+    let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
+    let hex = Hexagonal::new(50, 45, 4.76e-3);
+    let mut seed = 0x1234_5678_9abc_def1u64;
+    let jitter: Vec<(Vec2, Vec2)> = (0..hex.n_sites())
+        .map(|_| {
+            let mut u = || uniform(&mut seed) - 0.5;
+            (Vec2::new(u(), u()) * 1e-8, Vec2::new(u(), u()) * 0.1)
+        })
+        .collect();
+    let build = |grid: bool| {
+        let mut b = SystemBuilder::new();
+        let off = b
+            .add_lattice(&hex, Vec2::zeros(), |_, s| Body::sphere(s.radius, steel))
+            .unwrap();
+        if grid {
+            b.add_lattice_contacts(TensionCutoff(Hertz), &hex, off)
+                .unwrap();
+        } else {
+            b.add_contacts(TensionCutoff(Hertz), &hex.contacts())
+                .unwrap();
+        }
+        let (mut state, model) = b.build();
+        let (_, pos, vel, _) = state.kinematics_mut();
+        for ((p, v), (dp, dv)) in pos.iter_mut().zip(vel.iter_mut()).zip(&jitter) {
+            *p += dp;
+            *v = *dv;
+        }
+        (state, model)
+    };
+    let (state, grid) = build(true);
+    let (_, list) = build(false);
+    assert!(state.len() >= dem_core::STAGED_MIN_PARTICLES);
+    let steps = |model: &ForceModel, staged: bool, threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let (mut s, mut vv) = (state.clone(), VelocityVerlet::new());
+                for _ in 0..30 {
+                    if staged {
+                        vv.step(model, &mut s, 2e-8);
+                    } else {
+                        vv.step(&Unstaged(model), &mut s, 2e-8);
+                    }
+                }
+                s
+            })
+    };
+    let state_bits = |s: &State| -> Vec<u64> {
+        s.pos()
+            .iter()
+            .chain(s.vel())
+            .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+            .collect()
+    };
+    let reference = steps(&grid, false, 1);
+    assert_ne!(state_bits(&reference), state_bits(&state));
+    for threads in [1, 2] {
+        assert!(state_bits(&steps(&grid, true, threads)) == state_bits(&reference));
+    }
+    let by_list = steps(&list, false, 1);
+    for (p, q) in reference.pos().iter().zip(by_list.pos()) {
+        assert!((p - q).norm() < 1e-12 * 4.76e-3, "{p} vs {q}");
+    }
+    for (p, q) in reference.vel().iter().zip(by_list.vel()) {
+        assert!((p - q).norm() < 1e-9, "{p} vs {q}");
+    }
+}
