@@ -8,11 +8,16 @@ use dem_core::{
 };
 use dem_integrators::VelocityVerlet;
 use dem_lattices::Hexagonal;
-use granular_crystal::assemble::{Assembled, BoxWalls, ContactScale, assemble, assemble_with};
-use granular_crystal::disorder::{DisorderSpec, realize};
-use granular_crystal::extended::{ExtendedScene, assemble_extended};
-use granular_crystal::scene::{Resolved, SYSTEMS, Scene};
-use granular_crystal::{analysis, timestep};
+use granular_crystal::analysis::pulse as analysis;
+use granular_crystal::model::assemble::{
+    Assembled, BoxWalls, ContactScale, assemble, assemble_with,
+};
+use granular_crystal::model::disorder::DisorderSpec;
+use granular_crystal::model::extended::ExtendedScene;
+use granular_crystal::model::realization::realize;
+use granular_crystal::model::scene::{Resolved, SYSTEMS, Scene};
+use granular_crystal::model::timestep;
+use granular_crystal::run::extended::assemble_extended;
 
 /// A small deterministic generator (xorshift), uniform in [0, 1).
 fn uniform(seed: &mut u64) -> f64 {
