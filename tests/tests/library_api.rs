@@ -8,7 +8,6 @@ use dem_core::{
 };
 use dem_integrators::VelocityVerlet;
 use dem_lattices::Hexagonal;
-use granular_crystal::analysis::pulse as analysis;
 use granular_crystal::model::assemble::{
     Assembled, BoxWalls, ContactScale, assemble, assemble_with,
 };
@@ -216,90 +215,6 @@ fn automatic_step_refuses_what_it_cannot_see() {
         d.time_scales(1.0),
         Err(DemError::NoTimeScale { .. })
     ));
-}
-
-fn pulse_bits(p: Option<dem_core::Pulse>) -> Option<[u64; 3]> {
-    p.map(|p| [p.peak, p.peak_time, p.arrival_time].map(f64::to_bits))
-}
-
-fn old_pulse_bits(p: Option<analysis::Pulse>) -> Option<[u64; 3]> {
-    p.map(|p| [p.peak, p.peak_time, p.arrival_time].map(f64::to_bits))
-}
-
-/// The library's leading-pulse functions give the application's results to the bit (or both
-/// none) on 3000 random records: a few Gaussian bumps of random heights, widths and times,
-/// noise, plateaus (values quantised so that neighbours tie), silent and short records; for
-/// `leading_pulse_in_box` with random floors too.
-#[test]
-fn leading_pulse_is_granular_crystals_to_the_bit() {
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut found = 0;
-    for case in 0..3000 {
-        let n = match case % 10 {
-            0 => (uniform(&mut seed) * 4.0) as usize,
-            _ => 3 + (uniform(&mut seed) * 600.0) as usize,
-        };
-        let dt = 10f64.powf(-7.0 + 2.0 * uniform(&mut seed));
-        let t0 = if case % 3 == 0 {
-            0.0
-        } else {
-            uniform(&mut seed)
-        };
-        let t: Vec<f64> = (0..n).map(|i| t0 + i as f64 * dt).collect();
-        let bumps: Vec<(f64, f64, f64)> = (0..1 + (uniform(&mut seed) * 4.0) as usize)
-            .map(|_| {
-                (
-                    uniform(&mut seed) * n as f64,
-                    1.0 + uniform(&mut seed) * 30.0,
-                    uniform(&mut seed),
-                )
-            })
-            .collect();
-        let noise = if case % 4 == 0 { 0.05 } else { 0.0 };
-        let quantum = if case % 5 == 0 { 0.05 } else { 0.0 };
-        let m: Vec<f64> = (0..n)
-            .map(|i| {
-                let x = i as f64;
-                let mut y: f64 = bumps
-                    .iter()
-                    .map(|&(c, w, a)| a * (-((x - c) / w).powi(2)).exp())
-                    .sum();
-                y += noise * uniform(&mut seed);
-                if quantum > 0.0 {
-                    y = (y / quantum).round() * quantum;
-                }
-                if case % 50 == 7 { 0.0 } else { y }
-            })
-            .collect();
-        let old = analysis::leading_pulse(&t, &m);
-        found += usize::from(old.is_some());
-        assert_eq!(
-            pulse_bits(dem_core::leading_pulse(&t, &m)),
-            old_pulse_bits(old),
-            "case {case}"
-        );
-        let floor = match case % 7 {
-            0 => 0.0,
-            1 => f64::NAN,
-            _ => 0.3 * uniform(&mut seed),
-        };
-        assert_eq!(
-            pulse_bits(dem_core::leading_pulse_in_box(&t, &m, floor)),
-            old_pulse_bits(analysis::leading_pulse_in_box(&t, &m, floor)),
-            "case {case} (box, floor {floor})"
-        );
-        let (ax, ay): (Vec<f64>, Vec<f64>) = m.iter().map(|&x| (x, 0.5 * x - 0.1)).unzip();
-        let (new, old) = (
-            dem_core::pulse::magnitude(&ax, &ay),
-            analysis::magnitude(&ax, &ay),
-        );
-        assert!(
-            new.iter()
-                .zip(&old)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
-    }
-    assert!(found > 2000, "only {found} records had a pulse");
 }
 
 /// A kicked row of a small triangular packing, through the grid path or a contact list.

@@ -24,130 +24,18 @@
 //! when *any* off-centre row exceeded the centre by 10 % (`r_max > 1.1`); that is not the paper's
 //! criterion and it would call the ideal steel–steel crystal squared, `r_max` = 1.18, because rows
 //! Y8–Y9 peak above Y10. `r_max` is still reported.)
+//!
+//! The leading pulse itself is the library's ([`dem_core::pulse`], for any non-negative series);
+//! this module adds the crystal's floor ([`LEAD_FLOOR`]) and the front shape.
+pub use dem_core::pulse::{
+    ARRIVAL_FRACTION, LEAD_FRACTION, LOOKAHEAD, Pulse, leading_pulse, leading_pulse_in_box,
+    magnitude,
+};
 use serde::Serialize;
 
-/// A local maximum must reach this fraction of the record's largest magnitude to count as the
-/// leading pulse.
-pub const LEAD_FRACTION: f64 = 0.5;
-/// The arrival time is where the rising edge crosses this fraction of the leading peak.
-pub const ARRIVAL_FRACTION: f64 = 0.1;
-/// [`leading_pulse_in_box`] compares a candidate with the record up to `(1 + LOOKAHEAD)` times
-/// its own time (from the impact).
-pub const LOOKAHEAD: f64 = 0.25;
 /// [`leading_pulse_in_box`]'s floor in the crystal runs, as a fraction of the striker's peak
 /// acceleration in a binary collision with one edge sphere.
 pub const LEAD_FLOOR: f64 = 1e-3;
-
-/// The leading pulse of one trace.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Pulse {
-    /// Peak of `|a|`, m/s².
-    pub peak: f64,
-    /// Time of the peak, s.
-    pub peak_time: f64,
-    /// Arrival time, s.
-    pub arrival_time: f64,
-}
-
-/// `|a|` of a trace given as `ax, ay` pairs.
-pub fn magnitude(ax: &[f64], ay: &[f64]) -> Vec<f64> {
-    ax.iter().zip(ay).map(|(x, y)| x.hypot(*y)).collect()
-}
-
-/// The first local maximum of `m(t)` (sampled at times `t`, uniform spacing) that reaches
-/// [`LEAD_FRACTION`] of the record's largest magnitude, or `None` when the record is silent or the
-/// pulse has no sample on both sides. Right for records without reflections (the chain); the
-/// crystal runs use [`leading_pulse_in_box`], which does not depend on the record's length.
-pub fn leading_pulse(t: &[f64], m: &[f64]) -> Option<Pulse> {
-    let n = m.len().min(t.len());
-    if n < 3 {
-        return None;
-    }
-    let global = m[..n].iter().cloned().fold(0.0, f64::max);
-    if !(global > 0.0 && global.is_finite()) {
-        return None;
-    }
-    let level = LEAD_FRACTION * global;
-    let i = (1..n - 1).find(|&i| m[i] >= level && m[i] >= m[i - 1] && m[i] > m[i + 1])?;
-    Some(refine(t, m, i))
-}
-
-/// The leading pulse of a record that may hold later reflections (a crystal in a box): the first
-/// local maximum `m_i` that
-/// * reaches `floor` (a fixed signal scale, e.g. a fraction of the striker's peak acceleration,
-///   so that rounding noise and faint precursors never count),
-/// * reaches [`LEAD_FRACTION`] of every sample up to `(1 + `[`LOOKAHEAD`]`) t_i` (smaller earlier
-///   bumps and a slightly later, larger main pulse are passed over, as [`leading_pulse`] does),
-/// * and is followed by a fall below [`LEAD_FRACTION`]` · m_i` before anything exceeds it
-///   (ripples on a rising edge are passed over).
-///
-/// Nothing after `(1 + LOOKAHEAD) t_i` or after the pulse has fallen away enters the decision, so
-/// the result does not depend on the record's length or on what arrives after the front passed.
-/// Reflections: a wall at distance `d_w` behind a sensor at distance `d_s` from the impact sends
-/// the front back after `2 d_w / c`, later than `LOOKAHEAD · t_i` whenever `2 d_w / d_s >
-/// LOOKAHEAD`, which holds for every sensor of Fig. 1 in the 20 × 20 box (the tightest, X16Y10:
-/// `2 · 4.5 / 16 = 0.56`).
-pub fn leading_pulse_in_box(t: &[f64], m: &[f64], floor: f64) -> Option<Pulse> {
-    let n = m.len().min(t.len());
-    if n < 3 || !(floor.is_finite() && floor > 0.0) {
-        return None;
-    }
-    let t0 = t[0];
-    // Running maximum with a moving end: samples up to the window's end are folded in lazily.
-    let mut window_end = 0;
-    let mut window_max = 0.0f64;
-    for i in 1..n - 1 {
-        let local_max = m[i] >= m[i - 1] && m[i] > m[i + 1];
-        if !(local_max && m[i] >= floor) {
-            continue;
-        }
-        let horizon = t0 + (1.0 + LOOKAHEAD) * (t[i] - t0);
-        while window_end < n && t[window_end] <= horizon {
-            window_max = window_max.max(m[window_end]);
-            window_end += 1;
-        }
-        if m[i] < LEAD_FRACTION * window_max {
-            continue;
-        }
-        let fall = LEAD_FRACTION * m[i];
-        let distinct = m[i + 1..n]
-            .iter()
-            .find(|&&x| x > m[i] || x < fall)
-            .is_none_or(|&x| x < fall);
-        if distinct {
-            return Some(refine(t, m, i));
-        }
-    }
-    None
-}
-
-/// Peak by a parabola through sample `i` and its neighbours; arrival on the rising edge.
-fn refine(t: &[f64], m: &[f64], i: usize) -> Pulse {
-    let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
-    let h = t[i + 1] - t[i];
-    let denom = a - 2.0 * b + c;
-    let (shift, peak) = if denom < 0.0 {
-        let s = 0.5 * (a - c) / denom;
-        (s, b - 0.25 * (a - c) * s)
-    } else {
-        (0.0, b)
-    };
-    let peak_time = t[i] + shift * h;
-    let thr = ARRIVAL_FRACTION * peak;
-    let mut arrival_time = t[0];
-    for j in (0..i).rev() {
-        if m[j] < thr {
-            let f = (thr - m[j]) / (m[j + 1] - m[j]);
-            arrival_time = t[j] + f * (t[j + 1] - t[j]);
-            break;
-        }
-    }
-    Pulse {
-        peak,
-        peak_time,
-        arrival_time,
-    }
-}
 
 /// The wave-front classes of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

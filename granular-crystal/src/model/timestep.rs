@@ -34,44 +34,34 @@
 //! `ω_max dt = 4.03 / 100 = 0.040`. The frequency limit is kept as a guard for other laws.
 use crate::model::assemble::ContactScale;
 use crate::model::error::{AppError, AppResult, num};
+use dem_contacts::hertz_impact;
+use dem_core::StepRule;
 
-/// Safety factor on the highest linearised contact frequency: `dt ≤ C_OMEGA / ω_max`.
-pub const C_OMEGA: f64 = 0.05;
+/// Safety factor on the highest linearised contact frequency: `dt ≤ C_OMEGA / ω_max`
+/// (the library's [`StepRule::DEFAULT`]).
+pub const C_OMEGA: f64 = StepRule::DEFAULT.c_omega;
 /// Steps per shortest binary contact time: `dt ≤ t_c,min / N_CONTACT`.
-pub const N_CONTACT: f64 = 100.0;
+pub const N_CONTACT: f64 = StepRule::DEFAULT.n_contact;
 
-/// The time scales behind the automatic step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TimeScales {
-    /// Highest linearised contact frequency, rad/s.
-    pub omega_max: f64,
-    /// Shortest binary contact time, s.
-    pub t_contact_min: f64,
-    /// The step the rule gives, s.
-    pub dt: f64,
-}
+/// The time scales behind the automatic step (the library's).
+pub use dem_core::TimeScales;
 
 /// Peak overlap of a binary Hertz collision at approach speed `v`, m.
 pub fn peak_overlap(k: f64, mu: f64, v: f64) -> f64 {
-    (5.0 * mu * v * v / (4.0 * k)).powf(0.4)
+    hertz_impact(k, mu, v).peak_overlap
 }
 
-/// Applies the rule to a set of contacts hit at speed `v` (m/s).
+/// Applies the rule ([`StepRule::DEFAULT`]) to a set of Hertz contacts hit at speed `v` (m/s).
+/// With no contact (or a speed that gives no finite step) the step is infinite, for
+/// [`check_step_budget`] to refuse with the scene's own field names.
 pub fn auto_dt(contacts: &[ContactScale], v: f64) -> TimeScales {
-    let mut omega_max: f64 = 0.0;
-    let mut tc_min = f64::INFINITY;
-    for c in contacts {
-        let d = peak_overlap(c.k, c.mu, v);
-        let k_lin = 1.5 * c.k * d.sqrt();
-        omega_max = omega_max.max((k_lin / c.mu).sqrt());
-        tc_min = tc_min.min(2.9433 * d / v);
-    }
-    let dt = (C_OMEGA / omega_max).min(tc_min / N_CONTACT);
-    TimeScales {
-        omega_max,
-        t_contact_min: tc_min,
-        dt,
-    }
+    StepRule::DEFAULT
+        .apply(contacts.iter().map(|c| hertz_impact(c.k, c.mu, v)))
+        .unwrap_or(TimeScales {
+            omega_max: 0.0,
+            t_contact_min: f64::INFINITY,
+            dt: f64::INFINITY,
+        })
 }
 
 /// The energy error a run should stay within: a completed run above it is reported as

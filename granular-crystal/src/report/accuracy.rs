@@ -52,9 +52,11 @@ fn viz_err(e: VizError) -> AppError {
     AppError::Write(format!("figure: {e}"))
 }
 
-/// log10 of positive values, with a floor (exact zeros happen when a run equals the reference).
-fn lg(v: f64) -> f64 {
-    v.max(1e-16).log10()
+/// Errors with a floor for the log axes: exact zeros happen when a run equals the reference.
+const ERROR_FLOOR: f64 = 1e-16;
+
+fn floored(v: f64) -> f64 {
+    v.max(ERROR_FLOOR)
 }
 
 fn series_by_integrator<T>(
@@ -87,32 +89,34 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
             "work_precision_peaks",
             "peak",
             |r| r.errors.peak_error,
-            "log10 max relative peak error",
+            "max relative peak error",
         ),
         (
             "work_precision_arrival",
             "arrival",
             |r| r.errors.arrival_error_rel,
-            "log10 max relative arrival-time error",
+            "max relative arrival-time error",
         ),
         (
             "work_precision_trace",
             "X8Y10 trace",
             |r| r.errors.trace_l2_rel,
-            "log10 relative L2 error of the trace",
+            "relative L2 error of the trace",
         ),
     ];
     for (stem, what, err, label) in charts {
         let s = series_by_integrator(
             &st.rows,
             |r| r.integrator,
-            |r| Some((lg(r.force_evals as f64), lg(err(r)))),
+            |r| Some((r.force_evals as f64, floored(err(r)))),
         );
         let axes = Axes::new(
-            format!("{sys}: {what} error against cost (target 1e-3 = -3)"),
-            "log10 force evaluations",
+            format!("{sys}: {what} error against cost (target 1e-3; zeros drawn at 1e-16)"),
+            "force evaluations",
             label,
-        );
+        )
+        .log_x()
+        .log_y();
         profile_plot(
             &dir.staged(&format!("figures/{sys}_{stem}"))?,
             &axes,
@@ -124,13 +128,15 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
     let s = series_by_integrator(
         &st.rows,
         |r| r.integrator,
-        |r| Some((lg(r.wall_time_s), lg(r.errors.peak_error))),
+        |r| Some((r.wall_time_s, floored(r.errors.peak_error))),
     );
     let axes = Axes::new(
         format!("{sys}: peak error against wall time"),
-        "log10 wall time (s)",
-        "log10 max relative peak error",
-    );
+        "wall time (s)",
+        "max relative peak error",
+    )
+    .log_x()
+    .log_y();
     profile_plot(
         &dir.staged(&format!("figures/{sys}_work_precision_wall"))?,
         &axes,
@@ -141,22 +147,27 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
     let mut s = series_by_integrator(
         &st.stability,
         |r| r.integrator,
-        |r| r.energy_error.map(|e| (lg(r.dt_over_auto), lg(e.min(1.0)))),
+        |r| r.energy_error.map(|e| (r.dt_over_auto, floored(e.min(1.0)))),
     );
-    let x_max = s
-        .iter()
-        .flat_map(|s| s.x.iter().copied())
-        .fold(0.0, f64::max);
-    s.push(Series::new(
-        "run stopped (1 %)",
-        vec![0.0, x_max],
-        vec![lg(STABILITY_ENERGY); 2],
-    ));
+    let xs = || s.iter().flat_map(|s| s.x.iter().copied());
+    let (x_min, x_max) = (
+        xs().fold(f64::INFINITY, f64::min),
+        xs().fold(f64::NEG_INFINITY, f64::max),
+    );
+    if x_min <= x_max {
+        s.push(Series::new(
+            "run stopped (1 %)",
+            vec![x_min, x_max],
+            vec![STABILITY_ENERGY; 2],
+        ));
+    }
     let axes = Axes::new(
         format!("{sys}: energy error against dt (errors above 1 drawn at 1)"),
-        "log10 (dt / automatic dt)",
-        "log10 relative energy error",
-    );
+        "dt / automatic dt",
+        "relative energy error",
+    )
+    .log_x()
+    .log_y();
     profile_plot(
         &dir.staged(&format!("figures/{sys}_stability"))?,
         &axes,
@@ -185,7 +196,7 @@ pub fn write_orders(points: &[OrderPoint], dir: &OutDir) -> AppResult<()> {
     ] {
         let sub: Vec<&OrderPoint> = points.iter().filter(|p| p.problem == problem).collect();
         let series =
-            series_by_integrator(&sub, |p| p.integrator, |p| Some((lg(p.dt_s), lg(p.error))))
+            series_by_integrator(&sub, |p| p.integrator, |p| Some((p.dt_s, floored(p.error))))
                 .into_iter()
                 .map(|mut s| {
                     if let Some(o) = fitted_order(points, problem, &s.label) {
@@ -196,9 +207,11 @@ pub fn write_orders(points: &[OrderPoint], dir: &OutDir) -> AppResult<()> {
                 .collect::<Vec<_>>();
         let axes = Axes::new(
             format!("{problem}: error against dt"),
-            "log10 dt (s)",
-            "log10 error",
-        );
+            "dt (s)",
+            "error",
+        )
+        .log_x()
+        .log_y();
         profile_plot(
             &dir.staged(&format!("figures/{stem}"))?,
             &axes,

@@ -184,8 +184,8 @@ pub fn map_figures(
     let cells: Vec<dem_viz::Cell> = points
         .iter()
         .map(|(_, p)| dem_viz::Cell {
-            x: p.mass_ratio.log10(),
-            y: p.stiffness_ratio.log10(),
+            x: p.mass_ratio,
+            y: p.stiffness_ratio,
             category: names.iter().position(|n| *n == p.regime).unwrap_or(1),
         })
         .collect();
@@ -201,8 +201,8 @@ pub fn map_figures(
         .into_iter()
         .map(|(n, m, k)| dem_viz::Marker {
             label: n,
-            x: m.log10(),
-            y: k.log10(),
+            x: m,
+            y: k,
         })
         .collect();
     let axes = dem_viz::Axes::new(
@@ -210,9 +210,11 @@ pub fn map_figures(
             "Regimes of the extended crystal ({0} x {0} {1} spheres)",
             spec.size, spec.sphere_material
         ),
-        "log10 mass ratio m_c/m_s",
-        "log10 stiffness ratio E_c/E_s",
-    );
+        "mass ratio m_c/m_s",
+        "stiffness ratio E_c/E_s",
+    )
+    .log_x()
+    .log_y();
     let mut files = dem_viz::category_map(
         &fig.join("regime_map"),
         &axes,

@@ -41,7 +41,7 @@ fn thread_counts(rows: &[ScalingRow]) -> Vec<usize> {
     t
 }
 
-/// The chart's series: log10 ns per particle-step against log10 particles, one per thread count,
+/// The chart's series (for log axes): ns per particle-step against particles, one per thread count,
 /// and the "linear" reference (constant time per particle: a horizontal line) through the first
 /// thread count's smallest size.
 pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
@@ -52,10 +52,7 @@ pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
                 .iter()
                 .filter(|r| r.threads == t)
                 .map(|r| {
-                    (
-                        (r.particles as f64).log10(),
-                        r.ns_per_particle_step().log10(),
-                    )
+                    (r.particles as f64, r.ns_per_particle_step())
                 })
                 .unzip();
             let label = if t == 1 {
@@ -75,11 +72,11 @@ pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
             .expect("non-empty");
         let x_lo = rows
             .iter()
-            .map(|r| (r.particles as f64).log10())
+            .map(|r| r.particles as f64)
             .fold(f64::INFINITY, f64::min);
         let x_hi = rows
             .iter()
-            .map(|r| (r.particles as f64).log10())
+            .map(|r| r.particles as f64)
             .fold(f64::NEG_INFINITY, f64::max);
         series.push(Series::new(
             format!("linear in N (from {})", first.label),
@@ -96,9 +93,11 @@ pub fn write_scaling(rows: &[ScalingRow], dir: OutDir, figures: bool) -> AppResu
     if figures {
         let axes = Axes::new(
             "extended crystal, steel-steel, velocity Verlet, all particles moving",
-            "log10 particles",
-            "log10 wall time per particle-step (ns)",
-        );
+            "particles",
+            "wall time per particle-step (ns)",
+        )
+        .log_x()
+        .log_y();
         profile_plot(
             &dir.staged("figures/scaling")?,
             &axes,

@@ -15,7 +15,7 @@ use crate::model::assemble::ContactScale;
 use crate::model::error::{AppError, AppResult, positive};
 use crate::model::scene::IntegratorKind;
 use crate::model::timestep::{TimeScales, auto_dt, check_step_budget};
-use dem_contacts::{HertzSphereSphere, TensionCutoff, k_sphere_sphere};
+use dem_contacts::{HERTZ_CONTACT_TIME, HertzSphereSphere, TensionCutoff, k_sphere_sphere};
 use dem_core::{
     Body, Checks, ForceModel, Material, Observer, Simulation, State, SystemBuilder, Vec2,
 };
@@ -193,7 +193,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let v_guess = nesterov_speed(
         &spec.material,
         2.0 * r,
-        k * (scales.t_contact_min * spec.velocity / 2.9433).powf(1.5),
+        k * (scales.t_contact_min * spec.velocity / HERTZ_CONTACT_TIME).powf(1.5),
     );
     let cap = 10.0 * (2 * spec.n) as f64 * r / v_guess;
     check_step_budget(dt, cap)?;
