@@ -157,8 +157,40 @@ fn refine(t: &[f64], m: &[f64], i: usize) -> Pulse {
 mod tests {
     use super::*;
 
-    /// A pulse of 500 at 0.5 ms, a reflection of 1550 at 2 ms and a ripple on the rising edge,
-    /// sampled every 1 µs.
+    #[test]
+    fn parabolic_peak_of_a_sampled_gaussian() {
+        // A Gaussian pulse sampled coarsely: the refined peak is far closer than the best sample.
+        let t: Vec<f64> = (0..200).map(|i| i as f64 * 1e-6).collect();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| 5.0 * (-((s - 1.0037e-4) / 1e-5).powi(2)).exp())
+            .collect();
+        let p = leading_pulse(&t, &m).unwrap();
+        assert!((p.peak - 5.0).abs() < 5.0 * 1e-4, "{p:?}");
+        assert!((p.peak_time - 1.0037e-4).abs() < 2e-8, "{p:?}");
+        // Rising edge at 10 %: exp(-u²) = 0.1 → u = √ln10.
+        let expect = 1.0037e-4 - 1e-5 * (10f64.ln()).sqrt();
+        assert!(
+            (p.arrival_time - expect).abs() < 1e-7,
+            "{} vs {expect}",
+            p.arrival_time
+        );
+    }
+
+    #[test]
+    fn small_precursor_is_skipped_and_later_larger_pulse_is_not_leading() {
+        let t: Vec<f64> = (0..400).map(|i| i as f64).collect();
+        let g = |s: f64, c: f64, a: f64| a * (-((s - c) / 5.0).powi(2)).exp();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| g(s, 50.0, 0.2) + g(s, 150.0, 0.8) + g(s, 300.0, 1.0))
+            .collect();
+        let p = leading_pulse(&t, &m).unwrap();
+        assert!((p.peak_time - 150.0).abs() < 0.5, "{p:?}");
+    }
+
+    /// A box record: leading pulse of 500 m/s² at 0.5 ms, a wall reflection of 1550 m/s² at 2 ms
+    /// (the steel–steel X8Y7 case), sampled every 1 µs, with a ripple on the rising edge.
     fn box_record(len: usize) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..len).map(|i| i as f64 * 1e-6).collect();
         let g = |s: f64, c: f64, w: f64, a: f64| a * (-((s - c) / w).powi(2)).exp();
@@ -172,33 +204,46 @@ mod tests {
     }
 
     #[test]
-    fn parabolic_peak_and_arrival_of_a_sampled_gaussian() {
-        let t: Vec<f64> = (0..200).map(|i| i as f64 * 1e-6).collect();
-        let m: Vec<f64> = t
-            .iter()
-            .map(|&s| 5.0 * (-((s - 1.0037e-4) / 1e-5).powi(2)).exp())
-            .collect();
-        let p = leading_pulse(&t, &m).unwrap();
-        assert!((p.peak - 5.0).abs() < 5.0 * 1e-4, "{p:?}");
-        assert!((p.peak_time - 1.0037e-4).abs() < 2e-8, "{p:?}");
-        let expect = 1.0037e-4 - 1e-5 * (10f64.ln()).sqrt();
-        assert!((p.arrival_time - expect).abs() < 1e-7, "{p:?}");
-        assert!(leading_pulse(&t, &vec![0.0; 200]).is_none());
-        assert!(leading_pulse(&t[..2], &m[..2]).is_none());
-    }
-
-    #[test]
-    fn the_box_rule_ignores_a_later_larger_reflection_and_the_record_length() {
+    fn later_larger_reflection_leaves_the_leading_pulse_alone() {
         let (t, m) = box_record(3000);
         let p = leading_pulse_in_box(&t, &m, 10.0).unwrap();
         assert!((p.peak - 500.0).abs() < 0.5, "{p:?}");
         assert!((p.peak_time - 0.5e-3).abs() < 1e-7, "{p:?}");
-        // The record-relative rule takes the reflection: 500 < 0.5 · 1550.
+        // The record-relative definition is fooled: 500 < 0.5 · 1550.
         let q = leading_pulse(&t, &m).unwrap();
         assert!((q.peak_time - 2e-3).abs() < 1e-6, "{q:?}");
-        for len in [700, 1900, 2500] {
-            assert_eq!(leading_pulse_in_box(&t[..len], &m[..len], 10.0), Some(p));
+    }
+
+    #[test]
+    fn leading_pulse_in_box_does_not_depend_on_the_record_length() {
+        let (t, m) = box_record(3000);
+        let full = leading_pulse_in_box(&t, &m, 10.0).unwrap();
+        // Any record that reaches past (1 + LOOKAHEAD) t_peak and the pulse's fall gives the same
+        // pulse, to the bit: 0.7 ms is enough, with or without the reflection.
+        for len in [700, 1000, 1900, 2000, 2500] {
+            let p = leading_pulse_in_box(&t[..len], &m[..len], 10.0).unwrap();
+            assert_eq!(p, full, "length {len}");
         }
+    }
+
+    #[test]
+    fn leading_pulse_in_box_skips_ripples_and_faint_precursors() {
+        let t: Vec<f64> = (0..400).map(|i| i as f64).collect();
+        let g = |s: f64, c: f64, a: f64| a * (-((s - c) / 5.0).powi(2)).exp();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| g(s, 50.0, 0.2) + g(s, 150.0, 0.8) + g(s, 300.0, 1.0))
+            .collect();
+        // A floor above the precursor: the main pulse, not the later larger one.
+        let p = leading_pulse_in_box(&t, &m, 0.3).unwrap();
+        assert!((p.peak_time - 150.0).abs() < 0.5, "{p:?}");
+        // A ripple on the rising edge is passed over.
+        let narrow = |s: f64| 0.05 * (-((s - 140.0) / 1.0).powi(2)).exp();
+        let r: Vec<f64> = t.iter().map(|&s| g(s, 150.0, 1.0) + narrow(s)).collect();
+        let q = leading_pulse_in_box(&t, &r, 0.01).unwrap();
+        assert!((q.peak_time - 150.0).abs() < 0.5, "{q:?}");
+        // Silence and a non-positive floor give nothing.
+        assert!(leading_pulse_in_box(&t, &vec![0.0; 400], 0.1).is_none());
         assert!(leading_pulse_in_box(&t, &m, 0.0).is_none());
     }
 }

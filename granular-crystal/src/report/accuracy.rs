@@ -147,7 +147,10 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
     let mut s = series_by_integrator(
         &st.stability,
         |r| r.integrator,
-        |r| r.energy_error.map(|e| (r.dt_over_auto, floored(e.min(1.0)))),
+        |r| {
+            r.energy_error
+                .map(|e| (r.dt_over_auto, floored(e.min(1.0))))
+        },
     );
     let xs = || s.iter().flat_map(|s| s.x.iter().copied());
     let (x_min, x_max) = (
@@ -205,13 +208,9 @@ pub fn write_orders(points: &[OrderPoint], dir: &OutDir) -> AppResult<()> {
                     s
                 })
                 .collect::<Vec<_>>();
-        let axes = Axes::new(
-            format!("{problem}: error against dt"),
-            "dt (s)",
-            "error",
-        )
-        .log_x()
-        .log_y();
+        let axes = Axes::new(format!("{problem}: error against dt"), "dt (s)", "error")
+            .log_x()
+            .log_y();
         profile_plot(
             &dir.staged(&format!("figures/{stem}"))?,
             &axes,

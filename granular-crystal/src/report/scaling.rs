@@ -51,9 +51,7 @@ pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
             let (x, y) = rows
                 .iter()
                 .filter(|r| r.threads == t)
-                .map(|r| {
-                    (r.particles as f64, r.ns_per_particle_step())
-                })
+                .map(|r| (r.particles as f64, r.ns_per_particle_step()))
                 .unzip();
             let label = if t == 1 {
                 "1 thread".to_string()
