@@ -17,7 +17,7 @@ pub struct CrystalArgs {
     /// verlet, rk4 or yoshida4.
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
-    /// Contact forces in f64, or f32 in displacement form (see the `precision` module).
+    /// Contact forces in f64, or f32 in displacement form (see docs/conventions.md, "Precision").
     #[arg(long, default_value = "f64")]
     pub precision: String,
     /// Time step, s (default: automatic; see below).

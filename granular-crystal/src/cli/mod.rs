@@ -28,7 +28,7 @@ const AFTER_HELP: &str = "\
 Time step (automatic unless --dt): for every contact, the binary Hertz collision at the striker \
 speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
 w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
-dt = min(0.05 / w_max, t_c,min / 100). From the work-precision study (`granular-crystal accuracy`): against a converged run (RK4 at dt/8) every sensor's peak and arrival time is within 1e-3 (the target) for all four systems and the chain with verlet, rk4 and yoshida4, and the ideal crystals' peaks stay within 3e-4 (Verlet's worst, steel-ptfe, about 2.2e-4; t_c,min/70 would meet 1e-3 with 30 % fewer steps but not 3e-4); the step is 12-34x below the measured stability limits (0.12-0.34 t_c,min). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.040. A run whose energy changes by more than 1 % (grows, or is lost) stops as unstable, naming the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
+dt = min(0.05 / w_max, t_c,min / 100). From the work-precision study (`granular-crystal accuracy`): against a converged run (RK4 at dt/8) every sensor's peak and arrival time is within 1e-3 (the target) for all four systems and the chain with verlet, rk4 and yoshida4, and the ideal crystals' peaks stay within 3e-4 (Verlet's worst, steel-ptfe, about 2.2e-4; t_c,min/70 would meet 1e-3 with 30 % fewer steps but not 3e-4); the step is 12-36x below the measured stability limits (0.117-0.363 t_c,min; docs/accuracy.md). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.040. A run whose energy changes by more than 1 % (grows, or is lost) stops as unstable, naming the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
 
 End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
 pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
@@ -73,7 +73,7 @@ pub enum Command {
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
     DtCheck,
     /// Speed against accuracy: work-precision sweep, stability limits and orders per integrator
-    /// (see the `accuracy` module), Verlet with f32 contact forces, the dt-halving check; writes
+    /// (see docs/accuracy.md), Verlet with f32 contact forces, the dt-halving check; writes
     /// DIR/accuracy.csv, stability.csv, orders.csv, dt_check.csv, study.json and figures/.
     Accuracy(AccuracyArgs),
     /// The extended crystal of Figs. 2-3 (N x N spheres + intruders, four central spheres excited):
@@ -87,8 +87,8 @@ pub enum Command {
     #[command(after_long_help = ENSEMBLE_HELP)]
     Ensemble(EnsembleArgs),
     /// Time per step against size (~1e2 to ~1e6 particles) and thread count, and memory per
-    /// particle, on the steel-steel extended crystal with every particle moving (see the
-    /// `scaling` module); writes DIR/scaling.csv and DIR/figures/scaling.svg|png.
+    /// particle, on the steel-steel extended crystal with every particle moving (see
+    /// docs/performance.md); writes DIR/scaling.csv and DIR/figures/scaling.svg|png.
     Scaling(ScalingArgs),
 }
 

@@ -19,7 +19,7 @@
 //! force of the striker's binary collision with one edge sphere). The remaining velocities are
 //! then set to zero (with the default kinetic tolerance 1e-8 a particle of the striker's mass
 //! moves at most at 1e-4 of the striker's speed; 1e-6 let the crystal stop while still creeping
-//! back from gravity's compression: granular-crystal/README.md, "Ideal reference"). A settling
+//! back from gravity's compression: docs/disorder.md, "The ideal reference"). A settling
 //! that is not at rest by `max_time` is an error.
 //!
 //! **Time step**: settling needs only the accuracy a rest state requires, so velocity Verlet runs
