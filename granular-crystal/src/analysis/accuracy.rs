@@ -195,7 +195,7 @@ pub struct OrderPoint {
     pub integrator: &'static str,
     /// Step, s.
     pub dt_s: f64,
-    /// Error (see [`spring_error`], [`collision_error`]).
+    /// Error (see [`crate::study::accuracy::spring_error`], [`crate::study::accuracy::collision_error`]).
     pub error: f64,
     /// `log2(error(2 dt) / error(dt))`, from the second point on.
     pub order: Option<f64>,

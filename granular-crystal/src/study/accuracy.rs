@@ -2,7 +2,7 @@
 //! orders behind the automatic time step (`granular-crystal accuracy`).
 //!
 //! **Scenes.** The 20 × 20 crystal of each of the four systems (ideal, default striker speed) and
-//! the 1D chain of [`CHAIN_N`] steel spheres struck at 0.73 m/s.
+//! the 1D chain of [`CHAIN_N`](crate::run::observe::CHAIN_N) steel spheres struck at 0.73 m/s.
 //!
 //! **Reference.** Each scene is run once with RK4 at `dt_auto / REFERENCE_DIVISOR` (a much smaller
 //! step, not Richardson extrapolation: the peaks' parabola refinement and the arrival-time
