@@ -217,17 +217,29 @@ fn automatic_step_refuses_what_it_cannot_see() {
     ));
 }
 
-/// A kicked row of a small triangular packing, through the grid path or a contact list.
-fn kicked_hex(grid: bool) -> (State, ForceModel, f64) {
+/// Steel spheres on `hex` with Hertz contacts (tension cut-off): through the lattice's grid
+/// path, or as a contact list over the same pairs.
+fn steel_hex(hex: &Hexagonal, grid: bool) -> SystemBuilder {
     let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
-    let hex = Hexagonal::new(9, 8, 9.525e-3);
     let mut b = SystemBuilder::new();
     let offset = b
-        .add_lattice(&hex, Vec2::zeros(), |_, s| Body::sphere(s.radius, steel))
+        .add_lattice(hex, Vec2::zeros(), |_, s| Body::sphere(s.radius, steel))
         .unwrap();
     if grid {
-        b.add_lattice_contacts(TensionCutoff(Hertz), &hex, offset)
+        b.add_lattice_contacts(TensionCutoff(Hertz), hex, offset)
             .unwrap();
+    } else {
+        b.add_contacts(TensionCutoff(Hertz), &hex.contacts())
+            .unwrap();
+    }
+    b
+}
+
+/// A kicked row of a small triangular packing, through the grid path or a contact list.
+fn kicked_hex(grid: bool) -> (State, ForceModel, f64) {
+    let hex = Hexagonal::new(9, 8, 9.525e-3);
+    let mut b = steel_hex(&hex, grid);
+    if grid {
         assert!(
             b.clone()
                 .build()
@@ -235,9 +247,6 @@ fn kicked_hex(grid: bool) -> (State, ForceModel, f64) {
                 .find::<dem_core::GridContacts<TensionCutoff<Hertz>>>()
                 .is_some()
         );
-    } else {
-        b.add_contacts(TensionCutoff(Hertz), &hex.contacts())
-            .unwrap();
     }
     b.set_velocity(hex.site_index(0, 4).unwrap(), Vec2::new(1.0, 0.0))
         .unwrap();
@@ -383,7 +392,6 @@ impl ForceEval for Unstaged<'_> {
 #[test]
 fn staged_steps_on_the_hexagonal_grid() {
     use dem_core::Integrator;
-    let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
     let hex = Hexagonal::new(50, 45, 4.76e-3);
     let mut seed = 0x1234_5678_9abc_def1u64;
     let jitter: Vec<(Vec2, Vec2)> = (0..hex.n_sites())
@@ -393,18 +401,7 @@ fn staged_steps_on_the_hexagonal_grid() {
         })
         .collect();
     let build = |grid: bool| {
-        let mut b = SystemBuilder::new();
-        let off = b
-            .add_lattice(&hex, Vec2::zeros(), |_, s| Body::sphere(s.radius, steel))
-            .unwrap();
-        if grid {
-            b.add_lattice_contacts(TensionCutoff(Hertz), &hex, off)
-                .unwrap();
-        } else {
-            b.add_contacts(TensionCutoff(Hertz), &hex.contacts())
-                .unwrap();
-        }
-        let (mut state, model) = b.build();
+        let (mut state, model) = steel_hex(&hex, grid).build();
         let (_, pos, vel, _) = state.kinematics_mut();
         for ((p, v), (dp, dv)) in pos.iter_mut().zip(vel.iter_mut()).zip(&jitter) {
             *p += dp;

@@ -69,14 +69,18 @@ pub fn cylinder_position(i: usize, j: usize, ny: usize, r: f64) -> Vec2 {
     )
 }
 
-fn scale(law: &impl Contact<Params = HertzParams>, a: &Body, b: &Body) -> AppResult<ContactScale> {
+/// The contact scale of bodies `a` and `b` under `law`: its Hertz constant and the reduced mass
+/// (a wall, of infinite mass, leaves the other body's).
+pub fn scale(
+    law: &impl Contact<Params = HertzParams>,
+    a: &Body,
+    b: &Body,
+) -> AppResult<ContactScale> {
     let p = law.pair_params(a, b).map_err(AppError::Model)?;
-    let mu = if b.mass.is_infinite() {
-        a.mass
-    } else {
-        a.mass * b.mass / (a.mass + b.mass)
-    };
-    Ok(ContactScale { k: p.k, mu })
+    Ok(ContactScale {
+        k: p.k,
+        mu: dem_core::reduced_mass(a.mass, b.mass),
+    })
 }
 
 /// The confining box: flat walls at the nominal crystal's outline plus `gap`.

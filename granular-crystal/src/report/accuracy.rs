@@ -222,6 +222,18 @@ pub fn write_orders(points: &[OrderPoint], dir: &OutDir) -> AppResult<()> {
     Ok(())
 }
 
+/// One line of the sweep for the table: the row at the automatic step, and the largest step
+/// (as a multiple of it) that meets the target for both peaks and arrivals.
+fn sweep_summary<'a>(st: &'a SystemStudy, line: &str) -> (Option<&'a Row>, f64) {
+    let rows = || st.rows.iter().filter(move |r| r.integrator == line);
+    let at_auto = rows().find(|r| r.dt_over_auto == 1.0);
+    let ok = rows()
+        .filter(|r| r.errors.peak_error <= TARGET && r.errors.arrival_error_rel <= TARGET)
+        .map(|r| r.dt_over_auto)
+        .fold(0.0, f64::max);
+    (at_auto, ok)
+}
+
 /// The table printed by the command: per scene and integrator, the largest step meeting the
 /// target (from the sweep) and the critical step.
 pub fn print_study(studies: &[SystemStudy]) {
@@ -238,17 +250,7 @@ pub fn print_study(studies: &[SystemStudy]) {
     );
     for st in studies {
         for c in &st.critical {
-            let rows: Vec<&Row> = st
-                .rows
-                .iter()
-                .filter(|r| r.integrator == c.integrator)
-                .collect();
-            let at_auto = rows.iter().find(|r| r.dt_over_auto == 1.0);
-            let ok = rows
-                .iter()
-                .filter(|r| r.errors.peak_error <= TARGET && r.errors.arrival_error_rel <= TARGET)
-                .map(|r| r.dt_over_auto)
-                .fold(0.0, f64::max);
+            let (at_auto, ok) = sweep_summary(st, c.integrator);
             println!(
                 "{:<13} {:<9} {:>10.3e} {:>12.2e} {:>12.2e} {:>12} {:>12.1} {:>11.3}",
                 st.system,
@@ -261,17 +263,7 @@ pub fn print_study(studies: &[SystemStudy]) {
                 c.over_contact_time
             );
         }
-        let rows: Vec<&Row> = st
-            .rows
-            .iter()
-            .filter(|r| r.integrator == VERLET_F32)
-            .collect();
-        let at_auto = rows.iter().find(|r| r.dt_over_auto == 1.0);
-        let ok = rows
-            .iter()
-            .filter(|r| r.errors.peak_error <= TARGET && r.errors.arrival_error_rel <= TARGET)
-            .map(|r| r.dt_over_auto)
-            .fold(0.0, f64::max);
+        let (at_auto, ok) = sweep_summary(st, VERLET_F32);
         let vs = st.f32_vs_f64.iter().find(|p| p.dt_over_auto == 1.0);
         println!(
             "{:<13} {:<9} {:>10.3e} {:>12.2e} {:>12.2e} {:>12} {:>12} {:>11}   f32-f64 peak {:.1e}, wall f32/f64 {:.2}",

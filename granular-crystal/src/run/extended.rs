@@ -24,6 +24,7 @@
 //! The regime is measured on the last snapshot before that one. A cap of [`T_CAP_S`] guards runs
 //! whose front never gets there.
 use crate::analysis::regime::{Classification, classify_field};
+use crate::model::assemble::scale;
 use crate::model::error::{AppError, AppResult};
 use crate::model::extended::{
     BOUNDARY_FRACTION, BOUNDARY_MIN_LAYERS, ExtendedScene, SNAPSHOT_EVERY_S, T_CAP_S,
@@ -34,8 +35,8 @@ use crate::run::time_loop::ActiveSet;
 use crate::run::time_loop::{
     FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary,
 };
-use dem_contacts::{Hertz, HertzParams, TensionCutoff};
-use dem_core::{Body, Contact, ForceModel, Lattice, Simulation, State};
+use dem_contacts::{Hertz, TensionCutoff};
+use dem_core::{Body, ForceModel, Lattice, Simulation, State};
 use dem_core::{SystemBuilder, Vec2};
 use dem_integrators::VelocityVerlet;
 use dem_lattices::{CYLINDER, SPHERE};
@@ -87,14 +88,7 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
     let law = TensionCutoff(Hertz);
     let pairs = lattice.contacts();
     // Two kinds of contact only; their scales give the automatic step at the excitation speed.
-    let scale = |a: &Body, c: &Body| -> AppResult<crate::model::assemble::ContactScale> {
-        let p: HertzParams = law.pair_params(a, c).map_err(AppError::Model)?;
-        Ok(crate::model::assemble::ContactScale {
-            k: p.k,
-            mu: a.mass * c.mass / (a.mass + c.mass),
-        })
-    };
-    let scales = [scale(&sphere, &sphere)?, scale(&sphere, &cyl)?];
+    let scales = [scale(&law, &sphere, &sphere)?, scale(&law, &sphere, &cyl)?];
     b.add_lattice_contacts(law, &lattice, 0)
         .map_err(AppError::Model)?;
     let bodies = b.bodies().to_vec();
