@@ -226,6 +226,73 @@ mod tests {
         }
     }
 
+    /// Narrow pulses (width 2 samples) of `(centre, amplitude)` on a unit-spaced record.
+    fn spikes(len: usize, pulses: &[(f64, f64)]) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..len).map(|i| i as f64).collect();
+        let m = t
+            .iter()
+            .map(|&s| {
+                pulses
+                    .iter()
+                    .map(|&(c, a)| a * (-((s - c) / 2.0).powi(2)).exp())
+                    .sum()
+            })
+            .collect();
+        (t, m)
+    }
+
+    /// [`LEAD_FRACTION`] from both sides, 6 % away: an earlier bump of 0.53 of the record's
+    /// largest value leads, one of 0.47 does not. Moving the fraction by 10 % (0.45 or 0.55)
+    /// flips one of the two.
+    #[test]
+    fn lead_fraction_decides_on_both_sides() {
+        for (first, leads) in [(0.53, true), (0.47, false)] {
+            let (t, m) = spikes(400, &[(100.0, first), (300.0, 1.0)]);
+            let p = leading_pulse(&t, &m).unwrap();
+            let expect = if leads { 100.0 } else { 300.0 };
+            assert!((p.peak_time - expect).abs() < 1e-6, "first {first}: {p:?}");
+            // In a box the same fraction compares with the look-ahead window's largest value:
+            // the larger pulse 10 % later is inside the window.
+            let (t, m) = spikes(1400, &[(1000.0, first), (1100.0, 1.0)]);
+            let q = leading_pulse_in_box(&t, &m, 0.01).unwrap();
+            let expect = if leads { 1000.0 } else { 1100.0 };
+            assert!(
+                (q.peak_time - expect).abs() < 1e-6,
+                "box, first {first}: {q:?}"
+            );
+        }
+    }
+
+    /// [`LOOKAHEAD`] from both sides: a pulse of 0.3 at t = 1000 is passed over when a pulse
+    /// three times larger follows at 1.235 t (inside the window up to 1.25 t), and leads when it
+    /// follows at 1.265 t. A look-ahead of 0.225 or 0.275 flips one of the two.
+    #[test]
+    fn lookahead_decides_on_both_sides() {
+        for (later, leads) in [(1235.0, false), (1265.0, true)] {
+            let (t, m) = spikes(1600, &[(1000.0, 0.3), (later, 1.0)]);
+            let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
+            let expect = if leads { 1000.0 } else { later };
+            assert!((p.peak_time - expect).abs() < 1e-6, "later {later}: {p:?}");
+        }
+    }
+
+    /// The fall a boxed pulse must make before anything exceeds it, from both sides: a dip to
+    /// 0.47 of the peak separates it from a larger pulse just behind, a dip to 0.53 does not (the
+    /// two are one pulse with a shoulder, and the larger maximum leads).
+    #[test]
+    fn distinct_pulse_fall_decides_on_both_sides() {
+        for (dip, separate) in [(0.47, true), (0.53, false)] {
+            let mut m = vec![0.0; 200];
+            m[98..103].copy_from_slice(&[0.5, 0.9, 1.0, 0.9, dip]);
+            m[103..110].fill(dip);
+            m[110..115].copy_from_slice(&[0.9, 1.1, 1.2, 1.1, 0.6]);
+            let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
+            let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
+            let expect = if separate { 100.0 } else { 112.0 };
+            assert!((p.peak_time - expect).abs() < 1e-9, "dip {dip}: {p:?}");
+        }
+    }
+
     #[test]
     fn leading_pulse_in_box_skips_ripples_and_faint_precursors() {
         let t: Vec<f64> = (0..400).map(|i| i as f64).collect();

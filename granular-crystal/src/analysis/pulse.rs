@@ -156,8 +156,9 @@ mod tests {
             front_shape(&col(&|d| (-d).exp() * 10.0)).shape,
             FrontShape::Directional
         );
+        // r_edge = 0.28, r_mid = 0.64: well inside the triangular class.
         assert_eq!(
-            front_shape(&col(&|d| 1.0 - 0.1 * d)).shape,
+            front_shape(&col(&|d| 1.0 - 0.12 * d)).shape,
             FrontShape::Triangular
         );
         assert_eq!(
@@ -169,5 +170,46 @@ mod tests {
             FrontShape::Squared
         );
         assert!((front_shape(&col(&|d| 1.0 - 0.1 * d)).linearity_r2 - 1.0).abs() < 1e-12);
+    }
+
+    /// A 20-row column with the centre rows (10, 11) at 1, rows 7 and 14 (three out) at `mid`,
+    /// rows 4 and 17 (six out) at `edge`, the others interpolated.
+    fn column_with(mid: f64, edge: f64) -> Vec<f64> {
+        let at = |d: usize| -> f64 {
+            // d = rows away from the centre pair: 0 at rows 10/11, 3 at 7/14, 6 at 4/17.
+            match d {
+                0..=3 => 1.0 + (mid - 1.0) * d as f64 / 3.0,
+                _ => mid + (edge - mid) * (d as f64 - 3.0) / 3.0,
+            }
+        };
+        (1..=20usize)
+            .map(|y| at(if y <= 10 { 10 - y } else { y - 11 }))
+            .collect()
+    }
+
+    /// Every front-shape threshold from both sides, 4–6 % away from it, so that moving any of
+    /// them by 10 % changes one of these decisions.
+    #[test]
+    fn front_shape_thresholds_decide_on_both_sides() {
+        let cases = [
+            // r_edge > 1: squared.
+            (0.9, 1.04, FrontShape::Squared),
+            (0.9, 0.96, FrontShape::Circular),
+            // r_mid < 0.25: directional.
+            (0.235, 0.1, FrontShape::Directional),
+            (0.265, 0.1, FrontShape::Triangular),
+            // r_edge >= 0.5: circular.
+            (0.7, 0.53, FrontShape::Circular),
+            (0.7, 0.47, FrontShape::Triangular),
+        ];
+        for (mid, edge, shape) in cases {
+            let m = front_shape(&column_with(mid, edge));
+            assert_eq!(m.rows, [10, 7, 4]);
+            assert!(
+                (m.r_mid - mid).abs() < 1e-12 && (m.r_edge - edge).abs() < 1e-12,
+                "{m:?}"
+            );
+            assert_eq!(m.shape, shape, "r_mid {mid}, r_edge {edge}");
+        }
     }
 }

@@ -360,6 +360,16 @@ pub fn classify_field(spacing: f64, pos: &[Vec2], force: &[f64]) -> Classificati
         lead_over_trough: ratio(la, ta).min(ratio(ld, td)),
         convexity: convexity(&pts, level),
     };
+    let (regime, shape) = decide(&metrics);
+    Classification {
+        regime,
+        shape,
+        metrics,
+    }
+}
+
+/// The rules of the module documentation: the regime and the front shape that `metrics` give.
+pub fn decide(metrics: &Metrics) -> (Regime, FrontShape) {
     let regime = if metrics.axis_share >= DIRECTIONAL_AXIS_SHARE {
         Regime::Directional
     } else if metrics.lead_over_trough >= DISTINCT_LEAD && metrics.convexity >= CONVEX_MIN {
@@ -376,11 +386,7 @@ pub fn classify_field(spacing: f64, pos: &[Vec2], force: &[f64]) -> Classificati
     } else {
         FrontShape::Circular
     };
-    Classification {
-        regime,
-        shape,
-        metrics,
-    }
+    (regime, shape)
 }
 
 /// One finished point (what `points/m<i>_k<j>.json` holds).
