@@ -389,8 +389,9 @@ pub struct Yoshida4 {
     inner: VelocityVerlet,
 }
 
-/// The outer substep weight of [`Yoshida4`], `1/(2 − 2^{1/3})`.
-pub const YOSHIDA_W1: f64 = 1.351_207_191_959_657_8;
+/// The outer substep weight of [`Yoshida4`], `1/(2 − 2^{1/3}) = 1.351 207 191 959 657 634 05…`,
+/// correctly rounded (`tests/exact_constants.rs` checks it in exact arithmetic).
+pub const YOSHIDA_W1: f64 = 1.351_207_191_959_657_5;
 /// The middle substep weight of [`Yoshida4`], `1 − 2 w₁`.
 pub const YOSHIDA_W0: f64 = 1.0 - 2.0 * YOSHIDA_W1;
 

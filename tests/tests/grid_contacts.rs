@@ -110,6 +110,96 @@ fn grid_forces_match_the_contact_list() {
     }
 }
 
+/// A crystal of mixed, disordered bodies: every sphere and cylinder radius off by up to
+/// ±0.2 %, spheres steel or delrin and cylinders PTFE or steel at random, so that no two bonds of
+/// a family need share their constants; `vary = (spheres, cylinders)` says which species are
+/// mixed (the other is nominal steel). Positions jittered as in [`crystal`].
+fn mixed_crystal(n: usize, vary: (bool, bool), grid: bool, seed: u64) -> (State, ForceModel) {
+    let r = 0.00476;
+    let lattice = CenteredSquare::new(n, n + 2, r);
+    let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
+    let delrin = Material::new(1400.0, 3.1e9, 0.35).unwrap();
+    let ptfe = Material::new(2200.0, 0.5e9, 0.46).unwrap();
+    let mut b = SystemBuilder::new();
+    let mut s = seed;
+    let offset = b
+        .add_lattice(&lattice, Vec2::zeros(), |_, site| {
+            let mixed = if site.species == 0 { vary.0 } else { vary.1 };
+            let (u, coin) = (uniform(&mut s), uniform(&mut s) < 0.5);
+            let radius = site.radius * if mixed { 1.0 + 4e-3 * (u - 0.5) } else { 1.0 };
+            let coin = coin || !mixed;
+            if site.species == 0 {
+                Body::sphere(radius, if coin { steel } else { delrin })
+            } else {
+                Body::cylinder(radius, 2.0 * r, if coin { steel } else { ptfe })
+            }
+        })
+        .unwrap();
+    let law = TensionCutoff(Hertz);
+    if grid {
+        b.add_lattice_contacts(law, &lattice, offset).unwrap();
+    } else {
+        b.add_contacts(law, &lattice.contacts()).unwrap();
+    }
+    let (mut state, model) = b.build();
+    let (_, pos, vel, _) = state.kinematics_mut();
+    for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
+        *p += Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * (2e-3 * r);
+        *v = Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * 0.1;
+    }
+    (state, model)
+}
+
+/// The grid with per-bond constants (disordered radii, two materials per species) against the
+/// contact list over the same pairs: forces, potential energy and the eq. 3 compressive-force
+/// field to 1e-13, and the automatic time scales (every bond's binary collision) to the bit. Mixed
+/// spheres, mixed cylinders, and both (a family is uniform only when both its ends are).
+#[test]
+fn grid_with_per_bond_constants_matches_the_contact_list() {
+    let cases = [
+        (9, (true, true), 3),
+        (24, (true, true), 17),
+        (9, (true, false), 5),
+        (9, (false, true), 8),
+    ];
+    for (n, vary, seed) in cases {
+        let (state, list) = mixed_crystal(n, vary, false, seed);
+        let (state_g, grid) = mixed_crystal(n, vary, true, seed);
+        assert!(grid.find::<GridContacts<TensionCutoff<Hertz>>>().is_some());
+        assert_eq!(state.pos(), state_g.pos());
+        let (fl, fg) = (forces(&list, &state), forces(&grid, &state));
+        let scale = fl.iter().map(|f| f.norm()).fold(0.0, f64::max);
+        let worst = fl
+            .iter()
+            .zip(&fg)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-13 * scale, "forces: {worst:e} of {scale:e}");
+        let (el, eg) = (list.potential_energy(&state), grid.potential_energy(&state));
+        assert!(
+            el > 0.0 && (el - eg).abs() <= 1e-13 * el,
+            "energy {el} vs {eg}"
+        );
+        let (cl, cg) = (
+            list.compressive_force(&state),
+            grid.compressive_force(&state),
+        );
+        let field = cl.iter().cloned().fold(0.0, f64::max);
+        for (i, (a, b)) in cl.iter().zip(&cg).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-13 * field,
+                "eq. 3 field at {i}: {a} vs {b}"
+            );
+        }
+        let masses: Vec<f64> = state.inv_mass().iter().map(|w| 1.0 / w).collect();
+        let (tl, tg) = (
+            list.time_scales(&masses, 0.5).unwrap(),
+            grid.time_scales(&masses, 0.5).unwrap(),
+        );
+        assert_eq!(tl, tg, "time scales");
+    }
+}
+
 /// Bit-identical forces on 1, 2, 3 and 4 threads (the lattice is above the parallel threshold).
 #[test]
 fn grid_forces_are_the_same_bits_for_any_thread_count() {

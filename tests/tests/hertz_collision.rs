@@ -89,8 +89,13 @@ fn collision_integral_is_converged() {
     assert!((i1 - i2).abs() < 1e-12, "{i1} vs {i2}");
     // The closed form (2/5)·B(2/5, 1/2) = 1.4716375921623… (from Γ(2/5), Γ(1/2), Γ(9/10)).
     assert!((i1 - 1.471_637_592_162_35).abs() < 1e-11);
-    // physics.md's 2.9433 is 2I rounded to 5 digits.
-    assert!(((2.0 * i1 - 2.9433) / 2.9433).abs() < 1e-4);
+    // The library's contact-time factor (physics.md's 2.9433) is 2I rounded to 5 digits.
+    assert_eq!(
+        dem_contacts::HERTZ_CONTACT_TIME,
+        (2.0 * i1 * 1e4).round() / 1e4,
+        "HERTZ_CONTACT_TIME is not 2I = {} rounded to 5 digits",
+        2.0 * i1
+    );
 }
 
 fn check<I: Integrator>(integ: I) {
