@@ -113,6 +113,7 @@ pub fn agm_k_e(m: f64) -> (f64, f64) {
 }
 
 /// Proptest settings: `cases` cases, failures persisted to `tests/proptest-regressions/<file>`
+/// (ignored by git: commit a case only when it found a real bug)
 /// (integration tests have no `lib.rs` next to them, so proptest's default location cannot be
 /// found; cargo runs tests from the package directory `tests/`).
 pub fn proptest_config(cases: u32, file: &'static str) -> proptest::test_runner::Config {
