@@ -226,6 +226,36 @@ mod tests {
         }
     }
 
+    #[test]
+    fn magnitude_is_the_euclidean_norm_as_long_as_the_shorter_series() {
+        assert_eq!(magnitude(&[3.0, 0.0, -5.0], &[4.0, -2.0]), vec![5.0, 2.0]);
+    }
+
+    /// The edges of the definition: three samples are enough; a record that only rises (the
+    /// peak not yet recorded) or only falls (the pulse already passing at its start) has no
+    /// leading pulse, nor has a record with an infinite sample; of a flat top the last sample is
+    /// the maximum (the parabola then leans to the side the record falls more slowly).
+    #[test]
+    fn record_edges() {
+        let t: Vec<f64> = (0..6).map(|i| i as f64).collect();
+        let three = leading_pulse(&t[..3], &[0.0, 1.0, 0.0]).unwrap();
+        assert_eq!((three.peak, three.peak_time), (1.0, 1.0));
+        let boxed = leading_pulse_in_box(&t[..3], &[0.0, 1.0, 0.0], 0.5).unwrap();
+        assert_eq!(boxed, three);
+        assert!(leading_pulse(&t[..2], &[0.0, 1.0]).is_none());
+        let rising = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+        assert!(leading_pulse(&t, &rising).is_none());
+        assert!(leading_pulse_in_box(&t, &rising, 0.1).is_none());
+        let falling = [1.0, 0.8, 0.5, 0.2, 0.1, 0.0];
+        assert!(leading_pulse(&t, &falling).is_none());
+        assert!(leading_pulse_in_box(&t, &falling, 0.1).is_none());
+        assert!(leading_pulse(&t, &[0.0, 1.0, f64::INFINITY, 1.0, 0.0, 0.0]).is_none());
+        // Flat top at samples 2 and 3: the parabola through samples 2, 3, 4 (1, 1, 0.6).
+        let plateau = leading_pulse(&t, &[0.0, 0.2, 1.0, 1.0, 0.6, 0.0]).unwrap();
+        assert!((plateau.peak - 1.05).abs() < 1e-12, "{plateau:?}");
+        assert!((plateau.peak_time - 2.5).abs() < 1e-12, "{plateau:?}");
+    }
+
     /// Narrow pulses (width 2 samples) of `(centre, amplitude)` on a unit-spaced record.
     fn spikes(len: usize, pulses: &[(f64, f64)]) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..len).map(|i| i as f64).collect();
