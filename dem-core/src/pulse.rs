@@ -256,7 +256,49 @@ mod tests {
         assert!((plateau.peak_time - 2.5).abs() < 1e-12, "{plateau:?}");
     }
 
-    /// Narrow pulses (width 2 samples) of `(centre, amplitude)` on a unit-spaced record.
+    /// A signal scale other than 1, so that a fraction multiplied and divided differ.
+    const SCALE: f64 = 3.7;
+
+    /// The boxed rule's edges: times count from the record's first sample (a shifted record
+    /// gives shifted times and the same decisions); a sample exactly at `(1 + LOOKAHEAD) t_i`
+    /// is inside the window; a candidate of exactly half the window's largest value leads (as
+    /// in [`leading_pulse`]); of a flat top the last sample is the maximum.
+    #[test]
+    fn boxed_record_edges() {
+        for (later, leads) in [(1235.0, false), (1265.0, true)] {
+            let (t, m) = spikes(1600, &[(1000.0, 0.3), (later, 1.0)]);
+            let shifted: Vec<f64> = t.iter().map(|s| s + 5000.0).collect();
+            let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
+            let q = leading_pulse_in_box(&shifted, &m, 0.01).unwrap();
+            assert_eq!(q.peak, p.peak, "later {later}");
+            assert!(
+                (q.peak_time - p.peak_time - 5000.0).abs() < 1e-9,
+                "later {later}"
+            );
+            let expect = if leads { 1000.0 } else { later };
+            assert!((p.peak_time - expect).abs() < 1e-6, "later {later}: {p:?}");
+        }
+        let t: Vec<f64> = (0..2000).map(|i| i as f64).collect();
+        let spike_at = |pairs: &[(usize, f64)]| {
+            let mut m = vec![0.0; 2000];
+            pairs.iter().for_each(|&(i, a)| m[i] = SCALE * a);
+            m
+        };
+        // A larger single-sample spike at exactly 1.25 × 1000.
+        let m = spike_at(&[(1000, 0.3), (1250, 1.0)]);
+        let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
+        assert_eq!(p.peak_time, 1250.0, "{p:?}");
+        // Exactly half of the window's largest.
+        let m = spike_at(&[(1000, 0.5), (1100, 1.0)]);
+        let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
+        assert_eq!(p.peak_time, 1000.0, "{p:?}");
+        // Flat top: as `leading_pulse`.
+        let top = [0.0, 0.2, 1.0, 1.0, 0.6, 0.0].map(|x| SCALE * x);
+        let p = leading_pulse_in_box(&t[..6], &top, 0.01).unwrap();
+        assert!((p.peak - 1.05 * SCALE).abs() < 1e-12, "{p:?}");
+    }
+
+    /// Narrow pulses (width 2 samples) of `(centre, amplitude × SCALE)` on a unit-spaced record.
     fn spikes(len: usize, pulses: &[(f64, f64)]) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..len).map(|i| i as f64).collect();
         let m = t
@@ -264,7 +306,7 @@ mod tests {
             .map(|&s| {
                 pulses
                     .iter()
-                    .map(|&(c, a)| a * (-((s - c) / 2.0).powi(2)).exp())
+                    .map(|&(c, a)| SCALE * a * (-((s - c) / 2.0).powi(2)).exp())
                     .sum()
             })
             .collect();
@@ -316,6 +358,7 @@ mod tests {
             m[98..103].copy_from_slice(&[0.5, 0.9, 1.0, 0.9, dip]);
             m[103..110].fill(dip);
             m[110..115].copy_from_slice(&[0.9, 1.1, 1.2, 1.1, 0.6]);
+            m.iter_mut().for_each(|x| *x *= SCALE);
             let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
             let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
             let expect = if separate { 100.0 } else { 112.0 };
