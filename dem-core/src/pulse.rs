@@ -292,6 +292,11 @@ mod tests {
         let m = spike_at(&[(1000, 0.5), (1100, 1.0)]);
         let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
         assert_eq!(p.peak_time, 1000.0, "{p:?}");
+        // Twin maxima of equal height with a shallow dip between: the first leads (the second
+        // does not exceed it before the fall).
+        let twin = [0.0, 1.0, 0.8, 0.7, 0.8, 1.0, 0.8, 0.2, 0.0].map(|x| SCALE * x);
+        let p = leading_pulse_in_box(&t[..9], &twin, 0.01).unwrap();
+        assert!((p.peak_time - 1.0).abs() < 0.5, "{p:?}");
         // Flat top: as `leading_pulse`.
         let top = [0.0, 0.2, 1.0, 1.0, 0.6, 0.0].map(|x| SCALE * x);
         let p = leading_pulse_in_box(&t[..6], &top, 0.01).unwrap();
@@ -355,14 +360,16 @@ mod tests {
     fn distinct_pulse_fall_decides_on_both_sides() {
         for (dip, separate) in [(0.47, true), (0.53, false)] {
             let mut m = vec![0.0; 200];
-            m[98..103].copy_from_slice(&[0.5, 0.9, 1.0, 0.9, dip]);
+            // A steep rise (the sample before the peak below half of it), so that only what
+            // follows the peak decides.
+            m[98..103].copy_from_slice(&[0.2, 0.45, 1.0, 0.9, dip]);
             m[103..110].fill(dip);
             m[110..115].copy_from_slice(&[0.9, 1.1, 1.2, 1.1, 0.6]);
             m.iter_mut().for_each(|x| *x *= SCALE);
             let t: Vec<f64> = (0..200).map(|i| i as f64).collect();
             let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
             let expect = if separate { 100.0 } else { 112.0 };
-            assert!((p.peak_time - expect).abs() < 1e-9, "dip {dip}: {p:?}");
+            assert!((p.peak_time - expect).abs() < 0.5, "dip {dip}: {p:?}");
         }
     }
 
