@@ -292,6 +292,10 @@ mod tests {
         let m = spike_at(&[(1000, 0.5), (1100, 1.0)]);
         let p = leading_pulse_in_box(&t, &m, 0.01).unwrap();
         assert_eq!(p.peak_time, 1000.0, "{p:?}");
+        // A pulse whose look-ahead window reaches past the record's end is still found.
+        let late = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 1.0, 0.2].map(|x| SCALE * x);
+        let p = leading_pulse_in_box(&t[..10], &late, 0.01).unwrap();
+        assert!((p.peak_time - 8.0).abs() < 0.5, "{p:?}");
         // Twin maxima of equal height with a shallow dip between: the first leads (the second
         // does not exceed it before the fall).
         let twin = [0.0, 1.0, 0.8, 0.7, 0.8, 1.0, 0.8, 0.2, 0.0].map(|x| SCALE * x);
