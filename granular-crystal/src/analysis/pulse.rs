@@ -172,6 +172,15 @@ mod tests {
         assert!((front_shape(&col(&|d| 1.0 - 0.1 * d)).linearity_r2 - 1.0).abs() < 1e-12);
     }
 
+    /// Fewer than four rows cannot be classified; four can (centre row 2, edge and mid row 1).
+    #[test]
+    fn smallest_column() {
+        assert_eq!(front_shape(&[1.0; 3]).shape, FrontShape::Undetermined);
+        let four = front_shape(&[0.6, 1.0, 1.0, 0.6]);
+        assert_eq!(four.rows, [2, 1, 1]);
+        assert_eq!(four.shape, FrontShape::Circular, "{four:?}");
+    }
+
     /// A 20-row column with the centre rows (10, 11) at 1, rows 7 and 14 (three out) at `mid`,
     /// rows 4 and 17 (six out) at `edge`, the others interpolated.
     fn column_with(mid: f64, edge: f64) -> Vec<f64> {
