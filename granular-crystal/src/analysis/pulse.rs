@@ -179,6 +179,11 @@ mod tests {
         let four = front_shape(&[0.6, 1.0, 1.0, 0.6]);
         assert_eq!(four.rows, [2, 1, 1]);
         assert_eq!(four.shape, FrontShape::Circular, "{four:?}");
+        // Twelve rows: the edge row is six out only from a centre row beyond 6 (here row 1).
+        let twelve = front_shape(&[1.0; 12]);
+        assert_eq!(twelve.rows, [6, 3, 1]);
+        let fourteen = front_shape(&[1.0; 14]);
+        assert_eq!(fourteen.rows, [7, 4, 1]);
     }
 
     /// A 20-row column with the centre rows (10, 11) at 1, rows 7 and 14 (three out) at `mid`,
