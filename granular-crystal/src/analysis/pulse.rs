@@ -186,6 +186,23 @@ mod tests {
         assert_eq!(fourteen.rows, [7, 4, 1]);
     }
 
+    /// The rules at exactly their thresholds, as documented (`r_edge > 1` squared, `r_mid <
+    /// 0.25` directional, `r_edge ≥ 0.5` circular), and a column without a finite, positive
+    /// centre.
+    #[test]
+    fn front_shape_ties_and_a_silent_centre() {
+        let exact = |centre: f64, mid: f64, edge: f64| {
+            let mut p = vec![0.7; 20];
+            (p[9], p[10], p[6], p[13], p[3], p[16]) = (centre, centre, mid, mid, edge, edge);
+            front_shape(&p)
+        };
+        assert_eq!(exact(1.0, 0.25, 0.1).shape, FrontShape::Triangular);
+        assert_eq!(exact(1.0, 0.8, 1.0).shape, FrontShape::Circular);
+        assert_eq!(exact(1.0, 0.8, 0.5).shape, FrontShape::Circular);
+        assert_eq!(exact(0.0, 0.8, 0.5).shape, FrontShape::Undetermined);
+        assert_eq!(exact(f64::INFINITY, 0.8, 0.5).shape, FrontShape::Undetermined);
+    }
+
     /// A 20-row column with the centre rows (10, 11) at 1, rows 7 and 14 (three out) at `mid`,
     /// rows 4 and 17 (six out) at `edge`, the others interpolated.
     fn column_with(mid: f64, edge: f64) -> Vec<f64> {
