@@ -9,6 +9,9 @@
 //! * [`Hertz`]: picks one of the three by the shapes of the two bodies;
 //! * [`LinearSpring`]: `F = k δ` (exact solutions for integrator tests);
 //! * [`TensionCutoff`]: wraps any law so that it only pushes (zero force and energy for `δ ≤ 0`);
+//! * [`Damped`]: an elastic Hertz law with a normal dashpot, [`Tsuji`] (given by its restitution
+//!   coefficient) or [`KuwabaraKono`] (viscoelastic, given by its damping time), the total
+//!   clamped so that it never pulls;
 //! * [`FloatLaw`] and the kernels of [`kernel`]: every law's force, energy and stiffness generic
 //!   over the float type ([`Real`]: `f64`, `f32`), the f64 [`dem_core::Contact`] impls included;
 //! * [`DisplacementContacts`]: a contact list evaluated in f32 from displacements relative to
@@ -24,12 +27,18 @@
 //! physical granular contacts use `TensionCutoff<Hertz…>`.
 #![warn(missing_docs)]
 
+mod damped;
 mod displacement;
 mod hertz;
 pub mod kernel;
 mod linear;
 mod stiffness;
 
+pub use damped::{
+    Damped, DampedParams, Dashpot, HertzStiffness, KuwabaraKono, SCALED_STEP, ScaledCollision,
+    Tsuji, kuwabara_kono_beta, kuwabara_kono_restitution, scaled_collision, tsuji_alpha,
+    tsuji_restitution,
+};
 pub use displacement::DisplacementContacts;
 pub use kernel::{FloatLaw, Real};
 

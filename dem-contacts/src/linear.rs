@@ -116,6 +116,11 @@ impl<C: Contact> Contact for TensionCutoff<C> {
     fn impact_scale(&self, p: &C::Params, reduced_mass: f64, speed: f64) -> Option<ImpactScale> {
         self.0.impact_scale(p, reduced_mass, speed)
     }
+    const USES_VELOCITY: bool = C::USES_VELOCITY;
+    #[inline(always)]
+    fn force_at_rate(&self, p: &C::Params, overlap: f64, rate: f64) -> f64 {
+        cut_off(overlap, |d| self.0.force_at_rate(p, d, rate))
+    }
 }
 
 impl<T: Real, C: FloatLaw<T>> FloatLaw<T> for TensionCutoff<C> {

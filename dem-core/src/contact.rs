@@ -59,6 +59,43 @@ pub trait Contact: Clone + Send + Sync + Debug + 'static {
     ) -> Option<crate::ImpactScale> {
         None
     }
+
+    /// True when the law's force also depends on the rate of the overlap (a damped law, see
+    /// [`Contact::force_at_rate`]). A constant, so that the force loops of [`ContactList`] and
+    /// [`crate::GridContacts`] choose their velocity-free code at compile time: an elastic law
+    /// (the default, `false`) compiles to the loops it had before velocities were known to them.
+    const USES_VELOCITY: bool = false;
+
+    /// Repulsive force magnitude at overlap `overlap` (m) when the overlap grows at `rate`
+    /// (`dδ/dt`, m/s: positive while the bodies approach), N. Only called when
+    /// [`Contact::USES_VELOCITY`]; the default is the elastic [`Contact::force`].
+    ///
+    /// [`Contact::force`] and [`Contact::energy`] stay the conservative part of the law (the
+    /// potential), so that `force_at_rate − force` is the dissipative part, whose power
+    /// [`Contact::dissipation_power`] gives.
+    #[inline(always)]
+    fn force_at_rate(&self, params: &Self::Params, overlap: f64, _rate: f64) -> f64 {
+        self.force(params, overlap)
+    }
+
+    /// Power taken out of the motion by the contact, W: `(force_at_rate − force) · rate`, which
+    /// is `≥ 0` for a law whose dissipative part opposes the rate (and 0 for an elastic law).
+    #[inline]
+    fn dissipation_power(&self, params: &Self::Params, overlap: f64, rate: f64) -> f64 {
+        if Self::USES_VELOCITY {
+            (self.force_at_rate(params, overlap, rate) - self.force(params, overlap)) * rate
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The overlap rate `dδ/dt = −d·(v_b − v_a)/|d|` of a pair at separation `d = x_b − x_a`
+/// (distance `dist`) with relative velocity `dv = v_b − v_a`: positive while the pair
+/// approaches. Written out in one order for every force path, so that they agree to the bit.
+#[inline(always)]
+pub fn overlap_rate(dx: f64, dy: f64, dvx: f64, dvy: f64, dist: f64) -> f64 {
+    -(dx * dvx + dy * dvy) / dist
 }
 
 /// One contact's collision scale for [`ForceTerm::impact_scales`]: the law's, or the error
@@ -199,6 +236,78 @@ impl<C: Contact> ContactList<C> {
         }
     }
 
+    /// [`ContactList::for_each_force`] for a law that uses velocities
+    /// ([`Contact::USES_VELOCITY`]): the force at each pair's overlap rate from `vel`.
+    #[inline]
+    pub fn for_each_force_at(
+        &self,
+        pos: &[Vec2],
+        vel: &[Vec2],
+        visit: impl FnMut(usize, usize, Vec2),
+    ) {
+        if self.skip_separated {
+            self.for_each_damped_impl::<true>(pos, vel, visit);
+        } else {
+            self.for_each_damped_impl::<false>(pos, vel, visit);
+        }
+    }
+
+    #[inline(always)]
+    fn for_each_damped_impl<const SKIP: bool>(
+        &self,
+        pos: &[Vec2],
+        vel: &[Vec2],
+        mut visit: impl FnMut(usize, usize, Vec2),
+    ) {
+        for ((&[a, b], &dc), p) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let (a, b) = (a as usize, b as usize);
+            let d = pos[b] - pos[a];
+            let dist_sq = d.x * d.x + d.y * d.y;
+            if SKIP && dist_sq >= dc * dc {
+                continue;
+            }
+            let dist = dist_sq.sqrt();
+            let dv = vel[b] - vel[a];
+            let rate = overlap_rate(d.x, d.y, dv.x, dv.y, dist);
+            let s = self.law.force_at_rate(p, dc - dist, rate) / dist;
+            if s != 0.0 {
+                visit(a, b, Vec2::new(d.x * s, d.y * s));
+            }
+        }
+    }
+
+    /// Total power dissipated by the contacts at `pos`, `vel`, W ([`Contact::dissipation_power`]);
+    /// 0 for an elastic law.
+    pub fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        if !C::USES_VELOCITY {
+            return 0.0;
+        }
+        let mut total = 0.0;
+        for ((&[a, b], &dc), p) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let (a, b) = (a as usize, b as usize);
+            let d = pos[b] - pos[a];
+            let dist_sq = d.x * d.x + d.y * d.y;
+            if self.skip_separated && dist_sq >= dc * dc {
+                continue;
+            }
+            let dist = dist_sq.sqrt();
+            let dv = vel[b] - vel[a];
+            let rate = overlap_rate(d.x, d.y, dv.x, dv.y, dist);
+            total += self.law.dissipation_power(p, dc - dist, rate);
+        }
+        total
+    }
+
     #[inline(always)]
     fn for_each_force_impl<const SKIP: bool>(
         &self,
@@ -233,11 +342,34 @@ impl<C: Contact> ForceTerm for ContactList<C> {
         self.law.name()
     }
 
-    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
-        self.for_each_force(pos, |a, b, f| {
-            out[a] -= f;
-            out[b] += f;
-        });
+    fn accumulate(&self, _t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        if C::USES_VELOCITY {
+            self.for_each_force_at(pos, vel, |a, b, f| {
+                out[a] -= f;
+                out[b] += f;
+            });
+        } else {
+            self.for_each_force(pos, |a, b, f| {
+                out[a] -= f;
+                out[b] += f;
+            });
+        }
+    }
+
+    fn velocity_dependent(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn conservative(&self) -> bool {
+        !C::USES_VELOCITY
+    }
+
+    fn dissipative(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        ContactList::dissipation_power(self, pos, vel)
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {
@@ -399,13 +531,62 @@ impl<C: Contact> WallList<C> {
     }
 }
 
+impl<C: Contact> WallList<C> {
+    /// Calls `visit(particle, params, wall, overlap)` for every (particle, wall) contact.
+    fn for_each_wall(&self, pos: &[Vec2], mut visit: impl FnMut(usize, &C::Params, &Wall, f64)) {
+        for ((&[p, w], &dc), prm) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let wall = &self.walls[w as usize];
+            let gap = (pos[p as usize] - wall.point).dot(&wall.normal);
+            visit(p as usize, prm, wall, dc - gap);
+        }
+    }
+}
+
 impl<C: Contact> ForceTerm for WallList<C> {
     fn name(&self) -> &str {
         "walls"
     }
 
-    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
-        self.for_each_force(pos, |p, f| out[p] += f);
+    fn accumulate(&self, _t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        if C::USES_VELOCITY {
+            self.for_each_wall(pos, |p, prm, wall, overlap| {
+                let rate = -vel[p].dot(&wall.normal);
+                let f = self.law.force_at_rate(prm, overlap, rate);
+                if f != 0.0 {
+                    out[p] += wall.normal * f;
+                }
+            });
+        } else {
+            self.for_each_force(pos, |p, f| out[p] += f);
+        }
+    }
+
+    fn velocity_dependent(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn conservative(&self) -> bool {
+        !C::USES_VELOCITY
+    }
+
+    fn dissipative(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        let mut total = 0.0;
+        if C::USES_VELOCITY {
+            self.for_each_wall(pos, |p, prm, wall, overlap| {
+                let rate = -vel[p].dot(&wall.normal);
+                total += self.law.dissipation_power(prm, overlap, rate);
+            });
+        }
+        total
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {

@@ -45,6 +45,21 @@ pub trait ForceTerm: Send + Sync + Debug {
         true
     }
 
+    /// True when the term takes energy out of the motion only at the rate
+    /// [`ForceTerm::dissipation_power`] reports (a damped contact law), so that
+    /// [`crate::Simulation`] can keep its energy check: kinetic + potential + dissipated
+    /// energy is conserved. The default, `false`.
+    fn dissipative(&self) -> bool {
+        false
+    }
+
+    /// Power this term takes out of the motion at `pos`, `vel`, W (≥ 0; 0 for terms that
+    /// dissipate nothing, and for those that do not account for it, see
+    /// [`ForceTerm::dissipative`]).
+    fn dissipation_power(&self, _pos: &[Vec2], _vel: &[Vec2]) -> f64 {
+        0.0
+    }
+
     /// Overwrites `out` with this term's forces at positions advanced in the same pass:
     /// [`Stages::before`] is called once for every particle before its position is first read
     /// (with its previous force still in `out`), and [`Stages::after`] once its new force is
@@ -106,6 +121,16 @@ impl Clone for Box<dyn ForceTerm> {
 pub trait ForceEval {
     /// Overwrites `out` with the total force on every particle at time `t`, N.
     fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]);
+
+    /// True when the forces depend on the velocities through a dissipative contact law whose
+    /// accuracy matters (see [`ForceTerm::dissipative`]): an integrator whose own velocity at
+    /// the force evaluation lags (velocity Verlet's half-step velocity) then passes a predicted
+    /// end-of-step velocity instead, to keep its order. The default, `false`, leaves the
+    /// integrators' arithmetic as it is (bit for bit) for everything else, the settling's
+    /// viscous damping included.
+    fn predict_velocity(&self) -> bool {
+        false
+    }
 
     /// [`ForceEval::eval_forces`] with an integrator's per-particle updates done in the same pass
     /// (see [`ForceTerm::accumulate_staged`]); false, having touched nothing, when the evaluator
@@ -197,6 +222,27 @@ impl ForceModel {
         self.terms.iter().all(|t| t.conservative())
     }
 
+    /// True when some term is dissipative ([`ForceTerm::dissipative`]).
+    pub fn dissipative(&self) -> bool {
+        self.terms.iter().any(|t| t.dissipative())
+    }
+
+    /// True when every term either conserves energy or accounts for what it dissipates, so that
+    /// kinetic + potential + dissipated energy is conserved (the energy check's condition).
+    pub fn energy_accounted(&self) -> bool {
+        self.terms
+            .iter()
+            .all(|t| t.conservative() || t.dissipative())
+    }
+
+    /// Total dissipated power at `state`, W ([`ForceTerm::dissipation_power`]).
+    pub fn dissipation_power(&self, state: &State) -> f64 {
+        self.terms
+            .iter()
+            .map(|t| t.dissipation_power(state.pos(), state.vel()))
+            .sum()
+    }
+
     /// True when some term acts from outside (walls, fields, damping).
     pub fn has_external(&self) -> bool {
         self.terms.iter().any(|t| t.external())
@@ -209,6 +255,11 @@ impl ForceEval for ForceModel {
         for term in &self.terms {
             term.accumulate(t, pos, vel, out);
         }
+    }
+
+    /// The model's [`ForceModel::dissipative`].
+    fn predict_velocity(&self) -> bool {
+        self.dissipative()
     }
 
     /// Staged only when the model is one term that can be: with several, a particle's force is
@@ -257,6 +308,10 @@ impl<F: ForceEval> ForceEval for CountingForces<F> {
     fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
         self.calls.fetch_add(1, Ordering::Relaxed);
         self.inner.eval_forces(t, pos, vel, out);
+    }
+
+    fn predict_velocity(&self) -> bool {
+        self.inner.predict_velocity()
     }
 
     fn eval_forces_staged(

@@ -231,6 +231,10 @@ struct Column<'a, P> {
     params: &'a [P],
     /// See [`Family::skip_separated`].
     skip_separated: bool,
+    /// Both ends' velocities, for a law that uses them ([`Contact::USES_VELOCITY`]); empty
+    /// (and never read) for an elastic law.
+    va: &'a [Vec2],
+    vb: &'a [Vec2],
 }
 
 impl<P> Family<P> {
@@ -261,7 +265,17 @@ impl<P> Family<P> {
             dc: &self.contact_distance[c0..c0 + n],
             params: &self.params[c0..c0 + n],
             skip_separated: self.skip_separated,
+            va: &[],
+            vb: &[],
         }
+    }
+    /// [`Family::column`] with both ends' velocities from `vel` (for a law that uses them).
+    fn column_at<'a>(&'a self, pos: &'a [Vec2], vel: &'a [Vec2], i: usize) -> Column<'a, P> {
+        let len = self.rows.len();
+        let mut col = self.column(pos, i);
+        col.va = &vel[col.a0..col.a0 + len];
+        col.vb = &vel[col.b0..col.b0 + len];
+        col
     }
     /// Index of the first particle of column `i`'s bonds, at the `from` and at the `to` end.
     fn ends(&self, i: usize) -> (usize, usize) {
@@ -496,9 +510,11 @@ impl<C: Contact> GridContacts<C> {
     /// columns of all families side by side (see [`GridContacts::sweep_range`]), and with
     /// `staging` hands each of the band's columns to the integrator before its positions are
     /// first read (only when `pos` is owned: one band) and once its forces are complete.
+    #[allow(clippy::too_many_arguments)]
     fn sweep_band(
         &self,
         pos: &mut Positions,
+        vel: &[Vec2],
         t: usize,
         bands: usize,
         forces: &mut [&mut [Vec2]],
@@ -514,7 +530,8 @@ impl<C: Contact> GridContacts<C> {
             }
             for (f, fam) in self.structure.families.iter().zip(&self.families) {
                 if s >= 0 && fam.cols.contains(&(s as usize)) {
-                    self.family_column(f, fam, pos.get(), s as usize, &own, forces, scratch);
+                    let at = (pos.get(), vel);
+                    self.family_column(f, fam, at, s as usize, &own, forces, scratch);
                 }
             }
             if let Some(st) = staging.as_mut() {
@@ -592,7 +609,7 @@ impl<C: Contact> GridContacts<C> {
         &self,
         f: &BondFamily,
         fam: &Family<C::Params>,
-        pos: &[Vec2],
+        (pos, vel): (&[Vec2], &[Vec2]),
         i: usize,
         own: &[Range<usize>],
         pieces: &mut [&mut [Vec2]],
@@ -605,7 +622,11 @@ impl<C: Contact> GridContacts<C> {
         if len == 0 || !(in_a || in_b) {
             return;
         }
-        let col = fam.column(pos, i);
+        let col = if C::USES_VELOCITY {
+            fam.column_at(pos, vel, i)
+        } else {
+            fam.column(pos, i)
+        };
         let tj = (fam.rows.start as isize + fam.dj) as usize;
         // Offsets into the band's pieces; only that of an end inside the band is used.
         let off_a = if in_a {
@@ -748,19 +769,45 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         self.law.name()
     }
 
-    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
+    fn accumulate(&self, _t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
         let bands = self.band_count();
         let mut pieces = self.split_bands(out, bands);
         if bands == 1 {
             let mut pos = Positions::Shared(pos);
-            self.sweep_band(&mut pos, 0, 1, &mut pieces[0], None, &mut Vec::new());
+            self.sweep_band(&mut pos, vel, 0, 1, &mut pieces[0], None, &mut Vec::new());
         } else {
             use rayon::prelude::*;
             pieces.par_iter_mut().enumerate().for_each(|(t, p)| {
                 let mut pos = Positions::Shared(pos);
-                self.sweep_band(&mut pos, t, bands, p, None, &mut Vec::new());
+                self.sweep_band(&mut pos, vel, t, bands, p, None, &mut Vec::new());
             });
         }
+    }
+
+    fn velocity_dependent(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn conservative(&self) -> bool {
+        !C::USES_VELOCITY
+    }
+
+    fn dissipative(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    /// Bond by bond, family by family (the order of [`GridStructure::contacts`]).
+    fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        let mut total = 0.0;
+        if C::USES_VELOCITY {
+            for fam in &self.families {
+                for i in fam.cols.clone() {
+                    let col = fam.column_at(pos, vel, i);
+                    total += kernel::column_power(&self.law, &col);
+                }
+            }
+        }
+        total
     }
 
     /// One band: a single sweep that advances each column just before it is first read and
@@ -776,7 +823,9 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         out: &mut [Vec2],
         stages: &dyn Stages,
     ) -> bool {
-        if self.particles < STAGED_MIN_PARTICLES {
+        // A damped law reads velocities, which a band's neighbour may be completing while the
+        // band reads them: the separate passes then.
+        if self.particles < STAGED_MIN_PARTICLES || C::USES_VELOCITY {
             return false;
         }
         for r in &self.uncovered {
@@ -800,6 +849,7 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
                 let mut pos = Positions::Owned(pos);
                 self.sweep_band(
                     &mut pos,
+                    &[],
                     0,
                     1,
                     &mut forces[0],
@@ -826,7 +876,8 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
                     .for_each(|(t, (f, v))| {
                         let staging = Staging { stages, vel: v };
                         let mut pos = Positions::Shared(pos);
-                        self.sweep_band(&mut pos, t, bands, f, Some(staging), &mut Vec::new());
+                        let scratch = &mut Vec::new();
+                        self.sweep_band(&mut pos, &[], t, bands, f, Some(staging), scratch);
                     });
             }
         }

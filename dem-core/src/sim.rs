@@ -33,8 +33,13 @@ pub struct RunStats {
     pub steps: u64,
     /// Energy at the first check, J.
     pub initial_energy: Option<f64>,
-    /// Largest `|E − E₀| / |E₀|` seen at the energy checks.
+    /// Largest `|E − E₀| / |E₀|` seen at the energy checks, where `E` counts the energy
+    /// dissipated so far ([`RunStats::dissipated_energy`]) with the kinetic and potential.
     pub max_energy_error: f64,
+    /// Energy taken out of the motion by dissipative terms ([`crate::ForceTerm::dissipative`])
+    /// so far, J: their power ([`crate::ForceModel::dissipation_power`]) at the end of every
+    /// step, integrated by the trapezoidal rule (second order in `dt`). 0 without such terms.
+    pub dissipated_energy: f64,
 }
 
 /// Why [`Simulation::run_until_condition`] returned.
@@ -67,6 +72,11 @@ pub struct Simulation<I: Integrator> {
     steps: u64,
     checks: Checks,
     stats: RunStats,
+    /// The dissipated power at the current state, W (for the trapezoidal sum), when the model
+    /// is dissipative; recomputed after a velocity change.
+    power: Option<f64>,
+    /// [`ForceModel::dissipative`], once (the model does not change).
+    dissipative: bool,
 }
 
 fn validate_dt(dt: f64) -> Result<f64> {
@@ -137,7 +147,10 @@ impl<I: Integrator> Simulation<I> {
             steps: 0,
             checks: Checks::default(),
             stats: RunStats::default(),
+            power: None,
+            dissipative: false,
         };
+        sim.dissipative = sim.model.dissipative();
         sim.integrator.invalidate();
         Ok(sim)
     }
@@ -214,12 +227,19 @@ impl<I: Integrator> Simulation<I> {
         self.state.vel[index] = velocity;
         self.integrator.invalidate();
         self.stats.initial_energy = None;
+        self.power = None;
         Ok(())
     }
 
     /// Total energy (kinetic + potential), J.
     pub fn energy(&self) -> f64 {
         self.model.total_energy(&self.state)
+    }
+
+    /// Kinetic + potential + dissipated energy ([`RunStats::dissipated_energy`]), J: what a
+    /// model whose every term is conservative or accounts for its dissipation conserves.
+    pub fn accounted_energy(&self) -> f64 {
+        self.energy() + self.stats.dissipated_energy
     }
 
     /// The forces at the current state, N.
@@ -229,7 +249,18 @@ impl<I: Integrator> Simulation<I> {
 
     /// One step, then the checks that are due.
     pub fn step(&mut self) -> Result<()> {
+        let dissipative = self.dissipative;
+        let before = match (dissipative, self.power) {
+            (false, _) => 0.0,
+            (true, Some(p)) => p,
+            (true, None) => self.model.dissipation_power(&self.state),
+        };
         self.integrator.step(&self.model, &mut self.state, self.dt);
+        if dissipative {
+            let after = self.model.dissipation_power(&self.state);
+            self.stats.dissipated_energy += 0.5 * self.dt * (before + after);
+            self.power = Some(after);
+        }
         self.steps += 1;
         // Time from the step count, so that it does not drift by accumulated rounding.
         self.state.time = self.start_time + (self.steps - self.steps_at_start) as f64 * self.dt;
@@ -252,7 +283,7 @@ impl<I: Integrator> Simulation<I> {
         }
         if self.checks.energy_every > 0
             && s.is_multiple_of(self.checks.energy_every)
-            && self.model.conservative()
+            && self.model.energy_accounted()
         {
             self.check_energy()?;
         }
@@ -260,7 +291,7 @@ impl<I: Integrator> Simulation<I> {
     }
 
     fn check_energy(&mut self) -> Result<()> {
-        let e = self.energy();
+        let e = self.accounted_energy();
         let Some(e0) = self.stats.initial_energy else {
             self.stats.initial_energy = Some(e);
             return Ok(());
@@ -297,7 +328,7 @@ impl<I: Integrator> Simulation<I> {
     ) -> Result<RunStats> {
         if self.stats.initial_energy.is_none()
             && self.checks.energy_every > 0
-            && self.model.conservative()
+            && self.model.energy_accounted()
         {
             self.check_energy()?;
         }
@@ -365,7 +396,7 @@ impl<I: Integrator> Simulation<I> {
     {
         if self.stats.initial_energy.is_none()
             && self.checks.energy_every > 0
-            && self.model.conservative()
+            && self.model.energy_accounted()
         {
             self.check_energy()?;
         }

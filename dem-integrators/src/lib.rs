@@ -16,13 +16,22 @@ use dem_core::{ForceEval, Integrator, Stages, State, Vec2};
 
 /// Velocity Verlet (kick–drift–kick).
 ///
-/// With velocity-dependent forces (damping) the second force evaluation sees the half-step
-/// velocity, which keeps one evaluation per step and is first-order in the damping term only;
-/// damping is used for settling, where that is harmless.
+/// **Velocity-dependent forces.** The force at the end of a step needs the end-of-step velocity,
+/// which the step computes from that force. Two schemes, one evaluation per step either way:
+///
+/// * a damped contact law ([`ForceEval::predict_velocity`]): the force sees the predicted
+///   velocity `ṽ = v_{n+1/2} + (dt/2) a_n = v_n + dt a_n` (Heun's predictor), whose error
+///   `O(dt²)` keeps the step second order (measured on a damped collision in
+///   `tests/tests/dissipation.rs`); it costs one pass over the particles per step;
+/// * anything else velocity-dependent (the settling's viscous damping): the half-step velocity
+///   `v_{n+1/2}`, as LAMMPS's `fix nve` does, first order in the damping term; harmless for
+///   settling, and kept so that settled states stay what they were.
 #[derive(Debug, Clone, Default)]
 pub struct VelocityVerlet {
     forces: Vec<Vec2>,
     valid: bool,
+    /// The predicted end-of-step velocities for a damped contact law.
+    predicted: Vec<Vec2>,
 }
 
 impl VelocityVerlet {
@@ -59,6 +68,14 @@ impl Integrator for VelocityVerlet {
         let half = 0.5 * dt;
         let (time, pos, vel, inv_mass) = state.kinematics_mut();
         *time += dt;
+        if f.predict_velocity() {
+            kick_drift(pos, vel, &self.forces, inv_mass, half, dt);
+            self.predicted.resize(vel.len(), Vec2::zeros());
+            predict(&mut self.predicted, vel, &self.forces, inv_mass, half);
+            f.eval_forces(*time, pos, &self.predicted, &mut self.forces);
+            kick(vel, &self.forces, inv_mass, half);
+            return;
+        }
         let stages = VerletStages { inv_mass, half, dt };
         if !f.eval_forces_staged(*time, pos, vel, &mut self.forces, &stages) {
             kick_drift(pos, vel, &self.forces, inv_mass, half, dt);
@@ -262,7 +279,18 @@ fn kick(vel: &mut [Vec2], forces: &[Vec2], inv_mass: &[f64], half: f64) {
     }
 }
 
+/// `out = v + a·dt/(2m)`: from the half-step velocity, Heun's prediction of the end-of-step
+/// velocity (see [`VelocityVerlet`]).
+fn predict(out: &mut [Vec2], vel: &[Vec2], forces: &[Vec2], inv_mass: &[f64], half: f64) {
+    for (((o, v), a), im) in out.iter_mut().zip(vel).zip(forces).zip(inv_mass) {
+        *o = v + a * (half * im);
+    }
+}
+
 /// Classic fourth-order Runge–Kutta on positions and velocities.
+///
+/// Velocity-dependent forces enter every stage with the stage's velocity, as the method is
+/// defined on the first-order system `(x, v)`: nothing to add for damped contact laws.
 #[derive(Debug, Clone, Default)]
 pub struct RungeKutta4 {
     /// Forces at the current state (first stage), cached between steps when valid.
@@ -379,6 +407,10 @@ impl Integrator for RungeKutta4 {
 /// `w₁ dt`, `w₀ dt`, `w₁ dt` with `w₁ = 1/(2 − 2^{1/3})`, `w₀ = 1 − 2 w₁` (negative: the middle
 /// substep goes back in time). The forces at the end of a substep start the next (as in
 /// [`VelocityVerlet`]), so a step costs three force evaluations.
+///
+/// With a damped contact law the substeps are [`VelocityVerlet`]'s with the predicted velocity,
+/// which is not time-symmetric, so the composition is only guaranteed second order there (the
+/// measured order is in `tests/tests/dissipation.rs`).
 ///
 /// Symplectic like Verlet (bounded energy error, no drift) but fourth order on smooth problems. The
 /// large substeps (`|w₀| ≈ 1.70`) shrink the linear stability limit to `ω dt < 1.573` (where the

@@ -96,6 +96,16 @@ fn for_each_bond<C: Contact>(
     let (a, dc, params) = (col.a, col.dc, col.params);
     let n = a.len();
     let b = &col.b[..n];
+    if damped::<C>(col) {
+        let (va, vb) = (&col.va[..n], &col.vb[..n]);
+        let uniform = dc.len() == 1;
+        for k in from..n {
+            let c = if uniform { 0 } else { k };
+            let p = params[c];
+            emit(k, damped_bond_force(law, [a[k], b[k], va[k], vb[k]], dc[c], &p));
+        }
+        return;
+    }
     // The parameters are copied before the law sees them: read behind its `δ > 0` branch, they
     // were loaded with masked gathers.
     if dc.len() == 1 {
@@ -131,9 +141,56 @@ pub(super) fn bond_force<C: Contact>(
     Vec2::new(dx * s, dy * s)
 }
 
+/// True when the column is evaluated with its velocities: the law uses them
+/// ([`Contact::USES_VELOCITY`], a constant: false compiles the elastic loops alone) and they
+/// were given (a pass without velocities, e.g. the compressive force field, gets the elastic
+/// part).
+#[inline(always)]
+fn damped<C: Contact>(col: &Column<C::Params>) -> bool {
+    C::USES_VELOCITY && !col.va.is_empty()
+}
+
+/// [`bond_force`] of a law that uses velocities: `[a, b, v_a, v_b]`, the force at the overlap
+/// rate ([`crate::contact::overlap_rate`]), the contact list's arithmetic operation for operation.
+#[inline(always)]
+pub(super) fn damped_bond_force<C: Contact>(
+    law: &C,
+    [a, b, va, vb]: [Vec2; 4],
+    dc: f64,
+    params: &C::Params,
+) -> Vec2 {
+    let dx = b.x - a.x;
+    let dy = b.y - a.y;
+    let dist = (dx * dx + dy * dy).sqrt();
+    let rate = crate::contact::overlap_rate(dx, dy, vb.x - va.x, vb.y - va.y, dist);
+    let s = law.force_at_rate(params, dc - dist, rate) / dist;
+    Vec2::new(dx * s, dy * s)
+}
+
+/// The power dissipated by the column's bonds, W ([`Contact::dissipation_power`]), summed in
+/// bond order.
+pub(super) fn column_power<C: Contact>(law: &C, col: &Column<C::Params>) -> f64 {
+    let n = col.a.len();
+    let (b, va, vb) = (&col.b[..n], &col.va[..n], &col.vb[..n]);
+    let uniform = col.dc.len() == 1;
+    let mut total = 0.0;
+    for k in 0..n {
+        let c = if uniform { 0 } else { k };
+        let (dx, dy) = (b[k].x - col.a[k].x, b[k].y - col.a[k].y);
+        let dist_sq = dx * dx + dy * dy;
+        if col.skip_separated && dist_sq >= col.dc[c] * col.dc[c] {
+            continue;
+        }
+        let dist = dist_sq.sqrt();
+        let rate = crate::contact::overlap_rate(dx, dy, vb[k].x - va[k].x, vb[k].y - va[k].y, dist);
+        total += law.dissipation_power(&col.params[c], col.dc[c] - dist, rate);
+    }
+    total
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Column, Sink, for_each_bond};
+    use super::{Column, Sink, damped, for_each_bond};
     use crate::{Contact, Vec2};
     use std::arch::x86_64::*;
 
@@ -223,7 +280,34 @@ mod avx2 {
         col: &Column<C::Params>,
         put: impl FnMut(usize, __m256d, __m256d),
     ) {
-        if col.dc.len() == 1 {
+        if damped::<C>(col) {
+            // The law's force at each bond's overlap rate, from the lanes' own coordinates
+            // (the same subtractions as the vector ones, so the same bits as the scalar loop).
+            let n = col.a.len();
+            let (a, b, va, vb) = (&col.a[..n], &col.b[..n], &col.va[..n], &col.vb[..n]);
+            let uniform = col.dc.len() == 1;
+            let (dc, params) = (col.dc, col.params);
+            bonds_with::<STORE>(
+                col,
+                put,
+                // SAFETY (both): k + 4 ≤ n (see `bonds_with`).
+                |k| {
+                    let d: [f64; 4] = std::array::from_fn(|l| dc[if uniform { 0 } else { k + l }]);
+                    let d = load(d);
+                    _mm256_mul_pd(d, d)
+                },
+                |k, dist| {
+                    std::array::from_fn(|l| {
+                        let (i, c) = (k + l, if uniform { 0 } else { k + l });
+                        let (dx, dy) = (b[i].x - a[i].x, b[i].y - a[i].y);
+                        let (dvx, dvy) = (vb[i].x - va[i].x, vb[i].y - va[i].y);
+                        let rate = crate::contact::overlap_rate(dx, dy, dvx, dvy, dist[l]);
+                        let p = params[c];
+                        law.force_at_rate(&p, dc[c] - dist[l], rate)
+                    })
+                },
+            );
+        } else if col.dc.len() == 1 {
             let (dc, p) = (col.dc[0], col.params[0]);
             let dc2 = _mm256_set1_pd(dc * dc);
             bonds_with::<STORE>(
@@ -406,6 +490,8 @@ mod tests {
                     dc,
                     params,
                     skip_separated,
+                    va: &[],
+                    vb: &[],
                 };
                 let start: Vec<Vec2> = (0..n)
                     .map(|_| Vec2::new(uniform(&mut rng), -uniform(&mut rng)))
