@@ -77,7 +77,15 @@ fn collide<C: Contact, I: Integrator>(
     angle: f64,
     dt_fraction: f64,
 ) -> Collision {
-    collide_from(law, integrator, mats, (speed, 0.0), angle, dt_fraction, false)
+    collide_from(
+        law,
+        integrator,
+        mats,
+        (speed, 0.0),
+        angle,
+        dt_fraction,
+        false,
+    )
 }
 
 /// [`collide`] from an initial overlap `start.1` (m) at approach speed `start.0` (the time scale
@@ -98,7 +106,9 @@ fn collide_from<C: Contact, I: Integrator>(
     let mu = dem_core::reduced_mass(a.mass, b.mass);
     let (va, vb) = (n * (speed * mu / a.mass), -n * (speed * mu / b.mass));
     builder.add_particle(a, Vec2::zeros(), va, 0).unwrap();
-    builder.add_particle(b, n * (2.0 * R - overlap0), vb, 0).unwrap();
+    builder
+        .add_particle(b, n * (2.0 * R - overlap0), vb, 0)
+        .unwrap();
     builder.add_contacts(law, &[[0, 1]]).unwrap();
     let (state, model) = builder.build();
     let k = k_sphere_sphere(ma.effective_modulus(&mb), R, R);
@@ -191,7 +201,14 @@ fn kuwabara_kono_restitution_follows_the_scaled_collision() {
 #[test]
 fn elastic_collision_scales() {
     let [steel, _, _] = materials();
-    let c = collide(tsuji(1.0), VelocityVerlet::new(), (steel, steel), 0.73, 0.0, 0.002);
+    let c = collide(
+        tsuji(1.0),
+        VelocityVerlet::new(),
+        (steel, steel),
+        0.73,
+        0.0,
+        0.002,
+    );
     let b = Body::sphere(R, steel).unwrap();
     let k = k_sphere_sphere(steel.effective_modulus(&steel), R, R);
     let scale = hertz_impact(k, b.mass / 2.0, 0.73);
@@ -293,8 +310,15 @@ fn damped_grid_matches_the_contact_list() {
         // The damping is in those forces: the elastic law's differ.
         let (_, elastic) = crystal(n, TensionCutoff(Hertz), false, 11);
         let fe = f(&elastic);
-        assert!(fe.iter().zip(&fl).any(|(a, b)| (a - b).norm() > 1e-6 * scale));
-        let (pg, pl) = (grid.dissipation_power(&state), list.dissipation_power(&state));
+        assert!(
+            fe.iter()
+                .zip(&fl)
+                .any(|(a, b)| (a - b).norm() > 1e-6 * scale)
+        );
+        let (pg, pl) = (
+            grid.dissipation_power(&state),
+            list.dissipation_power(&state),
+        );
         assert!(pl > 0.0 && (pg - pl).abs() <= 1e-12 * pl, "{pg} vs {pl}");
         let (a, b) = (
             run(&state, &grid, VelocityVerlet::new(), 100),
@@ -405,7 +429,10 @@ fn damped_system(
     let mut b = SystemBuilder::new();
     let contacts = match kind {
         0 => {
-            let l = Chain { n: size * 3, radius: R };
+            let l = Chain {
+                n: size * 3,
+                radius: R,
+            };
             b.add_lattice(&l, Vec2::zeros(), |_, s| {
                 Ok(common::body_for(s, s.radius, sm, cm))
             })

@@ -102,7 +102,10 @@ fn for_each_bond<C: Contact>(
         for k in from..n {
             let c = if uniform { 0 } else { k };
             let p = params[c];
-            emit(k, damped_bond_force(law, [a[k], b[k], va[k], vb[k]], dc[c], &p));
+            emit(
+                k,
+                damped_bond_force(law, [a[k], b[k], va[k], vb[k]], dc[c], &p),
+            );
         }
         return;
     }

@@ -35,6 +35,9 @@ pub struct ChainArgs {
     /// Output folder.
     #[arg(long, default_value = "results/chain", value_name = "DIR")]
     pub out: PathBuf,
+    /// Contact damping.
+    #[command(flatten)]
+    pub damping: crate::cli::damping::DampingArgs,
 }
 
 /// Runs `chain` with these flags.
@@ -62,6 +65,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         integrator,
         dt: a.dt.map(|d| positive("--dt", d, "s")).transpose()?,
         precision: crate::model::precision::Precision::parse("--precision", &a.precision)?,
+        damping: a.damping.resolve()?,
     };
     spec.validate()?;
     let r = run_and_write_chain(&spec, &a.out, progress_bar(quiet, None))?;

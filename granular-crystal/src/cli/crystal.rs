@@ -67,6 +67,9 @@ pub struct CrystalArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Contact damping.
+    #[command(flatten)]
+    pub damping: crate::cli::damping::DampingArgs,
 }
 
 /// The scene the `crystal` flags describe (validated with the flags' names).
@@ -172,6 +175,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
         });
     }
     s.output.figures = !a.no_figures;
+    s.damping = a.damping.spec()?;
     Ok(s)
 }
 

@@ -53,6 +53,9 @@ pub struct EnsembleArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Contact damping.
+    #[command(flatten)]
+    pub damping: crate::cli::damping::DampingArgs,
 }
 
 /// A count of members: an integer >= 1.
@@ -70,6 +73,7 @@ pub fn parse_count(field: &str, s: &str) -> AppResult<usize> {
 /// The ensemble the `ensemble` flags describe (validated with the flags' names; nothing written).
 pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
     let mut scene = Scene::for_system(&a.system)?;
+    scene.damping = a.damping.spec()?;
     let mode = EnsembleMode::parse("--mode", &a.mode)?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;

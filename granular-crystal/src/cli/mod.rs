@@ -2,7 +2,9 @@
 //! function of [`crate::study`] (or a run and a report); this file only parses and dispatches.
 mod accuracy;
 mod chain;
+mod collision;
 mod crystal;
+pub mod damping;
 mod dt_check;
 mod ensemble;
 mod extended;
@@ -63,6 +65,9 @@ pub enum Command {
     Crystal(CrystalArgs),
     /// A straight chain of N spheres struck at one end: the solitary wave.
     Chain(ChainArgs),
+    /// A binary head-on collision of two spheres, elastic or damped: measured restitution,
+    /// contact time and peak overlap (DIR/summary.json with --out).
+    Collision(collision::CollisionArgs),
     /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
     #[command(after_long_help = AFTER_HELP)]
     Run(RunArgs),
@@ -149,6 +154,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Crystal(a)) => crystal::run(&a, quiet),
         Some(Command::Run(a)) => run::run(&a, quiet),
         Some(Command::Chain(a)) => chain::run(&a, quiet),
+        Some(Command::Collision(a)) => collision::run(&a, quiet),
         Some(Command::DtCheck) => dt_check::run(),
         Some(Command::Accuracy(a)) => accuracy::run(&a, quiet),
         Some(Command::Extended(a)) => extended::run(&a, quiet),

@@ -32,6 +32,9 @@ pub struct PaperArgs {
     /// Discard earlier ensemble results instead of resuming.
     #[arg(long)]
     pub restart: bool,
+    /// Contact damping.
+    #[command(flatten)]
+    pub damping: crate::cli::damping::DampingArgs,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -44,6 +47,7 @@ impl Default for PaperArgs {
             count: "15".into(),
             ideal_only: false,
             restart: false,
+            damping: Default::default(),
         }
     }
 }
@@ -62,6 +66,7 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         figures: !a.no_figures,
         count,
         restart: a.restart,
+        damping: a.damping.spec()?,
     };
     let multi = MultiProgress::new();
     let bars: Vec<Option<ProgressBar>> = SYSTEMS

@@ -1,5 +1,6 @@
 //! Scene → system: bodies, positions, one Hertz contact list (sphere–sphere and sphere–cylinder
-//! alike, `k` per contact computed once here), optional box walls, and the striker.
+//! alike, `k` per contact computed once here, damped when the scene says so), optional box walls,
+//! and the striker.
 //!
 //! Geometry: the mirror line of the crystal is exactly `y = 0`. Sphere `(X, Y)` sits at
 //! `x = 2(X−1)R`, `y = (2Y − ny − 1)R`, computed as an integer times `R`, so that the mirror image
@@ -193,7 +194,7 @@ pub fn assemble_with(
         .map(|&[i, j]| scale(&law, &bodies[i], &bodies[j]))
         .collect::<AppResult<Vec<_>>>()?;
     let striker_contact = *scales.last().expect("the striker's two contacts are last");
-    b.add_contacts(law, &pairs).map_err(AppError::Model)?;
+    crate::model::damping::add_contacts(&mut b, law, s.damping, &pairs)?;
     if let Some(w) = walls {
         add_box(&mut b, s, &lattice, &w, &mut scales)?;
     }
@@ -236,13 +237,9 @@ fn add_box(
     let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
     scales.push(scale(&TensionCutoff(HertzSphereWall), &sphere, &wall_body)?);
     // The wall contacts take each sphere's own radius from its body (a bigger sphere is stiffer).
-    b.add_walls(
-        TensionCutoff(HertzSphereWall),
-        walls.clone(),
-        w.material,
-        &edge,
-    )
-    .map_err(AppError::Model)?;
+    let damping = s.damping;
+    let law = TensionCutoff(HertzSphereWall);
+    crate::model::damping::add_walls(b, law, damping, walls.clone(), w.material, &edge)?;
     if w.struck_wall {
         walls.clear();
         walls.push(
@@ -251,8 +248,7 @@ fn add_box(
         let struck: Vec<usize> = (1..=s.ny)
             .map(|y| lattice.sphere_index(1, y).expect("inside"))
             .collect();
-        b.add_walls(TensionCutoff(HertzSphereWall), walls, w.material, &struck)
-            .map_err(AppError::Model)?;
+        crate::model::damping::add_walls(b, law, damping, walls, w.material, &struck)?;
     }
     Ok(())
 }

@@ -3,6 +3,8 @@
 //! step, precision, and the one error type. Imports no other layer of this crate.
 
 pub mod assemble;
+pub mod collision;
+pub mod damping;
 pub mod disorder;
 pub mod error;
 pub mod extended;

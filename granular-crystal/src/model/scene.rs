@@ -1,6 +1,7 @@
 //! The scene model: what a TOML scene file holds, its defaults, and its validation into a
 //! [`Resolved`] scene that the assembler and the runner use. The `crystal` subcommand builds the
 //! same model from its flags, so that a scene file and the command line give identical runs.
+use crate::model::damping::{Damping, DampingSpec};
 use crate::model::disorder::{Disorder, DisorderSpec};
 use crate::model::error::{AppError, AppResult, positive};
 use crate::model::materials::{MaterialSpec, MaterialTable, default_striker_speed};
@@ -62,6 +63,9 @@ pub struct Scene {
     /// Settling in the box before an impact (see [`crate::run::settle`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settling: Option<SettlingSpec>,
+    /// Contact damping (see [`crate::model::damping`]); none: the paper's elastic contacts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingSpec>,
 }
 
 fn default_name() -> String {
@@ -390,6 +394,8 @@ pub struct Resolved {
     pub disorder: Option<Disorder>,
     /// How members are settled (defaults when the scene has no `[settling]` section).
     pub settling: Settling,
+    /// Contact damping (none: elastic).
+    pub damping: Option<Damping>,
 }
 
 impl Scene {
@@ -419,6 +425,7 @@ impl Scene {
             output: OutputSpec::default(),
             disorder: None,
             settling: None,
+            damping: None,
         })
     }
 
@@ -613,6 +620,17 @@ impl Scene {
             .map(|d| d.resolve(&sphere_name))
             .transpose()?;
         let settling = self.settling.clone().unwrap_or_default().resolve()?;
+        let damping = match &self.damping {
+            Some(d) => d.resolve(false)?,
+            None => None,
+        };
+        if damping.is_some() && precision != Precision::F64 {
+            return Err(AppError::invalid(
+                "run.precision",
+                precision.name(),
+                "f64 with contact damping (the f32 displacement form is elastic only)",
+            ));
+        }
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -635,6 +653,7 @@ impl Scene {
             trajectory,
             disorder,
             settling,
+            damping,
         })
     }
 }

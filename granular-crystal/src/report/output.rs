@@ -225,7 +225,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         .map(|((x, y), p)| point(*x, *y, p))
         .collect();
     let mat = |m: &dem_core::Material| serde_json::json!({"density_kg_m3": m.density, "youngs_modulus_pa": m.youngs_modulus, "poisson_ratio": m.poisson_ratio});
-    serde_json::json!({
+    let mut v = serde_json::json!({
         "system": s.name,
         "integrator": s.integrator.name(),
         "precision": s.precision.name(),
@@ -259,7 +259,9 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "front_shape": "X8 column peaks p(Y) averaged with mirror rows; r_mid=p(Y7)/p(Y10), r_edge=p(Y4)/p(Y10): squared if r_edge>1, else directional if r_mid<0.25, else circular if r_edge>=0.5, else triangular",
             "stop_rule": "farthest (largest X) sensors: |a| fell below 0.2 x its running max after exceeding 1e-4 x the striker's peak acceleration, at t_pass; t_end = 2 t_pass (cap 0.05 s)",
         },
-    })
+    });
+    crate::report::damping::annotate(&mut v, r.scene.damping, r.dissipated_energy_j);
+    v
 }
 
 /// `sensors.csv`: `t_s,<name>_ax,<name>_ay,…`, one row per recorded step.
@@ -296,7 +298,7 @@ pub fn force_field_csv(r: &CrystalRun) -> String {
 
 /// The summary of a chain run.
 pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
-    serde_json::json!({
+    let mut v = serde_json::json!({
         "scene": "chain",
         "n": r.spec.n,
         "material": r.spec.material_name,
@@ -322,7 +324,9 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         },
         "nesterov_speed_m_s": r.theory_speed,
         "speed_over_nesterov": r.wave_speed / r.theory_speed,
-    })
+    });
+    crate::report::damping::annotate(&mut v, r.spec.damping, r.dissipated_energy_j);
+    v
 }
 
 /// `chain.csv`: `t_s`, then the velocity of every particle (`v0_m_s` is the striker), then every

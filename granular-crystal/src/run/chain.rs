@@ -41,6 +41,8 @@ pub struct ChainSpec {
     pub dt: Option<f64>,
     /// Float type of the contact forces.
     pub precision: crate::model::precision::Precision,
+    /// Contact damping (none: elastic).
+    pub damping: Option<crate::model::damping::Damping>,
 }
 
 /// The smallest chain accepted: the wave needs ~5 particles to form and is measured in the middle third.
@@ -63,6 +65,13 @@ impl ChainSpec {
         if let Some(dt) = self.dt {
             positive("--dt", dt, "s")?;
         }
+        if self.damping.is_some() && self.precision != crate::model::precision::Precision::F64 {
+            return Err(AppError::invalid(
+                "--precision",
+                self.precision.name(),
+                "f64 with --damping (the f32 displacement form is elastic only)",
+            ));
+        }
         Ok(())
     }
 }
@@ -82,8 +91,10 @@ pub struct ChainRun {
     pub steps: u64,
     /// Wall time of the time loop, s.
     pub wall_time_s: f64,
-    /// Largest relative energy error.
+    /// Largest relative energy error (of kinetic + potential + dissipated energy).
     pub energy_error: f64,
+    /// Energy dissipated by damped contacts, J.
+    pub dissipated_energy_j: f64,
     /// Measured wave speed, m/s.
     pub wave_speed: f64,
     /// Mean peak contact force over the measuring stretch, N.
@@ -172,8 +183,8 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
             .map_err(AppError::Model)?;
     }
     let pairs: Vec<[usize; 2]> = (1..=spec.n).map(|i| [i - 1, i]).collect();
-    b.add_contacts(TensionCutoff(HertzSphereSphere), &pairs)
-        .map_err(AppError::Model)?;
+    let law = TensionCutoff(HertzSphereSphere);
+    crate::model::damping::add_contacts(&mut b, law, spec.damping, &pairs)?;
     let (state, model) = b.build();
     let model = crate::model::precision::model_at(spec.precision, &model, state.pos())?;
     let k = k_sphere_sphere(spec.material.effective_modulus(&spec.material), r, r);
@@ -240,7 +251,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     }
     let wall_time_s = start.elapsed().as_secs_f64();
     let stats = sim.stats();
-    let e_end = sim.energy();
+    let e_end = sim.accounted_energy();
     let energy_error = match stats.initial_energy {
         Some(e0) if e0 != 0.0 => stats.max_energy_error.max(((e_end - e0) / e0).abs()),
         _ => stats.max_energy_error,
@@ -268,6 +279,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         steps: sim.steps(),
         wall_time_s,
         energy_error,
+        dissipated_energy_j: stats.dissipated_energy,
         wave_speed,
         peak_force: mean,
         peak_force_spread: spread,

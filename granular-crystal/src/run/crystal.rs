@@ -60,8 +60,11 @@ pub struct CrystalRun {
     pub steps: u64,
     /// Wall time of the time loop alone, s.
     pub wall_time_s: f64,
-    /// Largest relative energy error seen (every 10 steps).
+    /// Largest relative energy error seen (every 10 steps), of kinetic + potential + dissipated
+    /// energy.
     pub energy_error: f64,
+    /// Energy dissipated by damped contacts, J (0 without damping).
+    pub dissipated_energy_j: f64,
     /// Why the run ended: `"t_end"`, `"pulse passed"` or `"cap"`.
     pub stop_reason: &'static str,
     /// Recorded times, s.
@@ -339,7 +342,7 @@ pub fn run_assembled(
     let wall_time_s = start.elapsed().as_secs_f64();
     let stats = sim.stats();
     // One last energy comparison at the final state (the periodic checks may have missed it).
-    let e_end = sim.energy();
+    let e_end = sim.accounted_energy();
     let energy_error = match stats.initial_energy {
         Some(e0) if e0 != 0.0 => stats.max_energy_error.max(((e_end - e0) / e0).abs()),
         _ => stats.max_energy_error,
@@ -384,6 +387,7 @@ pub fn run_assembled(
         steps,
         wall_time_s,
         energy_error,
+        dissipated_energy_j: stats.dissipated_energy,
         stop_reason,
         times,
         traces,

@@ -4,6 +4,7 @@
 
 pub mod active;
 pub mod chain;
+pub mod collision;
 pub mod crystal;
 pub mod extended;
 pub mod observe;

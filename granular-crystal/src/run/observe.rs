@@ -42,6 +42,7 @@ pub fn observe_at(
             integrator,
             dt,
             precision,
+            damping: None,
         };
         let r = run_chain(&spec, None)?;
         let (mut peaks, mut arrivals) = (Vec::new(), Vec::new());

@@ -127,8 +127,17 @@ pub fn member_box(scene: &Resolved) -> BoxWalls {
 /// or a scene without `[disorder]`, gives the ideal reference under the same conditions).
 pub fn settle_member(scene: &Resolved, realization: u64) -> AppResult<Member> {
     let radii = realize(scene, realization)?;
-    let a = assemble_with(scene, &radii, Some(member_box(scene)))?;
+    let a = assemble_with(&elastic(scene), &radii, Some(member_box(scene)))?;
     settle(scene, a, radii, 0)
+}
+
+/// The scene without contact damping: a member settles on the elastic contacts (the settling's
+/// own viscous damping brings it to rest, as without contact damping), and only its impacts
+/// run with the scene's damped ones ([`impact`]).
+pub fn elastic(scene: &Resolved) -> Resolved {
+    let mut s = scene.clone();
+    s.damping = None;
+    s
 }
 
 /// The ideal reference under the members' conditions: nominal radii, same box, same settling.
@@ -144,7 +153,16 @@ pub fn impact(
     member: &Member,
     progress: Option<&ProgressBar>,
 ) -> AppResult<(CrystalRun, AfterImpact)> {
-    let (run, end) = run_assembled(scene, member.assembled.clone(), progress, None)?;
+    let mut a = member.assembled.clone();
+    if scene.damping.is_some() {
+        // The same bodies, box and contacts with the damped law; back to the elastic ones for
+        // a resettling afterwards.
+        a.model = assemble_with(scene, &member.realization, Some(member_box(scene)))?.model;
+    }
+    let (run, mut end) = run_assembled(scene, a, progress, None)?;
+    if scene.damping.is_some() {
+        end.model = member.assembled.model.clone();
+    }
     Ok((
         run,
         AfterImpact {

@@ -120,8 +120,12 @@ pub fn decode(
     let mut at = 8;
     let n = word(body, &mut at)? as usize;
     let radii = realize(scene, realization).map_err(|e| e.to_string())?;
-    let mut assembled =
-        assemble_with(scene, &radii, Some(member_box(scene))).map_err(|e| e.to_string())?;
+    let mut assembled = assemble_with(
+        &crate::run::settle::elastic(scene),
+        &radii,
+        Some(member_box(scene)),
+    )
+    .map_err(|e| e.to_string())?;
     if n != assembled.state.len() {
         return Err(format!(
             "{n} particles, the scene has {}",

@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod chain;
+pub mod collision;
 pub mod crystal;
 pub mod dt_check;
 pub mod ensemble;

@@ -36,6 +36,8 @@ pub struct StudyOptions {
     pub count: usize,
     /// Discard earlier ensemble results instead of resuming.
     pub restart: bool,
+    /// Contact damping of every run (none: the paper's elastic model).
+    pub damping: Option<crate::model::damping::DampingSpec>,
 }
 
 /// One system's part of the study.
@@ -70,6 +72,7 @@ pub fn plan(o: &StudyOptions) -> AppResult<(Vec<Resolved>, Vec<Vec<Ensemble>>)> 
         let mut s = Scene::for_system(name)?;
         s.run.integrator = o.integrator.name().into();
         s.output.figures = o.figures;
+        s.damping = o.damping.clone();
         ideal.push(s.resolve()?);
         let mut list = Vec::new();
         if o.count > 0 {

@@ -1,0 +1,91 @@
+//! Runs a binary collision ([`CollisionSpec`]) to the moment the contact force is off for good:
+//! measured restitution, contact time, peak overlap and the energy balance.
+use crate::model::collision::{CollisionSpec, STEPS_PER_CONTACT};
+use crate::model::error::{AppError, AppResult};
+use dem_contacts::{HertzSphereSphere, TensionCutoff, hertz_impact, k_sphere_sphere};
+use dem_core::{Body, Simulation, SystemBuilder, Vec2};
+use dem_integrators::VelocityVerlet;
+
+/// The outcome of a collision.
+#[derive(Debug, Clone)]
+pub struct CollisionRun {
+    /// The collision.
+    pub spec: CollisionSpec,
+    /// Relative normal speed after over before.
+    pub restitution: f64,
+    /// Time the contact force was on, s (to a step).
+    pub contact_time_s: f64,
+    /// Largest overlap, m.
+    pub max_overlap_m: f64,
+    /// The elastic collision's peak overlap `δ_max`, m, and contact time `2.9433 δ_max / v`, s.
+    pub elastic: (f64, f64),
+    /// Step, s, and steps taken.
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Kinetic energy before, J.
+    pub initial_energy_j: f64,
+    /// Energy dissipated by the contact, J.
+    pub dissipated_energy_j: f64,
+    /// `|E + D − E₀| / E₀` at the end (kinetic + potential + dissipated).
+    pub energy_error: f64,
+}
+
+/// Runs the collision with velocity Verlet at `t_c / 2000` of the elastic collision, in the
+/// centre-of-mass frame, until the force has been off for a step after being on.
+pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
+    spec.validate()?;
+    let r = spec.radius;
+    let a = Body::sphere(r, spec.materials[0]).map_err(AppError::Model)?;
+    let b = Body::sphere(r, spec.materials[1]).map_err(AppError::Model)?;
+    let mu = dem_core::reduced_mass(a.mass, b.mass);
+    let v = spec.speed;
+    let mut builder = SystemBuilder::new();
+    builder
+        .add_particle(a, Vec2::zeros(), Vec2::new(v * mu / a.mass, 0.0), 0)
+        .map_err(AppError::Model)?;
+    builder
+        .add_particle(
+            b,
+            Vec2::new(2.0 * r, 0.0),
+            Vec2::new(-v * mu / b.mass, 0.0),
+            0,
+        )
+        .map_err(AppError::Model)?;
+    let law = TensionCutoff(HertzSphereSphere);
+    crate::model::damping::add_contacts(&mut builder, law, spec.damping, &[[0, 1]])?;
+    let (state, model) = builder.build();
+    let k = k_sphere_sphere(a.material.effective_modulus(&b.material), r, r);
+    let scale = hertz_impact(k, mu, v);
+    let dt = scale.contact_time / STEPS_PER_CONTACT;
+    let mut sim =
+        Simulation::new(state, model, VelocityVerlet::new(), dt).map_err(AppError::Model)?;
+    let e0 = sim.energy();
+    let (mut on, mut max_overlap, mut started) = (0u64, 0.0f64, false);
+    let cap = (20.0 * STEPS_PER_CONTACT) as u64;
+    while sim.steps() < cap {
+        sim.step().map_err(AppError::Run)?;
+        let p = sim.state().pos();
+        max_overlap = max_overlap.max(2.0 * r - (p[1] - p[0]).norm());
+        if sim.current_forces()[1].norm() > 0.0 {
+            (started, on) = (true, sim.steps());
+        } else if started {
+            // Open, or the clamped force is zero: from here the pair flies apart freely.
+            break;
+        }
+    }
+    let s = sim.state();
+    let dissipated = sim.stats().dissipated_energy;
+    Ok(CollisionRun {
+        spec: spec.clone(),
+        restitution: (s.vel()[1].x - s.vel()[0].x) / v,
+        contact_time_s: on as f64 * dt,
+        max_overlap_m: max_overlap,
+        elastic: (scale.peak_overlap, scale.contact_time),
+        dt,
+        steps: sim.steps(),
+        initial_energy_j: e0,
+        dissipated_energy_j: dissipated,
+        energy_error: ((sim.energy() + dissipated - e0) / e0).abs(),
+    })
+}
