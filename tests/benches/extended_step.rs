@@ -7,11 +7,14 @@
 //! the wave covers most of the lattice). Throughput is in particles, so criterion prints
 //! particle-steps per second; the table after it gives ns per step and per particle-step.
 //!
-//! `cargo bench -p dem-tests --bench extended_step` (under a minute).
+//! The same four with Tsuji contact damping (e = 0.8) beside them: the damped step's cost.
+//!
+//! `cargo bench -p dem-tests --bench extended_step` (under two minutes).
 mod common;
 
 use common::time_simulation_steps;
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
+use granular_crystal::model::damping::Damping;
 use granular_crystal::model::extended::ExtendedScene;
 use granular_crystal::run::extended::assemble_extended;
 use granular_crystal::study::scaling::extended_simulation;
@@ -59,10 +62,28 @@ fn main() {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(4))
         .configure_from_args();
+    // The same scene with Tsuji contact damping (e = 0.8): the damped step against the elastic
+    // one (its wave state is its own, attenuated, after the same 2,500 steps).
+    let mut damped_scene = scene.clone();
+    damped_scene.damping = Some(Damping::Tsuji(
+        dem_contacts::Tsuji::from_restitution(0.8).expect("valid"),
+    ));
+    let damped_sys = assemble_extended(&damped_scene).expect("assembles");
+    let mut damped_rest = extended_simulation(&damped_sys, DT).expect("valid simulation");
+    damped_rest.current_forces();
+    let mut damped_wave = damped_rest.clone();
+    damped_wave.run(WAVE_STEPS, &mut ()).expect("a stable run");
+    damped_wave.current_forces();
+
     let mut g = c.benchmark_group("extended_step");
     g.sampling_mode(SamplingMode::Flat);
     g.throughput(Throughput::Elements(particles as u64));
-    for (label, start) in [("rest", &rest), ("wave", &wave)] {
+    for (label, start) in [
+        ("rest", &rest),
+        ("tsuji-0.8-rest", &damped_rest),
+        ("wave", &wave),
+        ("tsuji-0.8-wave", &damped_wave),
+    ] {
         let id = format!("steel-steel-{SIZE}/{label}");
         g.bench_function(BenchmarkId::from_parameter(&id), |b| {
             b.iter_custom(|iters| {

@@ -57,6 +57,9 @@ pub struct ExtendedArgs {
     /// Output folder (default: results/extended/SCENE).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Contact damping (a damped run steps the whole crystal: the active set is elastic only).
+    #[command(flatten)]
+    pub damping: crate::cli::damping::DampingArgs,
 }
 
 /// Runs `extended` with these flags.
@@ -84,6 +87,7 @@ pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
     }
     scene.steps = a.steps;
     scene.active_set = !a.no_active_set;
+    scene.damping = a.damping.resolve()?;
     for &t in &a.field_times {
         if !(t.is_finite() && t >= 0.0) {
             return Err(AppError::invalid(

@@ -104,6 +104,9 @@ pub struct ExtendedScene {
     /// Simulate only the rings the wave has reached ([`crate::run::active`]); `false`: the whole
     /// crystal every step.
     pub active_set: bool,
+    /// Contact damping (none: elastic). The active set is elastic only: a damped run steps
+    /// the whole crystal.
+    pub damping: Option<crate::model::damping::Damping>,
 }
 
 /// Checks an extended-crystal size: even, 4..=[`MAX_SIZE`].
@@ -162,6 +165,7 @@ impl ExtendedScene {
             dt: None,
             steps: None,
             active_set: true,
+            damping: None,
         })
     }
 
@@ -204,6 +208,7 @@ impl ExtendedScene {
             dt: None,
             steps: None,
             active_set: true,
+            damping: None,
         })
     }
 

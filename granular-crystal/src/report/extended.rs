@@ -9,8 +9,8 @@ pub fn extended_summary(r: &ExtendedRun) -> serde_json::Value {
     let s = &r.scene;
     let c = &r.classification;
     let mat = |m: &Material| serde_json::json!({"density_kg_m3": m.density, "youngs_modulus_pa": m.youngs_modulus, "poisson_ratio": m.poisson_ratio});
-    let e_final = r.kinetic_energy_j + r.potential_energy_j;
-    serde_json::json!({
+    let e_final = r.kinetic_energy_j + r.potential_energy_j + r.dissipated_energy_j;
+    let mut v = serde_json::json!({
         "scene": s.name,
         "size": s.size,
         "mass_ratio": s.mass_ratio,
@@ -41,7 +41,9 @@ pub fn extended_summary(r: &ExtendedRun) -> serde_json::Value {
             "final_window": a.final_window,
         })),
         "definitions": crate::analysis::regime::DEFINITIONS,
-    })
+    });
+    crate::report::damping::annotate(&mut v, s.damping, r.dissipated_energy_j);
+    v
 }
 
 /// The snapshots nearest to `times` (each once, in time order); default: the snapshots nearest to

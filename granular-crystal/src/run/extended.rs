@@ -89,8 +89,7 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
     let pairs = lattice.contacts();
     // Two kinds of contact only; their scales give the automatic step at the excitation speed.
     let scales = [scale(&law, &sphere, &sphere)?, scale(&law, &sphere, &cyl)?];
-    b.add_lattice_contacts(law, &lattice, 0)
-        .map_err(AppError::Model)?;
+    crate::model::damping::add_lattice_contacts(&mut b, law, s.damping, &lattice, 0)?;
     let bodies = b.bodies().to_vec();
     let (state, model) = b.build();
     Ok(ExtendedSystem {
@@ -207,6 +206,8 @@ pub struct ExtendedRun {
     pub potential_energy_j: f64,
     /// Initial (kinetic) energy, J.
     pub initial_energy_j: f64,
+    /// Energy dissipated by damped contacts, J (0 without damping).
+    pub dissipated_energy_j: f64,
     /// Snapshots of the force field.
     pub frames: Vec<FieldFrame>,
     /// The field the regime was measured on (the last snapshot before the front reached the
@@ -240,7 +241,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         max_steps: (T_CAP_S / dt).ceil() as u64,
         snapshot_every: (s.steps.is_none() || snapshots).then_some(every),
         boundary: boundary_region(s, &positions),
-        active: s.active_set.then(|| sys.active.clone()),
+        active: (s.active_set && s.damping.is_none()).then(|| sys.active.clone()),
     };
     let mut sim = Simulation::new(sys.state, sys.model, VelocityVerlet::new(), dt)
         .and_then(|sim| sim.with_checks(extended_checks()))
@@ -268,6 +269,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         kinetic_energy_j: state.kinetic_energy(),
         potential_energy_j: sim.model().potential_energy(state),
         initial_energy_j,
+        dissipated_energy_j: sim.stats().dissipated_energy,
         frames: out.frames,
         analysis,
         classification,
