@@ -32,7 +32,7 @@ pub struct CollisionRun {
 }
 
 /// Runs the collision with velocity Verlet at `t_c / 2000` of the elastic collision, in the
-/// centre-of-mass frame, until the force has been off for a step after being on.
+/// centre-of-mass frame, until the force is off and the bodies no longer overlap.
 pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
     spec.validate()?;
     let r = spec.radius;
@@ -66,11 +66,14 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
     while sim.steps() < cap {
         sim.step().map_err(AppError::Run)?;
         let p = sim.state().pos();
-        max_overlap = max_overlap.max(2.0 * r - (p[1] - p[0]).norm());
+        let overlap = 2.0 * r - (p[1] - p[0]).norm();
+        max_overlap = max_overlap.max(overlap);
         if sim.current_forces()[1].norm() > 0.0 {
             (started, on) = (true, sim.steps());
-        } else if started {
-            // Open, or the clamped force is zero: from here the pair flies apart freely.
+        } else if started && overlap <= 0.0 {
+            // Once the clamped force is zero the pair flies apart freely (the rebound speed is
+            // final), but the overlap's elastic energy is only given up, to the clamp, as the
+            // overlap closes: run until it has, so that the dissipated energy is all of it.
             break;
         }
     }
