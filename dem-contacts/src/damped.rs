@@ -214,12 +214,27 @@ where
     fn force_at_rate(&self, p: &Self::Params, overlap: f64, rate: f64) -> f64 {
         let f = self.law.force(&p.elastic, overlap);
         if overlap > 0.0 {
-            let total = f + self.dashpot.eta(p.c, overlap) * rate;
-            if total < 0.0 { 0.0 } else { total }
+            clamped(f + self.dashpot.eta(p.c, overlap) * rate)
         } else {
             f
         }
     }
+    /// `(F − F_e) δ̇` with the elastic force computed once.
+    #[inline]
+    fn dissipation_power(&self, p: &Self::Params, overlap: f64, rate: f64) -> f64 {
+        if overlap > 0.0 {
+            let f = self.law.force(&p.elastic, overlap);
+            (clamped(f + self.dashpot.eta(p.c, overlap) * rate) - f) * rate
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The clamp of [`Damped`]: a negative total becomes 0; a NaN goes through.
+#[inline(always)]
+fn clamped(total: f64) -> f64 {
+    if total < 0.0 { 0.0 } else { total }
 }
 
 /// The restitution check of the constructors: in (0, 1].

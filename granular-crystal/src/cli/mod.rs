@@ -5,6 +5,7 @@ mod chain;
 mod collision;
 mod crystal;
 pub mod damping;
+mod dissipation;
 mod dt_check;
 mod ensemble;
 mod extended;
@@ -68,6 +69,10 @@ pub enum Command {
     /// A binary head-on collision of two spheres, elastic or damped: measured restitution,
     /// contact time and peak overlap (DIR/summary.json with --out).
     Collision(collision::CollisionArgs),
+    /// What contact damping does to the paper's waves: the four ideal crystals at restitutions
+    /// 1, 0.95, 0.9, 0.8 (Tsuji) against the elastic one along X1/X2/X3, and a chain's
+    /// leading-pulse decay; DIR/dissipation.json and DIR/figures/.
+    Dissipation(dissipation::DissipationArgs),
     /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
     #[command(after_long_help = AFTER_HELP)]
     Run(RunArgs),
@@ -155,6 +160,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Run(a)) => run::run(&a, quiet),
         Some(Command::Chain(a)) => chain::run(&a, quiet),
         Some(Command::Collision(a)) => collision::run(&a, quiet),
+        Some(Command::Dissipation(a)) => dissipation::run(&a, quiet),
         Some(Command::DtCheck) => dt_check::run(),
         Some(Command::Accuracy(a)) => accuracy::run(&a, quiet),
         Some(Command::Extended(a)) => extended::run(&a, quiet),

@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod damping;
+pub mod dissipation;
 pub mod ensemble_figures;
 pub mod extended;
 pub mod figures;

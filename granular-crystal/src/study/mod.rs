@@ -5,6 +5,7 @@ pub mod accuracy;
 pub mod chain;
 pub mod collision;
 pub mod crystal;
+pub mod dissipation;
 pub mod dt_check;
 pub mod ensemble;
 pub mod extended;

@@ -1,0 +1,42 @@
+//! `granular-crystal dissipation`: what contact damping does to the paper's waves.
+use crate::model::error::AppResult;
+use crate::study::dissipation::run_dissipation;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Options of `dissipation`.
+#[derive(Debug, Args)]
+pub struct DissipationArgs {
+    /// Output folder.
+    #[arg(long, default_value = "results/dissipation", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs the study and prints one line per system and restitution.
+pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
+    let (systems, chains) = run_dissipation(&a.out, quiet)?;
+    if !quiet {
+        println!("system         e     far X2 peak ratio  far X2 delay (us)  dissipated");
+        for s in &systems {
+            let far = s.lines[1].iter().rev().find(|c| c.peak_ratio.is_some());
+            println!(
+                "{:<14} {:<5} {:>18} {:>18} {:>10.3}",
+                s.system,
+                s.restitution,
+                far.and_then(|c| c.peak_ratio)
+                    .map_or("-".into(), |v| format!("{v:.3}")),
+                far.and_then(|c| c.arrival_delay_s)
+                    .map_or("-".into(), |v| format!("{:.2}", v * 1e6)),
+                s.dissipated_fraction
+            );
+        }
+        for c in &chains {
+            println!(
+                "chain e = {}: decay {:.4} per contact",
+                c.restitution, c.decay_per_contact
+            );
+        }
+        println!("results written to {}/", a.out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,145 @@
+//! The dissipation study (`granular-crystal dissipation`): the paper's four ideal crystals at
+//! restitutions 1, 0.95, 0.9, 0.8 (Tsuji damping on every contact, striker included), their
+//! leading pulses along X1 (the X8 column), X2 (the mid row) and X3 (the diagonal) against the
+//! elastic crystal's, and a 60-sphere steel chain's leading-pulse amplitude against distance.
+use crate::analysis::dissipation::{ChainDecay, DampedSystem, compare, decay_rate};
+use crate::analysis::pulse::leading_pulse;
+use crate::model::damping::DampingSpec;
+use crate::model::error::AppResult;
+use crate::model::materials::MaterialTable;
+use crate::model::scene::{IntegratorKind, SYSTEMS, Scene};
+use crate::report::dissipation::{dissipation_figures, dissipation_json};
+use crate::report::output::OutDir;
+use crate::run::chain::{ChainSpec, run_chain};
+use crate::run::crystal::{CrystalRun, run_crystal};
+use std::path::Path;
+
+/// The restitutions of the study (1 is the elastic crystal, bit for bit).
+pub const RESTITUTIONS: [f64; 4] = [1.0, 0.95, 0.9, 0.8];
+/// Spheres of the chain.
+pub const CHAIN_N: usize = 60;
+
+fn scene(system: &str, e: f64) -> AppResult<crate::model::scene::Resolved> {
+    let mut s = Scene::for_system(system)?;
+    s.output.figures = false;
+    if e < 1.0 {
+        s.damping = Some(DampingSpec {
+            model: "tsuji".into(),
+            restitution: Some(e),
+            damping_time_s: None,
+        });
+    }
+    s.resolve()
+}
+
+/// The positions of X1, X2, X3 of a run (as [`crate::run::crystal`] records them).
+fn lines(r: &CrystalRun) -> [Vec<(usize, usize)>; 3] {
+    let x1 = (1..=r.column.len()).map(|y| (r.column_x, y)).collect();
+    let x2 = (1..=r.row.len()).map(|x| (x, r.scene.ny / 2)).collect();
+    let x3 = r.diagonal.iter().map(|(p, _)| *p).collect();
+    [x1, x2, x3]
+}
+
+fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
+    let at = lines(r);
+    let diag: Vec<_> = r.diagonal.iter().map(|(_, p)| *p).collect();
+    let diag0: Vec<_> = elastic.diagonal.iter().map(|(_, p)| *p).collect();
+    let sensors = r
+        .scene
+        .sensors
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let c = compare(&[(s.x, s.y)], &r.pulses[k..=k], &elastic.pulses[k..=k]);
+            (s.name.clone(), c[0])
+        })
+        .collect();
+    let striker_energy = {
+        let m = dem_core::Body::sphere(r.scene.radius, r.scene.sphere).map_or(0.0, |b| b.mass);
+        0.5 * m * r.scene.striker_velocity * r.scene.striker_velocity
+    };
+    DampedSystem {
+        system: r.scene.name.clone(),
+        restitution: match r.scene.damping {
+            Some(crate::model::damping::Damping::Tsuji(t)) => t.restitution(),
+            _ => 1.0,
+        },
+        lines: [
+            compare(&at[0], &r.column, &elastic.column),
+            compare(&at[1], &r.row, &elastic.row),
+            compare(&at[2], &diag, &diag0),
+        ],
+        sensors,
+        dissipated_fraction: r.dissipated_energy_j / striker_energy,
+        energy_error: r.energy_error,
+    }
+}
+
+fn chain(e: f64) -> AppResult<ChainDecay> {
+    let table = MaterialTable::default();
+    let damping = if e < 1.0 {
+        crate::model::damping::from_flags(Some("tsuji"), Some(e), None)?
+    } else {
+        None
+    };
+    let spec = ChainSpec {
+        n: CHAIN_N,
+        material_name: "steel".into(),
+        material: table.get("material", "steel")?,
+        radius: 19.05e-3 / 2.0,
+        velocity: 0.73,
+        integrator: IntegratorKind::Verlet,
+        dt: None,
+        precision: crate::model::precision::Precision::F64,
+        damping,
+    };
+    let r = run_chain(&spec, None)?;
+    let peaks: Vec<f64> = (0..CHAIN_N)
+        .map(|c| {
+            let f: Vec<f64> = r.forces.iter().map(|f| f[c]).collect();
+            leading_pulse(&r.times, &f).map_or(0.0, |p| p.peak)
+        })
+        .collect();
+    let decay_per_contact = decay_rate(&peaks[CHAIN_N / 3..2 * CHAIN_N / 3]);
+    Ok(ChainDecay {
+        restitution: e,
+        peaks,
+        decay_per_contact,
+    })
+}
+
+/// Runs the study and writes `dissipation.json` and `figures/` into `out` (staged, renamed).
+pub fn run_dissipation(out: &Path, quiet: bool) -> AppResult<(Vec<DampedSystem>, Vec<ChainDecay>)> {
+    let dir = OutDir::prepare(out)?;
+    let mut systems = Vec::new();
+    let mut runs: Vec<Vec<CrystalRun>> = Vec::new();
+    for (name, _, _) in SYSTEMS {
+        let elastic = run_crystal(&scene(name, 1.0)?, None, None)?;
+        let mut per = vec![compared(&elastic, &elastic)];
+        let mut kept = vec![elastic.clone()];
+        for &e in &RESTITUTIONS[1..] {
+            let r = run_crystal(&scene(name, e)?, None, None)?;
+            per.push(compared(&r, &elastic));
+            kept.push(r);
+        }
+        if !quiet {
+            eprintln!("dissipation: {name} done");
+        }
+        systems.extend(per);
+        runs.push(kept);
+    }
+    let chains = RESTITUTIONS
+        .iter()
+        .map(|&e| chain(e))
+        .collect::<AppResult<Vec<_>>>()?;
+    let json = dissipation_json(&systems, &chains);
+    dir.write(
+        "dissipation.json",
+        serde_json::to_string_pretty(&json)
+            .expect("serialisable")
+            .as_bytes(),
+    )?;
+    dissipation_figures(&systems, &runs, &chains, &dir)?;
+    dir.commit()?;
+    Ok((systems, chains))
+}
