@@ -219,6 +219,17 @@ where
             f
         }
     }
+    /// Both with the elastic force computed once.
+    #[inline(always)]
+    fn force_and_power(&self, p: &Self::Params, overlap: f64, rate: f64) -> (f64, f64) {
+        let f = self.law.force(&p.elastic, overlap);
+        if overlap > 0.0 {
+            let total = clamped(f + self.dashpot.eta(p.c, overlap) * rate);
+            (total, (total - f) * rate)
+        } else {
+            (f, 0.0)
+        }
+    }
     /// `(F − F_e) δ̇` with the elastic force computed once.
     #[inline]
     fn dissipation_power(&self, p: &Self::Params, overlap: f64, rate: f64) -> f64 {

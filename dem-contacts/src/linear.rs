@@ -121,6 +121,22 @@ impl<C: Contact> Contact for TensionCutoff<C> {
     fn force_at_rate(&self, p: &C::Params, overlap: f64, rate: f64) -> f64 {
         cut_off(overlap, |d| self.0.force_at_rate(p, d, rate))
     }
+    #[inline(always)]
+    fn force_and_power(&self, p: &C::Params, overlap: f64, rate: f64) -> (f64, f64) {
+        if overlap > 0.0 {
+            self.0.force_and_power(p, overlap, rate)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+    #[inline]
+    fn dissipation_power(&self, p: &C::Params, overlap: f64, rate: f64) -> f64 {
+        if overlap > 0.0 {
+            self.0.dissipation_power(p, overlap, rate)
+        } else {
+            0.0
+        }
+    }
 }
 
 impl<T: Real, C: FloatLaw<T>> FloatLaw<T> for TensionCutoff<C> {

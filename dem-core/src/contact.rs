@@ -78,6 +78,17 @@ pub trait Contact: Clone + Send + Sync + Debug + 'static {
         self.force(params, overlap)
     }
 
+    /// [`Contact::force_at_rate`] and [`Contact::dissipation_power`] together (a law can share
+    /// their work: [`crate::GridContacts`] and [`ContactList`] sum the power as they evaluate
+    /// the forces).
+    #[inline(always)]
+    fn force_and_power(&self, params: &Self::Params, overlap: f64, rate: f64) -> (f64, f64) {
+        (
+            self.force_at_rate(params, overlap, rate),
+            self.dissipation_power(params, overlap, rate),
+        )
+    }
+
     /// Power taken out of the motion by the contact, W: `(force_at_rate − force) · rate`, which
     /// is `≥ 0` for a law whose dissipative part opposes the rate (and 0 for an elastic law).
     #[inline]
@@ -126,6 +137,30 @@ pub struct ContactList<C: Contact> {
     /// The law is compressive only and every squared contact distance is a normal number, so
     /// `|d|² ≥ d_c²` proves `δ ≤ 0` (see [`ContactList::for_each_force`]).
     skip_separated: bool,
+    /// A damped law's dissipated power at the last force evaluation, as `f64` bits.
+    power: PowerCell,
+}
+
+/// An `f64` behind `&self` (the last evaluation's power), clonable.
+#[derive(Debug, Default)]
+struct PowerCell(std::sync::atomic::AtomicU64);
+
+impl Clone for PowerCell {
+    fn clone(&self) -> Self {
+        PowerCell(std::sync::atomic::AtomicU64::new(
+            self.0.load(std::sync::atomic::Ordering::Relaxed),
+        ))
+    }
+}
+
+impl PowerCell {
+    fn set(&self, v: f64) {
+        self.0
+            .store(v.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    }
+    fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 impl<C: Contact> ContactList<C> {
@@ -146,6 +181,7 @@ impl<C: Contact> ContactList<C> {
             contact_distance: Vec::with_capacity(pairs.len()),
             params: Vec::with_capacity(pairs.len()),
             skip_separated: false,
+            power: PowerCell::default(),
         };
         let mut seen = std::collections::HashSet::with_capacity(pairs.len());
         for (c, &[a, b]) in pairs.iter().enumerate() {
@@ -259,6 +295,8 @@ impl<C: Contact> ContactList<C> {
         vel: &[Vec2],
         mut visit: impl FnMut(usize, usize, Vec2),
     ) {
+        // The contacts' dissipated power, summed as the forces are evaluated.
+        let mut power = 0.0;
         for ((&[a, b], &dc), p) in self
             .pairs
             .iter()
@@ -274,11 +312,14 @@ impl<C: Contact> ContactList<C> {
             let dist = dist_sq.sqrt();
             let dv = vel[b] - vel[a];
             let rate = overlap_rate(d.x, d.y, dv.x, dv.y, dist);
-            let s = self.law.force_at_rate(p, dc - dist, rate) / dist;
+            let (f, pw) = self.law.force_and_power(p, dc - dist, rate);
+            power += pw;
+            let s = f / dist;
             if s != 0.0 {
                 visit(a, b, Vec2::new(d.x * s, d.y * s));
             }
         }
+        self.power.set(power);
     }
 
     /// Total power dissipated by the contacts at `pos`, `vel`, W ([`Contact::dissipation_power`]);
@@ -370,6 +411,10 @@ impl<C: Contact> ForceTerm for ContactList<C> {
 
     fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
         ContactList::dissipation_power(self, pos, vel)
+    }
+
+    fn evaluated_power(&self) -> Option<f64> {
+        C::USES_VELOCITY.then(|| self.power.get())
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {

@@ -60,6 +60,14 @@ pub trait ForceTerm: Send + Sync + Debug {
         0.0
     }
 
+    /// The dissipated power summed while the last force evaluation ran, at the positions and
+    /// velocities it was given, W; `None` (the default) when the term does not keep it.
+    /// [`crate::Simulation`] integrates it instead of a separate pass when the integrator's last
+    /// evaluation of a step is at the step's end ([`crate::Integrator::forces_at_end`]).
+    fn evaluated_power(&self) -> Option<f64> {
+        None
+    }
+
     /// Overwrites `out` with this term's forces at positions advanced in the same pass:
     /// [`Stages::before`] is called once for every particle before its position is first read
     /// (with its previous force still in `out`), and [`Stages::after`] once its new force is
@@ -233,6 +241,18 @@ impl ForceModel {
         self.terms
             .iter()
             .all(|t| t.conservative() || t.dissipative())
+    }
+
+    /// The dissipated power of the last force evaluation ([`ForceTerm::evaluated_power`]), each
+    /// term that does not keep it evaluated at `state` instead, W.
+    pub fn evaluated_dissipation_power(&self, state: &State) -> f64 {
+        (self.terms.iter())
+            .filter(|t| t.dissipative())
+            .map(|t| {
+                t.evaluated_power()
+                    .unwrap_or_else(|| t.dissipation_power(state.pos(), state.vel()))
+            })
+            .sum()
     }
 
     /// Total dissipated power at `state`, W ([`ForceTerm::dissipation_power`]).

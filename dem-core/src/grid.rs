@@ -235,6 +235,8 @@ struct Column<'a, P> {
     /// (and never read) for an elastic law.
     va: &'a [Vec2],
     vb: &'a [Vec2],
+    /// Where a damped column adds its bonds' dissipated power (`None`: not wanted).
+    power: Option<&'a std::cell::Cell<f64>>,
 }
 
 impl<P> Family<P> {
@@ -267,6 +269,7 @@ impl<P> Family<P> {
             skip_separated: self.skip_separated,
             va: &[],
             vb: &[],
+            power: None,
         }
     }
     /// [`Family::column`] with both ends' velocities from `vel` (for a law that uses them).
@@ -342,6 +345,54 @@ pub struct GridContacts<C: Contact> {
     /// it after its last ([`stage_distances`]).
     stage: (isize, isize),
     particles: usize,
+    /// A damped law's dissipated power per family and `from` column at the last force
+    /// evaluation ([`ForceTerm::evaluated_power`]).
+    power: PowerSlots,
+}
+
+/// One power per (family, `from` column), each written by the one band that owns the column,
+/// read in a fixed order: a sum independent of the thread count.
+#[derive(Debug, Default)]
+struct PowerSlots {
+    /// Per family, its first slot.
+    base: Vec<usize>,
+    bits: Vec<std::sync::atomic::AtomicU64>,
+}
+
+impl Clone for PowerSlots {
+    fn clone(&self) -> Self {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        PowerSlots {
+            base: self.base.clone(),
+            bits: (self.bits.iter())
+                .map(|b| AtomicU64::new(b.load(Ordering::Relaxed)))
+                .collect(),
+        }
+    }
+}
+
+impl PowerSlots {
+    fn new<P>(families: &[Family<P>]) -> Self {
+        let mut base = Vec::with_capacity(families.len());
+        let mut n = 0;
+        for f in families {
+            base.push(n);
+            n += f.cols.len();
+        }
+        PowerSlots {
+            base,
+            bits: (0..n).map(|_| Default::default()).collect(),
+        }
+    }
+    fn set(&self, family: usize, slot: usize, power: f64) {
+        let b = &self.bits[self.base[family] + slot];
+        b.store(power.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    }
+    fn total(&self) -> f64 {
+        (self.bits.iter())
+            .map(|b| f64::from_bits(b.load(std::sync::atomic::Ordering::Relaxed)))
+            .sum()
+    }
 }
 
 /// Positions as a band's sweep sees them: owned by the only band, which advances them during the
@@ -452,6 +503,7 @@ impl<C: Contact> GridContacts<C> {
             families.push(fam);
         }
         Ok(GridContacts {
+            power: PowerSlots::new(&families),
             law,
             offsets: block_offsets(&structure),
             uncovered: uncovered(&structure.blocks, bodies.len()),
@@ -528,10 +580,16 @@ impl<C: Contact> GridContacts<C> {
             if let (Some(st), Positions::Owned(p)) = (staging.as_mut(), &mut *pos) {
                 self.stage_before(s, &own, p, forces, st);
             }
-            for (f, fam) in self.structure.families.iter().zip(&self.families) {
+            for (fi, (f, fam)) in self
+                .structure
+                .families
+                .iter()
+                .zip(&self.families)
+                .enumerate()
+            {
                 if s >= 0 && fam.cols.contains(&(s as usize)) {
                     let at = (pos.get(), vel);
-                    self.family_column(f, fam, at, s as usize, &own, forces, scratch);
+                    self.family_column((fi, f), fam, at, s as usize, &own, forces, scratch);
                 }
             }
             if let Some(st) = staging.as_mut() {
@@ -607,7 +665,7 @@ impl<C: Contact> GridContacts<C> {
     #[allow(clippy::too_many_arguments)]
     fn family_column(
         &self,
-        f: &BondFamily,
+        (fi, f): (usize, &BondFamily),
         fam: &Family<C::Params>,
         (pos, vel): (&[Vec2], &[Vec2]),
         i: usize,
@@ -622,8 +680,12 @@ impl<C: Contact> GridContacts<C> {
         if len == 0 || !(in_a || in_b) {
             return;
         }
+        // A damped column's power is counted by the band that owns its `from` end only.
+        let power = std::cell::Cell::new(0.0);
         let col = if C::USES_VELOCITY {
-            fam.column_at(pos, vel, i)
+            let mut col = fam.column_at(pos, vel, i);
+            col.power = in_a.then_some(&power);
+            col
         } else {
             fam.column(pos, i)
         };
@@ -657,6 +719,9 @@ impl<C: Contact> GridContacts<C> {
                 let ob = &mut pieces[f.to][off_b..off_b + len];
                 column(&self.law, &col, Sink::To(ob));
             }
+        }
+        if C::USES_VELOCITY && in_a {
+            self.power.set(fi, i - fam.cols.start, power.get());
         }
     }
 
@@ -796,18 +861,32 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         C::USES_VELOCITY
     }
 
-    /// Bond by bond, family by family (the order of [`GridStructure::contacts`]).
+    fn evaluated_power(&self) -> Option<f64> {
+        C::USES_VELOCITY.then(|| self.power.total())
+    }
+
+    /// Column by column, family by family (the order of [`GridStructure::contacts`]): each
+    /// column's power summed in bond order, the columns' sums then added in that order, so that
+    /// the result is the same bits for any thread count (large lattices sum the columns on
+    /// several threads, each column on one).
     fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
-        let mut total = 0.0;
-        if C::USES_VELOCITY {
-            for fam in &self.families {
-                for i in fam.cols.clone() {
-                    let col = fam.column_at(pos, vel, i);
-                    total += kernel::column_power(&self.law, &col);
-                }
-            }
+        if !C::USES_VELOCITY {
+            return 0.0;
         }
-        total
+        let columns: Vec<(usize, usize)> = (self.families.iter().enumerate())
+            .flat_map(|(f, fam)| fam.cols.clone().map(move |i| (f, i)))
+            .collect();
+        let power = |&(f, i): &(usize, usize)| {
+            let col = self.families[f].column_at(pos, vel, i);
+            kernel::column_power(&self.law, &col)
+        };
+        let sums: Vec<f64> = if self.band_count() > 1 {
+            use rayon::prelude::*;
+            columns.par_iter().map(power).collect()
+        } else {
+            columns.iter().map(power).collect()
+        };
+        sums.iter().sum()
     }
 
     /// One band: a single sweep that advances each column just before it is first read and

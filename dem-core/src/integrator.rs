@@ -26,4 +26,12 @@ pub trait Integrator: Clone + Send + Debug {
 
     /// Forgets cached forces (the state was changed from outside).
     fn invalidate(&mut self);
+
+    /// True when a step's last force evaluation is at the positions the step ends at (velocity
+    /// Verlet and its compositions), so that what a force term kept from it
+    /// ([`crate::ForceTerm::evaluated_power`]) describes the new state; the default, `false`
+    /// (RK4's last stage is not the end state).
+    fn forces_at_end(&self) -> bool {
+        false
+    }
 }

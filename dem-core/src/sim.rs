@@ -257,7 +257,14 @@ impl<I: Integrator> Simulation<I> {
         };
         self.integrator.step(&self.model, &mut self.state, self.dt);
         if dissipative {
-            let after = self.model.dissipation_power(&self.state);
+            // The power the step's last force evaluation summed when that evaluation was at the
+            // step's end (positions x_{n+1}, the integrator's velocity there: for velocity
+            // Verlet the predicted one, O(dt²) from v_{n+1}), else a pass at the new state.
+            let after = if self.integrator.forces_at_end() {
+                self.model.evaluated_dissipation_power(&self.state)
+            } else {
+                self.model.dissipation_power(&self.state)
+            };
             self.stats.dissipated_energy += 0.5 * self.dt * (before + after);
             self.power = Some(after);
         }

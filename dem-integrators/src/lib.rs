@@ -92,6 +92,10 @@ impl Integrator for VelocityVerlet {
     fn invalidate(&mut self) {
         self.valid = false;
     }
+
+    fn forces_at_end(&self) -> bool {
+        true
+    }
 }
 
 /// Particles per parallel chunk of the velocity Verlet updates. Below two chunks, or on one
@@ -282,8 +286,21 @@ fn kick(vel: &mut [Vec2], forces: &[Vec2], inv_mass: &[f64], half: f64) {
 /// `out = v + a·dt/(2m)`: from the half-step velocity, Heun's prediction of the end-of-step
 /// velocity (see [`VelocityVerlet`]).
 fn predict(out: &mut [Vec2], vel: &[Vec2], forces: &[Vec2], inv_mass: &[f64], half: f64) {
-    for (((o, v), a), im) in out.iter_mut().zip(vel).zip(forces).zip(inv_mass) {
-        *o = v + a * (half * im);
+    let serial = |o: &mut [Vec2], v: &[Vec2], a: &[Vec2], im: &[f64]| {
+        for (((o, v), a), im) in o.iter_mut().zip(v).zip(a).zip(im) {
+            *o = v + a * (half * im);
+        }
+    };
+    // Each particle's own arithmetic whatever the split: the same bits for any thread count.
+    if parallel(out.len()) {
+        use rayon::prelude::*;
+        out.par_chunks_mut(PARALLEL_CHUNK)
+            .zip(vel.par_chunks(PARALLEL_CHUNK))
+            .zip(forces.par_chunks(PARALLEL_CHUNK))
+            .zip(inv_mass.par_chunks(PARALLEL_CHUNK))
+            .for_each(|(((o, v), a), im)| serial(o, v, a, im));
+    } else {
+        serial(out, vel, forces, inv_mass);
     }
 }
 
@@ -460,6 +477,10 @@ impl Integrator for Yoshida4 {
     fn invalidate(&mut self) {
         self.inner.invalidate();
     }
+
+    fn forces_at_end(&self) -> bool {
+        true
+    }
 }
 
 /// A run-time choice between the integrators of this crate, for command lines and scene files.
@@ -516,6 +537,9 @@ impl Integrator for AnyIntegrator {
     }
     fn invalidate(&mut self) {
         dispatch!(self, i => i.invalidate())
+    }
+    fn forces_at_end(&self) -> bool {
+        dispatch!(self, i => i.forces_at_end())
     }
 }
 

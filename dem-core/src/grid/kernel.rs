@@ -99,13 +99,16 @@ fn for_each_bond<C: Contact>(
     if damped::<C>(col) {
         let (va, vb) = (&col.va[..n], &col.vb[..n]);
         let uniform = dc.len() == 1;
+        let mut power = col.power.map_or(0.0, |p| p.get());
         for k in from..n {
             let c = if uniform { 0 } else { k };
             let p = params[c];
-            emit(
-                k,
-                damped_bond_force(law, [a[k], b[k], va[k], vb[k]], dc[c], &p),
-            );
+            let (f, pw) = damped_bond_force(law, [a[k], b[k], va[k], vb[k]], dc[c], &p);
+            power += pw;
+            emit(k, f);
+        }
+        if let Some(p) = col.power {
+            p.set(power);
         }
         return;
     }
@@ -154,30 +157,44 @@ fn damped<C: Contact>(col: &Column<C::Params>) -> bool {
 }
 
 /// [`bond_force`] of a law that uses velocities: `[a, b, v_a, v_b]`, the force at the overlap
-/// rate ([`crate::contact::overlap_rate`]), the contact list's arithmetic operation for operation.
+/// rate ([`crate::contact::overlap_rate`]), the contact list's arithmetic operation for
+/// operation, and the bond's dissipated power ([`Contact::force_and_power`]).
 #[inline(always)]
 pub(super) fn damped_bond_force<C: Contact>(
     law: &C,
     [a, b, va, vb]: [Vec2; 4],
     dc: f64,
     params: &C::Params,
-) -> Vec2 {
+) -> (Vec2, f64) {
     let dx = b.x - a.x;
     let dy = b.y - a.y;
     let dist = (dx * dx + dy * dy).sqrt();
     let rate = crate::contact::overlap_rate(dx, dy, vb.x - va.x, vb.y - va.y, dist);
-    let s = law.force_at_rate(params, dc - dist, rate) / dist;
-    Vec2::new(dx * s, dy * s)
+    let (f, power) = law.force_and_power(params, dc - dist, rate);
+    let s = f / dist;
+    (Vec2::new(dx * s, dy * s), power)
 }
 
 /// The power dissipated by the column's bonds, W ([`Contact::dissipation_power`]), summed in
-/// bond order.
+/// bond order (four bonds at a time with AVX2, the same sum in the same order).
 pub(super) fn column_power<C: Contact>(law: &C, col: &Column<C::Params>) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above).
+            return unsafe { avx2::column_power(law, col) };
+        }
+    }
+    column_power_from(law, col, 0, 0.0)
+}
+
+/// [`column_power`]'s scalar loop over the bonds `k ≥ from`, added to `total`.
+fn column_power_from<C: Contact>(law: &C, col: &Column<C::Params>, from: usize, total: f64) -> f64 {
+    let mut total = total;
     let n = col.a.len();
     let (b, va, vb) = (&col.b[..n], &col.va[..n], &col.vb[..n]);
     let uniform = col.dc.len() == 1;
-    let mut total = 0.0;
-    for k in 0..n {
+    for k in from..n {
         let c = if uniform { 0 } else { k };
         let (dx, dy) = (b[k].x - col.a[k].x, b[k].y - col.a[k].y);
         let dist_sq = dx * dx + dy * dy;
@@ -239,6 +256,33 @@ mod avx2 {
         }
     }
 
+    /// See [`super::column_power`].
+    #[target_feature(enable = "avx2")]
+    pub(super) fn column_power<C: Contact>(law: &C, col: &Column<C::Params>) -> f64 {
+        let mut total = 0.0;
+        let n = col.a.len();
+        let uniform = col.dc.len() == 1;
+        let (dc, params) = (col.dc, col.params);
+        let dc2 = |k: usize| {
+            let d: [f64; 4] = std::array::from_fn(|l| dc[if uniform { 0 } else { k + l }]);
+            let d = load(d);
+            _mm256_mul_pd(d, d)
+        };
+        bonds_with::<false, true>(
+            col,
+            |_, _, _| {},
+            dc2,
+            |k, dist, rate| {
+                for l in 0..4 {
+                    let c = if uniform { 0 } else { k + l };
+                    total += law.dissipation_power(&params[c], dc[c] - dist[l], rate[l]);
+                }
+                [0.0; 4]
+            },
+        );
+        super::column_power_from(law, col, n & !3, total)
+    }
+
     /// `Vec2` is two contiguous `f64` (`x`, `y`): the run as a pointer to its first `x`.
     #[inline(always)]
     fn as_f64(run: &mut [Vec2]) -> *mut f64 {
@@ -284,45 +328,67 @@ mod avx2 {
         put: impl FnMut(usize, __m256d, __m256d),
     ) {
         if damped::<C>(col) {
-            // The law's force at each bond's overlap rate, from the lanes' own coordinates
-            // (the same subtractions as the vector ones, so the same bits as the scalar loop).
-            let n = col.a.len();
-            let (a, b, va, vb) = (&col.a[..n], &col.b[..n], &col.va[..n], &col.vb[..n]);
-            let uniform = col.dc.len() == 1;
-            let (dc, params) = (col.dc, col.params);
-            bonds_with::<STORE>(
-                col,
-                put,
-                // SAFETY (both): k + 4 ≤ n (see `bonds_with`).
-                |k| {
-                    let d: [f64; 4] = std::array::from_fn(|l| dc[if uniform { 0 } else { k + l }]);
-                    let d = load(d);
-                    _mm256_mul_pd(d, d)
-                },
-                |k, dist| {
-                    std::array::from_fn(|l| {
-                        let (i, c) = (k + l, if uniform { 0 } else { k + l });
-                        let (dx, dy) = (b[i].x - a[i].x, b[i].y - a[i].y);
-                        let (dvx, dvy) = (vb[i].x - va[i].x, vb[i].y - va[i].y);
-                        let rate = crate::contact::overlap_rate(dx, dy, dvx, dvy, dist[l]);
-                        let p = params[c];
-                        law.force_at_rate(&p, dc[c] - dist[l], rate)
-                    })
-                },
-            );
+            // The law's force at each bond's overlap rate, the rates computed four at a time
+            // with the scalar loop's operations (see `bonds_with`).
+            // The bonds' power, summed in bond order (the remainder's follows in
+            // `for_each_bond`), when the caller asked for it.
+            let mut power = col.power.map_or(0.0, |p| p.get());
+            if col.dc.len() == 1 {
+                let (dc, p) = (col.dc[0], col.params[0]);
+                let dc2 = _mm256_set1_pd(dc * dc);
+                bonds_with::<STORE, true>(
+                    col,
+                    put,
+                    |_| dc2,
+                    |_, dist, rate| {
+                        let mut f = [0.0; 4];
+                        for l in 0..4 {
+                            let (fl, pw) = law.force_and_power(&p, dc - dist[l], rate[l]);
+                            f[l] = fl;
+                            power += pw;
+                        }
+                        f
+                    },
+                );
+            } else {
+                let n = col.a.len();
+                let (dc, params) = (&col.dc[..n], &col.params[..n]);
+                bonds_with::<STORE, true>(
+                    col,
+                    put,
+                    // SAFETY: k + 4 ≤ n (see `bonds_with`).
+                    |k| unsafe {
+                        let d = _mm256_loadu_pd(dc.as_ptr().add(k));
+                        _mm256_mul_pd(d, d)
+                    },
+                    |k, dist, rate| {
+                        let mut f = [0.0; 4];
+                        for l in 0..4 {
+                            let p = params[k + l];
+                            let (fl, pw) = law.force_and_power(&p, dc[k + l] - dist[l], rate[l]);
+                            f[l] = fl;
+                            power += pw;
+                        }
+                        f
+                    },
+                );
+            }
+            if let Some(p) = col.power {
+                p.set(power);
+            }
         } else if col.dc.len() == 1 {
             let (dc, p) = (col.dc[0], col.params[0]);
             let dc2 = _mm256_set1_pd(dc * dc);
-            bonds_with::<STORE>(
+            bonds_with::<STORE, false>(
                 col,
                 put,
                 |_| dc2,
-                |_, dist| dist.map(|d| law.force(&p, dc - d)),
+                |_, dist, _| dist.map(|d| law.force(&p, dc - d)),
             );
         } else {
             let n = col.a.len();
             let (dc, params) = (&col.dc[..n], &col.params[..n]);
-            bonds_with::<STORE>(
+            bonds_with::<STORE, false>(
                 col,
                 put,
                 // SAFETY: k + 4 ≤ n (see `bonds_with`).
@@ -330,7 +396,7 @@ mod avx2 {
                     let d = _mm256_loadu_pd(dc.as_ptr().add(k));
                     _mm256_mul_pd(d, d)
                 },
-                |k, dist| {
+                |k, dist, _| {
                     std::array::from_fn(|l| {
                         let p = params[k + l];
                         law.force(&p, dc[k + l] - dist[l])
@@ -348,14 +414,19 @@ mod avx2 {
     /// round-to-nearest no sum of non-zero terms is `−0`).
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn bonds_with<const STORE: bool>(
+    fn bonds_with<const STORE: bool, const RATE: bool>(
         col: &Column<impl Sized>,
         mut put: impl FnMut(usize, __m256d, __m256d),
         dc2: impl Fn(usize) -> __m256d,
-        magnitudes: impl Fn(usize, [f64; 4]) -> [f64; 4],
+        magnitudes: impl FnMut(usize, [f64; 4], [f64; 4]) -> [f64; 4],
     ) {
+        let mut magnitudes = magnitudes;
         let n = col.a.len();
         assert!(col.b.len() >= n);
+        if RATE {
+            assert!(col.va.len() >= n && col.vb.len() >= n);
+        }
+        let (pva, pvb) = (col.va.as_ptr().cast::<f64>(), col.vb.as_ptr().cast::<f64>());
         let (pa, pb) = (col.a.as_ptr().cast::<f64>(), col.b.as_ptr().cast::<f64>());
         for k in (0..n & !3).step_by(4) {
             // SAFETY: k + 4 ≤ n ≤ both runs' lengths, 2 f64 per bond.
@@ -386,7 +457,30 @@ mod avx2 {
                 continue;
             }
             let dist = _mm256_sqrt_pd(r2);
-            let force = load(magnitudes(k, store(dist)));
+            let rate = if RATE {
+                // −(dx·dvx + dy·dvy)/|d|, as `overlap_rate`: the same products, one addition
+                // each (the horizontal add), the negation, one division.
+                // SAFETY: k + 4 ≤ n ≤ both velocity runs' lengths (asserted above).
+                let (v01, v23) = unsafe {
+                    (
+                        _mm256_sub_pd(
+                            _mm256_loadu_pd(pvb.add(2 * k)),
+                            _mm256_loadu_pd(pva.add(2 * k)),
+                        ),
+                        _mm256_sub_pd(
+                            _mm256_loadu_pd(pvb.add(2 * k + 4)),
+                            _mm256_loadu_pd(pva.add(2 * k + 4)),
+                        ),
+                    )
+                };
+                let dot = _mm256_hadd_pd(_mm256_mul_pd(d01, v01), _mm256_mul_pd(d23, v23));
+                let dot = _mm256_permute4x64_pd::<0b11_01_10_00>(dot);
+                let neg = _mm256_xor_pd(dot, _mm256_set1_pd(-0.0));
+                store(_mm256_div_pd(neg, dist))
+            } else {
+                [0.0; 4]
+            };
+            let force = load(magnitudes(k, store(dist), rate));
             let s = _mm256_div_pd(force, dist);
             let f01 = _mm256_mul_pd(d01, _mm256_permute4x64_pd::<0b01_01_00_00>(s));
             let f23 = _mm256_mul_pd(d23, _mm256_permute4x64_pd::<0b11_11_10_10>(s));
@@ -432,6 +526,38 @@ mod tests {
         }
         fn force(&self, k: &f64, o: f64) -> f64 {
             if o > 0.0 { k * o * o.abs().sqrt() } else { 0.0 }
+        }
+        fn energy(&self, _: &f64, _: f64) -> f64 {
+            0.0
+        }
+        fn stiffness(&self, _: &f64, _: f64) -> f64 {
+            0.0
+        }
+    }
+
+    /// [`CutHertz`] with a dashpot `c δ^{1/4} δ̇`, the total clamped at zero (as
+    /// `dem_contacts::Damped` with Tsuji's dashpot).
+    #[derive(Debug, Clone, Copy)]
+    struct DampedCutHertz;
+    impl Contact for DampedCutHertz {
+        type Params = f64;
+        const USES_VELOCITY: bool = true;
+        fn name(&self) -> &'static str {
+            "test damped hertz"
+        }
+        fn pair_params(&self, _: &Body, _: &Body) -> Result<f64> {
+            Ok(1e10)
+        }
+        fn force(&self, k: &f64, o: f64) -> f64 {
+            CutHertz.force(k, o)
+        }
+        fn force_at_rate(&self, k: &f64, o: f64, rate: f64) -> f64 {
+            if o > 0.0 {
+                let t = CutHertz.force(k, o) + 3e3 * o.sqrt().sqrt() * rate;
+                if t < 0.0 { 0.0 } else { t }
+            } else {
+                0.0
+            }
         }
         fn energy(&self, _: &f64, _: f64) -> f64 {
             0.0
@@ -495,6 +621,7 @@ mod tests {
                     skip_separated,
                     va: &[],
                     vb: &[],
+                    power: None,
                 };
                 let start: Vec<Vec2> = (0..n)
                     .map(|_| Vec2::new(uniform(&mut rng), -uniform(&mut rng)))
@@ -506,16 +633,50 @@ mod tests {
                     |_, t| Sink::To(t),
                     |f, _| Sink::Store(f),
                 ];
+                let bits = |v: &[Vec2]| -> Vec<[u64; 2]> {
+                    v.iter().map(|p| [p.x.to_bits(), p.y.to_bits()]).collect()
+                };
                 for make in sinks {
                     let (mut f1, mut t1) = (start.clone(), start.clone());
                     let (mut f2, mut t2) = (start.clone(), start.clone());
                     column(&CutHertz, &col, make(&mut f1, &mut t1));
                     scalar(&CutHertz, &col, make(&mut f2, &mut t2));
-                    let bits = |v: &[Vec2]| -> Vec<[u64; 2]> {
-                        v.iter().map(|p| [p.x.to_bits(), p.y.to_bits()]).collect()
-                    };
                     assert_eq!(bits(&f1), bits(&f2), "from ends, n = {n}");
                     assert_eq!(bits(&t1), bits(&t2), "to ends, n = {n}");
+                }
+                // The damped law, with velocities (approaching and separating pairs), through
+                // the vectorised overlap rates: the scalar loop's forces and power to the bit.
+                let va: Vec<Vec2> = (0..n)
+                    .map(|_| Vec2::new(uniform(&mut rng) - 0.5, uniform(&mut rng) - 0.5))
+                    .collect();
+                let vb: Vec<Vec2> = (0..n)
+                    .map(|_| Vec2::new(uniform(&mut rng) - 0.5, uniform(&mut rng) - 0.5))
+                    .collect();
+                let dcol = Column {
+                    va: &va,
+                    vb: &vb,
+                    ..Column { ..col }
+                };
+                for make in sinks {
+                    let (mut f1, mut t1) = (start.clone(), start.clone());
+                    let (mut f2, mut t2) = (start.clone(), start.clone());
+                    column(&DampedCutHertz, &dcol, make(&mut f1, &mut t1));
+                    scalar(&DampedCutHertz, &dcol, make(&mut f2, &mut t2));
+                    assert_eq!(bits(&f1), bits(&f2), "damped from ends, n = {n}");
+                    assert_eq!(bits(&t1), bits(&t2), "damped to ends, n = {n}");
+                }
+                let (p1, p2) = (
+                    column_power(&DampedCutHertz, &dcol),
+                    column_power_from(&DampedCutHertz, &dcol, 0, 0.0),
+                );
+                assert_eq!(p1.to_bits(), p2.to_bits(), "power, n = {n}");
+                // The damping is in these forces: they differ from the elastic ones.
+                if n >= 16 {
+                    let (mut f1, mut f2) = (start.clone(), start.clone());
+                    column(&DampedCutHertz, &dcol, Sink::Store(&mut f1));
+                    column(&CutHertz, &col, Sink::Store(&mut f2));
+                    assert_ne!(bits(&f1), bits(&f2));
+                    assert!(p1 > 0.0);
                 }
             }
             // Both kinds of bond must be there for the test to mean anything.
