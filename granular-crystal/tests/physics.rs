@@ -119,6 +119,7 @@ fn steel_chain(n: usize, v: f64) -> granular_crystal::run::chain::ChainRun {
         integrator: IntegratorKind::Verlet,
         dt: None,
         precision: Default::default(),
+        damping: None,
     };
     run_chain(&spec, None).unwrap()
 }

@@ -69,7 +69,7 @@ pub fn dissipation_figures(
             .map(|s| series(label(s), &s.lines[1], |c| c.x as f64, |c| c.peak_ratio))
             .collect();
         let axes = Axes::new(
-            &format!("{name}: leading-pulse peak along X2 (mid row), damped / elastic"),
+            format!("{name}: leading-pulse peak along X2 (mid row), damped / elastic"),
             "column X along X2",
             "peak |a| / elastic peak",
         );
@@ -92,7 +92,7 @@ pub fn dissipation_figures(
             })
             .collect();
         let axes = Axes::new(
-            &format!("{name}: arrival delay along X2 against the elastic crystal"),
+            format!("{name}: arrival delay along X2 against the elastic crystal"),
             "column X along X2",
             "arrival delay (us)",
         );
@@ -108,7 +108,7 @@ pub fn dissipation_figures(
             .map(|s| series(label(s), &s.lines[0], |c| c.y as f64, |c| c.peak_m_s2))
             .collect();
         let axes = Axes::new(
-            &format!("{name}: leading-pulse peak along X1 (column X8)"),
+            format!("{name}: leading-pulse peak along X1 (column X8)"),
             "row Y along X1",
             "peak |a| (m/s^2)",
         )
