@@ -277,3 +277,38 @@ fn scene_damping_section() {
     assert_eq!(s["damping"]["model"], "kuwabara-kono");
     assert!(s["dissipated_energy_j"].as_f64().unwrap() > 0.0);
 }
+
+/// An SR-MI ensemble with damping: members settle on the elastic contacts, each impact is damped
+/// (the summaries say so and account for the energy), and the resettling after an impact works
+/// on the elastic contacts again.
+#[test]
+fn damped_ensemble_settles_elastic_and_impacts_damped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ens");
+    run_ok(
+        &[
+            "ensemble",
+            "--system",
+            "steel-steel",
+            "--mode",
+            "sr-mi",
+            "--count",
+            "2",
+            "--no-figures",
+            "--damping",
+            "tsuji",
+            "--restitution",
+            "0.9",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    for m in ["000", "001"] {
+        let s = read_json(&out.join("members").join(m).join("summary.json"));
+        assert_eq!(s["damping"]["model"], "tsuji", "member {m}");
+        assert!(s["dissipated_energy_j"].as_f64().unwrap() > 0.0);
+        assert!(s["energy_error"].as_f64().unwrap() < 3e-4);
+    }
+}
