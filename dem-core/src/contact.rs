@@ -59,6 +59,54 @@ pub trait Contact: Clone + Send + Sync + Debug + 'static {
     ) -> Option<crate::ImpactScale> {
         None
     }
+
+    /// True when the law's force also depends on the rate of the overlap (a damped law, see
+    /// [`Contact::force_at_rate`]). A constant, so that the force loops of [`ContactList`] and
+    /// [`crate::GridContacts`] choose their velocity-free code at compile time: an elastic law
+    /// (the default, `false`) compiles to the loops it had before velocities were known to them.
+    const USES_VELOCITY: bool = false;
+
+    /// Repulsive force magnitude at overlap `overlap` (m) when the overlap grows at `rate`
+    /// (`dδ/dt`, m/s: positive while the bodies approach), N. Only called when
+    /// [`Contact::USES_VELOCITY`]; the default is the elastic [`Contact::force`].
+    ///
+    /// [`Contact::force`] and [`Contact::energy`] stay the conservative part of the law (the
+    /// potential), so that `force_at_rate − force` is the dissipative part, whose power
+    /// [`Contact::dissipation_power`] gives.
+    #[inline(always)]
+    fn force_at_rate(&self, params: &Self::Params, overlap: f64, _rate: f64) -> f64 {
+        self.force(params, overlap)
+    }
+
+    /// [`Contact::force_at_rate`] and [`Contact::dissipation_power`] together (a law can share
+    /// their work: [`crate::GridContacts`] and [`ContactList`] sum the power as they evaluate
+    /// the forces).
+    #[inline(always)]
+    fn force_and_power(&self, params: &Self::Params, overlap: f64, rate: f64) -> (f64, f64) {
+        (
+            self.force_at_rate(params, overlap, rate),
+            self.dissipation_power(params, overlap, rate),
+        )
+    }
+
+    /// Power taken out of the motion by the contact, W: `(force_at_rate − force) · rate`, which
+    /// is `≥ 0` for a law whose dissipative part opposes the rate (and 0 for an elastic law).
+    #[inline]
+    fn dissipation_power(&self, params: &Self::Params, overlap: f64, rate: f64) -> f64 {
+        if Self::USES_VELOCITY {
+            (self.force_at_rate(params, overlap, rate) - self.force(params, overlap)) * rate
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The overlap rate `dδ/dt = −d·(v_b − v_a)/|d|` of a pair at separation `d = x_b − x_a`
+/// (distance `dist`) with relative velocity `dv = v_b − v_a`: positive while the pair
+/// approaches. Written out in one order for every force path, so that they agree to the bit.
+#[inline(always)]
+pub fn overlap_rate(dx: f64, dy: f64, dvx: f64, dvy: f64, dist: f64) -> f64 {
+    -(dx * dvx + dy * dvy) / dist
 }
 
 /// One contact's collision scale for [`ForceTerm::impact_scales`]: the law's, or the error
@@ -89,6 +137,30 @@ pub struct ContactList<C: Contact> {
     /// The law is compressive only and every squared contact distance is a normal number, so
     /// `|d|² ≥ d_c²` proves `δ ≤ 0` (see [`ContactList::for_each_force`]).
     skip_separated: bool,
+    /// A damped law's dissipated power at the last force evaluation, as `f64` bits.
+    power: PowerCell,
+}
+
+/// An `f64` behind `&self` (the last evaluation's power), clonable.
+#[derive(Debug, Default)]
+struct PowerCell(std::sync::atomic::AtomicU64);
+
+impl Clone for PowerCell {
+    fn clone(&self) -> Self {
+        PowerCell(std::sync::atomic::AtomicU64::new(
+            self.0.load(std::sync::atomic::Ordering::Relaxed),
+        ))
+    }
+}
+
+impl PowerCell {
+    fn set(&self, v: f64) {
+        self.0
+            .store(v.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    }
+    fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 impl<C: Contact> ContactList<C> {
@@ -109,6 +181,7 @@ impl<C: Contact> ContactList<C> {
             contact_distance: Vec::with_capacity(pairs.len()),
             params: Vec::with_capacity(pairs.len()),
             skip_separated: false,
+            power: PowerCell::default(),
         };
         let mut seen = std::collections::HashSet::with_capacity(pairs.len());
         for (c, &[a, b]) in pairs.iter().enumerate() {
@@ -199,6 +272,83 @@ impl<C: Contact> ContactList<C> {
         }
     }
 
+    /// [`ContactList::for_each_force`] for a law that uses velocities
+    /// ([`Contact::USES_VELOCITY`]): the force at each pair's overlap rate from `vel`.
+    #[inline]
+    pub fn for_each_force_at(
+        &self,
+        pos: &[Vec2],
+        vel: &[Vec2],
+        visit: impl FnMut(usize, usize, Vec2),
+    ) {
+        if self.skip_separated {
+            self.for_each_damped_impl::<true>(pos, vel, visit);
+        } else {
+            self.for_each_damped_impl::<false>(pos, vel, visit);
+        }
+    }
+
+    #[inline(always)]
+    fn for_each_damped_impl<const SKIP: bool>(
+        &self,
+        pos: &[Vec2],
+        vel: &[Vec2],
+        mut visit: impl FnMut(usize, usize, Vec2),
+    ) {
+        // The contacts' dissipated power, summed as the forces are evaluated.
+        let mut power = 0.0;
+        for ((&[a, b], &dc), p) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let (a, b) = (a as usize, b as usize);
+            let d = pos[b] - pos[a];
+            let dist_sq = d.x * d.x + d.y * d.y;
+            if SKIP && dist_sq >= dc * dc {
+                continue;
+            }
+            let dist = dist_sq.sqrt();
+            let dv = vel[b] - vel[a];
+            let rate = overlap_rate(d.x, d.y, dv.x, dv.y, dist);
+            let (f, pw) = self.law.force_and_power(p, dc - dist, rate);
+            power += pw;
+            let s = f / dist;
+            if s != 0.0 {
+                visit(a, b, Vec2::new(d.x * s, d.y * s));
+            }
+        }
+        self.power.set(power);
+    }
+
+    /// Total power dissipated by the contacts at `pos`, `vel`, W ([`Contact::dissipation_power`]);
+    /// 0 for an elastic law.
+    pub fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        if !C::USES_VELOCITY {
+            return 0.0;
+        }
+        let mut total = 0.0;
+        for ((&[a, b], &dc), p) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let (a, b) = (a as usize, b as usize);
+            let d = pos[b] - pos[a];
+            let dist_sq = d.x * d.x + d.y * d.y;
+            if self.skip_separated && dist_sq >= dc * dc {
+                continue;
+            }
+            let dist = dist_sq.sqrt();
+            let dv = vel[b] - vel[a];
+            let rate = overlap_rate(d.x, d.y, dv.x, dv.y, dist);
+            total += self.law.dissipation_power(p, dc - dist, rate);
+        }
+        total
+    }
+
     #[inline(always)]
     fn for_each_force_impl<const SKIP: bool>(
         &self,
@@ -233,11 +383,38 @@ impl<C: Contact> ForceTerm for ContactList<C> {
         self.law.name()
     }
 
-    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
-        self.for_each_force(pos, |a, b, f| {
-            out[a] -= f;
-            out[b] += f;
-        });
+    fn accumulate(&self, _t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        if C::USES_VELOCITY {
+            self.for_each_force_at(pos, vel, |a, b, f| {
+                out[a] -= f;
+                out[b] += f;
+            });
+        } else {
+            self.for_each_force(pos, |a, b, f| {
+                out[a] -= f;
+                out[b] += f;
+            });
+        }
+    }
+
+    fn velocity_dependent(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn conservative(&self) -> bool {
+        !C::USES_VELOCITY
+    }
+
+    fn dissipative(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        ContactList::dissipation_power(self, pos, vel)
+    }
+
+    fn evaluated_power(&self) -> Option<f64> {
+        C::USES_VELOCITY.then(|| self.power.get())
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {
@@ -399,13 +576,62 @@ impl<C: Contact> WallList<C> {
     }
 }
 
+impl<C: Contact> WallList<C> {
+    /// Calls `visit(particle, params, wall, overlap)` for every (particle, wall) contact.
+    fn for_each_wall(&self, pos: &[Vec2], mut visit: impl FnMut(usize, &C::Params, &Wall, f64)) {
+        for ((&[p, w], &dc), prm) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let wall = &self.walls[w as usize];
+            let gap = (pos[p as usize] - wall.point).dot(&wall.normal);
+            visit(p as usize, prm, wall, dc - gap);
+        }
+    }
+}
+
 impl<C: Contact> ForceTerm for WallList<C> {
     fn name(&self) -> &str {
         "walls"
     }
 
-    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
-        self.for_each_force(pos, |p, f| out[p] += f);
+    fn accumulate(&self, _t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        if C::USES_VELOCITY {
+            self.for_each_wall(pos, |p, prm, wall, overlap| {
+                let rate = -vel[p].dot(&wall.normal);
+                let f = self.law.force_at_rate(prm, overlap, rate);
+                if f != 0.0 {
+                    out[p] += wall.normal * f;
+                }
+            });
+        } else {
+            self.for_each_force(pos, |p, f| out[p] += f);
+        }
+    }
+
+    fn velocity_dependent(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn conservative(&self) -> bool {
+        !C::USES_VELOCITY
+    }
+
+    fn dissipative(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        let mut total = 0.0;
+        if C::USES_VELOCITY {
+            self.for_each_wall(pos, |p, prm, wall, overlap| {
+                let rate = -vel[p].dot(&wall.normal);
+                total += self.law.dissipation_power(prm, overlap, rate);
+            });
+        }
+        total
     }
 
     fn potential_energy(&self, pos: &[Vec2]) -> f64 {

@@ -231,6 +231,12 @@ struct Column<'a, P> {
     params: &'a [P],
     /// See [`Family::skip_separated`].
     skip_separated: bool,
+    /// Both ends' velocities, for a law that uses them ([`Contact::USES_VELOCITY`]); empty
+    /// (and never read) for an elastic law.
+    va: &'a [Vec2],
+    vb: &'a [Vec2],
+    /// Where a damped column adds its bonds' dissipated power (`None`: not wanted).
+    power: Option<&'a std::cell::Cell<f64>>,
 }
 
 impl<P> Family<P> {
@@ -261,7 +267,18 @@ impl<P> Family<P> {
             dc: &self.contact_distance[c0..c0 + n],
             params: &self.params[c0..c0 + n],
             skip_separated: self.skip_separated,
+            va: &[],
+            vb: &[],
+            power: None,
         }
+    }
+    /// [`Family::column`] with both ends' velocities from `vel` (for a law that uses them).
+    fn column_at<'a>(&'a self, pos: &'a [Vec2], vel: &'a [Vec2], i: usize) -> Column<'a, P> {
+        let len = self.rows.len();
+        let mut col = self.column(pos, i);
+        col.va = &vel[col.a0..col.a0 + len];
+        col.vb = &vel[col.b0..col.b0 + len];
+        col
     }
     /// Index of the first particle of column `i`'s bonds, at the `from` and at the `to` end.
     fn ends(&self, i: usize) -> (usize, usize) {
@@ -328,6 +345,54 @@ pub struct GridContacts<C: Contact> {
     /// it after its last ([`stage_distances`]).
     stage: (isize, isize),
     particles: usize,
+    /// A damped law's dissipated power per family and `from` column at the last force
+    /// evaluation ([`ForceTerm::evaluated_power`]).
+    power: PowerSlots,
+}
+
+/// One power per (family, `from` column), each written by the one band that owns the column,
+/// read in a fixed order: a sum independent of the thread count.
+#[derive(Debug, Default)]
+struct PowerSlots {
+    /// Per family, its first slot.
+    base: Vec<usize>,
+    bits: Vec<std::sync::atomic::AtomicU64>,
+}
+
+impl Clone for PowerSlots {
+    fn clone(&self) -> Self {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        PowerSlots {
+            base: self.base.clone(),
+            bits: (self.bits.iter())
+                .map(|b| AtomicU64::new(b.load(Ordering::Relaxed)))
+                .collect(),
+        }
+    }
+}
+
+impl PowerSlots {
+    fn new<P>(families: &[Family<P>]) -> Self {
+        let mut base = Vec::with_capacity(families.len());
+        let mut n = 0;
+        for f in families {
+            base.push(n);
+            n += f.cols.len();
+        }
+        PowerSlots {
+            base,
+            bits: (0..n).map(|_| Default::default()).collect(),
+        }
+    }
+    fn set(&self, family: usize, slot: usize, power: f64) {
+        let b = &self.bits[self.base[family] + slot];
+        b.store(power.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    }
+    fn total(&self) -> f64 {
+        (self.bits.iter())
+            .map(|b| f64::from_bits(b.load(std::sync::atomic::Ordering::Relaxed)))
+            .sum()
+    }
 }
 
 /// Positions as a band's sweep sees them: owned by the only band, which advances them during the
@@ -438,6 +503,7 @@ impl<C: Contact> GridContacts<C> {
             families.push(fam);
         }
         Ok(GridContacts {
+            power: PowerSlots::new(&families),
             law,
             offsets: block_offsets(&structure),
             uncovered: uncovered(&structure.blocks, bodies.len()),
@@ -496,9 +562,11 @@ impl<C: Contact> GridContacts<C> {
     /// columns of all families side by side (see [`GridContacts::sweep_range`]), and with
     /// `staging` hands each of the band's columns to the integrator before its positions are
     /// first read (only when `pos` is owned: one band) and once its forces are complete.
+    #[allow(clippy::too_many_arguments)]
     fn sweep_band(
         &self,
         pos: &mut Positions,
+        vel: &[Vec2],
         t: usize,
         bands: usize,
         forces: &mut [&mut [Vec2]],
@@ -512,9 +580,16 @@ impl<C: Contact> GridContacts<C> {
             if let (Some(st), Positions::Owned(p)) = (staging.as_mut(), &mut *pos) {
                 self.stage_before(s, &own, p, forces, st);
             }
-            for (f, fam) in self.structure.families.iter().zip(&self.families) {
+            for (fi, (f, fam)) in self
+                .structure
+                .families
+                .iter()
+                .zip(&self.families)
+                .enumerate()
+            {
                 if s >= 0 && fam.cols.contains(&(s as usize)) {
-                    self.family_column(f, fam, pos.get(), s as usize, &own, forces, scratch);
+                    let at = (pos.get(), vel);
+                    self.family_column((fi, f), fam, at, s as usize, &own, forces, scratch);
                 }
             }
             if let Some(st) = staging.as_mut() {
@@ -590,9 +665,9 @@ impl<C: Contact> GridContacts<C> {
     #[allow(clippy::too_many_arguments)]
     fn family_column(
         &self,
-        f: &BondFamily,
+        (fi, f): (usize, &BondFamily),
         fam: &Family<C::Params>,
-        pos: &[Vec2],
+        (pos, vel): (&[Vec2], &[Vec2]),
         i: usize,
         own: &[Range<usize>],
         pieces: &mut [&mut [Vec2]],
@@ -605,7 +680,15 @@ impl<C: Contact> GridContacts<C> {
         if len == 0 || !(in_a || in_b) {
             return;
         }
-        let col = fam.column(pos, i);
+        // A damped column's power is counted by the band that owns its `from` end only.
+        let power = std::cell::Cell::new(0.0);
+        let col = if C::USES_VELOCITY {
+            let mut col = fam.column_at(pos, vel, i);
+            col.power = in_a.then_some(&power);
+            col
+        } else {
+            fam.column(pos, i)
+        };
         let tj = (fam.rows.start as isize + fam.dj) as usize;
         // Offsets into the band's pieces; only that of an end inside the band is used.
         let off_a = if in_a {
@@ -636,6 +719,9 @@ impl<C: Contact> GridContacts<C> {
                 let ob = &mut pieces[f.to][off_b..off_b + len];
                 column(&self.law, &col, Sink::To(ob));
             }
+        }
+        if C::USES_VELOCITY && in_a {
+            self.power.set(fi, i - fam.cols.start, power.get());
         }
     }
 
@@ -748,19 +834,59 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         self.law.name()
     }
 
-    fn accumulate(&self, _t: f64, pos: &[Vec2], _vel: &[Vec2], out: &mut [Vec2]) {
+    fn accumulate(&self, _t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
         let bands = self.band_count();
         let mut pieces = self.split_bands(out, bands);
         if bands == 1 {
             let mut pos = Positions::Shared(pos);
-            self.sweep_band(&mut pos, 0, 1, &mut pieces[0], None, &mut Vec::new());
+            self.sweep_band(&mut pos, vel, 0, 1, &mut pieces[0], None, &mut Vec::new());
         } else {
             use rayon::prelude::*;
             pieces.par_iter_mut().enumerate().for_each(|(t, p)| {
                 let mut pos = Positions::Shared(pos);
-                self.sweep_band(&mut pos, t, bands, p, None, &mut Vec::new());
+                self.sweep_band(&mut pos, vel, t, bands, p, None, &mut Vec::new());
             });
         }
+    }
+
+    fn velocity_dependent(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn conservative(&self) -> bool {
+        !C::USES_VELOCITY
+    }
+
+    fn dissipative(&self) -> bool {
+        C::USES_VELOCITY
+    }
+
+    fn evaluated_power(&self) -> Option<f64> {
+        C::USES_VELOCITY.then(|| self.power.total())
+    }
+
+    /// Column by column, family by family (the order of [`GridStructure::contacts`]): each
+    /// column's power summed in bond order, the columns' sums then added in that order, so that
+    /// the result is the same bits for any thread count (large lattices sum the columns on
+    /// several threads, each column on one).
+    fn dissipation_power(&self, pos: &[Vec2], vel: &[Vec2]) -> f64 {
+        if !C::USES_VELOCITY {
+            return 0.0;
+        }
+        let columns: Vec<(usize, usize)> = (self.families.iter().enumerate())
+            .flat_map(|(f, fam)| fam.cols.clone().map(move |i| (f, i)))
+            .collect();
+        let power = |&(f, i): &(usize, usize)| {
+            let col = self.families[f].column_at(pos, vel, i);
+            kernel::column_power(&self.law, &col)
+        };
+        let sums: Vec<f64> = if self.band_count() > 1 {
+            use rayon::prelude::*;
+            columns.par_iter().map(power).collect()
+        } else {
+            columns.iter().map(power).collect()
+        };
+        sums.iter().sum()
     }
 
     /// One band: a single sweep that advances each column just before it is first read and
@@ -776,7 +902,9 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         out: &mut [Vec2],
         stages: &dyn Stages,
     ) -> bool {
-        if self.particles < STAGED_MIN_PARTICLES {
+        // A damped law reads velocities, which a band's neighbour may be completing while the
+        // band reads them: the separate passes then.
+        if self.particles < STAGED_MIN_PARTICLES || C::USES_VELOCITY {
             return false;
         }
         for r in &self.uncovered {
@@ -800,6 +928,7 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
                 let mut pos = Positions::Owned(pos);
                 self.sweep_band(
                     &mut pos,
+                    &[],
                     0,
                     1,
                     &mut forces[0],
@@ -826,7 +955,8 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
                     .for_each(|(t, (f, v))| {
                         let staging = Staging { stages, vel: v };
                         let mut pos = Positions::Shared(pos);
-                        self.sweep_band(&mut pos, t, bands, f, Some(staging), &mut Vec::new());
+                        let scratch = &mut Vec::new();
+                        self.sweep_band(&mut pos, &[], t, bands, f, Some(staging), scratch);
                     });
             }
         }
