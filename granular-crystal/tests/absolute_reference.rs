@@ -119,6 +119,7 @@ fn chains_against_lammps() {
             integrator: IntegratorKind::Verlet,
             dt: None,
             precision: Default::default(),
+            damping: None,
         };
         let run = run_chain(&spec, None).unwrap();
         let (e_speed, e_force) = (rel(run.wave_speed, v[2]), rel(run.peak_force, v[3]));
