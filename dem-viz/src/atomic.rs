@@ -56,10 +56,17 @@ pub fn temp_beside(target: &Path, suffix: &str) -> Result<NamedTempFile, VizErro
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(suffix)
-        .tempfile_in(parent_dir(target))
+    let prefix = format!(".{name}.");
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(suffix);
+    // Created as an ordinary file would be (0666 less the umask), not private: the rename keeps
+    // the mode, and results on a shared file system should be as readable as the user intends.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(parent_dir(target))
         .map_err(|e| io_error(target, e))
 }
 

@@ -6,5 +6,6 @@ static ALLOCATOR: granular_crystal::study::scaling::CountingAllocator =
     granular_crystal::study::scaling::CountingAllocator;
 
 fn main() {
+    granular_crystal::report::interrupt::install();
     std::process::exit(granular_crystal::cli::main_with(std::env::args_os()));
 }

@@ -135,6 +135,9 @@ where
     match rayon::scope(|_| dispatch(cli)) {
         Ok(()) => 0,
         Err(e) => {
+            let e = crate::model::error::with_kept(e, || {
+                "nothing kept (this command does not resume: run it again to start over)".into()
+            });
             eprintln!("error: {}", e.one_line());
             e.exit_code()
         }

@@ -53,6 +53,15 @@ pub enum AppError {
     /// A realization did not come to rest within the settling time: a failure during a run.
     #[error("settling failed: {0}")]
     NotSettled(String),
+    /// The run was stopped by a signal (SIGINT, SIGTERM); `kept` says what stays and how to
+    /// resume.
+    #[error("interrupted by {}{}{kept}", crate::model::interrupt::signal_name(*signal), if kept.is_empty() { "" } else { "; " })]
+    Interrupted {
+        /// The signal's number.
+        signal: i32,
+        /// What was kept and how to resume (empty until a study fills it in).
+        kept: String,
+    },
 }
 
 impl AppError {
@@ -69,10 +78,12 @@ impl AppError {
         }
     }
 
-    /// The process exit code: 2 for bad input, 1 for failures during or after a run.
+    /// The process exit code: 2 for bad input, 1 for failures during or after a run, 128 + the
+    /// signal for an interrupted run (130 SIGINT, 143 SIGTERM).
     pub fn exit_code(&self) -> i32 {
         match self {
             AppError::Run(_) | AppError::Write(_) | AppError::NotSettled(_) => 1,
+            AppError::Interrupted { signal, .. } => 128 + signal,
             _ => 2,
         }
     }
@@ -81,6 +92,18 @@ impl AppError {
     pub fn one_line(&self) -> String {
         let s = self.to_string();
         s.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+}
+
+/// Fills in what an interrupted run kept (`kept` is only called for [`AppError::Interrupted`]
+/// without a message yet); other errors pass through.
+pub fn with_kept(e: AppError, kept: impl FnOnce() -> String) -> AppError {
+    match e {
+        AppError::Interrupted { signal, kept: k } if k.is_empty() => AppError::Interrupted {
+            signal,
+            kept: kept(),
+        },
+        e => e,
     }
 }
 

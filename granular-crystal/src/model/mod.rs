@@ -6,6 +6,7 @@ pub mod assemble;
 pub mod disorder;
 pub mod error;
 pub mod extended;
+pub mod interrupt;
 pub mod materials;
 pub mod precision;
 pub mod realization;

@@ -5,6 +5,7 @@ pub mod accuracy;
 pub mod ensemble_figures;
 pub mod extended;
 pub mod figures;
+pub mod interrupt;
 pub mod output;
 pub mod progress;
 pub mod regime_figures;

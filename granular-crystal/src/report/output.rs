@@ -47,10 +47,16 @@ impl OutDir {
             staging: None,
             created_dir: !existed,
         };
+        remove_stale_staging(dir);
         let staging = tempfile::Builder::new()
-            .prefix(".granular-crystal-staging-")
+            .prefix(&format!(
+                "{STAGING_PREFIX}{}@{}-",
+                std::process::id(),
+                host()
+            ))
             .tempdir_in(dir)
             .map_err(|e| fail(e.to_string()))?;
+        register(staging.path(), true);
         let probe = staging.path().join(".probe");
         std::fs::write(&probe, b"probe").map_err(|e| fail(e.to_string()))?;
         std::fs::remove_file(&probe).map_err(|e| fail(e.to_string()))?;
@@ -105,10 +111,80 @@ impl OutDir {
         }
         // Committed: the (now empty) staging folder goes, the output folder stays.
         self.created_dir = false;
-        drop(self.staging.take());
+        if let Some(st) = self.staging.take() {
+            register(st.path(), false);
+        }
         done.sort();
         Ok(done)
     }
+}
+
+/// The name every staging folder starts with; then `<pid>@<host>-` of the run that owns it.
+pub const STAGING_PREFIX: &str = ".granular-crystal-staging-";
+
+/// The staging folders of this process that are not committed or removed yet.
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn register(p: &Path, live: bool) {
+    let mut l = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+    if live {
+        l.push(p.to_path_buf());
+    } else {
+        l.retain(|q| q != p);
+    }
+}
+
+/// The staging folders of this process still in use (for the interrupt watchdog).
+pub fn live_staging() -> Vec<PathBuf> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+/// This machine's host name (`?` if it cannot be read).
+fn host() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: the buffer is valid for its length; gethostname writes at most that many bytes.
+    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    let h = String::from_utf8_lossy(&buf[..end]).replace(['/', '@'], "_");
+    if ok && !h.is_empty() { h } else { "?".into() }
+}
+
+/// Whether process `pid` exists on this machine.
+fn alive(pid: i32) -> bool {
+    // SAFETY: signal 0 only checks that the process exists (and may be signalled).
+    let r = unsafe { libc::kill(pid, 0) };
+    r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+}
+
+/// The owner `(pid, host)` a staging folder's name gives, if it has one.
+pub fn staging_owner(name: &str) -> Option<(i32, String)> {
+    let rest = name.strip_prefix(STAGING_PREFIX)?;
+    let (pid, rest) = rest.split_once('@')?;
+    let (host, _random) = rest.rsplit_once('-')?;
+    Some((pid.parse().ok()?, host.to_string()))
+}
+
+/// Removes the staging folders in `dir` that a killed run left (SIGKILL, power loss): those whose
+/// owner, named in the folder's name, was a process of this machine that no longer exists. A live
+/// run's folder (its process exists), another machine's (its process cannot be asked) and a
+/// folder without an owner in its name (written by an older version) are left alone. Returns
+/// what was removed.
+pub fn remove_stale_staging(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let me = (std::process::id() as i32, host());
+    let mut removed = Vec::new();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some((pid, h)) = staging_owner(&name) else {
+            continue;
+        };
+        if h == me.1 && pid != me.0 && !alive(pid) && std::fs::remove_dir_all(e.path()).is_ok() {
+            removed.push(e.path());
+        }
+    }
+    removed
 }
 
 fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
@@ -126,7 +202,9 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 impl Drop for OutDir {
     fn drop(&mut self) {
         // An uncommitted staging folder is removed with everything in it (TempDir's drop).
-        drop(self.staging.take());
+        if let Some(st) = self.staging.take() {
+            register(st.path(), false);
+        }
         if self.created_dir {
             // Only removes the folder if it is empty (we created it for this run).
             let _ = std::fs::remove_dir(&self.dir);

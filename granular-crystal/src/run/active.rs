@@ -351,6 +351,9 @@ pub fn time_loop(
     }
     let mut steps = 0u64;
     while steps < target {
+        if steps % 256 == 0 {
+            crate::model::interrupt::check()?;
+        }
         win.run(1, &mut ()).map_err(AppError::Run)?;
         steps += 1;
         stats.particle_steps += members.len() as u64;

@@ -223,6 +223,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let start = Instant::now();
     let mut total = cap_steps;
     while sim.steps() < total {
+        crate::model::interrupt::check()?;
         sim.run(200.min(total - sim.steps()), &mut rec)
             .map_err(AppError::Run)?;
         if let Some(p) = progress {

@@ -308,6 +308,7 @@ pub fn run_assembled(
             }
             let cap_steps = (T_CAP / dt).ceil() as u64;
             loop {
+                crate::model::interrupt::check()?;
                 let todo = chunk.min(cap_steps - sim.steps());
                 sim.run(todo, &mut obs).map_err(AppError::Run)?;
                 if let Some(p) = progress {
@@ -330,6 +331,7 @@ pub fn run_assembled(
         p.set_message("");
     }
     while sim.steps() < total_steps {
+        crate::model::interrupt::check()?;
         let todo = chunk.min(total_steps - sim.steps());
         sim.run(todo, &mut obs).map_err(AppError::Run)?;
         if let Some(p) = progress {

@@ -144,9 +144,12 @@ fn time_loop_in_pool(
         frames.push(snapshot(sim));
     }
     while sim.steps() < target {
+        crate::model::interrupt::check()?;
         let chunk = plan
             .snapshot_every
-            .unwrap_or(target)
+            // Without snapshots, chunks short enough for a stop request to be seen within a
+            // fraction of a second (the steps are the same: `run` is step by step).
+            .unwrap_or(2000)
             .min(target - sim.steps());
         sim.run(chunk, &mut ()).map_err(AppError::Run)?;
         if plan.snapshot_every.is_some() {

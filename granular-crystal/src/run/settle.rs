@@ -356,6 +356,7 @@ fn settle(
     let mut dt_range = [dt0, dt0];
     let g_off = st.hold + st.ramp;
     let (residual, kinetic) = loop {
+        crate::model::interrupt::check()?;
         sim.run(CHECK_EVERY, &mut ()).map_err(AppError::Run)?;
         let t = sim.state().time();
         if t >= g_off {

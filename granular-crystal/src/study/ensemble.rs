@@ -29,7 +29,7 @@ use crate::analysis::ensemble::{
     EnsembleStats, LinePoint, MemberData, REFERENCE, SensorValue, Traces,
 };
 use crate::model::disorder::{Disorder, DisorderSpec, EnsembleMode};
-use crate::model::error::{AppError, AppResult};
+use crate::model::error::{AppError, AppResult, with_kept};
 use crate::model::scene::{Resolved, Scene};
 use crate::report::figures::CONFIGS;
 use crate::report::output::{crystal_summary, write_atomic};
@@ -287,6 +287,23 @@ impl Ensemble {
         Ok(())
     }
 
+    /// Members `0..count` finished (their `summary.json` is there).
+    pub fn finished_members(&self) -> usize {
+        (0..self.spec.count)
+            .filter(|&k| Self::finished(&self.member_dir(k)))
+            .count()
+    }
+
+    /// What an interruption keeps of this ensemble, for the one line printed on a stop.
+    pub fn kept(&self) -> String {
+        format!(
+            "{} of {} members of {} kept; run the same command again to resume",
+            self.finished_members(),
+            self.spec.count,
+            self.dir.display()
+        )
+    }
+
     /// The work still to do (after [`Ensemble::open`]).
     pub fn pending(&self) -> Vec<Job> {
         let mut jobs: Vec<Job> = [Job::IdealFree, Job::IdealBox]
@@ -326,6 +343,7 @@ impl Ensemble {
 
     /// Runs one job, writing each member as it finishes; `done` is called once per member.
     pub fn run_job(&self, job: Job, done: &(dyn Fn() + Sync)) -> AppResult<()> {
+        crate::model::interrupt::check()?;
         match job {
             Job::IdealFree => {
                 let r = run_crystal(&self.ideal_free_scene(), None, None)?;
@@ -586,7 +604,11 @@ pub fn run_ensemble(
     if let Some(p) = &progress {
         p.set_length(e.pending_units());
     }
-    run_all(std::slice::from_ref(e), std::slice::from_ref(&progress))?;
+    let ran = run_all(std::slice::from_ref(e), std::slice::from_ref(&progress));
+    if let Some(p) = &progress {
+        p.finish_and_clear();
+    }
+    ran.map_err(|err| with_kept(err, || e.kept()))?;
     if let Some(p) = &progress {
         p.finish_and_clear();
     }

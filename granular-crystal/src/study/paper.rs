@@ -8,7 +8,7 @@
 //! All runs of all systems share one rayon pool, the long SR-MI chains first.
 use crate::analysis::ensemble::EnsembleStats;
 use crate::model::disorder::{DisorderSpec, EnsembleMode};
-use crate::model::error::AppResult;
+use crate::model::error::{AppResult, with_kept};
 use crate::model::scene::{IntegratorKind, Resolved, SYSTEMS, Scene};
 use crate::report::ensemble_figures::study_figures;
 use crate::report::figures::comparison_figures;
@@ -159,7 +159,19 @@ pub fn run_study(o: &StudyOptions, bars: &[Option<ProgressBar>]) -> AppResult<Ve
                 Ok(None)
             }
         })
-        .collect::<AppResult<Vec<_>>>()?;
+        .collect::<AppResult<Vec<_>>>()
+        .map_err(|err| {
+            with_kept(err, || {
+                let all = ensembles.iter().flatten();
+                let done: usize = all.clone().map(Ensemble::finished_members).sum();
+                let total: usize = all.map(|e| e.spec.count).sum();
+                format!(
+                    "{done} of {total} ensemble members kept under {}; run the same command again \
+                     to resume (the ideal crystals are rerun, seconds)",
+                    o.out.display()
+                )
+            })
+        })?;
     let mut ideal: Vec<Option<CrystalRun>> = vec![None; scenes.len()];
     for r in ideal_runs.into_iter().flatten() {
         let i = scenes

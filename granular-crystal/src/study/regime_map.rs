@@ -178,7 +178,18 @@ pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcom
                 .expect("serialisable");
             write_atomic(&dir.join("points").join(point_name(i, j)), json.as_bytes())
         })
-        .collect::<AppResult<Vec<()>>>()?;
+        .collect::<AppResult<Vec<()>>>()
+        .map_err(|err| {
+            crate::model::error::with_kept(err, || {
+                let kept = read_points(dir, spec).map_or(0, |p| p.len());
+                format!(
+                    "{kept} of {} points of this shard kept in {}; run the same command again to \
+                     resume",
+                    mine.len(),
+                    dir.display()
+                )
+            })
+        })?;
     let points = read_points(dir, spec)?;
     finish(spec, dir, &points, figures)?;
     Ok(MapOutcome {
