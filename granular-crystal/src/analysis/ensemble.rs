@@ -326,7 +326,9 @@ impl EnsembleStats {
                 "largest_overlap_m": settled("largest_overlap_m"),
                 "settling_steps": settled("settling_steps"),
                 "settling_time_s": settled("settling_time_s"),
-                "ideal_box": self.ideal_box.settled,
+                // Without its wall time: ensemble.json is a result, the same bits on every run
+                // (resumed, sharded and merged, or not); the time stays in ideal-box/summary.json.
+                "ideal_box": without_wall_time(&self.ideal_box.settled),
             },
             "definitions": {
                 "statistics": "over the members: mean, sample standard deviation (n - 1; null for one member), min, max; members without a pulse at a position are left out (peak_accel_n counts the others)",
@@ -337,6 +339,14 @@ impl EnsembleStats {
             },
         })
     }
+}
+
+fn without_wall_time(v: &Value) -> Value {
+    let mut v = v.clone();
+    if let Value::Object(m) = &mut v {
+        m.remove("settling_wall_time_s");
+    }
+    v
 }
 
 /// The reference sensor of relative arrival times (the paper's location 1A).

@@ -228,6 +228,8 @@ impl Ensemble {
         if self.dir.exists() && !self.dir.is_dir() {
             return Err(fail("exists and is not a folder".into()));
         }
+        // Staging folders of killed runs (never a live one's) go before anything starts.
+        crate::report::output::remove_stale_staging(&self.dir);
         let manifest_path = self.dir.join("manifest.json");
         let new = self.manifest();
         if restart {
