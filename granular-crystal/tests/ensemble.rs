@@ -455,9 +455,9 @@ fn bad_input() {
         ),
         (vec!["--mode", "mr-sr"], "--mode", "mr-sr"),
         (
-            vec!["--mode", "sr-mi", "--realization", "15"],
+            vec!["--mode", "sr-mi", "--realization", "r15"],
             "--realization",
-            "15",
+            "r15",
         ),
         (
             vec!["--mode", "sr-mi", "--realization", "-1"],

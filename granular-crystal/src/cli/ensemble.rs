@@ -35,7 +35,7 @@ pub struct EnsembleArgs {
     /// Seed of the realizations (an unsigned integer).
     #[arg(long, default_value = "0", allow_hyphen_values = true)]
     pub seed: String,
-    /// sr-mi: the realization struck, an index of the MR set of 15.
+    /// sr-mi: the realization struck (any index: realization K has the same radii as MR-SI member K).
     #[arg(long, allow_hyphen_values = true)]
     pub realization: Option<String>,
     /// normal (sigma = tol/3) or uniform (over +-tol).
@@ -83,8 +83,8 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
                 "--realization",
                 r,
                 format!(
-                    "an integer in 0..={} (a realization of the MR set)",
-                    crate::study::ensemble::MR_SET - 1
+                    "an integer in 0..={} (realization K: stream K of the seed)",
+                    u64::MAX
                 ),
             )
         })?,

@@ -46,6 +46,10 @@ use std::path::{Path, PathBuf};
 pub const DEFAULT_COUNT: usize = 15;
 /// Realizations in the MR set from which an SR-MI realization is chosen.
 pub const MR_SET: usize = DEFAULT_COUNT;
+/// Members whose configuration-1 traces are read back for the figures (the first ones): the
+/// rest of a large ensemble contributes its summaries only, so that memory grows with the count
+/// by a summary per member, not by its traces.
+pub const TRACES_SHOWN: usize = DEFAULT_COUNT;
 /// Largest number of rows kept in a member's `traces_config1.csv` (every k-th recorded step).
 pub const TRACE_ROWS: usize = 3000;
 /// The manifest's format version (a change of it is a change of parameters).
@@ -107,17 +111,19 @@ pub fn validate_spec(spec: &DisorderSpec, field: &dyn Fn(&str) -> String) -> App
             "a finite number >= 0 (1 = the paper's tolerances)",
         ));
     }
-    if spec.mode == EnsembleMode::SrMi && spec.realization >= MR_SET {
-        return Err(AppError::invalid(
-            field("realization"),
-            spec.realization,
-            format!(
-                "an integer in 0..={} (a realization of the MR set of {MR_SET})",
-                MR_SET - 1
-            ),
-        ));
-    }
     Ok(())
+}
+
+/// A manifest without `disorder.count`.
+fn without_count(v: &Value) -> Value {
+    let mut v = v.clone();
+    if let Some(Value::Object(d)) = v.get_mut("disorder") {
+        d.remove("count");
+    }
+    if let Some(Value::Object(d)) = v.get_mut("scene").and_then(|s| s.get_mut("disorder")) {
+        d.remove("count");
+    }
+    v
 }
 
 fn io(path: &Path, e: std::io::Error) -> AppError {
@@ -242,7 +248,10 @@ impl Ensemble {
                     "a folder of this ensemble, a new folder, or --restart to start over",
                 )
             })?;
-            if let Some(diff) = first_difference(&old, &new, "") {
+            // The count is not a parameter of the members: member k is the same in an ensemble
+            // of any size, so a larger count grows the ensemble in place (a smaller one reports
+            // on the first members).
+            if let Some(diff) = first_difference(&without_count(&old), &without_count(&new), "") {
                 return Err(AppError::invalid(
                     "--out",
                     format!(
@@ -414,6 +423,10 @@ impl Ensemble {
                 .and_then(|b| settled_state::decode(&b, &self.resolved, k, j + 1));
             match read {
                 Ok(m) => return Ok((m, j + 1)),
+                // The last member of a smaller ensemble stores no state (nothing followed it):
+                // growing the ensemble replays that one impact, as expected, without a warning.
+                Err(_)
+                    if j + 1 == from && !path.exists() && Self::finished(&self.member_dir(j)) => {}
                 Err(why) => eprintln!(
                     "warning: {}: {why}; resuming from an earlier state (impacts replayed)",
                     path.display()
@@ -442,20 +455,18 @@ impl Ensemble {
 
     /// Reads every member back and computes the statistics.
     pub fn collect(&self) -> AppResult<EnsembleStats> {
-        let load = |dir: PathBuf| -> AppResult<MemberData> {
+        let load = |dir: PathBuf, traces: bool| -> AppResult<MemberData> {
             let p = dir.join("summary.json");
             let v = read_json(&p).ok_or_else(|| {
                 AppError::Write(format!("{}: missing or unreadable", p.display()))
             })?;
-            Ok(MemberData::from_summary(
-                &v,
-                &dir.join("traces_config1.csv"),
-            ))
+            let t = dir.join("traces_config1.csv");
+            Ok(MemberData::from_summary(&v, traces.then_some(t.as_path())))
         };
-        let ideal = load(self.job_dir(Job::IdealFree))?;
-        let ideal_box = load(self.job_dir(Job::IdealBox))?;
+        let ideal = load(self.job_dir(Job::IdealFree), true)?;
+        let ideal_box = load(self.job_dir(Job::IdealBox), true)?;
         let members = (0..self.spec.count)
-            .map(|k| load(self.member_dir(k)))
+            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN))
             .collect::<AppResult<Vec<_>>>()?;
         Ok(EnsembleStats::new(
             self.resolved.name.clone(),
@@ -529,7 +540,7 @@ fn read_traces(path: &Path) -> Option<Traces> {
 }
 
 impl MemberData {
-    fn from_summary(v: &Value, traces: &Path) -> MemberData {
+    fn from_summary(v: &Value, traces: Option<&Path>) -> MemberData {
         let f = |x: &Value| x.as_f64();
         let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
         let sensors: Vec<_> = v["sensors"]
@@ -567,7 +578,7 @@ impl MemberData {
             sensors,
             lines: [line("x1_column"), line("x2_row"), line("x3_diagonal")],
             settled: v.get("settled").cloned().unwrap_or(Value::Null),
-            traces: read_traces(traces),
+            traces: traces.and_then(read_traces),
         }
     }
 }
