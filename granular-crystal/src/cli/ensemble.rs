@@ -1,11 +1,13 @@
 //! `granular-crystal ensemble`: one MR-SI or SR-MI ensemble of weakly disordered crystals.
 use crate::model::disorder::{DisorderSpec, Distribution, EnsembleMode};
 use crate::model::error::{AppError, AppResult};
+use crate::model::regime_map::Shard;
 use crate::model::scene::Scene;
 use crate::report::progress::members_bar;
 use crate::report::tables::print_ensemble_table;
 use crate::study::ensemble::{Ensemble, run_ensemble};
-use clap::Args;
+use crate::study::ensemble_merge::{merge, run_shard};
+use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
 
 /// The long help of `ensemble`.
@@ -22,13 +24,17 @@ Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failur
 
 /// Options of `ensemble`.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct EnsembleArgs {
+    /// `merge DIR... --out DIR`: join shard folders.
+    #[command(subcommand)]
+    pub action: Option<EnsembleAction>,
     /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel.
-    #[arg(long)]
-    pub system: String,
+    #[arg(long, required = true)]
+    pub system: Option<String>,
     /// mr-si (multiple realizations, single impacts) or sr-mi (single realization, multiple impacts).
-    #[arg(long)]
-    pub mode: String,
+    #[arg(long, required = true)]
+    pub mode: Option<String>,
     /// Members: realizations (mr-si) or impacts (sr-mi).
     #[arg(long, default_value = "15", allow_hyphen_values = true)]
     pub count: String,
@@ -53,6 +59,32 @@ pub struct EnsembleArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// mr-si: run only members K-1, K-1+N, ... into DIR (K/N, 1 <= K <= N); join with `merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+}
+
+/// Subcommands of `ensemble`.
+#[derive(Debug, Subcommand)]
+pub enum EnsembleAction {
+    /// Joins the shard folders of one MR-SI ensemble into one ensemble folder (its ensemble.json,
+    /// convergence.csv and figures equal the unsharded run's); refuses repeated, missing,
+    /// unfinished and foreign shards.
+    Merge(EnsembleMergeArgs),
+}
+
+/// Options of `ensemble merge`.
+#[derive(Debug, Args)]
+pub struct EnsembleMergeArgs {
+    /// The shard folders (all N shards, each once).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder of the merged ensemble.
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: PathBuf,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// A count of members: an integer >= 1.
@@ -69,8 +101,8 @@ pub fn parse_count(field: &str, s: &str) -> AppResult<usize> {
 
 /// The ensemble the `ensemble` flags describe (validated with the flags' names; nothing written).
 pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
-    let mut scene = Scene::for_system(&a.system)?;
-    let mode = EnsembleMode::parse("--mode", &a.mode)?;
+    let mut scene = Scene::for_system(a.system.as_deref().unwrap_or(""))?;
+    let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;
     let seed = a.seed.trim().parse::<u64>().map_err(|_| {
@@ -105,14 +137,20 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
         realization,
         ..DisorderSpec::default()
     });
+    let shard = match &a.shard {
+        Some(t) => Shard::parse("--shard", t)?,
+        None => Shard::ALL,
+    };
     let out = a.out.clone().unwrap_or_else(|| {
         let tail = match mode {
+            EnsembleMode::MrSi if shard != Shard::ALL => format!("-shard{}of{}", shard.k, shard.n),
             EnsembleMode::MrSi => String::new(),
             EnsembleMode::SrMi => format!("-r{realization}"),
         };
         Path::new("results").join(format!("{}-{}{tail}", scene.name, mode.name()))
     });
-    Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))
+    Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))?
+        .with_shard(shard, "--shard")
 }
 
 /// Runs (or resumes) the ensemble `e` and reports it.
@@ -131,8 +169,38 @@ pub fn ensemble_and_report(
     Ok(())
 }
 
-/// Runs `ensemble` with these flags.
+/// Runs `ensemble` (a shard of it, or `merge`) with these flags.
 pub fn run(a: &EnsembleArgs, quiet: bool) -> AppResult<()> {
+    if let Some(EnsembleAction::Merge(m)) = &a.action {
+        let start = std::time::Instant::now();
+        let (e, stats) = merge(&m.dirs, &m.out, !m.no_figures)?;
+        if !quiet {
+            print_ensemble_table(&stats);
+            println!(
+                "merged {} shards ({} members) in {:.2} s -> {}/",
+                m.dirs.len(),
+                e.spec.count,
+                start.elapsed().as_secs_f64(),
+                e.dir.display()
+            );
+        }
+        return Ok(());
+    }
     let e = ensemble_of(a)?;
+    if e.shard != Shard::ALL {
+        let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(e.resolved.name.clone()));
+        let n = run_shard(&e, a.restart, pb)?;
+        if !quiet {
+            println!(
+                "shard {}/{}: {n} of {} members in {}/; join the shards with `granular-crystal \
+                 ensemble merge DIR... --out DIR`",
+                e.shard.k,
+                e.shard.n,
+                e.spec.count,
+                e.dir.display()
+            );
+        }
+        return Ok(());
+    }
     ensemble_and_report(&e, a.restart, !a.no_figures, quiet)
 }

@@ -30,6 +30,7 @@ use crate::analysis::ensemble::{
 };
 use crate::model::disorder::{Disorder, DisorderSpec, EnsembleMode};
 use crate::model::error::{AppError, AppResult, with_kept};
+use crate::model::regime_map::Shard;
 use crate::model::scene::{Resolved, Scene};
 use crate::report::figures::CONFIGS;
 use crate::report::output::{crystal_summary, write_atomic};
@@ -66,6 +67,9 @@ pub struct Ensemble {
     pub spec: Disorder,
     /// The ensemble's folder.
     pub dir: PathBuf,
+    /// The members this folder holds: all ([`Shard::ALL`]) or every N-th (MR-SI only; see
+    /// [`crate::study::ensemble_merge`]).
+    pub shard: Shard,
 }
 
 /// A unit of work.
@@ -130,12 +134,13 @@ fn io(path: &Path, e: std::io::Error) -> AppError {
     AppError::Write(format!("{}: {e}", path.display()))
 }
 
-fn read_json(path: &Path) -> Option<Value> {
+/// A JSON file, parsed (`None` if missing or unreadable).
+pub fn read_json(path: &Path) -> Option<Value> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
 /// The first place where two JSON values differ, as `path: old -> new`.
-fn first_difference(old: &Value, new: &Value, path: &str) -> Option<String> {
+pub fn first_difference(old: &Value, new: &Value, path: &str) -> Option<String> {
     match (old, new) {
         (Value::Object(a), Value::Object(b)) => {
             let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
@@ -190,7 +195,29 @@ impl Ensemble {
             resolved,
             spec,
             dir,
+            shard: Shard::ALL,
         })
+    }
+
+    /// This ensemble restricted to shard `shard` (`field` names the flag in messages): members
+    /// `k` with `k mod N = K − 1`. MR-SI only: SR-MI's impacts form one chain, each starting from
+    /// the state the previous one left.
+    pub fn with_shard(mut self, shard: Shard, field: &str) -> AppResult<Ensemble> {
+        if shard.n > 1 && self.spec.mode == EnsembleMode::SrMi {
+            return Err(AppError::invalid(
+                field,
+                format!("{}/{}", shard.k, shard.n),
+                "K/N only with --mode mr-si (SR-MI impacts form one chain, each from the state \
+                 the previous one left: run it whole)",
+            ));
+        }
+        self.shard = shard;
+        Ok(self)
+    }
+
+    /// The members of this folder's shard, in order.
+    pub fn shard_members(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.spec.count).filter(|&k| self.shard.holds(k))
     }
 
     /// The resolved parameters, as written to `manifest.json`.
@@ -200,19 +227,25 @@ impl Ensemble {
             // Figures, trajectories and force-field snapshots do not change the members.
             m.remove("output");
         }
-        json!({
+        let mut m = json!({
             "format": FORMAT,
             "tool": concat!("granular-crystal ", env!("CARGO_PKG_VERSION")),
             "scene": scene,
             "disorder": self.spec,
-        })
+        });
+        if self.shard != Shard::ALL {
+            m["shard"] = json!(self.shard);
+        }
+        m
     }
 
-    fn member_dir(&self, k: usize) -> PathBuf {
+    /// Member `k`'s folder.
+    pub fn member_dir(&self, k: usize) -> PathBuf {
         self.dir.join("members").join(format!("{k:03}"))
     }
 
-    fn job_dir(&self, job: Job) -> PathBuf {
+    /// A job's folder (`ideal/`, `ideal-box/`, `members/NNN/`).
+    pub fn job_dir(&self, job: Job) -> PathBuf {
         match job {
             Job::IdealFree => self.dir.join("ideal"),
             Job::IdealBox => self.dir.join("ideal-box"),
@@ -220,7 +253,8 @@ impl Ensemble {
         }
     }
 
-    fn finished(dir: &Path) -> bool {
+    /// Whether the member in `dir` is finished (its summary is there and reads).
+    pub fn finished(dir: &Path) -> bool {
         read_json(&dir.join("summary.json")).is_some()
     }
 
@@ -276,9 +310,7 @@ impl Ensemble {
                 .as_bytes(),
         )
         .map_err(|e| fail(e.to_string()))?;
-        Ok((0..self.spec.count)
-            .filter(|&k| Self::finished(&self.member_dir(k)))
-            .count())
+        Ok(self.finished_members())
     }
 
     /// Removes what an earlier run of an ensemble wrote here (and nothing else).
@@ -300,9 +332,14 @@ impl Ensemble {
 
     /// Members `0..count` finished (their `summary.json` is there).
     pub fn finished_members(&self) -> usize {
-        (0..self.spec.count)
+        self.shard_members()
             .filter(|&k| Self::finished(&self.member_dir(k)))
             .count()
+    }
+
+    /// Members of this folder's shard.
+    pub fn shard_count(&self) -> usize {
+        self.shard_members().count()
     }
 
     /// What an interruption keeps of this ensemble, for the one line printed on a stop.
@@ -310,7 +347,7 @@ impl Ensemble {
         format!(
             "{} of {} members of {} kept; run the same command again to resume",
             self.finished_members(),
-            self.spec.count,
+            self.shard_count(),
             self.dir.display()
         )
     }
@@ -321,7 +358,9 @@ impl Ensemble {
             .into_iter()
             .filter(|&j| !Self::finished(&self.job_dir(j)))
             .collect();
-        let missing = (0..self.spec.count).filter(|&k| !Self::finished(&self.member_dir(k)));
+        let missing = self
+            .shard_members()
+            .filter(|&k| !Self::finished(&self.member_dir(k)));
         match self.spec.mode {
             EnsembleMode::MrSi => jobs.extend(missing.map(Job::Realization)),
             EnsembleMode::SrMi => {

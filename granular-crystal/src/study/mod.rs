@@ -6,6 +6,7 @@ pub mod chain;
 pub mod crystal;
 pub mod dt_check;
 pub mod ensemble;
+pub mod ensemble_merge;
 pub mod extended;
 pub mod paper;
 pub mod regime_map;
