@@ -1,6 +1,7 @@
 //! Ensemble statistics: per sensor and per line point, the mean, standard deviation and range of
 //! the members' leading-pulse peaks and arrival times, beside the ideal crystal's values. Reads the
 //! members' records ([`MemberData`]); how they are read from disk is the study's business.
+use crate::analysis::bootstrap::{Interval, Intervals, RESAMPLES, bootstrap, moments};
 use crate::model::disorder::{Disorder, EnsembleMode};
 use serde::Serialize;
 use serde_json::{Value, json};
@@ -194,7 +195,137 @@ pub struct EnsembleStats {
     pub ideal_box: MemberData,
     /// The members, in order.
     pub members: Vec<MemberData>,
+    /// Bootstrap intervals of every mean and std (columns in [`EnsembleStats::columns`]' order)
+    /// and of the X1 figures ([`X1_FIGURES`]).
+    pub ci: Intervals,
+    /// The convergence rows, computed on first use ([`EnsembleStats::convergence`]).
+    pub convergence_rows: std::sync::OnceLock<Vec<ConvergenceRow>>,
 }
+
+/// The settled-state figures whose statistics `ensemble.json` carries.
+pub const SETTLED_KEYS: [&str; 6] = [
+    "open_contacts",
+    "largest_gap_m",
+    "precompressed_contacts",
+    "largest_overlap_m",
+    "settling_steps",
+    "settling_time_s",
+];
+
+/// The X1 figures with intervals, in the order of [`X1Summary::figures`].
+pub const X1_FIGURES: [&str; 6] = [
+    "mean_over_ideal",
+    "mean_over_ideal_box",
+    "rms_deviation_from_ideal_box",
+    "mean_relative_std",
+    "uniformity_cv",
+    "r_edge",
+];
+
+impl X1Summary {
+    /// The figures named in [`X1_FIGURES`].
+    pub fn figures(&self) -> Vec<Option<f64>> {
+        vec![
+            self.mean_over_ideal,
+            self.mean_over_ideal_box,
+            self.rms_deviation_from_ideal_box,
+            self.mean_relative_std,
+            self.uniformity_cv,
+            self.r_edge,
+        ]
+    }
+}
+
+/// The X1 figures from the line's per-point mean and std of the peak and the ideal peaks.
+pub fn x1_from(
+    mean: &[Option<f64>],
+    std: &[Option<f64>],
+    ideal: &[Option<f64>],
+    ideal_box: &[Option<f64>],
+) -> X1Summary {
+    let avg = |v: Vec<f64>| -> Option<f64> {
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let ratio = |refs: &[Option<f64>]| {
+        avg(mean
+            .iter()
+            .zip(refs)
+            .filter_map(|(m, r)| Some(m.as_ref()? / r.as_ref()?))
+            .collect())
+    };
+    let deviation = avg(mean
+        .iter()
+        .zip(ideal_box)
+        .filter_map(|(m, r)| Some(((m.as_ref()? - r.as_ref()?) / r.as_ref()?).powi(2)))
+        .collect())
+    .map(f64::sqrt);
+    let relative_std = avg(mean
+        .iter()
+        .zip(std)
+        .filter_map(|(m, s)| Some((*s)? / (*m)?))
+        .collect());
+    X1Summary {
+        mean_over_ideal: ratio(ideal),
+        mean_over_ideal_box: ratio(ideal_box),
+        rms_deviation_from_ideal_box: deviation,
+        mean_relative_std: relative_std,
+        uniformity_cv: profile_cv(mean),
+        ideal_uniformity_cv: profile_cv(ideal),
+        r_edge: profile_r_edge(mean),
+        ideal_r_edge: profile_r_edge(ideal),
+    }
+}
+
+/// One row of `convergence.csv`: the X1 figures of the first `members` members, with intervals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConvergenceRow {
+    /// Members counted (the first ones, in member order).
+    pub members: usize,
+    /// X1 line mean / free ideal.
+    pub mean_over_ideal: (Option<f64>, Option<Interval>),
+    /// X1 line mean relative std.
+    pub mean_relative_std: (Option<f64>, Option<Interval>),
+    /// Uniformity CV of the X1 mean profile.
+    pub uniformity_cv: (Option<f64>, Option<Interval>),
+}
+
+impl ConvergenceRow {
+    /// Half the interval of the mean over the ideal, relative to it.
+    pub fn relative_half_width(&self) -> Option<f64> {
+        let (Some(m), Some([lo, hi])) = self.mean_over_ideal else {
+            return None;
+        };
+        Some(0.5 * (hi - lo) / m.abs())
+    }
+}
+
+/// Largest number of convergence rows written member by member; above it the rows thin out
+/// (every size up to 100, then about 100 sizes spaced evenly in log, and the full count), which
+/// keeps the table's bootstrap near-linear in the count.
+pub const CONVERGENCE_EVERY_UP_TO: usize = 200;
+
+/// The member counts of the convergence rows of an ensemble of `n`.
+pub fn convergence_sizes(n: usize) -> Vec<usize> {
+    if n <= CONVERGENCE_EVERY_UP_TO {
+        return (1..=n).collect();
+    }
+    let mut v: Vec<usize> = (1..=100).collect();
+    let steps = 100.0;
+    let r = (n as f64 / 100.0).ln() / steps;
+    for i in 1..=steps as usize {
+        let m = (100.0 * (r * i as f64).exp()).round() as usize;
+        if m > *v.last().expect("not empty") && m <= n {
+            v.push(m);
+        }
+    }
+    if *v.last().expect("not empty") != n {
+        v.push(n);
+    }
+    v
+}
+
+/// The relative precision the convergence statement is about: the X1 mean within 5 %.
+pub const TARGET_HALF_WIDTH: f64 = 0.05;
 
 impl EnsembleStats {
     /// The statistics of `members` about the ideal crystals of system `system`.
@@ -246,7 +377,7 @@ impl EnsembleStats {
                 .collect()
         };
         let lines = [line(0), line(1), line(2)];
-        EnsembleStats {
+        let mut e = EnsembleStats {
             system,
             spec,
             sensors,
@@ -254,7 +385,183 @@ impl EnsembleStats {
             ideal,
             ideal_box,
             members,
+            ci: Intervals::default(),
+            convergence_rows: std::sync::OnceLock::new(),
+        };
+        let cols = e.columns();
+        let (ideal, ideal_box) = e.x1_refs();
+        let n0 = 2 * (e.sensors.len());
+        e.ci = bootstrap(
+            &cols,
+            e.members.len(),
+            e.spec.seed,
+            0,
+            RESAMPLES,
+            &|m, s| {
+                let k = e.lines[0].len();
+                let pm: Vec<Option<f64>> = (0..k).map(|j| m[n0 + 2 * j]).collect();
+                let ps: Vec<Option<f64>> = (0..k).map(|j| s[n0 + 2 * j]).collect();
+                x1_from(&pm, &ps, &ideal, &ideal_box).figures()
+            },
+        );
+        e
+    }
+
+    /// The statistics' inputs, one column per quantity and a value per member: per sensor its
+    /// peak and relative arrival, then per point of X1, X2, X3 the same, then the settled
+    /// figures ([`SETTLED_KEYS`]).
+    pub fn columns(&self) -> Vec<Vec<Option<f64>>> {
+        let mut cols = Vec::new();
+        for q in &self.sensors {
+            let find = |m: &MemberData| m.sensors.iter().find(|s| s.name == q.name).cloned();
+            cols.push(
+                self.members
+                    .iter()
+                    .map(|m| find(m).and_then(|s| s.peak))
+                    .collect(),
+            );
+            cols.push(
+                self.members
+                    .iter()
+                    .map(|m| find(m).and_then(|s| s.arrival_rel))
+                    .collect(),
+            );
         }
+        for (i, line) in self.lines.iter().enumerate() {
+            for j in 0..line.len() {
+                let at = |m: &MemberData| m.lines[i].get(j).copied();
+                cols.push(
+                    self.members
+                        .iter()
+                        .map(|m| at(m).and_then(|p| p.peak))
+                        .collect(),
+                );
+                cols.push(
+                    self.members
+                        .iter()
+                        .map(|m| at(m).and_then(|p| p.arrival_rel))
+                        .collect(),
+                );
+            }
+        }
+        for k in SETTLED_KEYS {
+            cols.push(self.members.iter().map(|m| m.settled[k].as_f64()).collect());
+        }
+        cols
+    }
+
+    /// The ideal and box-ideal peaks along X1.
+    fn x1_refs(&self) -> (Vec<Option<f64>>, Vec<Option<f64>>) {
+        (
+            self.lines[0].iter().map(|p| p.ideal.0).collect(),
+            self.lines[0].iter().map(|p| p.ideal_box.0).collect(),
+        )
+    }
+
+    /// Column of line `i`'s point `j` peak (its arrival is the next one).
+    fn line_column(&self, i: usize, j: usize) -> usize {
+        2 * self.sensors.len() + 2 * self.lines[..i].iter().map(Vec::len).sum::<usize>() + 2 * j
+    }
+
+    /// The intervals of the X1 figures, by name ([`X1_FIGURES`]).
+    pub fn x1_ci(&self, figure: &str) -> Option<Interval> {
+        let k = X1_FIGURES.iter().position(|f| *f == figure)?;
+        self.ci.derived.get(k).copied().flatten()
+    }
+
+    /// The interval of the mean peak at line `i`'s point `j`.
+    pub fn line_peak_mean_ci(&self, i: usize, j: usize) -> Option<Interval> {
+        self.ci.mean.get(self.line_column(i, j)).copied().flatten()
+    }
+
+    /// `convergence.csv`'s rows: the X1 figures of the first `n` members for the sizes of
+    /// [`convergence_sizes`], each with its bootstrap interval (replicate streams `n · 2³²`).
+    pub fn convergence(&self) -> &[ConvergenceRow] {
+        self.convergence_rows
+            .get_or_init(|| self.compute_convergence())
+    }
+
+    fn compute_convergence(&self) -> Vec<ConvergenceRow> {
+        let c0 = self.line_column(0, 0);
+        let k = self.lines[0].len();
+        let all = self.columns();
+        let cols: Vec<Vec<Option<f64>>> = (0..k).map(|j| all[c0 + 2 * j].clone()).collect();
+        let (ideal, ideal_box) = self.x1_refs();
+        let figs = |m: &[Option<f64>], s: &[Option<f64>]| {
+            let x = x1_from(m, s, &ideal, &ideal_box);
+            vec![x.mean_over_ideal, x.mean_relative_std, x.uniformity_cv]
+        };
+        convergence_sizes(self.members.len())
+            .into_iter()
+            .map(|n| {
+                let idx: Vec<usize> = (0..n).collect();
+                let (m, s): (Vec<_>, Vec<_>) = cols.iter().map(|c| moments(c, &idx)).unzip();
+                let est = figs(&m, &s);
+                let ci = bootstrap(&cols, n, self.spec.seed, (n as u64) << 32, RESAMPLES, &figs);
+                let at = |f: usize| (est[f], ci.derived.get(f).copied().flatten());
+                ConvergenceRow {
+                    members: n,
+                    mean_over_ideal: at(0),
+                    mean_relative_std: at(1),
+                    uniformity_cv: at(2),
+                }
+            })
+            .collect()
+    }
+
+    /// From the convergence rows: the fewest members from which on (every later row) the X1
+    /// mean's interval is within ±5 % of it; `None` if not reached within the ensemble.
+    pub fn members_for_target(rows: &[ConvergenceRow]) -> Option<usize> {
+        let mut first = None;
+        for r in rows {
+            match r.relative_half_width() {
+                Some(h) if h <= TARGET_HALF_WIDTH => {
+                    first.get_or_insert(r.members);
+                }
+                _ => first = None,
+            }
+        }
+        first
+    }
+
+    /// The members a ±5 % interval of the X1 mean needs by the normal approximation from this
+    /// ensemble's spread: `(1.96 · cv / 0.05)²`, with `cv` the coefficient of variation over the
+    /// members of each member's X1 line average of peak / ideal peak.
+    pub fn predicted_members_for_target(&self) -> Option<usize> {
+        let (ideal, _) = self.x1_refs();
+        let r: Vec<Option<f64>> = self
+            .members
+            .iter()
+            .map(|m| {
+                let v: Vec<f64> = m.lines[0]
+                    .iter()
+                    .zip(&ideal)
+                    .filter_map(|(p, i)| Some(p.peak? / (*i)?))
+                    .collect();
+                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+            })
+            .collect();
+        let (m, s) = moments(&r, &(0..r.len()).collect::<Vec<_>>());
+        let cv = s? / m?;
+        Some(((1.96 * cv / TARGET_HALF_WIDTH).powi(2)).ceil().max(1.0) as usize)
+    }
+
+    /// A point's JSON entry with the intervals of its columns `c` (peak) and `c + 1` (arrival).
+    fn point_json(&self, p: &PointStats, c: usize) -> Value {
+        let mut v = p.to_json();
+        let ci = |x: &[Option<Interval>], c: usize| json!(x.get(c).copied().flatten());
+        if let Value::Object(o) = &mut v {
+            o.insert("peak_accel_mean_ci95_m_s2".into(), ci(&self.ci.mean, c));
+            o.insert("peak_accel_std_ci95_m_s2".into(), ci(&self.ci.std, c));
+            o.insert("arrival_rel_mean_ci95_s".into(), ci(&self.ci.mean, c + 1));
+            o.insert("arrival_rel_std_ci95_s".into(), ci(&self.ci.std, c + 1));
+            let over = self.ci.mean.get(c).copied().flatten().zip(p.ideal.0);
+            o.insert(
+                "mean_over_ideal_ci95".into(),
+                json!(over.map(|([lo, hi], i)| [lo / i, hi / i])),
+            );
+        }
+        v
     }
 
     /// The statistics of sensor `name`.
@@ -266,47 +573,43 @@ impl EnsembleStats {
     pub fn x1_summary(&self) -> X1Summary {
         let pts = &self.lines[0];
         let mean: Vec<Option<f64>> = pts.iter().map(|p| p.peak.map(|s| s.mean)).collect();
-        let ideal: Vec<Option<f64>> = pts.iter().map(|p| p.ideal.0).collect();
-        let ideal_box: Vec<Option<f64>> = pts.iter().map(|p| p.ideal_box.0).collect();
-        let avg = |v: Vec<f64>| -> Option<f64> {
-            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-        };
-        let ratio = |refs: &[Option<f64>]| {
-            avg(mean
-                .iter()
-                .zip(refs)
-                .filter_map(|(m, r)| Some(m.as_ref()? / r.as_ref()?))
-                .collect())
-        };
-        let deviation = avg(mean
-            .iter()
-            .zip(&ideal_box)
-            .filter_map(|(m, r)| Some(((m.as_ref()? - r.as_ref()?) / r.as_ref()?).powi(2)))
-            .collect())
-        .map(f64::sqrt);
-        let relative_std = avg(pts
-            .iter()
-            .filter_map(|p| p.peak.and_then(|s| Some(s.std? / s.mean)))
-            .collect());
-        X1Summary {
-            mean_over_ideal: ratio(&ideal),
-            mean_over_ideal_box: ratio(&ideal_box),
-            rms_deviation_from_ideal_box: deviation,
-            mean_relative_std: relative_std,
-            uniformity_cv: profile_cv(&mean),
-            ideal_uniformity_cv: profile_cv(&ideal),
-            r_edge: profile_r_edge(&mean),
-            ideal_r_edge: profile_r_edge(&ideal),
-        }
+        let std: Vec<Option<f64>> = pts.iter().map(|p| p.peak.and_then(|s| s.std)).collect();
+        let (ideal, ideal_box) = self.x1_refs();
+        x1_from(&mean, &std, &ideal, &ideal_box)
     }
 
     /// `ensemble.json`.
     pub fn to_json(&self) -> Value {
-        let line = |i: usize| -> Vec<Value> { self.lines[i].iter().map(|p| p.to_json()).collect() };
+        let line = |i: usize| -> Vec<Value> {
+            self.lines[i]
+                .iter()
+                .enumerate()
+                .map(|(j, p)| self.point_json(p, self.line_column(i, j)))
+                .collect()
+        };
+        let settled_col0 = self.line_column(2, self.lines[2].len());
         let settled = |key: &str| -> Value {
             let st = Stats::of(self.members.iter().map(|m| m.settled[key].as_f64()));
-            serde_json::to_value(st).expect("serialisable")
+            let mut v = serde_json::to_value(st).expect("serialisable");
+            let c = settled_col0 + SETTLED_KEYS.iter().position(|k| *k == key).expect("a key");
+            if let Value::Object(o) = &mut v {
+                o.insert(
+                    "mean_ci95".into(),
+                    json!(self.ci.mean.get(c).copied().flatten()),
+                );
+                o.insert(
+                    "std_ci95".into(),
+                    json!(self.ci.std.get(c).copied().flatten()),
+                );
+            }
+            v
         };
+        let mut x1 = serde_json::to_value(self.x1_summary()).expect("serialisable");
+        if let Value::Object(o) = &mut x1 {
+            for f in X1_FIGURES {
+                o.insert(format!("{f}_ci95"), json!(self.x1_ci(f)));
+            }
+        }
         json!({
             "system": self.system,
             "mode": self.spec.mode.name(),
@@ -316,9 +619,9 @@ impl EnsembleStats {
             "tolerance_scale": self.spec.tolerance_scale,
             "realization": (self.spec.mode == EnsembleMode::SrMi).then_some(self.spec.realization),
             "reference_sensor": REFERENCE,
-            "sensors": self.sensors.iter().map(PointStats::to_json).collect::<Vec<_>>(),
+            "sensors": self.sensors.iter().enumerate().map(|(i, p)| self.point_json(p, 2 * i)).collect::<Vec<_>>(),
             "profiles": {"x1_column": line(0), "x2_row": line(1), "x3_diagonal": line(2)},
-            "x1_summary": self.x1_summary(),
+            "x1_summary": x1,
             "settled": {
                 "open_contacts": settled("open_contacts"),
                 "largest_gap_m": settled("largest_gap_m"),
@@ -331,6 +634,7 @@ impl EnsembleStats {
                 "ideal_box": without_wall_time(&self.ideal_box.settled),
             },
             "definitions": {
+                "ci95": format!("bootstrap 95 % interval [low, high]: the members resampled with replacement {RESAMPLES} times (jointly for all statistics; ChaCha8, seed = the ensemble's seed mixed with a constant, stream = replicate), the 2.5 % and 97.5 % percentiles of the recomputed statistic; null where the statistic is (one member has no std)"),
                 "statistics": "over the members: mean, sample standard deviation (n - 1; null for one member), min, max; members without a pulse at a position are left out (peak_accel_n counts the others)",
                 "arrival_rel": "arrival time minus the same run's arrival time at X8Y10 (location 1A), s",
                 "ideal": "the free ideal crystal (no box, no disorder)",

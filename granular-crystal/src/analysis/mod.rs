@@ -3,6 +3,7 @@
 //! or a scene; they may use the model's error type only.
 
 pub mod accuracy;
+pub mod bootstrap;
 pub mod ensemble;
 pub mod pulse;
 pub mod regime;

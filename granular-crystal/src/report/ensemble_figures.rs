@@ -251,6 +251,16 @@ pub fn study_figures(
         first,
         &bands,
     )?);
+    files.extend(crate::report::ensemble_ci::peaks_x1_ci95(
+        out,
+        &format!("{prefix}peaks_x1_ci95"),
+        &bands,
+    )?);
+    files.extend(crate::report::ensemble_ci::convergence_figure(
+        out,
+        &format!("{prefix}convergence"),
+        &bands,
+    )?);
     let srs: Vec<(String, &EnsembleStats)> = ensembles
         .iter()
         .filter(|e| e.spec.mode == EnsembleMode::SrMi)

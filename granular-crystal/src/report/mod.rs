@@ -2,6 +2,7 @@
 //! and their atomic writes, JSON summaries and CSV files. Presents records; runs nothing.
 
 pub mod accuracy;
+pub mod ensemble_ci;
 pub mod ensemble_figures;
 pub mod extended;
 pub mod figures;

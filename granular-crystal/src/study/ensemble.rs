@@ -519,11 +519,25 @@ impl Ensemble {
     /// Writes `ensemble.json` (and the figures, unless `figures` is false).
     pub fn write_report(&self, stats: &EnsembleStats, figures: bool) -> AppResult<()> {
         let out = crate::report::output::OutDir::prepare(&self.dir)?;
+        let rows = stats.convergence();
+        let mut report = stats.to_json();
+        report["convergence"] = json!({
+            "file": "convergence.csv",
+            "target": "X1 line mean / ideal within +-5 % at 95 %",
+            "members_for_target": EnsembleStats::members_for_target(rows),
+            "predicted_members_for_target": stats.predicted_members_for_target(),
+            "relative_half_width_at_count": rows.last().and_then(|r| r.relative_half_width()),
+            "definitions": "members_for_target: the fewest members from which on every row of convergence.csv has the X1 mean's 95 % interval within +-5 % of it (null: not reached); predicted: (1.96 cv / 0.05)^2 with cv the members' coefficient of variation of their X1 line average of peak / ideal peak",
+        });
         out.write(
             "ensemble.json",
-            serde_json::to_string_pretty(&stats.to_json())
+            serde_json::to_string_pretty(&report)
                 .expect("serialisable")
                 .as_bytes(),
+        )?;
+        out.write(
+            "convergence.csv",
+            crate::report::ensemble_ci::convergence_csv(rows).as_bytes(),
         )?;
         if figures {
             crate::report::ensemble_figures::ensemble_figures(stats, &out, "figures/")?;
