@@ -135,7 +135,10 @@ mod tests {
         let v: Vec<f64> = (0..=100).map(f64::from).collect();
         let [lo, hi] = percentile_interval(v).unwrap();
         // (1 − 0.95) / 2 is not exactly 0.025 in binary: a few ulps.
-        assert!((lo - 2.5).abs() < 1e-12 && (hi - 97.5).abs() < 1e-12, "{lo} {hi}");
+        assert!(
+            (lo - 2.5).abs() < 1e-12 && (hi - 97.5).abs() < 1e-12,
+            "{lo} {hi}"
+        );
         assert_eq!(percentile_interval(vec![3.0]), Some([3.0, 3.0]));
         assert_eq!(percentile_interval(vec![f64::NAN]), None);
     }

@@ -475,7 +475,8 @@ impl EnsembleStats {
     }
 
     /// `convergence.csv`'s rows: the X1 figures of the first `n` members for the sizes of
-    /// [`convergence_sizes`], each with its bootstrap interval (replicate streams `n · 2³²`).
+    /// [`convergence_sizes`], each with its bootstrap interval (replicate streams from `n · 2³²`, from 0 for the full
+    /// count as in `ensemble.json`).
     pub fn convergence(&self) -> &[ConvergenceRow] {
         self.convergence_rows
             .get_or_init(|| self.compute_convergence())
@@ -497,7 +498,14 @@ impl EnsembleStats {
                 let idx: Vec<usize> = (0..n).collect();
                 let (m, s): (Vec<_>, Vec<_>) = cols.iter().map(|c| moments(c, &idx)).unzip();
                 let est = figs(&m, &s);
-                let ci = bootstrap(&cols, n, self.spec.seed, (n as u64) << 32, RESAMPLES, &figs);
+                // The full count uses ensemble.json's streams: its last row's intervals are
+                // then x1_summary's, to the bit.
+                let stream0 = if n == self.members.len() {
+                    0
+                } else {
+                    (n as u64) << 32
+                };
+                let ci = bootstrap(&cols, n, self.spec.seed, stream0, RESAMPLES, &figs);
                 let at = |f: usize| (est[f], ci.derived.get(f).copied().flatten());
                 ConvergenceRow {
                     members: n,

@@ -56,6 +56,62 @@ pub fn print_findings(systems: &[(&str, Option<&EnsembleStats>, Option<&Ensemble
          ideal)/box ideal; sd: line average of std/mean; CV: coefficient of variation of the \
          profile; r_e: p(Y4)/p(Y10), mirror rows averaged)"
     );
+    print_differences(systems);
+}
+
+/// `v [low, high]` with three decimals.
+fn with_ci(v: Option<f64>, ci: Option<[f64; 2]>) -> String {
+    match ci {
+        Some([lo, hi]) => format!("{} [{lo:.3}, {hi:.3}]", f3(v)),
+        None => f3(v),
+    }
+}
+
+/// Whether two intervals overlap (`None` without both).
+fn overlap(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<bool> {
+    let (a, b) = (a?, b?);
+    Some(a[0] <= b[1] && b[0] <= a[1])
+}
+
+/// The differences the paper draws between MR-SI and SR-MI (the deviation of the mean profile
+/// from the ideal, and the members' spread) against their 95 % bootstrap intervals.
+pub fn print_differences(systems: &[(&str, Option<&EnsembleStats>, Option<&EnsembleStats>)]) {
+    println!("MR-SI against SR-MI along X1, with 95 % bootstrap intervals:");
+    for &(name, mr, sr) in systems {
+        let (Some(mr), Some(sr)) = (mr, sr) else {
+            continue;
+        };
+        let (xm, xs) = (mr.x1_summary(), sr.x1_summary());
+        for (what, key, a, b) in [
+            (
+                "rms deviation from the box ideal",
+                "rms_deviation_from_ideal_box",
+                xm.rms_deviation_from_ideal_box,
+                xs.rms_deviation_from_ideal_box,
+            ),
+            (
+                "spread (mean std/mean)",
+                "mean_relative_std",
+                xm.mean_relative_std,
+                xs.mean_relative_std,
+            ),
+        ] {
+            let (ca, cb) = (mr.x1_ci(key), sr.x1_ci(key));
+            let verdict = match overlap(ca, cb) {
+                Some(true) => format!(
+                    "inside the intervals: {} and {} members do not resolve this difference",
+                    mr.spec.count, sr.spec.count
+                ),
+                Some(false) => "resolved: the intervals do not overlap".to_string(),
+                None => "no intervals".to_string(),
+            };
+            println!(
+                "  {name:<13} {what}: MR-SI {} vs SR-MI {}: {verdict}",
+                with_ci(a, ca),
+                with_ci(b, cb)
+            );
+        }
+    }
 }
 
 /// Prints one ensemble's statistics per sensor beside the ideal values.
