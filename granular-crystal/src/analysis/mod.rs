@@ -8,3 +8,4 @@ pub mod ensemble;
 pub mod pulse;
 pub mod regime;
 pub mod scaling;
+pub mod sweep;

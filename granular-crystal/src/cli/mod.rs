@@ -3,6 +3,7 @@
 mod accuracy;
 mod chain;
 mod crystal;
+mod disorder_sweep;
 mod dt_check;
 mod ensemble;
 mod extended;
@@ -14,6 +15,7 @@ mod scaling;
 pub use accuracy::AccuracyArgs;
 pub use chain::ChainArgs;
 pub use crystal::{CrystalArgs, crystal_scene};
+pub use disorder_sweep::DisorderSweepArgs;
 pub use ensemble::{ENSEMBLE_HELP, EnsembleArgs, ensemble_of};
 pub use extended::ExtendedArgs;
 pub use paper::PaperArgs;
@@ -90,6 +92,10 @@ pub enum Command {
     /// particle, on the steel-steel extended crystal with every particle moving (see
     /// docs/performance.md); writes DIR/scaling.csv and DIR/figures/scaling.svg|png.
     Scaling(ScalingArgs),
+    /// One system's MR-SI and SR-MI ensembles over a list of tolerance scales: sweep.csv,
+    /// sweep.json (X1 figures with 95 % intervals, the paper's six findings per scale) and
+    /// figures/sweep.svg|png.
+    DisorderSweep(DisorderSweepArgs),
 }
 
 /// Runs the tool on `args` (program name first) and returns the exit code.
@@ -158,5 +164,6 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::RegimeMap(a)) => regime_map::run(&a, quiet),
         Some(Command::Ensemble(a)) => ensemble::run(&a, quiet),
         Some(Command::Scaling(a)) => scaling::run(&a, quiet),
+        Some(Command::DisorderSweep(a)) => disorder_sweep::run(&a, quiet),
     }
 }

@@ -11,4 +11,5 @@ pub mod output;
 pub mod progress;
 pub mod regime_figures;
 pub mod scaling;
+pub mod sweep;
 pub mod tables;

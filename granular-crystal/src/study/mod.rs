@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod chain;
 pub mod crystal;
+pub mod disorder_sweep;
 pub mod dt_check;
 pub mod ensemble;
 pub mod ensemble_merge;
