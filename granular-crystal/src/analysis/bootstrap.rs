@@ -2,7 +2,8 @@
 //! (the same resample for every statistic of a replicate, so that derived figures such as the
 //! X1 line's mean over the ideal see consistent members), each statistic is recomputed per
 //! replicate, and the 95 % interval is the 2.5 % and 97.5 % percentiles of the replicates
-//! (linear interpolation between order statistics). Replicate `b` draws from its own ChaCha8
+//! (linear interpolation between order statistics). A replicate's mean and std come from
+//! one pass of weighted sums over the members (each member weighted by how often it was drawn). Replicate `b` draws from its own ChaCha8
 //! stream of a fixed seed, so the intervals are the same bits on every run and for any thread
 //! count.
 use rand::{RngExt, SeedableRng};
@@ -97,11 +98,55 @@ pub fn bootstrap(
     if n == 0 {
         return Intervals::default();
     }
+    // Row-major, shifted by each column's mean (so that the one-pass sums of the replicates do
+    // not cancel), NaN where a member has no value: one sequential pass per replicate.
+    let nc = cols.len();
+    let all: Vec<usize> = (0..n).collect();
+    let shift: Vec<f64> = cols
+        .iter()
+        .map(|c| moments(c, &all).0.unwrap_or(0.0))
+        .collect();
+    let mut rows = vec![f64::NAN; n * nc];
+    for (c, col) in cols.iter().enumerate() {
+        for (i, v) in col[..n].iter().enumerate() {
+            if let Some(x) = v {
+                rows[i * nc + c] = x - shift[c];
+            }
+        }
+    }
     let reps: Vec<(Vec<Option<f64>>, Vec<Option<f64>>, Vec<Option<f64>>)> = (0..resamples)
         .into_par_iter()
         .map(|b| {
-            let idx = resample(seed, stream0 + b as u64, n);
-            let (m, s): (Vec<_>, Vec<_>) = cols.iter().map(|c| moments(c, &idx)).unzip();
+            let mut w = vec![0u32; n];
+            for i in resample(seed, stream0 + b as u64, n) {
+                w[i] += 1;
+            }
+            let (mut k, mut s1, mut s2) = (vec![0u32; nc], vec![0.0; nc], vec![0.0; nc]);
+            for (i, &wi) in w.iter().enumerate() {
+                if wi == 0 {
+                    continue;
+                }
+                let wf = f64::from(wi);
+                for (c, &x) in rows[i * nc..(i + 1) * nc].iter().enumerate() {
+                    if !x.is_nan() {
+                        k[c] += wi;
+                        s1[c] += wf * x;
+                        s2[c] += wf * x * x;
+                    }
+                }
+            }
+            let (m, s): (Vec<_>, Vec<_>) = (0..nc)
+                .map(|c| {
+                    if k[c] == 0 {
+                        return (None, None);
+                    }
+                    let kf = f64::from(k[c]);
+                    let mean = s1[c] / kf;
+                    let std =
+                        (k[c] > 1).then(|| ((s2[c] - s1[c] * mean) / (kf - 1.0)).max(0.0).sqrt());
+                    (Some(mean + shift[c]), std)
+                })
+                .unzip();
             let d = derived(&m, &s);
             (m, s, d)
         })

@@ -299,8 +299,12 @@ impl ConvergenceRow {
     }
 }
 
+/// Replicates per interval of the convergence rows below the full count (whose row has
+/// [`RESAMPLES`], as `ensemble.json`): enough for a table read by eye, and a fraction of the cost.
+pub const CONVERGENCE_RESAMPLES: usize = 400;
+
 /// Largest number of convergence rows written member by member; above it the rows thin out
-/// (every size up to 100, then about 100 sizes spaced evenly in log, and the full count), which
+/// (every size up to 100, then about 50 sizes spaced evenly in log, and the full count), which
 /// keeps the table's bootstrap near-linear in the count.
 pub const CONVERGENCE_EVERY_UP_TO: usize = 200;
 
@@ -310,7 +314,7 @@ pub fn convergence_sizes(n: usize) -> Vec<usize> {
         return (1..=n).collect();
     }
     let mut v: Vec<usize> = (1..=100).collect();
-    let steps = 100.0;
+    let steps = 50.0;
     let r = (n as f64 / 100.0).ln() / steps;
     for i in 1..=steps as usize {
         let m = (100.0 * (r * i as f64).exp()).round() as usize;
@@ -475,8 +479,8 @@ impl EnsembleStats {
     }
 
     /// `convergence.csv`'s rows: the X1 figures of the first `n` members for the sizes of
-    /// [`convergence_sizes`], each with its bootstrap interval (replicate streams from `n · 2³²`, from 0 for the full
-    /// count as in `ensemble.json`).
+    /// [`convergence_sizes`], each with its bootstrap interval ([`CONVERGENCE_RESAMPLES`] replicates from stream
+    /// `n · 2³²`; the full count's row as `ensemble.json`: [`RESAMPLES`] from stream 0).
     pub fn convergence(&self) -> &[ConvergenceRow] {
         self.convergence_rows
             .get_or_init(|| self.compute_convergence())
@@ -500,12 +504,12 @@ impl EnsembleStats {
                 let est = figs(&m, &s);
                 // The full count uses ensemble.json's streams: its last row's intervals are
                 // then x1_summary's, to the bit.
-                let stream0 = if n == self.members.len() {
-                    0
+                let (stream0, reps) = if n == self.members.len() {
+                    (0, RESAMPLES)
                 } else {
-                    (n as u64) << 32
+                    ((n as u64) << 32, CONVERGENCE_RESAMPLES)
                 };
-                let ci = bootstrap(&cols, n, self.spec.seed, stream0, RESAMPLES, &figs);
+                let ci = bootstrap(&cols, n, self.spec.seed, stream0, reps, &figs);
                 let at = |f: usize| (est[f], ci.derived.get(f).copied().flatten());
                 ConvergenceRow {
                     members: n,
