@@ -55,7 +55,7 @@ pub enum AppError {
     NotSettled(String),
     /// The run was stopped by a signal (SIGINT, SIGTERM); `kept` says what stays and how to
     /// resume.
-    #[error("interrupted by {}{}{kept}", crate::model::interrupt::signal_name(*signal), if kept.is_empty() { "" } else { "; " })]
+    #[error("interrupted by {}{}{kept}", signal_name(*signal), if kept.is_empty() { "" } else { "; " })]
     Interrupted {
         /// The signal's number.
         signal: i32,
@@ -92,6 +92,15 @@ impl AppError {
     pub fn one_line(&self) -> String {
         let s = self.to_string();
         s.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+}
+
+/// `SIGINT`, `SIGTERM` or `signal N`.
+pub fn signal_name(signal: i32) -> String {
+    match signal {
+        2 => "SIGINT".into(),
+        15 => "SIGTERM".into(),
+        s => format!("signal {s}"),
     }
 }
 

@@ -3,6 +3,7 @@
 //! ([`check`], an atomic load per chunk of steps), so that an interrupted run unwinds through the
 //! ordinary error path: the member being computed is dropped, staging folders are removed by their
 //! owners' `Drop`, and what finished stays.
+pub use crate::model::error::signal_name;
 use crate::model::error::{AppError, AppResult};
 use std::sync::atomic::{AtomicI32, Ordering};
 
@@ -35,14 +36,5 @@ pub fn check() -> AppResult<()> {
             signal,
             kept: String::new(),
         }),
-    }
-}
-
-/// `SIGINT`, `SIGTERM` or `signal N`.
-pub fn signal_name(signal: i32) -> String {
-    match signal {
-        SIGINT => "SIGINT".into(),
-        SIGTERM => "SIGTERM".into(),
-        s => format!("signal {s}"),
     }
 }
