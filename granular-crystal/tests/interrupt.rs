@@ -228,3 +228,56 @@ fn files_get_the_umask_permissions() {
         }
     }
 }
+
+fn staging_anywhere(dir: &Path, found: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            if p
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(".granular-crystal-staging-")
+            {
+                found.push(p.clone());
+            }
+            staging_anywhere(&p, found);
+        }
+    }
+}
+
+/// The default study (`paper`) interrupted twice, as the user did (`timeout -s INT`):
+/// each time exit 130 with one line counting the kept members, no staging folder anywhere; then
+/// it resumes to the end.
+#[test]
+fn paper_interrupted_twice_leaves_no_staging() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    let args = ["paper", "--quiet", "--count", "3", "--out", out.to_str().unwrap()];
+    for _ in 0..2 {
+        let mut child = Command::new(BIN)
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        let first = out.join("steel-ptfe/mr-si/manifest.json");
+        while !first.exists() && start.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        std::thread::sleep(Duration::from_millis(700));
+        signal(&child, "INT");
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(130), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains("ensemble members kept"), "{err}");
+        let mut found = vec![];
+        staging_anywhere(&out, &mut found);
+        assert!(found.is_empty(), "{found:?}");
+    }
+    let o = Command::new(BIN).args(args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("delrin-steel/mr-si/ensemble.json").exists());
+}
