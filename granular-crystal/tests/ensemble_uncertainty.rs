@@ -98,15 +98,17 @@ fn intervals_and_convergence() {
     );
     // One member: no std, so no interval of it.
     assert_eq!(rows[1][4], "");
+    // To 1e-14: serde_json's default parser may land an ulp off the written value.
+    let same = |a: f64, b: f64| assert!((a - b).abs() <= 1e-14 * a.abs(), "{a} {b}");
     let last = &rows[6];
-    assert_eq!(num(last[1]), x1["mean_over_ideal"].as_f64().unwrap());
-    assert_eq!(
-        [num(last[2]), num(last[3])],
-        ci(x1, "mean_over_ideal_ci95"),
-        "the full count's row is not x1_summary's interval"
-    );
-    assert_eq!(num(last[4]), x1["mean_relative_std"].as_f64().unwrap());
-    assert_eq!([num(last[8]), num(last[9])], ci(x1, "uniformity_cv_ci95"));
+    same(num(last[1]), x1["mean_over_ideal"].as_f64().unwrap());
+    let [lo, hi] = ci(x1, "mean_over_ideal_ci95");
+    same(num(last[2]), lo);
+    same(num(last[3]), hi);
+    same(num(last[4]), x1["mean_relative_std"].as_f64().unwrap());
+    let [lo, hi] = ci(x1, "uniformity_cv_ci95");
+    same(num(last[8]), lo);
+    same(num(last[9]), hi);
     let conv = &e["convergence"];
     assert!(conv["predicted_members_for_target"].as_u64().unwrap() >= 1);
 }

@@ -233,8 +233,7 @@ fn staging_anywhere(dir: &Path, found: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap().flatten() {
         let p = e.path();
         if p.is_dir() {
-            if p
-                .file_name()
+            if p.file_name()
                 .unwrap()
                 .to_string_lossy()
                 .starts_with(".granular-crystal-staging-")
@@ -253,7 +252,14 @@ fn staging_anywhere(dir: &Path, found: &mut Vec<PathBuf>) {
 fn paper_interrupted_twice_leaves_no_staging() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");
-    let args = ["paper", "--quiet", "--count", "3", "--out", out.to_str().unwrap()];
+    let args = [
+        "paper",
+        "--quiet",
+        "--count",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ];
     for _ in 0..2 {
         let mut child = Command::new(BIN)
             .args(args)
