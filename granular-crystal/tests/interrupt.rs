@@ -109,7 +109,7 @@ fn stopped_by(sig: &str, code: i32) {
     assert!(!err.contains("did not stop"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     let kept = finished(&out);
-    assert!(kept >= 1 && kept < COUNT, "{kept} members");
+    assert!((1..COUNT).contains(&kept), "{kept} members");
     assert!(
         err.contains(&format!("interrupted by SIG{sig}"))
             && err.contains(&format!("{kept} of {COUNT} members"))
@@ -261,7 +261,7 @@ fn paper_interrupted_twice_leaves_no_staging() {
         out.to_str().unwrap(),
     ];
     for _ in 0..2 {
-        let mut child = Command::new(BIN)
+        let child = Command::new(BIN)
             .args(args)
             .stdout(Stdio::null())
             .stderr(Stdio::piped())

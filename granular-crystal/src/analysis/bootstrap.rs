@@ -82,6 +82,9 @@ pub struct Intervals {
     pub derived: Vec<Option<Interval>>,
 }
 
+/// One replicate's per-column means and stds and its derived figures.
+type Replicate = (Vec<Option<f64>>, Vec<Option<f64>>, Vec<Option<f64>>);
+
 /// Figures computed from the per-column means and standard deviations of one replicate.
 pub type Derived<'a> = dyn Fn(&[Option<f64>], &[Option<f64>]) -> Vec<Option<f64>> + Sync + 'a;
 
@@ -114,7 +117,7 @@ pub fn bootstrap(
             }
         }
     }
-    let reps: Vec<(Vec<Option<f64>>, Vec<Option<f64>>, Vec<Option<f64>>)> = (0..resamples)
+    let reps: Vec<Replicate> = (0..resamples)
         .into_par_iter()
         .map(|b| {
             let mut w = vec![0u32; n];
@@ -151,15 +154,9 @@ pub fn bootstrap(
             (m, s, d)
         })
         .collect();
-    let column = |pick: &dyn Fn(
-        &(Vec<Option<f64>>, Vec<Option<f64>>, Vec<Option<f64>>),
-    ) -> &Vec<Option<f64>>,
-                  len: usize| {
+    let column = |pick: &dyn Fn(&Replicate) -> &Vec<Option<f64>>, len: usize| {
         (0..len)
-            .map(|c| {
-                let v: Vec<f64> = reps.iter().filter_map(|r| pick(r)[c]).collect();
-                percentile_interval(v)
-            })
+            .map(|c| percentile_interval(reps.iter().filter_map(|r| pick(r)[c]).collect()))
             .collect::<Vec<_>>()
     };
     let nd = reps.first().map_or(0, |r| r.2.len());

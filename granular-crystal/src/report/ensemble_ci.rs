@@ -42,11 +42,10 @@ pub fn convergence_csv(rows: &[ConvergenceRow]) -> String {
     s
 }
 
-fn with_band(
-    label: String,
-    rows: &[ConvergenceRow],
-    pick: fn(&ConvergenceRow) -> (Option<f64>, Option<Interval>),
-) -> Option<(Series, ErrorBand)> {
+/// A figure of a convergence row with its interval.
+type Pick = fn(&ConvergenceRow) -> (Option<f64>, Option<Interval>);
+
+fn with_band(label: String, rows: &[ConvergenceRow], pick: Pick) -> Option<(Series, ErrorBand)> {
     let mut s = Series::new(label, vec![], vec![]);
     let mut b = ErrorBand::default();
     for r in rows {
@@ -74,7 +73,7 @@ pub fn convergence_figure(
     let mut errors = Vec::new();
     for (label, e) in ensembles {
         let rows = e.convergence();
-        let picks: [(&str, fn(&ConvergenceRow) -> (Option<f64>, Option<Interval>)); 2] = [
+        let picks: [(&str, Pick); 2] = [
             ("X1 mean / ideal", |r| r.mean_over_ideal),
             ("mean std / mean", |r| r.mean_relative_std),
         ];

@@ -351,7 +351,7 @@ pub fn time_loop(
     }
     let mut steps = 0u64;
     while steps < target {
-        if steps % 256 == 0 {
+        if steps.is_multiple_of(256) {
             crate::model::interrupt::check()?;
         }
         win.run(1, &mut ()).map_err(AppError::Run)?;
