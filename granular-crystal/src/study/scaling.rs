@@ -237,6 +237,7 @@ fn time_steps(sys: &ExtendedSystem, steps: u64) -> AppResult<(f64, f64)> {
         let mut elapsed = 0.0;
         let mut done = 0;
         while done < per_block {
+            crate::model::interrupt::check()?;
             let chunk = (per_block - done).min(RESTART_EVERY);
             let mut sim = prepared.clone();
             let t = Instant::now();
