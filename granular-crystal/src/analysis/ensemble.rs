@@ -328,6 +328,11 @@ pub fn convergence_sizes(n: usize) -> Vec<usize> {
     v
 }
 
+/// The fewest members whose bootstrap interval the convergence statement trusts: a resample of
+/// fewer has only a handful of distinct outcomes (one member: a point), which understates the
+/// spread.
+pub const MIN_MEMBERS_FOR_TARGET: usize = 5;
+
 /// The relative precision the convergence statement is about: the X1 mean within 5 %.
 pub const TARGET_HALF_WIDTH: f64 = 0.05;
 
@@ -521,11 +526,12 @@ impl EnsembleStats {
             .collect()
     }
 
-    /// From the convergence rows: the fewest members from which on (every later row) the X1
-    /// mean's interval is within ±5 % of it; `None` if not reached within the ensemble.
+    /// From the convergence rows: the fewest members (at least [`MIN_MEMBERS_FOR_TARGET`])
+    /// from which on (every later row) the X1 mean's interval is within ±5 % of it; `None` if
+    /// not reached within the ensemble.
     pub fn members_for_target(rows: &[ConvergenceRow]) -> Option<usize> {
         let mut first = None;
-        for r in rows {
+        for r in rows.iter().filter(|r| r.members >= MIN_MEMBERS_FOR_TARGET) {
             match r.relative_half_width() {
                 Some(h) if h <= TARGET_HALF_WIDTH => {
                     first.get_or_insert(r.members);

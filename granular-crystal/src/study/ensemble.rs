@@ -527,7 +527,7 @@ impl Ensemble {
             "members_for_target": EnsembleStats::members_for_target(rows),
             "predicted_members_for_target": stats.predicted_members_for_target(),
             "relative_half_width_at_count": rows.last().and_then(|r| r.relative_half_width()),
-            "definitions": "members_for_target: the fewest members from which on every row of convergence.csv has the X1 mean's 95 % interval within +-5 % of it (null: not reached); predicted: (1.96 cv / 0.05)^2 with cv the members' coefficient of variation of their X1 line average of peak / ideal peak",
+            "definitions": "members_for_target: the fewest members (at least 5: smaller bootstraps understate the spread) from which on every row of convergence.csv has the X1 mean's 95 % interval within +-5 % of it (null: not reached); predicted: (1.96 cv / 0.05)^2 with cv the members' coefficient of variation of their X1 line average of peak / ideal peak",
         });
         out.write(
             "ensemble.json",
