@@ -17,8 +17,16 @@ leading-pulse peak and of the arrival time relative to X8Y10, beside the free id
 the ideal reference's settled in the same box), DIR/members/NNN/summary.json (the crystal summary \
 plus the settled state), DIR/ideal/, DIR/ideal-box/, DIR/manifest.json, DIR/figures/.
 
+Every mean and std carries a bootstrap 95 % interval (..._ci95...: [low, high], 1000 resamples, \
+seeded); DIR/convergence.csv holds the X1 figures of the first 1..N members with intervals.
+
 Resume: each member is written as it finishes; running the same command again skips finished \
-members. Different parameters in an existing DIR are refused unless --restart is given.
+members, and a larger --count grows the ensemble in place (member k is the same for any count). \
+Other parameters in an existing DIR are refused unless --restart is given. SIGINT/SIGTERM stop \
+cleanly (exit 130/143), keeping the finished members.
+
+Shards (mr-si): --shard K/N runs members K-1, K-1+N, ... into its own DIR; `ensemble merge DIR... \
+--out DIR` joins them into the unsharded run's results.
 
 Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
 
