@@ -191,7 +191,16 @@ pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcom
             })
         })?;
     let points = read_points(dir, spec)?;
-    finish(spec, dir, &points, figures)?;
+    finish(spec, dir, &points, figures).map_err(|err| {
+        crate::model::error::with_kept(err, || {
+            format!(
+                "all {} points of this shard kept in {}; run the same command again to draw \
+                 the figures",
+                points.len(),
+                dir.display()
+            )
+        })
+    })?;
     Ok(MapOutcome {
         shard_points: mine.len(),
         skipped: mine.len() - todo.len(),
