@@ -71,6 +71,8 @@ impl OutDir {
 
     /// Where a file named `rel` is staged (its parent folders are created).
     pub fn staged(&self, rel: &str) -> AppResult<PathBuf> {
+        // Between files (figures are drawn one by one): a stop request is seen here too.
+        crate::model::interrupt::check()?;
         let p = self.staging_path().join(rel);
         if let Some(parent) = p.parent() {
             std::fs::create_dir_all(parent)

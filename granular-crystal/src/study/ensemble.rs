@@ -678,9 +678,12 @@ pub fn run_ensemble(
     if let Some(p) = &progress {
         p.finish_and_clear();
     }
-    let stats = e.collect()?;
-    e.write_report(&stats, figures)?;
-    Ok(stats)
+    let report = || -> AppResult<EnsembleStats> {
+        let stats = e.collect()?;
+        e.write_report(&stats, figures)?;
+        Ok(stats)
+    };
+    report().map_err(|err| with_kept(err, || e.kept()))
 }
 
 #[cfg(test)]

@@ -112,12 +112,32 @@ enum Work {
 /// Runs the study. `bars[i]` (if any) counts system `i`'s runs (members and the ideal crystal).
 pub fn run_study(o: &StudyOptions, bars: &[Option<ProgressBar>]) -> AppResult<Vec<SystemStudy>> {
     let (scenes, ensembles) = plan(o)?;
+    run_planned(o, bars, scenes, &ensembles).map_err(|err| {
+        with_kept(err, || {
+            let all = ensembles.iter().flatten();
+            let done: usize = all.clone().map(Ensemble::finished_members).sum();
+            let total: usize = all.map(|e| e.spec.count).sum();
+            format!(
+                "{done} of {total} ensemble members kept under {}; run the same command again \
+                 to resume (the ideal crystals are rerun, seconds)",
+                o.out.display()
+            )
+        })
+    })
+}
+
+fn run_planned(
+    o: &StudyOptions,
+    bars: &[Option<ProgressBar>],
+    scenes: Vec<Resolved>,
+    ensembles: &[Vec<Ensemble>],
+) -> AppResult<Vec<SystemStudy>> {
     // Check every folder before running anything.
     let top = OutDir::prepare(&o.out)?;
     for s in &scenes {
         drop(OutDir::prepare(&o.out.join(&s.name))?);
     }
-    for list in &ensembles {
+    for list in ensembles {
         for e in list {
             e.open(o.restart)?;
         }
@@ -159,19 +179,7 @@ pub fn run_study(o: &StudyOptions, bars: &[Option<ProgressBar>]) -> AppResult<Ve
                 Ok(None)
             }
         })
-        .collect::<AppResult<Vec<_>>>()
-        .map_err(|err| {
-            with_kept(err, || {
-                let all = ensembles.iter().flatten();
-                let done: usize = all.clone().map(Ensemble::finished_members).sum();
-                let total: usize = all.map(|e| e.spec.count).sum();
-                format!(
-                    "{done} of {total} ensemble members kept under {}; run the same command again \
-                     to resume (the ideal crystals are rerun, seconds)",
-                    o.out.display()
-                )
-            })
-        })?;
+        .collect::<AppResult<Vec<_>>>()?;
     let mut ideal: Vec<Option<CrystalRun>> = vec![None; scenes.len()];
     for r in ideal_runs.into_iter().flatten() {
         let i = scenes
