@@ -3,8 +3,10 @@
 //! or a scene; they may use the model's error type only.
 
 pub mod accuracy;
+pub mod bootstrap;
 pub mod dissipation;
 pub mod ensemble;
 pub mod pulse;
 pub mod regime;
 pub mod scaling;
+pub mod sweep;

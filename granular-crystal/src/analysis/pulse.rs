@@ -200,7 +200,10 @@ mod tests {
         assert_eq!(exact(1.0, 0.8, 1.0).shape, FrontShape::Circular);
         assert_eq!(exact(1.0, 0.8, 0.5).shape, FrontShape::Circular);
         assert_eq!(exact(0.0, 0.8, 0.5).shape, FrontShape::Undetermined);
-        assert_eq!(exact(f64::INFINITY, 0.8, 0.5).shape, FrontShape::Undetermined);
+        assert_eq!(
+            exact(f64::INFINITY, 0.8, 0.5).shape,
+            FrontShape::Undetermined
+        );
     }
 
     /// A 20-row column with the centre rows (10, 11) at 1, rows 7 and 14 (three out) at `mid`,

@@ -4,11 +4,14 @@
 pub mod accuracy;
 pub mod damping;
 pub mod dissipation;
+pub mod ensemble_ci;
 pub mod ensemble_figures;
 pub mod extended;
 pub mod figures;
+pub mod interrupt;
 pub mod output;
 pub mod progress;
 pub mod regime_figures;
 pub mod scaling;
+pub mod sweep;
 pub mod tables;

@@ -29,7 +29,8 @@ use crate::analysis::ensemble::{
     EnsembleStats, LinePoint, MemberData, REFERENCE, SensorValue, Traces,
 };
 use crate::model::disorder::{Disorder, DisorderSpec, EnsembleMode};
-use crate::model::error::{AppError, AppResult};
+use crate::model::error::{AppError, AppResult, with_kept};
+use crate::model::regime_map::Shard;
 use crate::model::scene::{Resolved, Scene};
 use crate::report::figures::CONFIGS;
 use crate::report::output::{crystal_summary, write_atomic};
@@ -46,6 +47,10 @@ use std::path::{Path, PathBuf};
 pub const DEFAULT_COUNT: usize = 15;
 /// Realizations in the MR set from which an SR-MI realization is chosen.
 pub const MR_SET: usize = DEFAULT_COUNT;
+/// Members whose configuration-1 traces are read back for the figures (the first ones): the
+/// rest of a large ensemble contributes its summaries only, so that memory grows with the count
+/// by a summary per member, not by its traces.
+pub const TRACES_SHOWN: usize = DEFAULT_COUNT;
 /// Largest number of rows kept in a member's `traces_config1.csv` (every k-th recorded step).
 pub const TRACE_ROWS: usize = 3000;
 /// The manifest's format version (a change of it is a change of parameters).
@@ -62,6 +67,9 @@ pub struct Ensemble {
     pub spec: Disorder,
     /// The ensemble's folder.
     pub dir: PathBuf,
+    /// The members this folder holds: all ([`Shard::ALL`]) or every N-th (MR-SI only; see
+    /// [`crate::study::ensemble_merge`]).
+    pub shard: Shard,
 }
 
 /// A unit of work.
@@ -107,29 +115,32 @@ pub fn validate_spec(spec: &DisorderSpec, field: &dyn Fn(&str) -> String) -> App
             "a finite number >= 0 (1 = the paper's tolerances)",
         ));
     }
-    if spec.mode == EnsembleMode::SrMi && spec.realization >= MR_SET {
-        return Err(AppError::invalid(
-            field("realization"),
-            spec.realization,
-            format!(
-                "an integer in 0..={} (a realization of the MR set of {MR_SET})",
-                MR_SET - 1
-            ),
-        ));
-    }
     Ok(())
+}
+
+/// A manifest without `disorder.count`.
+fn without_count(v: &Value) -> Value {
+    let mut v = v.clone();
+    if let Some(Value::Object(d)) = v.get_mut("disorder") {
+        d.remove("count");
+    }
+    if let Some(Value::Object(d)) = v.get_mut("scene").and_then(|s| s.get_mut("disorder")) {
+        d.remove("count");
+    }
+    v
 }
 
 fn io(path: &Path, e: std::io::Error) -> AppError {
     AppError::Write(format!("{}: {e}", path.display()))
 }
 
-fn read_json(path: &Path) -> Option<Value> {
+/// A JSON file, parsed (`None` if missing or unreadable).
+pub fn read_json(path: &Path) -> Option<Value> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
 /// The first place where two JSON values differ, as `path: old -> new`.
-fn first_difference(old: &Value, new: &Value, path: &str) -> Option<String> {
+pub fn first_difference(old: &Value, new: &Value, path: &str) -> Option<String> {
     match (old, new) {
         (Value::Object(a), Value::Object(b)) => {
             let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
@@ -184,7 +195,29 @@ impl Ensemble {
             resolved,
             spec,
             dir,
+            shard: Shard::ALL,
         })
+    }
+
+    /// This ensemble restricted to shard `shard` (`field` names the flag in messages): members
+    /// `k` with `k mod N = K − 1`. MR-SI only: SR-MI's impacts form one chain, each starting from
+    /// the state the previous one left.
+    pub fn with_shard(mut self, shard: Shard, field: &str) -> AppResult<Ensemble> {
+        if shard.n > 1 && self.spec.mode == EnsembleMode::SrMi {
+            return Err(AppError::invalid(
+                field,
+                format!("{}/{}", shard.k, shard.n),
+                "K/N only with --mode mr-si (SR-MI impacts form one chain, each from the state \
+                 the previous one left: run it whole)",
+            ));
+        }
+        self.shard = shard;
+        Ok(self)
+    }
+
+    /// The members of this folder's shard, in order.
+    pub fn shard_members(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.spec.count).filter(|&k| self.shard.holds(k))
     }
 
     /// The resolved parameters, as written to `manifest.json`.
@@ -194,19 +227,25 @@ impl Ensemble {
             // Figures, trajectories and force-field snapshots do not change the members.
             m.remove("output");
         }
-        json!({
+        let mut m = json!({
             "format": FORMAT,
             "tool": concat!("granular-crystal ", env!("CARGO_PKG_VERSION")),
             "scene": scene,
             "disorder": self.spec,
-        })
+        });
+        if self.shard != Shard::ALL {
+            m["shard"] = json!(self.shard);
+        }
+        m
     }
 
-    fn member_dir(&self, k: usize) -> PathBuf {
+    /// Member `k`'s folder.
+    pub fn member_dir(&self, k: usize) -> PathBuf {
         self.dir.join("members").join(format!("{k:03}"))
     }
 
-    fn job_dir(&self, job: Job) -> PathBuf {
+    /// A job's folder (`ideal/`, `ideal-box/`, `members/NNN/`).
+    pub fn job_dir(&self, job: Job) -> PathBuf {
         match job {
             Job::IdealFree => self.dir.join("ideal"),
             Job::IdealBox => self.dir.join("ideal-box"),
@@ -214,7 +253,8 @@ impl Ensemble {
         }
     }
 
-    fn finished(dir: &Path) -> bool {
+    /// Whether the member in `dir` is finished (its summary is there and reads).
+    pub fn finished(dir: &Path) -> bool {
         read_json(&dir.join("summary.json")).is_some()
     }
 
@@ -228,6 +268,8 @@ impl Ensemble {
         if self.dir.exists() && !self.dir.is_dir() {
             return Err(fail("exists and is not a folder".into()));
         }
+        // Staging folders of killed runs (never a live one's) go before anything starts.
+        crate::report::output::remove_stale_staging(&self.dir);
         let manifest_path = self.dir.join("manifest.json");
         let new = self.manifest();
         if restart {
@@ -240,7 +282,10 @@ impl Ensemble {
                     "a folder of this ensemble, a new folder, or --restart to start over",
                 )
             })?;
-            if let Some(diff) = first_difference(&old, &new, "") {
+            // The count is not a parameter of the members: member k is the same in an ensemble
+            // of any size, so a larger count grows the ensemble in place (a smaller one reports
+            // on the first members).
+            if let Some(diff) = first_difference(&without_count(&old), &without_count(&new), "") {
                 return Err(AppError::invalid(
                     "--out",
                     format!(
@@ -265,9 +310,7 @@ impl Ensemble {
                 .as_bytes(),
         )
         .map_err(|e| fail(e.to_string()))?;
-        Ok((0..self.spec.count)
-            .filter(|&k| Self::finished(&self.member_dir(k)))
-            .count())
+        Ok(self.finished_members())
     }
 
     /// Removes what an earlier run of an ensemble wrote here (and nothing else).
@@ -287,13 +330,37 @@ impl Ensemble {
         Ok(())
     }
 
+    /// Members `0..count` finished (their `summary.json` is there).
+    pub fn finished_members(&self) -> usize {
+        self.shard_members()
+            .filter(|&k| Self::finished(&self.member_dir(k)))
+            .count()
+    }
+
+    /// Members of this folder's shard.
+    pub fn shard_count(&self) -> usize {
+        self.shard_members().count()
+    }
+
+    /// What an interruption keeps of this ensemble, for the one line printed on a stop.
+    pub fn kept(&self) -> String {
+        format!(
+            "{} of {} members of {} kept; run the same command again to resume",
+            self.finished_members(),
+            self.shard_count(),
+            self.dir.display()
+        )
+    }
+
     /// The work still to do (after [`Ensemble::open`]).
     pub fn pending(&self) -> Vec<Job> {
         let mut jobs: Vec<Job> = [Job::IdealFree, Job::IdealBox]
             .into_iter()
             .filter(|&j| !Self::finished(&self.job_dir(j)))
             .collect();
-        let missing = (0..self.spec.count).filter(|&k| !Self::finished(&self.member_dir(k)));
+        let missing = self
+            .shard_members()
+            .filter(|&k| !Self::finished(&self.member_dir(k)));
         match self.spec.mode {
             EnsembleMode::MrSi => jobs.extend(missing.map(Job::Realization)),
             EnsembleMode::SrMi => {
@@ -326,6 +393,7 @@ impl Ensemble {
 
     /// Runs one job, writing each member as it finishes; `done` is called once per member.
     pub fn run_job(&self, job: Job, done: &(dyn Fn() + Sync)) -> AppResult<()> {
+        crate::model::interrupt::check()?;
         match job {
             Job::IdealFree => {
                 let r = run_crystal(&self.ideal_free_scene(), None, None)?;
@@ -394,6 +462,10 @@ impl Ensemble {
                 .and_then(|b| settled_state::decode(&b, &self.resolved, k, j + 1));
             match read {
                 Ok(m) => return Ok((m, j + 1)),
+                // The last member of a smaller ensemble stores no state (nothing followed it):
+                // growing the ensemble replays that one impact, as expected, without a warning.
+                Err(_)
+                    if j + 1 == from && !path.exists() && Self::finished(&self.member_dir(j)) => {}
                 Err(why) => eprintln!(
                     "warning: {}: {why}; resuming from an earlier state (impacts replayed)",
                     path.display()
@@ -422,20 +494,18 @@ impl Ensemble {
 
     /// Reads every member back and computes the statistics.
     pub fn collect(&self) -> AppResult<EnsembleStats> {
-        let load = |dir: PathBuf| -> AppResult<MemberData> {
+        let load = |dir: PathBuf, traces: bool| -> AppResult<MemberData> {
             let p = dir.join("summary.json");
             let v = read_json(&p).ok_or_else(|| {
                 AppError::Write(format!("{}: missing or unreadable", p.display()))
             })?;
-            Ok(MemberData::from_summary(
-                &v,
-                &dir.join("traces_config1.csv"),
-            ))
+            let t = dir.join("traces_config1.csv");
+            Ok(MemberData::from_summary(&v, traces.then_some(t.as_path())))
         };
-        let ideal = load(self.job_dir(Job::IdealFree))?;
-        let ideal_box = load(self.job_dir(Job::IdealBox))?;
+        let ideal = load(self.job_dir(Job::IdealFree), true)?;
+        let ideal_box = load(self.job_dir(Job::IdealBox), true)?;
         let members = (0..self.spec.count)
-            .map(|k| load(self.member_dir(k)))
+            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN))
             .collect::<AppResult<Vec<_>>>()?;
         Ok(EnsembleStats::new(
             self.resolved.name.clone(),
@@ -449,11 +519,25 @@ impl Ensemble {
     /// Writes `ensemble.json` (and the figures, unless `figures` is false).
     pub fn write_report(&self, stats: &EnsembleStats, figures: bool) -> AppResult<()> {
         let out = crate::report::output::OutDir::prepare(&self.dir)?;
+        let rows = stats.convergence();
+        let mut report = stats.to_json();
+        report["convergence"] = json!({
+            "file": "convergence.csv",
+            "target": "X1 line mean / ideal within +-5 % at 95 %",
+            "members_for_target": EnsembleStats::members_for_target(rows),
+            "predicted_members_for_target": stats.predicted_members_for_target(),
+            "relative_half_width_at_count": rows.last().and_then(|r| r.relative_half_width()),
+            "definitions": "members_for_target: the fewest members (at least 5: smaller bootstraps understate the spread) from which on every row of convergence.csv has the X1 mean's 95 % interval within +-5 % of it (null: not reached); predicted: (1.96 cv / 0.05)^2 with cv the members' coefficient of variation of their X1 line average of peak / ideal peak",
+        });
         out.write(
             "ensemble.json",
-            serde_json::to_string_pretty(&stats.to_json())
+            serde_json::to_string_pretty(&report)
                 .expect("serialisable")
                 .as_bytes(),
+        )?;
+        out.write(
+            "convergence.csv",
+            crate::report::ensemble_ci::convergence_csv(rows).as_bytes(),
         )?;
         if figures {
             crate::report::ensemble_figures::ensemble_figures(stats, &out, "figures/")?;
@@ -509,7 +593,7 @@ fn read_traces(path: &Path) -> Option<Traces> {
 }
 
 impl MemberData {
-    fn from_summary(v: &Value, traces: &Path) -> MemberData {
+    fn from_summary(v: &Value, traces: Option<&Path>) -> MemberData {
         let f = |x: &Value| x.as_f64();
         let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
         let sensors: Vec<_> = v["sensors"]
@@ -547,7 +631,7 @@ impl MemberData {
             sensors,
             lines: [line("x1_column"), line("x2_row"), line("x3_diagonal")],
             settled: v.get("settled").cloned().unwrap_or(Value::Null),
-            traces: read_traces(traces),
+            traces: traces.and_then(read_traces),
         }
     }
 }
@@ -586,13 +670,20 @@ pub fn run_ensemble(
     if let Some(p) = &progress {
         p.set_length(e.pending_units());
     }
-    run_all(std::slice::from_ref(e), std::slice::from_ref(&progress))?;
+    let ran = run_all(std::slice::from_ref(e), std::slice::from_ref(&progress));
     if let Some(p) = &progress {
         p.finish_and_clear();
     }
-    let stats = e.collect()?;
-    e.write_report(&stats, figures)?;
-    Ok(stats)
+    ran.map_err(|err| with_kept(err, || e.kept()))?;
+    if let Some(p) = &progress {
+        p.finish_and_clear();
+    }
+    let report = || -> AppResult<EnsembleStats> {
+        let stats = e.collect()?;
+        e.write_report(&stats, figures)?;
+        Ok(stats)
+    };
+    report().map_err(|err| with_kept(err, || e.kept()))
 }
 
 #[cfg(test)]

@@ -178,9 +178,29 @@ pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcom
                 .expect("serialisable");
             write_atomic(&dir.join("points").join(point_name(i, j)), json.as_bytes())
         })
-        .collect::<AppResult<Vec<()>>>()?;
+        .collect::<AppResult<Vec<()>>>()
+        .map_err(|err| {
+            crate::model::error::with_kept(err, || {
+                let kept = read_points(dir, spec).map_or(0, |p| p.len());
+                format!(
+                    "{kept} of {} points of this shard kept in {}; run the same command again to \
+                     resume",
+                    mine.len(),
+                    dir.display()
+                )
+            })
+        })?;
     let points = read_points(dir, spec)?;
-    finish(spec, dir, &points, figures)?;
+    finish(spec, dir, &points, figures).map_err(|err| {
+        crate::model::error::with_kept(err, || {
+            format!(
+                "all {} points of this shard kept in {}; run the same command again to draw \
+                 the figures",
+                points.len(),
+                dir.display()
+            )
+        })
+    })?;
     Ok(MapOutcome {
         shard_points: mine.len(),
         skipped: mine.len() - todo.len(),
