@@ -269,6 +269,30 @@ mod tests {
     use crate::TensionCutoff;
     use dem_core::Material;
 
+    /// Each law refuses the shapes it does not describe, naming itself as it names itself
+    /// elsewhere (summaries, messages).
+    #[test]
+    fn laws_refuse_shapes_they_do_not_describe() {
+        let steel = Material::new(8000.0, 193e9, 0.30).unwrap();
+        let sphere = Body::sphere(0.01, steel).unwrap();
+        let cylinder = Body::cylinder(0.004, 0.02, steel).unwrap();
+        let wall = Body::wall(steel).unwrap();
+        fn refused<C: Contact>(law: C, a: &Body, b: &Body) {
+            match law.pair_params(a, b) {
+                Err(DemError::IncompatibleShapes { law: named, .. }) => {
+                    assert_eq!(named, law.name(), "{:?} {:?}", a.shape, b.shape)
+                }
+                other => panic!("{} on {:?}, {:?}: {other:?}", law.name(), a.shape, b.shape),
+            }
+        }
+        refused(HertzSphereSphere, &sphere, &cylinder);
+        refused(HertzSphereCylinder, &sphere, &sphere);
+        refused(HertzSphereWall, &wall, &wall);
+        refused(HertzSphereWall, &sphere, &sphere);
+        assert!(HertzSphereWall.pair_params(&sphere, &wall).is_ok());
+        assert!(HertzSphereWall.pair_params(&wall, &cylinder).is_ok());
+    }
+
     /// `∫₀¹ dx / √(1 − x^{5/2})`: half the Hertz contact time in units of `δ_max / v`. With
     /// `x = 1 − s²` the integrand `2s / √(1 − (1 − s²)^{5/2})` is smooth on `[0, 1]` (it tends to
     /// `2/√(5/2)` at `s = 0`), so composite Simpson converges fast.
