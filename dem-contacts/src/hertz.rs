@@ -289,6 +289,7 @@ mod tests {
         refused(HertzSphereCylinder, &sphere, &sphere);
         refused(HertzSphereWall, &wall, &wall);
         refused(HertzSphereWall, &sphere, &sphere);
+        refused(Hertz, &cylinder, &cylinder);
         assert!(HertzSphereWall.pair_params(&sphere, &wall).is_ok());
         assert!(HertzSphereWall.pair_params(&wall, &cylinder).is_ok());
     }
