@@ -3,8 +3,8 @@
 //! steps to 1e-12, and bit-identical forces for any thread count.
 use dem_contacts::{Hertz, TensionCutoff};
 use dem_core::{
-    Body, ForceEval, ForceModel, GridContacts, Lattice, Material, Simulation, State, SystemBuilder,
-    Vec2,
+    Body, ForceEval, ForceModel, GridContacts, Lattice, Material, Simulation, Site, State,
+    SystemBuilder, Vec2,
 };
 use dem_integrators::VelocityVerlet;
 use dem_lattices::CenteredSquare;
@@ -32,27 +32,41 @@ fn crystal(n: usize, intruders: bool, jitter: f64, grid: bool, seed: u64) -> (St
     };
     let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
     let delrin = Material::new(1400.0, 2.5e9, 0.35).unwrap();
+    let body = |site: &Site, _: &mut u64| {
+        if site.species == 0 {
+            Body::sphere(site.radius, steel)
+        } else {
+            Body::cylinder(site.radius, 2.0 * r, delrin)
+        }
+    };
+    jittered(&lattice, body, grid, seed, jitter * r)
+}
+
+/// `lattice` of the bodies `body` gives (drawing from the generator state it is handed), its
+/// Hertz contacts through the grid (`grid`) or the contact list, every position then displaced
+/// by up to `jitter` (m) and random velocities, all from the generator seeded with `seed`.
+fn jittered(
+    lattice: &CenteredSquare,
+    mut body: impl FnMut(&Site, &mut u64) -> dem_core::Result<Body>,
+    grid: bool,
+    seed: u64,
+    jitter: f64,
+) -> (State, ForceModel) {
     let mut b = SystemBuilder::new();
     let mut s = seed;
     let offset = b
-        .add_lattice(&lattice, Vec2::zeros(), |_, site| {
-            if site.species == 0 {
-                Body::sphere(site.radius, steel)
-            } else {
-                Body::cylinder(site.radius, 2.0 * r, delrin)
-            }
-        })
+        .add_lattice(lattice, Vec2::zeros(), |_, site| body(site, &mut s))
         .unwrap();
     let law = TensionCutoff(Hertz);
     if grid {
-        b.add_lattice_contacts(law, &lattice, offset).unwrap();
+        b.add_lattice_contacts(law, lattice, offset).unwrap();
     } else {
         b.add_contacts(law, &lattice.contacts()).unwrap();
     }
     let (mut state, model) = b.build();
     let (_, pos, vel, _) = state.kinematics_mut();
     for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
-        *p += Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * (jitter * r);
+        *p += Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * jitter;
         *v = Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * 0.1;
     }
     (state, model)
@@ -120,34 +134,18 @@ fn mixed_crystal(n: usize, vary: (bool, bool), grid: bool, seed: u64) -> (State,
     let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
     let delrin = Material::new(1400.0, 3.1e9, 0.35).unwrap();
     let ptfe = Material::new(2200.0, 0.5e9, 0.46).unwrap();
-    let mut b = SystemBuilder::new();
-    let mut s = seed;
-    let offset = b
-        .add_lattice(&lattice, Vec2::zeros(), |_, site| {
-            let mixed = if site.species == 0 { vary.0 } else { vary.1 };
-            let (u, coin) = (uniform(&mut s), uniform(&mut s) < 0.5);
-            let radius = site.radius * if mixed { 1.0 + 4e-3 * (u - 0.5) } else { 1.0 };
-            let coin = coin || !mixed;
-            if site.species == 0 {
-                Body::sphere(radius, if coin { steel } else { delrin })
-            } else {
-                Body::cylinder(radius, 2.0 * r, if coin { steel } else { ptfe })
-            }
-        })
-        .unwrap();
-    let law = TensionCutoff(Hertz);
-    if grid {
-        b.add_lattice_contacts(law, &lattice, offset).unwrap();
-    } else {
-        b.add_contacts(law, &lattice.contacts()).unwrap();
-    }
-    let (mut state, model) = b.build();
-    let (_, pos, vel, _) = state.kinematics_mut();
-    for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
-        *p += Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * (2e-3 * r);
-        *v = Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * 0.1;
-    }
-    (state, model)
+    let body = |site: &Site, s: &mut u64| {
+        let mixed = if site.species == 0 { vary.0 } else { vary.1 };
+        let (u, coin) = (uniform(s), uniform(s) < 0.5);
+        let radius = site.radius * if mixed { 1.0 + 4e-3 * (u - 0.5) } else { 1.0 };
+        let coin = coin || !mixed;
+        if site.species == 0 {
+            Body::sphere(radius, if coin { steel } else { delrin })
+        } else {
+            Body::cylinder(radius, 2.0 * r, if coin { steel } else { ptfe })
+        }
+    };
+    jittered(&lattice, body, grid, seed, 2e-3 * r)
 }
 
 /// The grid with per-bond constants (disordered radii, two materials per species) against the
