@@ -172,6 +172,16 @@ impl GridStructure {
     /// order, and the original index of each of its particles. With blocks ordered by `base`
     /// (as every lattice of this workspace gives them), the members come out ascending.
     pub fn window(&self, window: &[(Range<usize>, Range<usize>)]) -> (GridStructure, Vec<usize>) {
+        let (sub, members, _) = self.window_with_origin(window);
+        (sub, members)
+    }
+
+    /// [`GridStructure::window`], and per block the window's first column and row in the
+    /// original block.
+    fn window_with_origin(
+        &self,
+        window: &[(Range<usize>, Range<usize>)],
+    ) -> (GridStructure, Vec<usize>, Vec<(isize, isize)>) {
         let mut members = Vec::new();
         let mut blocks = Vec::with_capacity(self.blocks.len());
         let mut origin = Vec::with_capacity(self.blocks.len());
@@ -197,7 +207,7 @@ impl GridStructure {
                 ..*f
             })
             .collect();
-        (GridStructure { blocks, families }, members)
+        (GridStructure { blocks, families }, members, origin)
     }
 }
 
@@ -279,6 +289,27 @@ impl<P> Family<P> {
         col.va = &vel[col.a0..col.a0 + len];
         col.vb = &vel[col.b0..col.b0 + len];
         col
+    }
+    /// The per-bond `values` (this family's `contact_distance` or `params`) of the bonds from
+    /// columns `cols` and rows `rows` of a window whose column `i`, row `j` is this family's
+    /// `at(i, j)`; the single value of a uniform family.
+    fn gather_bonds<T: Copy>(
+        &self,
+        values: &[T],
+        cols: &Range<usize>,
+        rows: &Range<usize>,
+        at: impl Fn(usize, usize) -> (usize, usize),
+    ) -> Vec<T> {
+        if self.uniform {
+            return values.to_vec();
+        }
+        let mut out = Vec::with_capacity(cols.len() * rows.len());
+        for i in cols.clone() {
+            let (pi, pj) = at(i, rows.start);
+            let start = self.column_start(pi) + (pj - self.rows.start);
+            out.extend_from_slice(&values[start..start + rows.len()]);
+        }
+        out
     }
     /// Index of the first particle of column `i`'s bonds, at the `from` and at the `to` end.
     fn ends(&self, i: usize) -> (usize, usize) {
@@ -498,20 +529,62 @@ impl<C: Contact> GridContacts<C> {
                 fam.contact_distance.push(d);
                 fam.params.push(law.pair_params(ba, bb)?);
             }
-            fam.skip_separated =
-                law.compressive_only() && fam.contact_distance.iter().all(|&d| (d * d).is_normal());
+            fam.skip_separated = skips_separated(&law, &fam.contact_distance);
             families.push(fam);
         }
-        Ok(GridContacts {
+        Ok(Self::assemble(law, structure, families, bodies.len()))
+    }
+
+    fn assemble(
+        law: C,
+        structure: GridStructure,
+        families: Vec<Family<C::Params>>,
+        particles: usize,
+    ) -> Self {
+        GridContacts {
             power: PowerSlots::new(&families),
             law,
             offsets: block_offsets(&structure),
-            uncovered: uncovered(&structure.blocks, bodies.len()),
+            uncovered: uncovered(&structure.blocks, particles),
             stage: stage_distances(&structure.blocks),
             structure,
             families,
-            particles: bodies.len(),
-        })
+            particles,
+        }
+    }
+
+    /// The term over the sub-lattice `window` ([`GridStructure::window`], whose members it
+    /// returns too), with this term's law and per-bond constants: what [`GridContacts::new`]
+    /// gives over the members' bodies, without a law call or a body comparison per bond. A
+    /// window of a uniform family is uniform; one of a per-bond family keeps the bonds' own
+    /// constants (the same values, so the same forces). Growing an active set this way costs
+    /// a copy of the window's constants instead of a rebuild from the bodies.
+    pub fn window(&self, window: &[(Range<usize>, Range<usize>)]) -> (Self, Vec<usize>) {
+        let (sub, members, origin) = self.structure.window_with_origin(window);
+        let families = (sub.families.iter().zip(&self.families))
+            .map(|(f, parent)| {
+                let (cols, rows) = f.ranges(&sub.blocks);
+                let (oi, oj) = origin[f.from];
+                let at =
+                    |i: usize, j: usize| ((i as isize + oi) as usize, (j as isize + oj) as usize);
+                let gather = |values| parent.gather_bonds(values, &cols, &rows, at);
+                let contact_distance = gather(&parent.contact_distance);
+                Family {
+                    from: sub.blocks[f.from],
+                    to: sub.blocks[f.to],
+                    di: f.di,
+                    dj: f.dj,
+                    cols: cols.clone(),
+                    rows: rows.clone(),
+                    uniform: parent.uniform,
+                    skip_separated: skips_separated(&self.law, &contact_distance),
+                    params: parent.gather_bonds(&parent.params, &cols, &rows, at),
+                    contact_distance,
+                }
+            })
+            .collect();
+        let n = members.len();
+        (Self::assemble(self.law.clone(), sub, families, n), members)
     }
 
     /// The structure.
@@ -775,6 +848,12 @@ impl<C: Contact> GridContacts<C> {
             }
         }
     }
+}
+
+/// Whether a family's bonds may be skipped when separated: the law is compressive only and every
+/// squared contact distance is a normal number ([`Family::skip_separated`]).
+fn skips_separated<C: Contact>(law: &C, contact_distance: &[f64]) -> bool {
+    law.compressive_only() && contact_distance.iter().all(|&d| (d * d).is_normal())
 }
 
 /// Column `c` of `blk` when it is one of the band's columns `own`: its first particle, and its

@@ -15,6 +15,22 @@ pub struct State {
 }
 
 impl State {
+    /// The particles `members` of this state, in that order, at its time: the state of a
+    /// sub-system (an active set's window) without re-validating bodies already validated.
+    ///
+    /// # Panics
+    /// When a member is not a particle of this state.
+    pub fn subset(&self, members: &[usize]) -> State {
+        State {
+            time: self.time,
+            pos: members.iter().map(|&i| self.pos[i]).collect(),
+            vel: members.iter().map(|&i| self.vel[i]).collect(),
+            inv_mass: members.iter().map(|&i| self.inv_mass[i]).collect(),
+            radius: members.iter().map(|&i| self.radius[i]).collect(),
+            species: members.iter().map(|&i| self.species[i]).collect(),
+        }
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.pos.len()

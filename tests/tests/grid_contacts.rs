@@ -25,6 +25,18 @@ fn uniform(seed: &mut u64) -> f64 {
 /// The crystal with every position displaced by up to `jitter × R` (so that some contacts are
 /// compressed, some open) and random velocities; `grid` chooses the force term.
 fn crystal(n: usize, intruders: bool, jitter: f64, grid: bool, seed: u64) -> (State, ForceModel) {
+    let (state, model, _) = crystal_bodies(n, intruders, jitter, grid, seed);
+    (state, model)
+}
+
+/// [`crystal`], with every particle's body.
+fn crystal_bodies(
+    n: usize,
+    intruders: bool,
+    jitter: f64,
+    grid: bool,
+    seed: u64,
+) -> (State, ForceModel, Vec<Body>) {
     let r = 0.00476;
     let lattice = CenteredSquare {
         intruders,
@@ -44,14 +56,15 @@ fn crystal(n: usize, intruders: bool, jitter: f64, grid: bool, seed: u64) -> (St
 
 /// `lattice` of the bodies `body` gives (drawing from the generator state it is handed), its
 /// Hertz contacts through the grid (`grid`) or the contact list, every position then displaced
-/// by up to `jitter` (m) and random velocities, all from the generator seeded with `seed`.
+/// by up to `jitter` (m) and random velocities, all from the generator seeded with `seed`; with
+/// every particle's body.
 fn jittered(
     lattice: &CenteredSquare,
     mut body: impl FnMut(&Site, &mut u64) -> dem_core::Result<Body>,
     grid: bool,
     seed: u64,
     jitter: f64,
-) -> (State, ForceModel) {
+) -> (State, ForceModel, Vec<Body>) {
     let mut b = SystemBuilder::new();
     let mut s = seed;
     let offset = b
@@ -63,13 +76,14 @@ fn jittered(
     } else {
         b.add_contacts(law, &lattice.contacts()).unwrap();
     }
+    let bodies = b.bodies().to_vec();
     let (mut state, model) = b.build();
     let (_, pos, vel, _) = state.kinematics_mut();
     for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
         *p += Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * jitter;
         *v = Vec2::new(uniform(&mut s) - 0.5, uniform(&mut s) - 0.5) * 0.1;
     }
-    (state, model)
+    (state, model, bodies)
 }
 
 fn forces(model: &ForceModel, state: &State) -> Vec<Vec2> {
@@ -129,6 +143,17 @@ fn grid_forces_match_the_contact_list() {
 /// a family need share their constants; `vary = (spheres, cylinders)` says which species are
 /// mixed (the other is nominal steel). Positions jittered as in [`crystal`].
 fn mixed_crystal(n: usize, vary: (bool, bool), grid: bool, seed: u64) -> (State, ForceModel) {
+    let (state, model, _) = mixed_bodies(n, vary, grid, seed);
+    (state, model)
+}
+
+/// [`mixed_crystal`], with every particle's body.
+fn mixed_bodies(
+    n: usize,
+    vary: (bool, bool),
+    grid: bool,
+    seed: u64,
+) -> (State, ForceModel, Vec<Body>) {
     let r = 0.00476;
     let lattice = CenteredSquare::new(n, n + 2, r);
     let steel = Material::new(8000.0, 193e9, 0.3).unwrap();
@@ -272,6 +297,64 @@ fn grid_window_is_the_sub_lattice() {
         .collect();
     assert_eq!(got, expected);
     assert_eq!(sub.contacts().len(), expected.len());
+}
+
+/// A window cut from a grid term ([`GridContacts::window`], the active set's growth) is the term
+/// [`GridContacts::new`] builds over the window's own bodies: the same forces and potential
+/// energy to the bit and the same time scales, for per-bond constants (mixed, disordered
+/// crystals) and for a uniform crystal, with windows off-centre and clipped at the edges.
+#[test]
+fn grid_window_term_is_the_term_built_from_the_window_bodies() {
+    type Law = TensionCutoff<Hertz>;
+    type Make = fn(u64) -> (State, ForceModel, Vec<Body>);
+    let cases: [(Make, u64); 3] = [
+        (|seed| mixed_bodies(24, (true, true), true, seed), 31),
+        (|seed| mixed_bodies(17, (false, true), true, seed), 32),
+        (|seed| crystal_bodies(20, true, 2e-3, true, seed), 33),
+    ];
+    let windows = [
+        [(3..15, 2..19), (3..14, 2..18)],
+        [(0..40, 0..40), (5..40, 0..7)],
+        [(7..8, 4..30), (6..8, 4..30)],
+    ];
+    for (make, seed) in cases {
+        let (state, model, all_bodies) = make(seed);
+        let parent = model.find::<GridContacts<Law>>().expect("a grid term");
+        for w in &windows {
+            let (term, members) = parent.window(w);
+            let sub_state = state.subset(&members);
+            assert_eq!(
+                sub_state.pos(),
+                &members.iter().map(|&i| state.pos()[i]).collect::<Vec<_>>()[..]
+            );
+            let (sub_structure, same_members) = parent.structure().window(w);
+            assert_eq!(members, same_members);
+            let bodies: Vec<Body> = members.iter().map(|&i| all_bodies[i]).collect();
+            let rebuilt = GridContacts::new(*parent.law(), &bodies, sub_structure).unwrap();
+            let (mut cut, mut built) = (ForceModel::new(), ForceModel::new());
+            cut.push(Box::new(term));
+            built.push(Box::new(rebuilt));
+            let bits = |f: Vec<Vec2>| -> Vec<u64> {
+                f.iter()
+                    .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+                    .collect()
+            };
+            assert_eq!(
+                bits(forces(&cut, &sub_state)),
+                bits(forces(&built, &sub_state)),
+                "{w:?}"
+            );
+            assert_eq!(
+                cut.potential_energy(&sub_state).to_bits(),
+                built.potential_energy(&sub_state).to_bits()
+            );
+            let masses: Vec<f64> = sub_state.inv_mass().iter().map(|m| 1.0 / m).collect();
+            assert_eq!(
+                format!("{:?}", cut.time_scales(&masses, 0.5).unwrap()),
+                format!("{:?}", built.time_scales(&masses, 0.5).unwrap())
+            );
+        }
+    }
 }
 
 /// A whole velocity Verlet run of a lattice above both parallel thresholds (forces and

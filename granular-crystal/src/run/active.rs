@@ -28,8 +28,11 @@ use crate::run::time_loop::{
     ActiveSet, FieldFrame, LoopOutcome, LoopPlan, extended_checks, front_at_boundary,
 };
 use dem_contacts::{Hertz, TensionCutoff};
-use dem_core::{Body, Contact, GridStructure, Simulation, State, SystemBuilder, Vec2};
+use dem_core::{
+    Body, Contact, ForceModel, GridContacts, GridStructure, Simulation, State, SystemBuilder, Vec2,
+};
 use dem_integrators::VelocityVerlet;
+use std::ops::Range;
 use std::time::Instant;
 
 /// Rings at the window's edge watched for motion.
@@ -68,30 +71,22 @@ pub fn rings(pos: &[Vec2], radius: f64) -> Vec<usize> {
 /// The full crystal's state with the window's particles in it.
 struct Full {
     pos0: Vec<Vec2>,
-    pos: Vec<Vec2>,
-    vel: Vec<Vec2>,
-    species: Vec<u32>,
+    state: State,
 }
 
 impl Full {
     fn gather(&mut self, members: &[usize], st: &State) {
+        let (_, pos, vel, _) = self.state.kinematics_mut();
         for (k, &i) in members.iter().enumerate() {
-            self.pos[i] = st.pos()[k];
-            self.vel[i] = st.vel()[k];
+            pos[i] = st.pos()[k];
+            vel[i] = st.vel()[k];
         }
     }
 
     /// Particles `joining`, outside the window since the start, as the full run has them after
     /// `steps` steps: the same velocity Verlet updates under their constant initial
     /// (rounding-level) forces `f0`. Steps outermost, so that the particles' chains overlap.
-    fn replay_at_rest(
-        &mut self,
-        joining: &[usize],
-        f0: &[Vec2],
-        inv_mass: &[f64],
-        steps: u64,
-        dt: f64,
-    ) {
+    fn replay_at_rest(&mut self, joining: &[usize], f0: &[Vec2], steps: u64, dt: f64) {
         let half = 0.5 * dt;
         // A zero force leaves a particle exactly at rest.
         let moving: Vec<usize> = joining
@@ -99,6 +94,7 @@ impl Full {
             .copied()
             .filter(|&i| f0[i] != Vec2::zeros())
             .collect();
+        let inv_mass = self.state.inv_mass();
         let kick: Vec<Vec2> = moving
             .iter()
             .map(|&i| f0[i] * (half * inv_mass[i]))
@@ -121,22 +117,11 @@ impl Full {
                 }
             }
         });
+        let (_, pos, vel, _) = self.state.kinematics_mut();
         for (j, &i) in moving.iter().enumerate() {
-            self.pos[i] = x[j];
-            self.vel[i] = v[j];
+            pos[i] = x[j];
+            vel[i] = v[j];
         }
-    }
-
-    /// A `State` of the full crystal at time `t`.
-    fn state(&self, bodies: &[Body], t: f64) -> AppResult<State> {
-        let mut b = SystemBuilder::new();
-        for (i, body) in bodies.iter().enumerate() {
-            b.add_particle(*body, self.pos[i], self.vel[i], self.species[i])
-                .map_err(AppError::Model)?;
-        }
-        let (mut st, _) = b.build();
-        *st.kinematics_mut().0 = t;
-        Ok(st)
     }
 }
 
@@ -195,25 +180,88 @@ fn cached_law(set: &ActiveSet) -> AppResult<CachedLaw> {
     Ok(CachedLaw { law, cache })
 }
 
+/// Where a window's contacts come from: the full crystal's grid term, or (a crystal without a
+/// grid term) its contact pairs with the cached law.
+enum WindowLaw {
+    Grid(GridContacts<Law>),
+    Pairs(CachedLaw),
+}
+
+impl WindowLaw {
+    fn of(sim: &Simulation<VelocityVerlet>, set: &ActiveSet) -> AppResult<Self> {
+        match (&set.grid, sim.model().find::<GridContacts<Law>>()) {
+            (Some(_), Some(grid)) if sim.model().terms().len() == 1 => {
+                Ok(WindowLaw::Grid(grid.clone()))
+            }
+            _ => Ok(WindowLaw::Pairs(cached_law(set)?)),
+        }
+    }
+}
+
 /// The window of rings `≤ w`: its members (ascending) and its simulation at the current state.
+/// With the full crystal's grid term, the window's is cut from it ([`GridContacts::window`]:
+/// the same constants, no rebuild from the bodies) and its state from the full one
+/// ([`State::subset`]); otherwise both are assembled from the bodies.
 fn build_window(
     set: &ActiveSet,
-    law: &CachedLaw,
+    law: &WindowLaw,
     full: &Full,
     ring: &[usize],
     w: usize,
     dt: f64,
 ) -> AppResult<(Vec<usize>, Simulation<VelocityVerlet>)> {
     let members: Vec<usize> = (0..ring.len()).filter(|&i| ring[i] <= w).collect();
-    let mut local = vec![usize::MAX; ring.len()];
+    let model = match law {
+        WindowLaw::Grid(parent) => grid_window(parent, &members),
+        WindowLaw::Pairs(_) => None,
+    };
+    let (state, model) = match model {
+        Some(model) => (full.state.subset(&members), model),
+        None => assemble_window(set, law, full, &members)?,
+    };
+    let sim = Simulation::new(state, model, VelocityVerlet::new(), dt)
+        .and_then(|s| s.with_checks(extended_checks()))
+        .map_err(AppError::Model)?;
+    Ok((members, sim))
+}
+
+/// The window's force model cut from the full crystal's grid term, when `members` are one
+/// rectangle of columns and rows in each block.
+fn grid_window(parent: &GridContacts<Law>, members: &[usize]) -> Option<ForceModel> {
+    let ranges = window_ranges(parent.structure(), members);
+    let (term, window_members) = parent.window(&ranges);
+    (window_members == members).then(|| {
+        let mut model = ForceModel::new();
+        model.push(Box::new(term));
+        model
+    })
+}
+
+/// The window's state and force model assembled from the bodies: its own grid when `members`
+/// form one, else the crystal's contacts among them, in their order.
+fn assemble_window(
+    set: &ActiveSet,
+    law: &WindowLaw,
+    full: &Full,
+    members: &[usize],
+) -> AppResult<(State, ForceModel)> {
+    let law = match law {
+        WindowLaw::Pairs(cached) => cached.clone(),
+        WindowLaw::Grid(parent) => CachedLaw {
+            law: *parent.law(),
+            cache: Vec::new(),
+        },
+    };
+    let mut local = vec![usize::MAX; full.state.len()];
     let mut b = SystemBuilder::new();
+    let (pos, vel, species) = (full.state.pos(), full.state.vel(), full.state.species());
     for (k, &i) in members.iter().enumerate() {
         local[i] = k;
-        b.add_particle(set.bodies[i], full.pos[i], full.vel[i], full.species[i])
+        b.add_particle(set.bodies[i], pos[i], vel[i], species[i])
             .map_err(AppError::Model)?;
     }
-    match set.grid.as_ref().and_then(|g| sub_grid(g, &members)) {
-        Some(sub) => b.add_grid_contacts(law.clone(), sub),
+    match set.grid.as_ref().and_then(|g| sub_grid(g, members)) {
+        Some(sub) => b.add_grid_contacts(law, sub),
         None => {
             let pairs: Vec<[usize; 2]> = set
                 .pairs
@@ -221,23 +269,16 @@ fn build_window(
                 .filter(|&&[a, c]| local[a] != usize::MAX && local[c] != usize::MAX)
                 .map(|&[a, c]| [local[a], local[c]])
                 .collect();
-            b.add_contacts(law.clone(), &pairs)
+            b.add_contacts(law, &pairs)
         }
     }
     .map_err(AppError::Model)?;
-    let (state, model) = b.build();
-    let sim = Simulation::new(state, model, VelocityVerlet::new(), dt)
-        .and_then(|s| s.with_checks(extended_checks()))
-        .map_err(AppError::Model)?;
-    Ok((members, sim))
+    Ok(b.build())
 }
 
-/// The sub-lattice of `members` (ascending), when they are one rectangle of columns and rows in
-/// each block of `grid` (the rings of a centered square are): the window's own grid, numbered
-/// like its members.
-fn sub_grid(grid: &GridStructure, members: &[usize]) -> Option<GridStructure> {
-    let ranges: Vec<_> = grid
-        .blocks
+/// Per block of `grid`, the smallest rectangle of columns and rows holding its `members`.
+fn window_ranges(grid: &GridStructure, members: &[usize]) -> Vec<(Range<usize>, Range<usize>)> {
+    grid.blocks
         .iter()
         .map(|blk| {
             let (mut lo, mut hi) = ((usize::MAX, usize::MAX), (0, 0));
@@ -250,34 +291,43 @@ fn sub_grid(grid: &GridStructure, members: &[usize]) -> Option<GridStructure> {
             }
             (lo.0.min(hi.0)..hi.0, lo.1.min(hi.1)..hi.1)
         })
-        .collect();
-    let (sub, sub_members) = grid.window(&ranges);
-    (sub_members == members).then_some(sub)
-}
-
-/// The window's outer margin: `(window index, particle)` of its particles in the outer
-/// [`MARGIN_RINGS`] rings.
-fn margin_of(members: &[usize], ring: &[usize], w: usize) -> Vec<(usize, usize)> {
-    let inner = w.saturating_sub(MARGIN_RINGS);
-    members
-        .iter()
-        .enumerate()
-        .filter(|&(_, &i)| ring[i] > inner)
-        .map(|(k, &i)| (k, i))
         .collect()
 }
 
-/// True when a particle of the margin has moved (`v_eps2`, `x_eps2`: squared thresholds).
-fn margin_reached(
-    margin: &[(usize, usize)],
-    st: &State,
-    pos0: &[Vec2],
-    v_eps2: f64,
-    x_eps2: f64,
-) -> bool {
-    margin.iter().any(|&(k, i)| {
-        st.vel()[k].norm_squared() > v_eps2 || (st.pos()[k] - pos0[i]).norm_squared() > x_eps2
-    })
+/// The sub-lattice of `members` (ascending), when they are one rectangle of columns and rows in
+/// each block of `grid` (the rings of a centered square are): the window's own grid, numbered
+/// like its members.
+fn sub_grid(grid: &GridStructure, members: &[usize]) -> Option<GridStructure> {
+    let (sub, sub_members) = grid.window(&window_ranges(grid, members));
+    (sub_members == members).then_some(sub)
+}
+
+/// The window's outer margin: the window indices of its particles in the outer
+/// [`MARGIN_RINGS`] rings, ascending, and their initial positions beside them (contiguous, so
+/// that the check each step streams through two arrays).
+struct Margin {
+    index: Vec<usize>,
+    pos0: Vec<Vec2>,
+}
+
+impl Margin {
+    fn of(members: &[usize], ring: &[usize], w: usize, pos0: &[Vec2]) -> Self {
+        let inner = w.saturating_sub(MARGIN_RINGS);
+        let (index, pos0) = members
+            .iter()
+            .enumerate()
+            .filter(|&(_, &i)| ring[i] > inner)
+            .map(|(k, &i)| (k, pos0[i]))
+            .unzip();
+        Margin { index, pos0 }
+    }
+
+    /// True when a particle of the margin has moved (`v_eps2`, `x_eps2`: squared thresholds).
+    fn reached(&self, st: &State, v_eps2: f64, x_eps2: f64) -> bool {
+        let (pos, vel) = (st.pos(), st.vel());
+        (self.index.iter().zip(&self.pos0))
+            .any(|(&k, x0)| vel[k].norm_squared() > v_eps2 || (pos[k] - x0).norm_squared() > x_eps2)
+    }
 }
 
 /// The windowed time loop: the same steps, snapshots (of the full crystal) and stopping rule as
@@ -301,23 +351,20 @@ pub fn time_loop(
     );
     let mut full = Full {
         pos0: st0.pos().to_vec(),
-        pos: st0.pos().to_vec(),
-        vel: st0.vel().to_vec(),
-        species: st0.species().to_vec(),
+        state: st0.clone(),
     };
     // Start with every moving particle inside, plus the margin and as much again.
     let moving = (0..n)
-        .filter(|&i| full.vel[i].norm() > 0.0)
+        .filter(|&i| st0.vel()[i].norm() > 0.0)
         .map(|i| ring[i])
         .max()
         .unwrap_or(0);
     // The full run's forces on particles at rest: rounding-level, and constant while they rest.
     let f0 = sim.current_forces().to_vec();
-    let law = cached_law(set)?;
-    let inv_mass = sim.state().inv_mass().to_vec();
+    let law = WindowLaw::of(sim, set)?;
     let mut w = (moving + 2 * MARGIN_RINGS).min(max_ring);
     let (mut members, mut win) = build_window(set, &law, &full, &ring, w, dt)?;
-    let mut margin = margin_of(&members, &ring, w);
+    let mut margin = Margin::of(&members, &ring, w, &full.pos0);
     let mut stats = ActiveStats::default();
     let mut frames = Vec::new();
     // Outside the window every particle is where it started, so its field is the initial one.
@@ -357,15 +404,15 @@ pub fn time_loop(
         win.run(1, &mut ()).map_err(AppError::Run)?;
         steps += 1;
         stats.particle_steps += members.len() as u64;
-        if w < max_ring && margin_reached(&margin, win.state(), &full.pos0, v_eps2, x_eps2) {
+        if w < max_ring && margin.reached(win.state(), v_eps2, x_eps2) {
             full.gather(&members, win.state());
             let old = w;
             w = (w + GROWTH_RINGS).min(max_ring);
             let joining: Vec<usize> = (0..n).filter(|&i| ring[i] > old && ring[i] <= w).collect();
-            full.replay_at_rest(&joining, &f0, &inv_mass, steps, dt);
+            full.replay_at_rest(&joining, &f0, steps, dt);
             stats.growths += 1;
             (members, win) = build_window(set, &law, &full, &ring, w, dt)?;
-            margin = margin_of(&members, &ring, w);
+            margin = Margin::of(&members, &ring, w, &full.pos0);
         }
         if let Some(every) = plan.snapshot_every
             && (steps.is_multiple_of(every) || steps == target)
@@ -380,7 +427,8 @@ pub fn time_loop(
         }
     }
     full.gather(&members, win.state());
-    let state = full.state(&set.bodies, steps as f64 * dt)?;
+    let mut state = full.state;
+    *state.kinematics_mut().0 = steps as f64 * dt;
     let placeholder = {
         let (s, m) = SystemBuilder::new().build();
         Simulation::new(s, m, VelocityVerlet::new(), dt).map_err(AppError::Model)?
