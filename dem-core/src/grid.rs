@@ -379,6 +379,8 @@ pub struct GridContacts<C: Contact> {
     /// A damped law's dissipated power per family and `from` column at the last force
     /// evaluation ([`ForceTerm::evaluated_power`]).
     power: PowerSlots,
+    /// The sweeps' plans ([`GridContacts::plan`]).
+    plans: SweepPlans,
 }
 
 /// One power per (family, `from` column), each written by the one band that owns the column,
@@ -550,6 +552,7 @@ impl<C: Contact> GridContacts<C> {
             structure,
             families,
             particles,
+            plans: SweepPlans::default(),
         }
     }
 
@@ -634,7 +637,8 @@ impl<C: Contact> GridContacts<C> {
     /// band's columns to those ends (`forces[b]` holds the band's columns of block `b`), the
     /// columns of all families side by side (see [`GridContacts::sweep_range`]), and with
     /// `staging` hands each of the band's columns to the integrator before its positions are
-    /// first read (only when `pos` is owned: one band) and once its forces are complete.
+    /// first read (only when `pos` is owned: one band) and once its forces are complete. The
+    /// sweep's order is the band's [`SweepPlan`], made once per band count and mode.
     #[allow(clippy::too_many_arguments)]
     fn sweep_band(
         &self,
@@ -646,12 +650,68 @@ impl<C: Contact> GridContacts<C> {
         mut staging: Option<Staging>,
         scratch: &mut Vec<Vec2>,
     ) {
-        let own: Vec<Range<usize>> = (self.structure.blocks.iter())
-            .map(|b| Self::band(b, t, bands))
-            .collect();
-        for s in self.sweep_range(&own, staging.is_some()) {
-            if let (Some(st), Positions::Owned(p)) = (staging.as_mut(), &mut *pos) {
-                self.stage_before(s, &own, p, forces, st);
+        let mode = match (&staging, &*pos) {
+            (None, _) => PlanMode::Forces,
+            (Some(_), Positions::Owned(_)) => PlanMode::Staged,
+            (Some(_), Positions::Shared(_)) => PlanMode::Completing,
+        };
+        let plan = self.plans.get(bands, t, mode, || self.plan(t, bands, mode));
+        let blocks = &self.structure.blocks;
+        for op in plan.iter() {
+            match *op {
+                SweepOp::Advance { block, first, off } => {
+                    let (Some(st), Positions::Owned(p)) = (staging.as_mut(), &mut *pos) else {
+                        unreachable!("a staged plan runs with staging and owned positions")
+                    };
+                    let (b, rows) = (block as usize, blocks[block as usize].rows);
+                    st.stages.before(
+                        first,
+                        &mut p[first..first + rows],
+                        &mut st.vel[b][off..off + rows],
+                        &forces[b][off..off + rows],
+                    );
+                    forces[b][off..off + rows].fill(Vec2::zeros());
+                }
+                SweepOp::Bonds { family, i, sink } => {
+                    let at = (pos.get(), vel);
+                    self.family_column(family as usize, at, i as usize, sink, forces, scratch);
+                }
+                SweepOp::Complete { block, first, off } => {
+                    let st = staging
+                        .as_mut()
+                        .expect("a completing plan runs with staging");
+                    let (b, rows) = (block as usize, blocks[block as usize].rows);
+                    st.stages.after(
+                        first,
+                        &mut st.vel[b][off..off + rows],
+                        &forces[b][off..off + rows],
+                    );
+                }
+            }
+        }
+    }
+
+    /// The operations of band `t`'s sweep in `mode`, in order: at each step `s` of
+    /// [`GridContacts::sweep_range`], the band's columns to advance, every family's bonds from
+    /// column `s` with an end in the band (and where their forces go), then the band's columns
+    /// now complete.
+    fn plan(&self, t: usize, bands: usize, mode: PlanMode) -> Vec<SweepOp> {
+        let blocks = &self.structure.blocks;
+        let own: Vec<Range<usize>> = blocks.iter().map(|b| Self::band(b, t, bands)).collect();
+        let mut ops = Vec::new();
+        let staged = mode != PlanMode::Forces;
+        for s in self.sweep_range(&own, staged) {
+            if mode == PlanMode::Staged {
+                for (b, blk) in blocks.iter().enumerate() {
+                    let c = s + self.offsets[b].1 + self.stage.0;
+                    if let Some((first, r)) = own_column(blk, &own[b], c) {
+                        ops.push(SweepOp::Advance {
+                            block: b as u32,
+                            first,
+                            off: r.start,
+                        });
+                    }
+                }
             }
             for (fi, (f, fam)) in self
                 .structure
@@ -660,15 +720,31 @@ impl<C: Contact> GridContacts<C> {
                 .zip(&self.families)
                 .enumerate()
             {
-                if s >= 0 && fam.cols.contains(&(s as usize)) {
-                    let at = (pos.get(), vel);
-                    self.family_column((fi, f), fam, at, s as usize, &own, forces, scratch);
+                if s >= 0
+                    && fam.cols.contains(&(s as usize))
+                    && let Some(sink) = column_sink(f, fam, s as usize, &own)
+                {
+                    ops.push(SweepOp::Bonds {
+                        family: fi as u32,
+                        i: s as u32,
+                        sink,
+                    });
                 }
             }
-            if let Some(st) = staging.as_mut() {
-                self.stage_after(s, &own, forces, st);
+            if staged {
+                for (b, blk) in blocks.iter().enumerate() {
+                    let c = s + self.offsets[b].0 - self.stage.1;
+                    if let Some((first, r)) = own_column(blk, &own[b], c) {
+                        ops.push(SweepOp::Complete {
+                            block: b as u32,
+                            first,
+                            off: r.start,
+                        });
+                    }
+                }
             }
         }
+        ops
     }
 
     /// The sweep's steps for a band owning columns `own[b]` of each block `b`: at step `s` every
@@ -690,69 +766,20 @@ impl<C: Contact> GridContacts<C> {
         lo.min(hi)..hi
     }
 
-    /// Hands the band's columns first read at step `s + lead` to the integrator, then
-    /// zeroes their forces.
-    fn stage_before(
-        &self,
-        s: isize,
-        own: &[Range<usize>],
-        pos: &mut [Vec2],
-        forces: &mut [&mut [Vec2]],
-        st: &mut Staging,
-    ) {
-        for (b, blk) in self.structure.blocks.iter().enumerate() {
-            let Some((first, r)) = own_column(blk, &own[b], s + self.offsets[b].1 + self.stage.0)
-            else {
-                continue;
-            };
-            st.stages.before(
-                first,
-                &mut pos[first..first + blk.rows],
-                &mut st.vel[b][r.clone()],
-                &forces[b][r.clone()],
-            );
-            forces[b][r].fill(Vec2::zeros());
-        }
-    }
-
-    /// Hands the band's columns last written at step `s − lag` to the integrator.
-    fn stage_after(
-        &self,
-        s: isize,
-        own: &[Range<usize>],
-        forces: &[&mut [Vec2]],
-        st: &mut Staging,
-    ) {
-        for (b, blk) in self.structure.blocks.iter().enumerate() {
-            let Some((first, r)) = own_column(blk, &own[b], s + self.offsets[b].0 - self.stage.1)
-            else {
-                continue;
-            };
-            st.stages
-                .after(first, &mut st.vel[b][r.clone()], &forces[b][r]);
-        }
-    }
-
-    /// Adds the forces of family `fam`'s bonds from column `i` to their ends among the band's
-    /// columns `own`.
-    #[allow(clippy::too_many_arguments)]
+    /// Adds the forces of family `fi`'s bonds from column `i` to their ends among the band's
+    /// pieces, as `sink` (planned by [`column_sink`]) says.
     fn family_column(
         &self,
-        (fi, f): (usize, &BondFamily),
-        fam: &Family<C::Params>,
+        fi: usize,
         (pos, vel): (&[Vec2], &[Vec2]),
         i: usize,
-        own: &[Range<usize>],
+        sink: ColumnSink,
         pieces: &mut [&mut [Vec2]],
         scratch: &mut Vec<Vec2>,
     ) {
+        let (f, fam) = (&self.structure.families[fi], &self.families[fi]);
         let len = fam.rows.len();
-        let ti = (i as isize + fam.di) as usize;
-        let (band_a, band_b) = (&own[f.from], &own[f.to]);
-        let (in_a, in_b) = (band_a.contains(&i), band_b.contains(&ti));
-        if len == 0 || !(in_a || in_b) {
-            return;
-        }
+        let in_a = !matches!(sink, ColumnSink::To { .. });
         // A damped column's power is counted by the band that owns its `from` end only.
         let power = std::cell::Cell::new(0.0);
         let col = if C::USES_VELOCITY {
@@ -762,33 +789,23 @@ impl<C: Contact> GridContacts<C> {
         } else {
             fam.column(pos, i)
         };
-        let tj = (fam.rows.start as isize + fam.dj) as usize;
-        // Offsets into the band's pieces; only that of an end inside the band is used.
-        let off_a = if in_a {
-            (i - band_a.start) * fam.from.rows + fam.rows.start
-        } else {
-            0
-        };
-        let off_b = if in_b {
-            (ti - band_b.start) * fam.to.rows + tj
-        } else {
-            0
-        };
-        match (in_a, in_b) {
-            (true, true) => match two_runs(pieces, f.from, off_a, f.to, off_b, len) {
-                Some((oa, ob)) => column(&self.law, &col, Sink::Both(oa, ob)),
-                None => {
-                    // Both ends in one column of one block: the runs overlap.
-                    scratch.resize(len, Vec2::zeros());
-                    column(&self.law, &col, Sink::Store(scratch));
-                    sub_then_add(pieces[f.from], off_a, off_b, scratch);
-                }
-            },
-            (true, false) => {
+        match sink {
+            ColumnSink::Both { off_a, off_b } => {
+                let (oa, ob) = two_runs(pieces, f.from, off_a, f.to, off_b, len)
+                    .expect("planned as disjoint runs");
+                column(&self.law, &col, Sink::Both(oa, ob));
+            }
+            ColumnSink::Overlapping { off_a, off_b } => {
+                // Both ends in one column of one block: the runs overlap.
+                scratch.resize(len, Vec2::zeros());
+                column(&self.law, &col, Sink::Store(scratch));
+                sub_then_add(pieces[f.from], off_a, off_b, scratch);
+            }
+            ColumnSink::From { off_a } => {
                 let oa = &mut pieces[f.from][off_a..off_a + len];
                 column(&self.law, &col, Sink::From(oa));
             }
-            _ => {
+            ColumnSink::To { off_b } => {
                 let ob = &mut pieces[f.to][off_b..off_b + len];
                 column(&self.law, &col, Sink::To(ob));
             }
@@ -854,6 +871,130 @@ impl<C: Contact> GridContacts<C> {
 /// squared contact distance is a normal number ([`Family::skip_separated`]).
 fn skips_separated<C: Contact>(law: &C, contact_distance: &[f64]) -> bool {
     law.compressive_only() && contact_distance.iter().all(|&d| (d * d).is_normal())
+}
+
+/// Where a column's bond forces go in a band's pieces: offsets into the `from` end's and the
+/// `to` end's pieces (only those of ends inside the band).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ColumnSink {
+    /// Both ends in the band, in disjoint runs.
+    Both { off_a: usize, off_b: usize },
+    /// Both ends in the band, in overlapping runs of one piece (both ends in one column).
+    Overlapping { off_a: usize, off_b: usize },
+    /// Only the `from` end in the band.
+    From { off_a: usize },
+    /// Only the `to` end in the band.
+    To { off_b: usize },
+}
+
+/// Where the bonds of family `f` from column `i` go for a band owning columns `own[b]` of each
+/// block; `None` when the column is empty or neither end is the band's.
+fn column_sink<P>(
+    f: &BondFamily,
+    fam: &Family<P>,
+    i: usize,
+    own: &[Range<usize>],
+) -> Option<ColumnSink> {
+    let len = fam.rows.len();
+    let ti = (i as isize + fam.di) as usize;
+    let (band_a, band_b) = (&own[f.from], &own[f.to]);
+    let (in_a, in_b) = (band_a.contains(&i), band_b.contains(&ti));
+    if len == 0 || !(in_a || in_b) {
+        return None;
+    }
+    let tj = (fam.rows.start as isize + fam.dj) as usize;
+    let off_a = in_a.then(|| (i - band_a.start) * fam.from.rows + fam.rows.start);
+    let off_b = in_b.then(|| (ti - band_b.start) * fam.to.rows + tj);
+    Some(match (off_a, off_b) {
+        (Some(off_a), Some(off_b)) => {
+            let disjoint = f.from != f.to || off_a + len <= off_b || off_b + len <= off_a;
+            if disjoint {
+                ColumnSink::Both { off_a, off_b }
+            } else {
+                ColumnSink::Overlapping { off_a, off_b }
+            }
+        }
+        (Some(off_a), None) => ColumnSink::From { off_a },
+        (None, Some(off_b)) => ColumnSink::To { off_b },
+        (None, None) => unreachable!("one end is in the band"),
+    })
+}
+
+/// One operation of a band's sweep ([`GridContacts::plan`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SweepOp {
+    /// Hand block `block`'s column starting at particle `first` (at `off` in the band's piece)
+    /// to the integrator before its positions are first read, then zero its forces.
+    Advance {
+        block: u32,
+        first: usize,
+        off: usize,
+    },
+    /// Family `family`'s bonds from column `i`.
+    Bonds {
+        family: u32,
+        i: u32,
+        sink: ColumnSink,
+    },
+    /// Hand the column to the integrator once its forces are complete.
+    Complete {
+        block: u32,
+        first: usize,
+        off: usize,
+    },
+}
+
+/// What a sweep does besides the forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PlanMode {
+    /// Forces only.
+    Forces,
+    /// One band owning the positions: advances and completes each column.
+    Staged,
+    /// Several bands, positions advanced beforehand: completes each column.
+    Completing,
+}
+
+/// The plans of a term's sweeps, made on first use for each band count, band and mode (a
+/// window of the active set lives a few hundred steps; the plan replaces per-step bookkeeping
+/// of every family's columns).
+#[derive(Debug, Default)]
+struct SweepPlans {
+    plans: std::sync::Mutex<Vec<PlanEntry>>,
+}
+
+type PlanEntry = ((usize, usize, PlanMode), std::sync::Arc<[SweepOp]>);
+
+impl Clone for SweepPlans {
+    /// An empty cache: plans are remade on first use.
+    fn clone(&self) -> Self {
+        SweepPlans::default()
+    }
+}
+
+impl SweepPlans {
+    fn get(
+        &self,
+        bands: usize,
+        t: usize,
+        mode: PlanMode,
+        make: impl FnOnce() -> Vec<SweepOp>,
+    ) -> std::sync::Arc<[SweepOp]> {
+        let key = (bands, t, mode);
+        let found = {
+            let plans = self.plans.lock().unwrap_or_else(|e| e.into_inner());
+            plans
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, p)| p.clone())
+        };
+        found.unwrap_or_else(|| {
+            let plan: std::sync::Arc<[SweepOp]> = make().into();
+            let mut plans = self.plans.lock().unwrap_or_else(|e| e.into_inner());
+            plans.push((key, plan.clone()));
+            plan
+        })
+    }
 }
 
 /// Column `c` of `blk` when it is one of the band's columns `own`: its first particle, and its
