@@ -143,3 +143,58 @@ fn window_equals_full_run_at_size_100() {
     let s = ExtendedScene::for_system("steel-steel", 100).unwrap();
     assert_close(&compare(&s, None));
 }
+
+/// The windowed run on 1, 2, 3, 4 and 8 threads (more than this machine's cores: oversubscribed,
+/// which only slows it down): the same final state and force-field snapshots, bit for bit, and
+/// the same growths. At size 60 the final window (7,081 particles) is above the parallel
+/// thresholds of the forces and the updates, so several bands do the work.
+#[test]
+fn window_run_is_the_same_bits_for_any_thread_count() {
+    let s = ExtendedScene::for_system("steel-ptfe", 60).unwrap();
+    let sys = assemble_extended(&s).unwrap();
+    let dt = sys.auto_dt;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let plan = LoopPlan {
+                fixed_steps: Some(1500),
+                max_steps: 1500,
+                snapshot_every: Some(250),
+                boundary: boundary_region(&s, sys.state.pos()),
+                active: Some(sys.active.clone()),
+            };
+            let mut sim = Simulation::new(
+                sys.state.clone(),
+                sys.model.clone(),
+                VelocityVerlet::new(),
+                dt,
+            )
+            .unwrap()
+            .with_checks(extended_checks())
+            .unwrap();
+            let (out, stats) = time_loop(&mut sim, &plan).unwrap();
+            let bits: Vec<u64> = (sim.state().pos().iter().chain(sim.state().vel()))
+                .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+                .chain(
+                    out.frames
+                        .iter()
+                        .flat_map(|f| f.force.iter().map(|x| x.to_bits())),
+                )
+                .collect();
+            (bits, stats.unwrap())
+        })
+    };
+    let (one, stats) = run(1);
+    assert!(stats.growths >= 3 && stats.final_window > 4096, "{stats:?}");
+    for threads in [2, 3, 4, 8] {
+        let (bits, st) = run(threads);
+        assert_eq!(st, stats, "{threads} threads");
+        assert!(
+            bits == one,
+            "{threads} threads: results differ from one thread's"
+        );
+    }
+}

@@ -358,9 +358,10 @@ fn grid_window_term_is_the_term_built_from_the_window_bodies() {
 }
 
 /// A whole velocity Verlet run of a lattice above both parallel thresholds (forces and
-/// updates): the same bits on 1 and 2 threads.
+/// updates): the same bits on 1, 2, 3, 4 and 8 threads (8 oversubscribes a small machine, which
+/// only slows it down).
 #[test]
-fn verlet_run_is_the_same_bits_on_one_and_two_threads() {
+fn verlet_run_is_the_same_bits_for_any_thread_count() {
     let (state, grid) = crystal(70, true, 2e-3, true, 3);
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -375,7 +376,6 @@ fn verlet_run_is_the_same_bits_on_one_and_two_threads() {
                 sim.state().clone()
             })
     };
-    let (one, two) = (run(1), run(2));
     let bits = |s: &State| -> Vec<u64> {
         s.pos()
             .iter()
@@ -383,7 +383,13 @@ fn verlet_run_is_the_same_bits_on_one_and_two_threads() {
             .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
             .collect()
     };
-    assert_eq!(bits(&one), bits(&two));
+    let one = bits(&run(1));
+    for threads in [2, 3, 4, 8] {
+        assert!(
+            bits(&run(threads)) == one,
+            "{threads} threads differ from one"
+        );
+    }
 }
 
 /// The model without its staged evaluation: velocity Verlet then runs its three passes (kick and

@@ -19,7 +19,7 @@ pub struct ScalingArgs {
         allow_hyphen_values = true
     )]
     pub sizes: Vec<usize>,
-    /// rayon thread counts, comma-separated (default 1,2).
+    /// rayon thread counts, comma-separated (default: every count the machine has, 1..=cores).
     #[arg(
         long,
         value_delimiter = ',',
@@ -37,8 +37,9 @@ pub struct ScalingArgs {
 
 /// Runs `scaling` with these flags.
 pub fn run(a: &ScalingArgs, quiet: bool) -> AppResult<()> {
-    use crate::report::scaling::{TABLE_HEADER, table_line, write_scaling};
-    use crate::study::scaling::{ScalingOptions, run_scaling};
+    use crate::analysis::scaling::AmdahlFit;
+    use crate::report::scaling::{TABLE_HEADER, amdahl_line, table_line, write_scaling};
+    use crate::study::scaling::{ScalingOptions, machine_cores, run_scaling};
     let d = ScalingOptions::default();
     let opts = ScalingOptions {
         sizes: if a.sizes.is_empty() {
@@ -63,8 +64,12 @@ pub fn run(a: &ScalingArgs, quiet: bool) -> AppResult<()> {
             println!("{}", table_line(r));
         }
     })?;
-    write_scaling(&rows, dir, !a.no_figures)?;
+    let cores = machine_cores();
+    write_scaling(&rows, cores, dir, !a.no_figures)?;
     if !quiet {
+        for fit in AmdahlFit::fit_all(&rows, cores) {
+            println!("{}", amdahl_line(&fit));
+        }
         println!("results written to {}/", a.out.display());
     }
     Ok(())

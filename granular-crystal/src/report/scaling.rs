@@ -1,5 +1,5 @@
 //! What the scaling study writes and prints: `scaling.csv`, the chart, the table lines.
-use crate::analysis::scaling::ScalingRow;
+use crate::analysis::scaling::{AmdahlFit, PREDICT_AT, ScalingRow, amdahl_speedup};
 use crate::model::error::{AppError, AppResult};
 use crate::report::output::OutDir;
 use dem_viz::{Axes, Series, profile_plot};
@@ -85,9 +85,106 @@ pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
     series
 }
 
-/// Writes `scaling.csv` and `figures/scaling.{svg,png}` (unless `figures` is false) into `dir`.
-pub fn write_scaling(rows: &[ScalingRow], dir: OutDir, figures: bool) -> AppResult<()> {
+/// `amdahl.csv`: per size, the measured speed-ups, the fitted serial fraction and the speed-up
+/// it predicts at [`PREDICT_AT`] threads.
+pub fn amdahl_csv(fits: &[AmdahlFit]) -> String {
+    let mut s = String::from("size,particles,threads_measured,speedups_measured,serial_fraction");
+    for n in PREDICT_AT {
+        let _ = write!(s, ",predicted_speedup_{n}");
+    }
+    s.push('\n');
+    for f in fits {
+        let threads: Vec<String> = f.threads.iter().map(|t| t.to_string()).collect();
+        let speedups: Vec<String> = f.speedups.iter().map(|x| format!("{x:.3}")).collect();
+        let _ = write!(
+            s,
+            "{},{},{},{},{:.4}",
+            f.size,
+            f.particles,
+            threads.join(" "),
+            speedups.join(" "),
+            f.serial_fraction
+        );
+        for n in PREDICT_AT {
+            let _ = write!(s, ",{:.2}", f.predicted(n));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The speed-up chart's series: per size, the measured speed-ups (1 at one thread) and
+/// Amdahl's curve with the fitted serial fraction, at 1, 2, 4, … 64 threads.
+pub fn speedup_series(fits: &[AmdahlFit]) -> Vec<Series> {
+    let model_threads: Vec<usize> = (0..=6).map(|k| 1usize << k).collect();
+    let mut series = Vec::new();
+    for f in fits {
+        let x = std::iter::once(1.0)
+            .chain(f.threads.iter().map(|&t| t as f64))
+            .collect();
+        let y = std::iter::once(1.0)
+            .chain(f.speedups.iter().copied())
+            .collect();
+        series.push(Series::new(
+            format!("{} particles, measured", f.particles),
+            x,
+            y,
+        ));
+        series.push(Series::new(
+            format!(
+                "{} particles, Amdahl s = {:.3}",
+                f.particles, f.serial_fraction
+            ),
+            model_threads.iter().map(|&t| t as f64).collect(),
+            (model_threads.iter())
+                .map(|&t| amdahl_speedup(f.serial_fraction, t))
+                .collect(),
+        ));
+    }
+    series.push(Series::new(
+        "ideal (s = 0)",
+        model_threads.iter().map(|&t| t as f64).collect(),
+        model_threads.iter().map(|&t| t as f64).collect(),
+    ));
+    series
+}
+
+/// Writes `scaling.csv`, `amdahl.csv` (when a size was measured on more than one thread
+/// count up to `cores`, the machine's: [`AmdahlFit::fit_all`]), `figures/scaling.{svg,png}`
+/// and `figures/speedup.{svg,png}` (unless `figures` is false) into `dir`.
+pub fn write_scaling(
+    rows: &[ScalingRow],
+    cores: usize,
+    dir: OutDir,
+    figures: bool,
+) -> AppResult<()> {
     dir.write("scaling.csv", scaling_csv(rows).as_bytes())?;
+    let fits = AmdahlFit::fit_all(rows, cores);
+    if !fits.is_empty() {
+        dir.write("amdahl.csv", amdahl_csv(&fits).as_bytes())?;
+    }
+    // Smaller lattices run on one thread by design (dem_core::PARALLEL_MIN_PARTICLES): their
+    // rows stay in amdahl.csv, out of the chart.
+    let parallel: Vec<AmdahlFit> = (fits.iter())
+        .filter(|f| f.particles >= dem_core::PARALLEL_MIN_PARTICLES)
+        .cloned()
+        .collect();
+    if figures && !parallel.is_empty() {
+        let axes = Axes::new(
+            "speed-up: measured, and Amdahl's law with the measured serial fraction",
+            "threads",
+            "speed-up T(1) / T(n)",
+        )
+        .log_x()
+        .log_y();
+        profile_plot(
+            &dir.staged("figures/speedup")?,
+            &axes,
+            &speedup_series(&parallel),
+            true,
+        )
+        .map_err(|e| AppError::Write(e.to_string()))?;
+    }
     if figures {
         let axes = Axes::new(
             "extended crystal, steel-steel, velocity Verlet, all particles moving",
@@ -128,3 +225,21 @@ pub fn table_line(r: &ScalingRow) -> String {
 
 /// The table's header, matching [`table_line`].
 pub const TABLE_HEADER: &str = "    N  particles   contacts thr   steps    ns per step  ns/p-step  ns/c-step  closed  B/particle";
+
+/// One line per size: the fitted serial fraction and the speed-ups it predicts.
+pub fn amdahl_line(f: &AmdahlFit) -> String {
+    let measured: Vec<String> = (f.threads.iter().zip(&f.speedups))
+        .map(|(t, x)| format!("{x:.2}x on {t}"))
+        .collect();
+    let predicted: Vec<String> = PREDICT_AT
+        .iter()
+        .map(|&n| format!("{:.1}x on {n}", f.predicted(n)))
+        .collect();
+    format!(
+        "{:>10} particles: measured {}; serial fraction {:.3}; Amdahl predicts {}",
+        f.particles,
+        measured.join(", "),
+        f.serial_fraction,
+        predicted.join(", ")
+    )
+}

@@ -39,8 +39,19 @@ use std::time::Instant;
 
 /// Sizes `N` of the default study: 113, 925, 9,661, 99,905 and 1,001,113 particles.
 pub const DEFAULT_SIZES: [usize; 5] = [8, 22, 70, 224, 708];
-/// Thread counts of the default study.
+/// Thread counts of the default study on a machine that cannot say how many it has.
 pub const DEFAULT_THREADS: [usize; 2] = [1, 2];
+
+/// Thread counts of the default study: every one the machine has, `1 ..=
+/// available_parallelism` (at least 1 and 2, at most [`MAX_THREADS`]).
+pub fn default_threads() -> Vec<usize> {
+    (1..=machine_cores().clamp(DEFAULT_THREADS.len(), MAX_THREADS)).collect()
+}
+
+/// The machine's thread count (`available_parallelism`; 2 where it cannot be read).
+pub fn machine_cores() -> usize {
+    std::thread::available_parallelism().map_or(DEFAULT_THREADS.len(), |n| n.get())
+}
 /// Most threads accepted.
 pub const MAX_THREADS: usize = 256;
 /// Time step, s (the LAMMPS `in.perf` step).
@@ -77,7 +88,7 @@ impl Default for ScalingOptions {
     fn default() -> Self {
         ScalingOptions {
             sizes: DEFAULT_SIZES.to_vec(),
-            threads: DEFAULT_THREADS.to_vec(),
+            threads: default_threads(),
             steps: None,
         }
     }
