@@ -31,8 +31,13 @@ if ! command -v lmp >/dev/null; then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps openmpi-bin >/dev/null
 fi
 
-cargo build --release -q -p granular-crystal --manifest-path "$ROOT/Cargo.toml"
-OURS="${CARGO_TARGET_DIR:-$ROOT/target}/release/granular-crystal"
+# OURS=path uses a binary built already; BEFORE=path also times another build of ours (say the
+# previous commit's) in the same rounds, for a before/after on the same machine in the same run.
+if [ -z "${OURS:-}" ]; then
+    cargo build --release -q -p granular-crystal --manifest-path "$ROOT/Cargo.toml"
+    OURS="${CARGO_TARGET_DIR:-$ROOT/target}/release/granular-crystal"
+fi
+BEFORE="${BEFORE:-}"
 
 WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
@@ -52,15 +57,19 @@ timed() {
     t1=$(date +%s.%N)
     awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
 }
-ours() { RAYON_NUM_THREADS="$1" timed "$OURS" extended --system steel-steel --size 100 --steps 5000 --dt 1e-6 --no-output --out "$WORK/ours"; }
+ours() { RAYON_NUM_THREADS="$1" timed "${2:-$OURS}" extended --system steel-steel --size 100 --steps 5000 --dt 1e-6 --no-output --out "$WORK/ours"; }
 lmp1() { (cd "$WORK" && OMP_NUM_THREADS=1 timed lmp -in in.perf -var nsteps 5000); }
 lmp2() { (cd "$WORK" && OMP_NUM_THREADS=1 timed mpirun --allow-run-as-root -np 2 lmp -in in.perf -var nsteps 5000); }
 
-declare -a O1 L1 O2 L2
+declare -a O1 L1 O2 L2 B1 B2
 for r in $(seq 1 "$ROUNDS"); do
     O1+=("$(ours 1)"); L1+=("$(lmp1)")
     O2+=("$(ours 2)"); L2+=("$(lmp2)")
     echo "round $r: ours(1) ${O1[-1]} s, lammps serial ${L1[-1]} s, ours(2) ${O2[-1]} s, lammps 2 ranks ${L2[-1]} s" >&2
+    if [ -n "$BEFORE" ]; then
+        B1+=("$(ours 1 "$BEFORE")"); B2+=("$(ours 2 "$BEFORE")")
+        echo "         before: 1 thread ${B1[-1]} s, 2 threads ${B2[-1]} s" >&2
+    fi
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 fastest() { printf '%s\n' "$@" | sort -g | head -1; }
@@ -73,6 +82,14 @@ printf 'fastest of %d rounds (on a shared machine, what the code costs):\n' "$RO
 f_o1=$(fastest "${O1[@]}"); f_l1=$(fastest "${L1[@]}"); f_o2=$(fastest "${O2[@]}"); f_l2=$(fastest "${L2[@]}")
 printf '  1 thread : ours %.3f s, LAMMPS serial  %.3f s, ratio %.2fx\n' "$f_o1" "$f_l1" "$(awk -v a="$f_l1" -v b="$f_o1" 'BEGIN { print a / b }')"
 printf '  2 threads: ours %.3f s, LAMMPS 2 ranks %.3f s, ratio %.2fx; against LAMMPS serial %.2fx\n' "$f_o2" "$f_l2" "$(awk -v a="$f_l2" -v b="$f_o2" 'BEGIN { print a / b }')" "$(awk -v a="$f_l1" -v b="$f_o2" 'BEGIN { print a / b }')"
+if [ -n "$BEFORE" ]; then
+    m_b1=$(median "${B1[@]}"); m_b2=$(median "${B2[@]}")
+    printf 'before (%s), median of the same rounds:\n' "$BEFORE"
+    printf '  1 thread %.3f s, 2 threads %.3f s (2 threads: %.2fx the 1-thread time); after: %.3f s, %.3f s (%.2fx)\n' \
+        "$m_b1" "$m_b2" "$(awk -v a="$m_b1" -v b="$m_b2" 'BEGIN { print a / b }')" \
+        "$m_o1" "$m_o2" "$(awk -v a="$m_o1" -v b="$m_o2" 'BEGIN { print a / b }')"
+fi
+printf '  2 threads against 1 (ours, medians): %.2fx; fastest rounds %.2fx\n' "$(awk -v a="$m_o1" -v b="$m_o2" 'BEGIN { print a / b }')" "$(awk -v a="$f_o1" -v b="$f_o2" 'BEGIN { print a / b }')"
 printf '  CPU time stolen by the hypervisor during the runs: %s s (over both vCPUs)\n' "$(awk -v a="$STEAL0" -v b="$(steal)" -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.1f", (b - a) / hz }')"
 printf '  LAMMPS final KE (last run): %s\n' "$(awk '$1 == 5000 {print $3}' "$WORK/last.log" | tail -1)"
 printf '  ours final KE: %s\n' "$(grep -o '"kinetic_energy_j": *[0-9.eE+-]*' "$WORK/ours/summary.json" 2>/dev/null || echo '?')"
