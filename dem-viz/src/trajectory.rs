@@ -26,8 +26,8 @@ pub struct Frame<'a> {
     pub time: f64,
     /// Species index of each particle into `species_names`.
     pub species: &'a [usize],
-    /// Species names (no whitespace), e.g. `["delrin", "ptfe"]`. In the LAMMPS dump species
-    /// `k` is written as atom type `k + 1`.
+    /// Species names (no whitespace), e.g. `["delrin", "ptfe"]`, written as the particle type
+    /// in both formats.
     pub species_names: &'a [&'a str],
     /// Positions (m).
     pub x: &'a [f64],
@@ -203,7 +203,9 @@ impl ExtXyzWriter {
 }
 
 /// LAMMPS dump text (ITEM: TIME / TIMESTEP / NUMBER OF ATOMS / BOX BOUNDS / ATOMS id type x y z
-/// vx vy vz radius fcomp) — OVITO reads it too. Atom ids are 1-based, types are species + 1.
+/// vx vy vz radius compressive_force) — OVITO reads it too. Atom ids are 1-based; the `type`
+/// column holds the species *names* (as LAMMPS writes type labels with `dump_modify types
+/// labels`), the same names and the same `compressive_force` column as the extended XYZ file.
 #[derive(Debug)]
 pub struct LammpsDumpWriter {
     file: AtomicFile,
@@ -232,13 +234,16 @@ impl LammpsDumpWriter {
         for k in 0..3 {
             let _ = writeln!(s, "{:e} {:e}", b[2 * k], b[2 * k + 1]);
         }
-        let _ = writeln!(s, "ITEM: ATOMS id type x y z vx vy vz radius fcomp");
+        let _ = writeln!(
+            s,
+            "ITEM: ATOMS id type x y z vx vy vz radius compressive_force"
+        );
         for i in 0..frame.x.len() {
             let _ = writeln!(
                 s,
                 "{} {} {:e} {:e} 0 {:e} {:e} 0 {:e} {:e}",
                 i + 1,
-                frame.species[i] + 1,
+                frame.species_names[frame.species[i]],
                 frame.x[i],
                 frame.y[i],
                 frame.vx[i],
@@ -270,7 +275,8 @@ pub struct TrajFrame {
     pub step: u64,
     /// Time (s).
     pub time: f64,
-    /// Per-particle species: the name (extended XYZ) or the LAMMPS type number as text.
+    /// Per-particle species, as written: the name (both formats), or the LAMMPS type number of
+    /// a dump written before the type column held names.
     pub species: Vec<String>,
     /// Positions.
     pub x: Vec<f64>,
@@ -449,8 +455,9 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
     Ok(frames)
 }
 
-/// Reads a LAMMPS text dump with at least the columns `id type x y z vx vy vz radius fcomp`
-/// (in any order); atoms are returned sorted by `id`.
+/// Reads a LAMMPS text dump with at least the columns `id type x y z vx vy vz radius
+/// compressive_force` (in any order; `fcomp`, the name before 0.2, is read as well); atoms are
+/// returned sorted by `id`, types as written (names, or numbers in older files).
 pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> {
     let mut lines = Lines::open(path.as_ref())?;
     let mut frames = Vec::new();
@@ -491,7 +498,8 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
                     col("vy")?,
                     col("vz")?,
                     col("radius")?,
-                    col("fcomp")?,
+                    // `fcomp`: the column's name in dumps written before it matched extxyz.
+                    col("compressive_force").or_else(|_| col("fcomp"))?,
                 ];
                 let (id_col, type_col) = (col("id")?, col("type")?);
                 let n = fr.species.len();

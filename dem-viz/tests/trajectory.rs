@@ -154,9 +154,9 @@ fn lammps_dump_round_trip() {
 
     let frames = read_lammps_dump(&path).unwrap();
     assert_eq!(frames.len(), 2);
-    // LAMMPS types are 1-based.
-    assert_same(&frames[0], &a, 0, 0.0, |s| (s + 1).to_string());
-    assert_same(&frames[1], &b, 500, 5e-7, |s| (s + 1).to_string());
+    // The type column holds the species names, as in the extended XYZ file.
+    assert_same(&frames[0], &a, 0, 0.0, |s| NAMES[s].to_string());
+    assert_same(&frames[1], &b, 500, 5e-7, |s| NAMES[s].to_string());
     let bx = disc_box(&b);
     assert_eq!(&frames[1].bounds[..4], &bx);
 
@@ -164,7 +164,28 @@ fn lammps_dump_round_trip() {
     assert!(text.contains("ITEM: TIMESTEP\n500\n"));
     assert!(text.contains("ITEM: NUMBER OF ATOMS\n20\n"));
     assert!(text.contains("ITEM: BOX BOUNDS ff ff ff\n"));
-    assert!(text.contains("ITEM: ATOMS id type x y z vx vy vz radius fcomp\n1 1 "));
+    assert!(text.contains("ITEM: ATOMS id type x y z vx vy vz radius compressive_force\n1 "));
+}
+
+/// A dump written before the rename (column `fcomp`, numeric types) still reads, for one release.
+#[test]
+fn old_lammps_dump_column_name_still_reads() {
+    let dir = fresh_dir("old-dump");
+    let path = dir.join("old.dump");
+    let d = data(4, 0.3);
+    let mut w = LammpsDumpWriter::new(&path).unwrap();
+    w.write_frame(&frame(&d, 3, 1e-6, None)).unwrap();
+    w.finish().unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut old = text.replace("radius compressive_force", "radius fcomp");
+    for (k, n) in NAMES.iter().enumerate() {
+        // `1 delrin 1.9e-2` -> `1 1 1.9e-2`: only the type field (second) holds a name.
+        old = old.replace(&format!(" {n} "), &format!(" {} ", k + 1));
+    }
+    assert_ne!(old, text);
+    std::fs::write(&path, &old).unwrap();
+    let frames = read_lammps_dump(&path).unwrap();
+    assert_same(&frames[0], &d, 3, 1e-6, |s| (s + 1).to_string());
 }
 
 #[test]
