@@ -10,6 +10,7 @@ mod dissipation;
 mod dt_check;
 mod ensemble;
 mod extended;
+mod help;
 mod paper;
 mod regime_map;
 mod run;
@@ -29,28 +30,12 @@ pub use scaling::ScalingArgs;
 use crate::model::error::AppResult;
 use clap::{Parser, Subcommand};
 
-const AFTER_HELP: &str = "\
-Time step (automatic unless --dt): for every contact, the binary Hertz collision at the striker \
-speed V gives the peak overlap d = (5 mu V^2 / (4 k))^(2/5), the linearised frequency \
-w = sqrt(1.5 k d^(1/2) / mu) and the contact time t_c = 2.9433 d / V; \
-dt = min(0.05 / w_max, t_c,min / 100). From the work-precision study (`granular-crystal accuracy`): against a converged run (RK4 at dt/8) every sensor's peak and arrival time is within 1e-3 (the target) for all four systems and the chain with verlet, rk4 and yoshida4, and the ideal crystals' peaks stay within 3e-4 (Verlet's worst, steel-ptfe, about 2.2e-4; t_c,min/70 would meet 1e-3 with 30 % fewer steps but not 3e-4); the step is 12-36x below the measured stability limits (0.117-0.363 t_c,min; docs/accuracy.md). For Hertz contacts w t_c = 4.03 for every contact, so the contact-time limit is the one that binds: w_max dt = 0.040. A run whose energy changes by more than 1 % (grows, or is lost) stops as unstable, naming the integrator, the step and a suggested dt; one that completes with an energy error above 3e-4 warns (stderr and summary.json accuracy_warning).
-
-End time (automatic unless --t-end): the run ends at twice the time t_pass at which the leading \
-pulse has passed the farthest sensors (largest X): their |a| fell below 0.2 of its running \
-maximum, after that maximum exceeded 1e-4 of the striker's peak acceleration; hard cap 0.05 s.
-
-Analysis (per sensor, on |a| = sqrt(ax^2 + ay^2)): the leading pulse is the first local maximum reaching 0.5 of the record's largest |a|; its peak is refined by a parabola through 3 samples; the arrival time is the last upward crossing of 0.1 x that peak before it (interpolated). Front shape along X1 from the X8 column's peaks p(Y) (mirror rows averaged), r_mid = p(Y7)/p(Y10), r_edge = p(Y4)/p(Y10): squared if r_edge > 1, else directional if r_mid < 0.25, else circular if r_edge >= 0.5, else triangular.
-
-Outputs: DIR/summary.json, DIR/sensors.csv (t_s,<sensor>_ax,<sensor>_ay,... in s and m/s^2), DIR/force_field.csv (eq. 3 total compressive force per particle at the snapshot times), DIR/figures/*.svg|png, and on request DIR/trajectory.xyz or DIR/trajectory.dump (OVITO).
-
-Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
-
 /// `granular-crystal`: the experiment-like simulations of Leonard, Daraio, Awasthi, Geubelle (PRE 2012).
 ///
 /// With no subcommand, runs the paper's whole numerical study into ./results/: for each of the four
 /// systems the ideal crystal, 15 MR-SI and 15 SR-MI members (three SR-MI for steel-steel).
 #[derive(Debug, Parser)]
-#[command(name = "granular-crystal", version, after_long_help = AFTER_HELP)]
+#[command(name = "granular-crystal", version, after_long_help = help::top())]
 pub struct Cli {
     /// No progress bars and no table.
     #[arg(long, short, global = true)]
@@ -64,22 +49,22 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// One of the paper's four systems, ideal crystal, struck at the mid-line.
-    #[command(after_long_help = AFTER_HELP)]
+    #[command(after_long_help = help::crystal())]
     Crystal(CrystalArgs),
     /// A straight chain of N spheres struck at one end: the solitary wave.
     Chain(ChainArgs),
     /// A binary head-on collision of two spheres, elastic or damped: measured restitution,
-    /// contact time and peak overlap (DIR/summary.json with --out).
+    /// contact time and peak overlap (and DIR/summary.json when given an output folder).
     Collision(collision::CollisionArgs),
     /// What contact damping does to the paper's waves: the four ideal crystals at restitutions
     /// 1, 0.95, 0.9, 0.8 (Tsuji) against the elastic one along X1/X2/X3, and a chain's
     /// leading-pulse decay; DIR/dissipation.json and DIR/figures/.
     Dissipation(dissipation::DissipationArgs),
     /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
-    #[command(after_long_help = AFTER_HELP)]
+    #[command(after_long_help = help::run())]
     Run(RunArgs),
     /// The paper's whole study (ideal crystals, MR-SI and SR-MI ensembles) with a table; the default.
-    #[command(after_long_help = AFTER_HELP)]
+    #[command(after_long_help = help::paper())]
     Paper(PaperArgs),
     /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
