@@ -8,5 +8,6 @@ pub mod dissipation;
 pub mod ensemble;
 pub mod pulse;
 pub mod regime;
+pub mod regime_margin;
 pub mod scaling;
 pub mod sweep;

@@ -3,7 +3,8 @@
 //! intruders and stopping rule are described in [`crate::run::extended`], which runs it.
 use crate::model::error::{AppError, AppResult, num, positive};
 use crate::model::materials::MaterialTable;
-use crate::model::scene::{SYSTEMS, system_names};
+use crate::model::ratios::Ratios;
+use crate::model::scene::{SYSTEMS, Scene, system_names};
 use dem_core::{Material, Vec2};
 use dem_lattices::CenteredSquare;
 
@@ -130,15 +131,7 @@ pub fn check_ratio(field: &str, v: f64) -> AppResult<f64> {
     }
 }
 
-/// Mass of a sphere of radius `r` and of the intruder (radius `(√2−1) r`, height `2r`) per unit
-/// density: the ratio of the two volumes converts a mass ratio into a density.
-fn volumes(r: f64) -> (f64, f64) {
-    let rc = (std::f64::consts::SQRT_2 - 1.0) * r;
-    (
-        4.0 / 3.0 * std::f64::consts::PI * r.powi(3),
-        std::f64::consts::PI * rc * rc * 2.0 * r,
-    )
-}
+use crate::model::ratios::volumes;
 
 impl ExtendedScene {
     /// A scene of one of the paper's four systems.
@@ -209,6 +202,72 @@ impl ExtendedScene {
             steps: None,
             active_set: true,
             damping: None,
+        })
+    }
+
+    /// The extended crystal of a crystal's scene file: its materials (built-in or `[materials]`),
+    /// sphere radius, damping and fixed step; `size` spheres per side (the scene's `nx`, `ny`
+    /// are the crystal's, not this one's). A scene this crystal cannot run is refused, naming
+    /// the field: `[disorder]` or `[settling]` (the extended crystal is ideal and free), a box,
+    /// no intruders, an integrator other than verlet, f32 forces, a fixed `run.t_end` (the run
+    /// stops when the front reaches the boundary region, or after `--steps`).
+    pub fn from_scene(scene: &Scene, size: usize) -> AppResult<Self> {
+        let refuse = |field: &str, value: &str, allowed: &str| {
+            Err(AppError::invalid(
+                field,
+                value,
+                format!(
+                    "{allowed} (the extended crystal of Figs. 2-3 runs ideal, free, elastic-or-damped Verlet)"
+                ),
+            ))
+        };
+        if scene.disorder.is_some() {
+            return refuse(
+                "disorder",
+                "[disorder]",
+                "no [disorder] section; run the scene with `run` or `ensemble`",
+            );
+        }
+        if scene.settling.is_some() {
+            return refuse("settling", "[settling]", "no [settling] section");
+        }
+        if scene.boundaries.kind != "free" {
+            return refuse("boundaries.kind", &scene.boundaries.kind, "free");
+        }
+        if !scene.lattice.intruders {
+            return refuse("lattice.intruders", "false", "true");
+        }
+        if scene.run.integrator != "verlet" {
+            return refuse("run.integrator", &scene.run.integrator, "verlet");
+        }
+        if scene.run.precision != "f64" {
+            return refuse("run.precision", &scene.run.precision, "f64");
+        }
+        if let Some(t) = scene.run.t_end {
+            return refuse("run.t_end", &num(t), "no fixed end time (use --steps)");
+        }
+        // The striker is the crystal's, not this crystal's (four spheres are excited at
+        // --speed): a scene without its speed resolves as well.
+        let mut probe = scene.clone();
+        probe.excitation.striker_velocity.get_or_insert(1.0);
+        let r = probe.resolve()?;
+        let ratios = Ratios::of(&r.sphere, &r.cylinder, r.radius);
+        let table = MaterialTable::new(&scene.materials)?;
+        Ok(ExtendedScene {
+            name: scene.name.clone(),
+            size: check_size("--size", size)?,
+            radius: r.radius,
+            sphere_name: table.canonical_name(&scene.lattice.sphere_material),
+            sphere: r.sphere,
+            cylinder: r.cylinder,
+            mass_ratio: ratios.mass_ratio,
+            stiffness_ratio: ratios.stiffness_ratio,
+            speed: DEFAULT_SPEED,
+            direction: Direction::Outward,
+            dt: r.dt,
+            steps: None,
+            active_set: true,
+            damping: r.damping,
         })
     }
 

@@ -11,6 +11,7 @@ pub mod extended;
 pub mod interrupt;
 pub mod materials;
 pub mod precision;
+pub mod ratios;
 pub mod realization;
 pub mod regime_map;
 pub mod scene;
