@@ -1,6 +1,6 @@
 //! How close a classified point is to a boundary of the map: every threshold of
 //! [`crate::analysis::regime::decide`] that the point's metrics were tested against, with the
-//! factor by which the metric clears (or misses) it, and the nearest of them.
+//! factor by which the metric clears (or misses) it, and the nearest regime and shape tests.
 use crate::analysis::regime::{
     CONVEX_MIN, Classification, DIAMOND_MAX_RATIO, DIRECTIONAL_AXIS_SHARE, DISTINCT_LEAD,
     FrontShape, Metrics, Regime, SQUARE_MIN_RATIO,
@@ -110,13 +110,11 @@ pub fn margins(c: &Classification) -> Vec<Margin> {
     out
 }
 
-/// The test nearest to flipping: of the regime tests, and of the shape tests when the shape
-/// is not decided by the regime. `None` never happens for a classified point (the first test
-/// is always there); kept an `Option` for an empty list.
-pub fn nearest(c: &Classification) -> Option<Margin> {
+/// The regime test nearest to flipping the regime. A transitional point becomes pulsed only
+/// when *both* pulsed tests hold: a test it already passes is no boundary, and with both
+/// failing the distance is the larger of the two.
+pub fn nearest_regime(c: &Classification) -> Margin {
     let all = margins(c);
-    // A transitional point becomes pulsed only when *both* pulsed tests hold: a test it already
-    // passes is no boundary, and with both failing the distance is the larger of the two.
     let mut regime: Vec<Margin> = all
         .iter()
         .copied()
@@ -130,14 +128,21 @@ pub fn nearest(c: &Classification) -> Option<Margin> {
             .max_by(|a, b| a.distance().total_cmp(&b.distance()));
         regime = std::iter::once(regime[0]).chain(far).collect();
     }
-    let shape = all
-        .iter()
-        .copied()
-        .filter(|m| m.metric.starts_with("reach"))
-        .filter(|_| c.shape != FrontShape::Cross);
     regime
         .into_iter()
-        .chain(shape)
+        .min_by(|a, b| a.distance().total_cmp(&b.distance()))
+        .expect("the axis-share test is always made")
+}
+
+/// The shape test nearest to flipping the front's shape (`None` for a directional point,
+/// whose front is a cross by definition).
+pub fn nearest_shape(c: &Classification) -> Option<Margin> {
+    if c.shape == FrontShape::Cross {
+        return None;
+    }
+    margins(c)
+        .into_iter()
+        .filter(|m| m.metric.starts_with("reach"))
         .min_by(|a, b| a.distance().total_cmp(&b.distance()))
 }
 
@@ -171,8 +176,8 @@ mod tests {
         }
     }
 
-    /// Each margin's `holds` agrees with what `decide` did, and a metric moved across the
-    /// nearest threshold (by 1 % past it) flips the classification.
+    /// A metric moved 1 % past the nearest regime threshold, or the nearest shape threshold,
+    /// flips the classification.
     #[test]
     fn nearest_threshold_is_the_one_that_flips() {
         for m in [
@@ -184,33 +189,34 @@ mod tests {
             metrics(0.79, 100.0, 0.99, 1.3),
         ] {
             let c = classified(m);
-            let n = nearest(&c).expect("a test");
-            let mut moved = m;
-            let target = if n.factor >= 1.0 {
-                n.threshold * 0.99
-            } else {
-                n.threshold * 1.01
-            };
-            match n.metric {
-                "axis_share" => moved.axis_share = target,
-                "lead_over_trough" => moved.lead_over_trough = target,
-                "convexity" => moved.convexity = target,
-                "reach_ratio" => moved.reach_ratio = target,
-                _ => unreachable!(),
+            for n in std::iter::once(nearest_regime(&c)).chain(nearest_shape(&c)) {
+                let mut moved = m;
+                let target = if n.factor >= 1.0 {
+                    n.threshold * 0.99
+                } else {
+                    n.threshold * 1.01
+                };
+                match n.metric {
+                    "axis_share" => moved.axis_share = target,
+                    "lead_over_trough" => moved.lead_over_trough = target,
+                    "convexity" => moved.convexity = target,
+                    "reach_ratio" => moved.reach_ratio = target,
+                    _ => unreachable!(),
+                }
+                // Crossing into pulsed needs the other pulsed test to hold too.
+                if c.regime == Regime::Transitional && n.metric == "lead_over_trough" {
+                    moved.convexity = moved.convexity.max(CONVEX_MIN);
+                }
+                if c.regime == Regime::Transitional && n.metric == "convexity" {
+                    moved.lead_over_trough = moved.lead_over_trough.max(DISTINCT_LEAD);
+                }
+                let after = classified(moved);
+                assert_ne!(
+                    (after.regime, after.shape),
+                    (c.regime, c.shape),
+                    "{m:?}: nearest {n:?} did not flip"
+                );
             }
-            // Crossing into pulsed needs the other pulsed test to hold too.
-            if c.regime == Regime::Transitional && n.metric == "lead_over_trough" {
-                moved.convexity = moved.convexity.max(CONVEX_MIN);
-            }
-            if c.regime == Regime::Transitional && n.metric == "convexity" {
-                moved.lead_over_trough = moved.lead_over_trough.max(DISTINCT_LEAD);
-            }
-            let after = classified(moved);
-            assert_ne!(
-                (after.regime, after.shape),
-                (c.regime, c.shape),
-                "{m:?}: nearest {n:?} did not flip"
-            );
             assert_eq!(margins(&c)[0].holds, c.regime == Regime::Directional);
         }
     }

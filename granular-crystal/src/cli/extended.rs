@@ -6,20 +6,28 @@ use std::path::{Path, PathBuf};
 /// Options of `extended`.
 #[derive(Debug, Args)]
 pub struct ExtendedArgs {
-    /// One of the four systems (instead of --mass-ratio/--stiffness-ratio).
-    #[arg(long, conflicts_with_all = ["mass_ratio", "stiffness_ratio"])]
+    /// One of the four systems (instead of --mass-ratio/--stiffness-ratio or --scene).
+    #[arg(long, conflicts_with_all = ["mass_ratio", "stiffness_ratio", "scene"])]
     pub system: Option<String>,
+    /// The materials of a crystal's scene file (see `--scene` below).
+    #[command(flatten)]
+    pub scene: crate::cli::scene_arg::SceneArg,
     /// Intruder-to-sphere mass ratio m_c/m_s.
-    #[arg(long, allow_hyphen_values = true, requires = "stiffness_ratio")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        requires = "stiffness_ratio",
+        conflicts_with = "scene"
+    )]
     pub mass_ratio: Option<f64>,
     /// Intruder-to-sphere Young's modulus ratio E_c/E_s.
     #[arg(long, allow_hyphen_values = true, requires = "mass_ratio")]
     pub stiffness_ratio: Option<f64>,
     /// Sphere material (with the ratios).
-    #[arg(long, default_value = "steel")]
+    #[arg(long, default_value = "steel", conflicts_with = "scene")]
     pub sphere_material: String,
     /// Intruders' Poisson ratio (with the ratios; default: the sphere's).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "scene")]
     pub intruder_poisson: Option<f64>,
     /// Spheres per side, even, >= 4.
     #[arg(long, default_value_t = crate::model::extended::DEFAULT_SIZE)]
@@ -62,11 +70,12 @@ pub struct ExtendedArgs {
     pub damping: crate::cli::damping::DampingArgs,
 }
 
-/// Runs `extended` with these flags.
-pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
+/// The scene the flags describe (validated with the flags' names).
+pub fn scene_of(a: &ExtendedArgs) -> AppResult<crate::model::extended::ExtendedScene> {
     use crate::model::extended::{Direction, ExtendedScene};
-    use crate::study::extended::{OutputChoice, run_and_write_extended};
+    let file = a.scene.load()?;
     let scene = match (&a.system, a.mass_ratio, a.stiffness_ratio) {
+        _ if file.is_some() => ExtendedScene::from_scene(file.as_ref().expect("given"), a.size)?,
         (Some(s), _, _) => ExtendedScene::for_system(s, a.size)?,
         (None, Some(m), Some(k)) => {
             ExtendedScene::for_ratios(&a.sphere_material, m, k, a.intruder_poisson, a.size)?
@@ -75,19 +84,24 @@ pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
             return Err(AppError::invalid(
                 "--system",
                 "(missing)",
-                "--system S, or --mass-ratio M with --stiffness-ratio K",
+                "--system S, --scene FILE, or --mass-ratio M with --stiffness-ratio K",
             ));
         }
     };
     let mut scene =
         scene.with_excitation(a.speed, Direction::parse("--direction", &a.direction)?)?;
-    scene.dt = a.dt.map(|d| positive("--dt", d, "s")).transpose()?;
+    // A flag given overrides the scene file's value; one not given keeps it.
+    if let Some(d) = a.dt {
+        scene.dt = Some(positive("--dt", d, "s")?);
+    }
     if a.steps == Some(0) {
         return Err(AppError::invalid("--steps", 0, "an integer >= 1"));
     }
     scene.steps = a.steps;
     scene.active_set = !a.no_active_set;
-    scene.damping = a.damping.resolve()?;
+    if a.damping.spec()?.is_some() {
+        scene.damping = a.damping.resolve()?;
+    }
     for &t in &a.field_times {
         if !(t.is_finite() && t >= 0.0) {
             return Err(AppError::invalid(
@@ -97,6 +111,13 @@ pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
             ));
         }
     }
+    Ok(scene)
+}
+
+/// Runs `extended` with these flags.
+pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
+    use crate::study::extended::{OutputChoice, run_and_write_extended};
+    let scene = scene_of(a)?;
     let out = a
         .out
         .clone()
@@ -108,23 +129,15 @@ pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
     };
     let r = run_and_write_extended(&scene, &out, &choice)?;
     if !quiet {
-        let c = &r.classification;
         println!(
-            "{}: {} particles, {} contacts, {} steps of {:.3e} s ({}), wall {:.3} s; regime {}, front {} \
-             (axis_share {:.3}, lead_over_trough {:.3}, reach_ratio {:.3}, convexity {:.3}) -> {}",
-            scene.name,
+            "{}; {} particles, {} contacts, {} steps of {:.3e} s ({}), wall {:.3} s -> {}",
+            crate::report::extended::answer_line(&r),
             r.particles,
             r.contacts,
             r.steps,
             r.dt,
             r.stop_reason,
             r.wall_time_s,
-            c.regime.name(),
-            c.shape.name(),
-            c.metrics.axis_share,
-            c.metrics.lead_over_trough,
-            c.metrics.reach_ratio,
-            c.metrics.convexity,
             out.display()
         );
     }

@@ -12,9 +12,11 @@ mod ensemble;
 mod extended;
 mod help;
 mod paper;
+mod regime;
 mod regime_map;
 mod run;
 mod scaling;
+pub mod scene_arg;
 
 pub use accuracy::AccuracyArgs;
 pub use chain::ChainArgs;
@@ -76,6 +78,9 @@ pub enum Command {
     /// The extended crystal of Figs. 2-3 (N x N spheres + intruders, four central spheres excited):
     /// force field, regime and front shape.
     Extended(ExtendedArgs),
+    /// Which regime of Fig. 3 a material pair falls in: the extended crystal of a scene file's
+    /// materials, answered in one line (ratios, regime, front, metrics, nearest threshold).
+    Regime(regime::RegimeArgs),
     /// The regime map over mass and stiffness ratios (Fig. 3): one extended run per point,
     /// resumable, shardable (`regime-map merge DIR...` joins shards).
     RegimeMap(RegimeMapArgs),
@@ -158,6 +163,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::DtCheck) => dt_check::run(),
         Some(Command::Accuracy(a)) => accuracy::run(&a, quiet),
         Some(Command::Extended(a)) => extended::run(&a, quiet),
+        Some(Command::Regime(a)) => regime::run(&a, quiet),
         Some(Command::RegimeMap(a)) => regime_map::run(&a, quiet),
         Some(Command::Ensemble(a)) => ensemble::run(&a, quiet),
         Some(Command::Scaling(a)) => scaling::run(&a, quiet),

@@ -46,6 +46,35 @@ pub fn extended_summary(r: &ExtendedRun) -> serde_json::Value {
     v
 }
 
+/// The one-line answer to "which regime is my pair in": the pair's ratios, the regime, the
+/// front, the metrics and the nearest threshold with the factor by which it is cleared or
+/// missed (`granular-crystal regime`, `extended`).
+pub fn answer_line(r: &ExtendedRun) -> String {
+    let s = &r.scene;
+    let c = &r.classification;
+    let m = &c.metrics;
+    use crate::analysis::regime_margin::{nearest_regime, nearest_shape};
+    let regime = nearest_regime(c).describe();
+    let shape = nearest_shape(c).map_or_else(
+        || "none (a directional front is a cross)".to_string(),
+        |n| n.describe(),
+    );
+    format!(
+        "{}: mass_ratio {:.4}, stiffness_ratio {:.4} -> regime {}, front {} (axis_share {:.3}, \
+         lead_over_trough {:.3}, convexity {:.3}, reach_ratio {:.3}); nearest regime threshold: \
+         {regime}; nearest shape threshold: {shape}",
+        s.name,
+        s.mass_ratio,
+        s.stiffness_ratio,
+        c.regime.name(),
+        c.shape.name(),
+        m.axis_share,
+        m.lead_over_trough,
+        m.convexity,
+        m.reach_ratio,
+    )
+}
+
 /// The snapshots nearest to `times` (each once, in time order); default: the snapshots nearest to
 /// 1/4, 1/2, 3/4 and 1 of the analysis time.
 pub fn frames_at<'a>(r: &'a ExtendedRun, times: &[f64]) -> Vec<&'a FieldFrame> {

@@ -1,0 +1,42 @@
+//! `granular-crystal regime --scene FILE`: which regime of Fig. 3 a material pair falls in, in
+//! one line (the extended crystal of the scene's materials, summary only).
+use crate::model::error::AppResult;
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// Options of `regime`.
+#[derive(Debug, Args)]
+pub struct RegimeArgs {
+    /// The pair: a crystal's scene file.
+    #[command(flatten)]
+    pub scene: crate::cli::scene_arg::SceneArg,
+    /// Spheres per side of the extended crystal, even, >= 4 (the map's default).
+    #[arg(long, default_value_t = crate::model::extended::DEFAULT_SIZE)]
+    pub size: usize,
+    /// Output folder of the run's summary.json (default: results/regime/NAME).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `regime`: prints the answer line (even with --quiet: it is the result).
+pub fn run(a: &RegimeArgs, _quiet: bool) -> AppResult<()> {
+    use crate::model::error::AppError;
+    use crate::model::extended::ExtendedScene;
+    use crate::study::extended::{OutputChoice, run_and_write_extended};
+    let scene = a.scene.load()?.ok_or_else(|| {
+        AppError::invalid("--scene", "(missing)", "a crystal's scene file (TOML)")
+    })?;
+    let scene = ExtendedScene::from_scene(&scene, a.size)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results/regime").join(&scene.name));
+    let choice = OutputChoice {
+        summary_only: true,
+        figures: false,
+        field_times: Vec::new(),
+    };
+    let r = run_and_write_extended(&scene, &out, &choice)?;
+    println!("{}", crate::report::extended::answer_line(&r));
+    Ok(())
+}
