@@ -202,13 +202,41 @@ impl Figure for CategoryFigure<'_> {
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at((m.x, m.y))
-                        + PathElement::new(outline, BLACK.stroke_width(sc.px(3)))
-                        + Text::new(m.label.clone(), (r + sc.i(4), -r), sc.text(LEGEND_PX)),
+                        + PathElement::new(outline, BLACK.stroke_width(sc.px(3))),
                 ))
                 .map_err(de)?;
         }
-        // Legend: one swatch per category, right of the plot.
+        // Labels where they fit inside the plot (never under the legend, right of it) and
+        // clear of every marker and of each other.
         let (px, py) = chart.plotting_area().get_pixel_range();
+        let at: Vec<(i32, i32)> = self
+            .markers
+            .iter()
+            .map(|m| chart.backend_coord(&(m.x, m.y)))
+            .collect();
+        let sizes: Vec<(i32, i32)> = self
+            .markers
+            .iter()
+            .map(|m| {
+                let w = crate::style::text_width(&m.label, LEGEND_PX) as i32;
+                (sc.i(w), sc.i(LEGEND_PX as i32 + 4))
+            })
+            .collect();
+        let area = (px.start, px.end, py.start, py.end);
+        for ((m, p), off) in
+            self.markers
+                .iter()
+                .zip(&at)
+                .zip(place_labels(&at, &sizes, r + sc.i(4), area))
+        {
+            root.draw(&Text::new(
+                m.label.clone(),
+                (p.0 + off.0, p.1 + off.1),
+                sc.text(LEGEND_PX),
+            ))
+            .map_err(de)?;
+        }
+        // Legend: one swatch per category, right of the plot.
         for (k, name) in self.names.iter().enumerate() {
             let x0 = px.end + sc.i(20);
             let y0 = py.start + sc.i(10 + 36 * k as i32);
@@ -225,5 +253,105 @@ impl Figure for CategoryFigure<'_> {
             .map_err(de)?;
         }
         Ok(())
+    }
+}
+
+/// A pixel box `(x0, y0, x1, y1)`.
+type PxBox = (i32, i32, i32, i32);
+
+fn overlap(a: PxBox, b: PxBox) -> i64 {
+    let w = (a.2.min(b.2) - a.0.max(b.0)).max(0) as i64;
+    let h = (a.3.min(b.3) - a.1.max(b.1)).max(0) as i64;
+    w * h
+}
+
+/// Top-left offsets of the labels of markers at pixel positions `at` with label sizes `sizes`
+/// (`(w, h)`): for each marker in turn, the first of eight places around it (right, left,
+/// above, below and the four corners, `gap` from its centre) that lies inside `area`
+/// (`(x0, x1, y0, y1)`) and covers no marker and no label already placed; if none does, the
+/// place with the least covered area (outside `area` counting as covered).
+pub(crate) fn place_labels(
+    at: &[(i32, i32)],
+    sizes: &[(i32, i32)],
+    gap: i32,
+    area: (i32, i32, i32, i32),
+) -> Vec<(i32, i32)> {
+    let markers: Vec<PxBox> = at
+        .iter()
+        .map(|&(x, y)| (x - gap, y - gap, x + gap, y + gap))
+        .collect();
+    let mut placed: Vec<PxBox> = Vec::new();
+    let mut out = Vec::with_capacity(at.len());
+    for (k, (&(x, y), &(w, h))) in at.iter().zip(sizes).enumerate() {
+        let candidates = [
+            (gap, -h / 2),
+            (-gap - w, -h / 2),
+            (-w / 2, -gap - h),
+            (-w / 2, gap),
+            (gap, -gap - h),
+            (gap, gap),
+            (-gap - w, -gap - h),
+            (-gap - w, gap),
+        ];
+        let cost = |&(dx, dy): &(i32, i32)| -> i64 {
+            let b = (x + dx, y + dy, x + dx + w, y + dy + h);
+            let inside = overlap(b, (area.0, area.2, area.1, area.3));
+            let mut c = (w as i64 * h as i64) - inside;
+            for (j, m) in markers.iter().enumerate() {
+                if j != k {
+                    c += overlap(b, *m);
+                }
+            }
+            for p in &placed {
+                c += overlap(b, *p);
+            }
+            c
+        };
+        let best = candidates
+            .iter()
+            .min_by_key(|c| cost(c))
+            .copied()
+            .expect("eight candidates");
+        placed.push((x + best.0, y + best.1, x + best.0 + w, y + best.1 + h));
+        out.push(best);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A marker at the right edge puts its label to the left (inside the plot, not under the
+    /// legend); two markers close together get labels that do not overlap; labels never cover
+    /// a marker.
+    #[test]
+    fn labels_stay_inside_and_apart() {
+        let area = (0, 1000, 0, 600);
+        let at = [(990, 300), (500, 300), (500, 320), (20, 20)];
+        let sizes = [(120, 20), (120, 20), (120, 20), (120, 20)];
+        let off = place_labels(&at, &sizes, 15, area);
+        let boxes: Vec<PxBox> = at
+            .iter()
+            .zip(&sizes)
+            .zip(&off)
+            .map(|((p, s), o)| (p.0 + o.0, p.1 + o.1, p.0 + o.0 + s.0, p.1 + o.1 + s.1))
+            .collect();
+        for b in &boxes {
+            assert!(
+                b.0 >= area.0 && b.2 <= area.1 && b.1 >= area.2 && b.3 <= area.3,
+                "{b:?}"
+            );
+        }
+        for i in 0..boxes.len() {
+            for j in 0..boxes.len() {
+                let m = (at[j].0 - 15, at[j].1 - 15, at[j].0 + 15, at[j].1 + 15);
+                if i != j {
+                    assert_eq!(overlap(boxes[i], boxes[j]), 0, "labels {i} and {j}");
+                    assert_eq!(overlap(boxes[i], m), 0, "label {i} covers marker {j}");
+                }
+            }
+        }
+        assert!(off[0].0 < 0, "the right-edge label goes left: {:?}", off[0]);
     }
 }

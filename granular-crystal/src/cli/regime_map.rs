@@ -19,9 +19,19 @@ pub struct RegimeMapArgs {
     /// Spheres per side, even, >= 4.
     #[arg(long, default_value_t = crate::model::extended::DEFAULT_SIZE)]
     pub size: usize,
-    /// Sphere material.
-    #[arg(long, default_value = "steel")]
+    /// Sphere material (a built-in name; for a user's, --scene).
+    #[arg(long, default_value = "steel", conflicts_with = "scene")]
     pub sphere_material: String,
+    /// The spheres of a crystal's scene file (its sphere material, built-in or from its
+    /// [materials]); the scene's pair is marked on the map too.
+    #[command(flatten)]
+    pub scene: crate::cli::scene_arg::SceneArg,
+    /// Mark a point on the map: NAME=M,K (mass ratio, stiffness ratio); repeatable.
+    #[arg(long, value_name = "NAME=M,K", allow_hyphen_values = true)]
+    pub mark: Vec<String>,
+    /// Mark the pair of a crystal's scene file (labelled with its name); repeatable.
+    #[arg(long, value_name = "FILE")]
+    pub mark_scene: Vec<PathBuf>,
     /// Run only every N-th point, starting with the K-th (K/N, 1 <= K <= N).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
@@ -59,8 +69,9 @@ pub struct MergeArgs {
 
 /// Runs `regime-map` (or its `merge`) with these flags.
 pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
-    use crate::model::regime_map::{MapSpec, Shard, parse_list};
-    use crate::study::regime_map::{merge, run_map};
+    use crate::model::regime_map::{MapSpec, Mark, Shard, parse_list};
+    use crate::model::scene::Scene;
+    use crate::study::regime_map::{MapOptions, merge, run_map_with};
     let start = std::time::Instant::now();
     let (out, outcome) = match &a.action {
         Some(RegimeMapAction::Merge(m)) => (m.out.clone(), merge(&m.dirs, &m.out, !m.no_figures)?),
@@ -74,9 +85,27 @@ pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
                 Some(t) => Shard::parse("--shard", t)?,
                 None => Shard::ALL,
             };
-            let mut spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
+            let mut marks = Vec::new();
+            let mut spec = match a.scene.load()? {
+                Some(scene) => {
+                    marks.push(Mark::of_scene(&scene)?);
+                    MapSpec::for_scene(masses, stiff, a.size, &scene, shard)?
+                }
+                None => MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?,
+            };
             spec.active_set = !a.no_active_set;
-            (a.out.clone(), run_map(&spec, &a.out, !a.no_figures)?)
+            for m in &a.mark {
+                marks.push(Mark::parse("--mark", m)?);
+            }
+            for f in &a.mark_scene {
+                marks.push(Mark::of_scene(&Scene::from_file(f)?)?);
+            }
+            let opts = MapOptions {
+                figures: !a.no_figures,
+                marks,
+                bar: crate::report::progress::members_bar(quiet, None),
+            };
+            (a.out.clone(), run_map_with(&spec, &a.out, &opts)?)
         }
     };
     if !quiet {

@@ -110,6 +110,22 @@ pub struct ExtendedScene {
     pub damping: Option<crate::model::damping::Damping>,
 }
 
+/// A scene resolved for its materials and sizes only: the striker is the crystal's, not the
+/// extended crystal's (four spheres are excited at `--speed`), so a scene without its speed
+/// resolves as well.
+fn resolve_materials(scene: &Scene) -> AppResult<crate::model::scene::Resolved> {
+    let mut probe = scene.clone();
+    probe.excitation.striker_velocity.get_or_insert(1.0);
+    probe.resolve()
+}
+
+/// The map coordinates of a crystal's scene file (any scene that resolves: disorder and
+/// boundaries do not change the pair).
+pub fn scene_ratios(scene: &Scene) -> AppResult<Ratios> {
+    let r = resolve_materials(scene)?;
+    Ok(Ratios::of(&r.sphere, &r.cylinder, r.radius))
+}
+
 /// Checks an extended-crystal size: even, 4..=[`MAX_SIZE`].
 pub fn check_size(field: &str, n: usize) -> AppResult<usize> {
     if n < 4 || !n.is_multiple_of(2) || n > MAX_SIZE {
@@ -173,6 +189,26 @@ impl ExtendedScene {
     ) -> AppResult<Self> {
         let table = MaterialTable::default();
         let sphere = table.get("--sphere-material", sphere_name)?;
+        Self::for_ratios_of(
+            &table.canonical_name(sphere_name),
+            sphere,
+            mass_ratio,
+            stiffness_ratio,
+            poisson,
+            size,
+        )
+    }
+
+    /// As [`ExtendedScene::for_ratios`], for a sphere material given by its numbers (a user's
+    /// `[materials]` entry), named `sphere_name`.
+    pub fn for_ratios_of(
+        sphere_name: &str,
+        sphere: Material,
+        mass_ratio: f64,
+        stiffness_ratio: f64,
+        poisson: Option<f64>,
+        size: usize,
+    ) -> AppResult<Self> {
         let mass_ratio = check_ratio("--mass-ratio", mass_ratio)?;
         let stiffness_ratio = check_ratio("--stiffness-ratio", stiffness_ratio)?;
         let nu = poisson.unwrap_or(sphere.poisson_ratio);
@@ -191,7 +227,7 @@ impl ExtendedScene {
             name: format!("m{mass_ratio}-k{stiffness_ratio}"),
             size: check_size("--size", size)?,
             radius: SPHERE_RADIUS,
-            sphere_name: table.canonical_name(sphere_name),
+            sphere_name: sphere_name.to_string(),
             sphere,
             cylinder,
             mass_ratio,
@@ -246,11 +282,7 @@ impl ExtendedScene {
         if let Some(t) = scene.run.t_end {
             return refuse("run.t_end", &num(t), "no fixed end time (use --steps)");
         }
-        // The striker is the crystal's, not this crystal's (four spheres are excited at
-        // --speed): a scene without its speed resolves as well.
-        let mut probe = scene.clone();
-        probe.excitation.striker_velocity.get_or_insert(1.0);
-        let r = probe.resolve()?;
+        let r = resolve_materials(scene)?;
         let ratios = Ratios::of(&r.sphere, &r.cylinder, r.radius);
         let table = MaterialTable::new(&scene.materials)?;
         Ok(ExtendedScene {

@@ -2,6 +2,9 @@
 //! The map itself runs in [`crate::study::regime_map`].
 use crate::model::error::{AppError, AppResult, num};
 use crate::model::extended::{ExtendedScene, check_ratio, check_size};
+use crate::model::materials::{MaterialSpec, MaterialTable};
+use crate::model::scene::Scene;
+use dem_core::Material;
 use serde::{Deserialize, Serialize};
 
 /// Ratios read back from a folder's JSON files match the map's to this relative tolerance:
@@ -129,6 +132,10 @@ pub struct MapSpec {
     pub size: usize,
     /// Sphere material.
     pub sphere_material: String,
+    /// The sphere material's numbers when it is a user's (`--scene` with `[materials]`); absent
+    /// for a built-in name (so a built-in map's `map.json` is what it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sphere: Option<MaterialSpec>,
     /// This folder's shard.
     pub shard: Shard,
     /// Run each point with the active set ([`crate::run::active`]; the default, exact).
@@ -152,9 +159,46 @@ impl MapSpec {
             stiffness_ratios,
             size,
             sphere_material: probe.sphere_name,
+            sphere: None,
             shard,
             active_set: true,
         })
+    }
+
+    /// A map over the spheres of a crystal's scene file (its sphere material, built-in or its
+    /// own `[materials]` entry).
+    pub fn for_scene(
+        mass_ratios: Vec<f64>,
+        stiffness_ratios: Vec<f64>,
+        size: usize,
+        scene: &Scene,
+        shard: Shard,
+    ) -> AppResult<Self> {
+        let name = &scene.lattice.sphere_material;
+        MaterialTable::new(&scene.materials)?.get("lattice.sphere_material", name)?;
+        let mut spec = match scene.materials.get(name) {
+            Some(_) => MapSpec::new(mass_ratios, stiffness_ratios, size, "steel", shard)?,
+            None => MapSpec::new(mass_ratios, stiffness_ratios, size, name, shard)?,
+        };
+        if let Some(m) = scene.materials.get(name) {
+            spec.sphere_material = name.clone();
+            spec.sphere = Some(*m);
+        }
+        Ok(spec)
+    }
+
+    /// The extended scene at ratios `(m, k)` over this map's spheres.
+    pub fn scene_at(&self, m: f64, k: f64) -> AppResult<ExtendedScene> {
+        let mut s = match &self.sphere {
+            None => ExtendedScene::for_ratios(&self.sphere_material, m, k, None, self.size)?,
+            Some(spec) => {
+                let mat = Material::new(spec.density, spec.youngs_modulus, spec.poisson_ratio)
+                    .map_err(AppError::Model)?;
+                ExtendedScene::for_ratios_of(&self.sphere_material, mat, m, k, None, self.size)?
+            }
+        };
+        s.active_set = self.active_set;
+        Ok(s)
     }
 
     /// Number of points of the whole map.
@@ -178,15 +222,7 @@ impl MapSpec {
     /// The scene of point `p`.
     pub fn scene(&self, p: usize) -> AppResult<ExtendedScene> {
         let (i, j) = self.indices(p);
-        let mut s = ExtendedScene::for_ratios(
-            &self.sphere_material,
-            self.mass_ratios[i],
-            self.stiffness_ratios[j],
-            None,
-            self.size,
-        )?;
-        s.active_set = self.active_set;
-        Ok(s)
+        self.scene_at(self.mass_ratios[i], self.stiffness_ratios[j])
     }
 
     /// Same ratios (to [`RATIO_TOLERANCE`]), size and material.
@@ -198,10 +234,59 @@ impl MapSpec {
             && lists(&self.stiffness_ratios, &other.stiffness_ratios)
             && self.size == other.size
             && self.sphere_material == other.sphere_material
+            && self.sphere == other.sphere
     }
 
     /// The same map and the same shard.
     pub fn same_as(&self, other: &MapSpec) -> bool {
         self.same_map(other) && self.shard == other.shard
+    }
+}
+
+/// A point drawn on the map: `--mark NAME=M,K`, or a scene file's pair (`--mark-scene FILE`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    /// Label.
+    pub name: String,
+    /// `m_c/m_s`.
+    pub mass_ratio: f64,
+    /// `E_c/E_s`.
+    pub stiffness_ratio: f64,
+}
+
+impl Mark {
+    /// Parses `NAME=M,K` (a non-empty name; `M`, `K` finite and > 0).
+    pub fn parse(field: &str, text: &str) -> AppResult<Mark> {
+        let bad = || {
+            AppError::invalid(
+                field,
+                text,
+                "NAME=M,K with a non-empty NAME and M (mass ratio), K (stiffness ratio) finite \
+                 numbers > 0, e.g. brass-al=0.082,0.7",
+            )
+        };
+        let (name, ratios) = text.split_once('=').ok_or_else(bad)?;
+        let (m, k) = ratios.split_once(',').ok_or_else(bad)?;
+        let m: f64 = m.trim().parse().map_err(|_| bad())?;
+        let k: f64 = k.trim().parse().map_err(|_| bad())?;
+        let name = name.trim();
+        if name.is_empty() || !(m.is_finite() && m > 0.0 && k.is_finite() && k > 0.0) {
+            return Err(bad());
+        }
+        Ok(Mark {
+            name: name.to_string(),
+            mass_ratio: m,
+            stiffness_ratio: k,
+        })
+    }
+
+    /// The pair of a crystal's scene file, named after the scene.
+    pub fn of_scene(scene: &Scene) -> AppResult<Mark> {
+        let r = crate::model::extended::scene_ratios(scene)?;
+        Ok(Mark {
+            name: scene.name.clone(),
+            mass_ratio: r.mass_ratio,
+            stiffness_ratio: r.stiffness_ratio,
+        })
     }
 }

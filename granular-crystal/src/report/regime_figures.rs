@@ -163,7 +163,8 @@ fn inset_panels(runs: &[ExtendedRun], stem: &std::path::Path) -> AppResult<Vec<P
     .map_err(viz)
 }
 
-/// The map (Fig. 3 centre: regimes over log ratios, the four systems as diamonds) and the insets:
+/// The map (Fig. 3 centre: regimes over log ratios, the four systems and the user's `marks` as
+/// labelled diamonds) and the insets:
 /// `figures/regime_map`, `figures/insets_points` (Fig. 3 top), `figures/insets_systems` (bottom).
 ///
 /// `point_runs` are the runs of [`inset_points`]' points, `system_runs` those of the four systems
@@ -173,6 +174,7 @@ pub fn map_figures(
     points: &[(usize, crate::analysis::regime::PointResult)],
     point_runs: &[ExtendedRun],
     system_runs: &[ExtendedRun],
+    marks: &[crate::model::regime_map::Mark],
     dir: &std::path::Path,
 ) -> AppResult<Vec<PathBuf>> {
     let fig = dir.join("figures");
@@ -204,6 +206,11 @@ pub fn map_figures(
             x: m,
             y: k,
         })
+        .chain(marks.iter().map(|m| dem_viz::Marker {
+            label: m.name.clone(),
+            x: m.mass_ratio,
+            y: m.stiffness_ratio,
+        }))
         .collect();
     let axes = dem_viz::Axes::new(
         format!(

@@ -12,12 +12,13 @@ use crate::analysis::regime::PointResult;
 use crate::analysis::regime::{Classification, Metrics};
 use crate::model::error::{AppError, AppResult};
 use crate::model::extended::ExtendedScene;
-use crate::model::regime_map::{MapSpec, Shard, close};
+use crate::model::regime_map::{MapSpec, Mark, Shard, close};
 use crate::model::scene::SYSTEMS;
 use crate::report::output::write_atomic;
 use crate::report::regime_figures::{inset_points, map_figures};
 use crate::run::extended::ExtendedRun;
 use crate::run::extended::run_extended;
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -143,9 +144,33 @@ pub struct MapOutcome {
     pub points: Vec<(usize, PointResult)>,
 }
 
+/// What a map run draws and shows besides its points.
+#[derive(Debug, Clone, Default)]
+pub struct MapOptions {
+    /// Draw the figures (once the folder holds the whole map).
+    pub figures: bool,
+    /// The user's points, drawn and labelled on the map figure.
+    pub marks: Vec<Mark>,
+    /// A bar counting the points of this run (its length is set here).
+    pub bar: Option<ProgressBar>,
+}
+
 /// Runs (or resumes) the points of `spec`'s shard into `dir`, then writes `regime_map.csv` and,
 /// when the folder holds the whole map and `figures` is set, the figures.
 pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcome> {
+    run_map_with(
+        spec,
+        dir,
+        &MapOptions {
+            figures,
+            ..MapOptions::default()
+        },
+    )
+}
+
+/// [`run_map`] with marks and a progress bar.
+pub fn run_map_with(spec: &MapSpec, dir: &Path, opts: &MapOptions) -> AppResult<MapOutcome> {
+    let figures = opts.figures;
     let probe = crate::report::output::OutDir::prepare(dir)?;
     if let Some(old) = read_spec(dir)?
         && !old.same_as(spec)
@@ -169,6 +194,10 @@ pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcom
         read_points(dir, spec)?.into_iter().map(|p| p.0).collect();
     let mine: Vec<usize> = (0..spec.len()).filter(|&p| spec.shard.holds(p)).collect();
     let todo: Vec<usize> = mine.iter().copied().filter(|p| !done.contains(p)).collect();
+    if let Some(b) = &opts.bar {
+        b.set_length(todo.len() as u64);
+        b.set_prefix("regime map");
+    }
     todo.par_iter()
         .map(|&p| -> AppResult<()> {
             let (i, j) = spec.indices(p);
@@ -176,7 +205,11 @@ pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcom
             let r = run_extended(&scene, false)?;
             let json = serde_json::to_string_pretty(&PointResult::of(i, j, &scene, &r))
                 .expect("serialisable");
-            write_atomic(&dir.join("points").join(point_name(i, j)), json.as_bytes())
+            write_atomic(&dir.join("points").join(point_name(i, j)), json.as_bytes())?;
+            if let Some(b) = &opts.bar {
+                b.inc(1);
+            }
+            Ok(())
         })
         .collect::<AppResult<Vec<()>>>()
         .map_err(|err| {
@@ -190,8 +223,11 @@ pub fn run_map(spec: &MapSpec, dir: &Path, figures: bool) -> AppResult<MapOutcom
                 )
             })
         })?;
+    if let Some(b) = &opts.bar {
+        b.finish_and_clear();
+    }
     let points = read_points(dir, spec)?;
-    finish(spec, dir, &points, figures).map_err(|err| {
+    finish(spec, dir, &points, figures, &opts.marks).map_err(|err| {
         crate::model::error::with_kept(err, || {
             format!(
                 "all {} points of this shard kept in {}; run the same command again to draw \
@@ -215,11 +251,12 @@ fn finish(
     dir: &Path,
     points: &[(usize, PointResult)],
     figures: bool,
+    marks: &[Mark],
 ) -> AppResult<()> {
     write_atomic(&dir.join("regime_map.csv"), map_csv(points).as_bytes())?;
     if figures && points.len() == spec.len() {
         let (point_runs, system_runs) = inset_runs(spec, points)?;
-        map_figures(spec, points, &point_runs, &system_runs, dir)?;
+        map_figures(spec, points, &point_runs, &system_runs, marks, dir)?;
     }
     Ok(())
 }
@@ -231,16 +268,7 @@ fn inset_runs(
 ) -> AppResult<(Vec<ExtendedRun>, Vec<ExtendedRun>)> {
     let point_runs = inset_points(points)
         .par_iter()
-        .map(|p| {
-            let s = ExtendedScene::for_ratios(
-                &spec.sphere_material,
-                p.mass_ratio,
-                p.stiffness_ratio,
-                None,
-                spec.size,
-            )?;
-            run_extended(&s, false)
-        })
+        .map(|p| run_extended(&spec.scene_at(p.mass_ratio, p.stiffness_ratio)?, false))
         .collect::<AppResult<Vec<_>>>()?;
     let system_runs = SYSTEMS
         .par_iter()
@@ -338,7 +366,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, figures: bool) -> AppResult<MapOutcom
                 .as_bytes(),
         )?;
     }
-    finish(&spec, out, &points, figures)?;
+    finish(&spec, out, &points, figures, &[])?;
     Ok(MapOutcome {
         shard_points: points.len(),
         skipped: 0,
