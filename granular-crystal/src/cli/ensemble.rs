@@ -37,9 +37,15 @@ pub struct EnsembleArgs {
     /// `merge DIR... --out DIR`: join shard folders.
     #[command(subcommand)]
     pub action: Option<EnsembleAction>,
-    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel.
-    #[arg(long, required = true)]
+    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel (or --scene).
+    #[arg(long, required_unless_present = "scene", conflicts_with = "scene")]
     pub system: Option<String>,
+    /// A crystal's scene file instead of --system: its materials (built-in or its own
+    /// [materials]), lattice, boundaries, settling, damping, and the tolerances of its
+    /// [disorder] if any (required for spheres other than steel and delrin); the flags set
+    /// the mode, count, seed, distribution and tolerance scale.
+    #[command(flatten)]
+    pub scene: crate::cli::scene_arg::SceneArg,
     /// mr-si (multiple realizations, single impacts) or sr-mi (single realization, multiple impacts).
     #[arg(long, required = true)]
     pub mode: Option<String>,
@@ -112,8 +118,13 @@ pub fn parse_count(field: &str, s: &str) -> AppResult<usize> {
 
 /// The ensemble the `ensemble` flags describe (validated with the flags' names; nothing written).
 pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
-    let mut scene = Scene::for_system(a.system.as_deref().unwrap_or(""))?;
-    scene.damping = a.damping.spec()?;
+    let mut scene = match a.scene.load()? {
+        Some(s) => s,
+        None => Scene::for_system(a.system.as_deref().unwrap_or(""))?,
+    };
+    if let Some(d) = a.damping.spec()? {
+        scene.damping = Some(d);
+    }
     let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;
@@ -140,6 +151,8 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
             ));
         }
     };
+    // A scene's own tolerances (a user's sphere material needs them) are kept.
+    let base = scene.disorder.clone().unwrap_or_default();
     scene.disorder = Some(DisorderSpec {
         distribution,
         seed,
@@ -147,7 +160,7 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
         mode,
         count,
         realization,
-        ..DisorderSpec::default()
+        ..base
     });
     let shard = match &a.shard {
         Some(t) => Shard::parse("--shard", t)?,

@@ -35,6 +35,10 @@ pub struct PaperArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Study these crystals' scene files instead of the paper's four systems (each into
+    /// DIR/NAME; a scene's own [disorder] tolerances are kept); repeatable.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Vec<PathBuf>,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -48,6 +52,7 @@ impl Default for PaperArgs {
             ideal_only: false,
             restart: false,
             damping: Default::default(),
+            scene: Vec::new(),
         }
     }
 }
@@ -67,13 +72,21 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         count,
         restart: a.restart,
         damping: a.damping.spec()?,
+        scenes: a
+            .scene
+            .iter()
+            .map(|f| crate::model::scene::Scene::from_file(f))
+            .collect::<AppResult<_>>()?,
     };
     let multi = MultiProgress::new();
-    let bars: Vec<Option<ProgressBar>> = SYSTEMS
+    let names: Vec<String> = if o.scenes.is_empty() {
+        SYSTEMS.iter().map(|s| s.0.to_string()).collect()
+    } else {
+        o.scenes.iter().map(|s| s.name.clone()).collect()
+    };
+    let bars: Vec<Option<ProgressBar>> = names
         .iter()
-        .map(|(name, _, _)| {
-            members_bar(quiet, Some(&multi)).inspect(|b| b.set_prefix(name.to_string()))
-        })
+        .map(|name| members_bar(quiet, Some(&multi)).inspect(|b| b.set_prefix(name.to_string())))
         .collect();
     let studies = run_study(&o, &bars)?;
     if !quiet {

@@ -99,14 +99,18 @@ pub struct BoxWalls {
     pub struck_wall: bool,
 }
 
-/// Builds the system of a resolved scene: the ideal crystal, free or in the scene's three-wall box.
-pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
-    let walls = s.walls.map(|(material, gap)| BoxWalls {
+/// The scene's own box (three walls), if it has one.
+pub fn scene_walls(s: &Resolved) -> Option<BoxWalls> {
+    s.walls.map(|(material, gap)| BoxWalls {
         material,
         gap,
         struck_wall: false,
-    });
-    assemble_with(s, &Realization::nominal(s), walls)
+    })
+}
+
+/// Builds the system of a resolved scene: the ideal crystal, free or in the scene's three-wall box.
+pub fn assemble(s: &Resolved) -> AppResult<Assembled> {
+    assemble_with(s, &Realization::nominal(s), scene_walls(s))
 }
 
 /// Builds the system of a resolved scene with the radii of `realization` (spheres on the ideal

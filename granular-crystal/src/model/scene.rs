@@ -396,6 +396,20 @@ pub struct Resolved {
     pub settling: Settling,
     /// Contact damping (none: elastic).
     pub damping: Option<Damping>,
+    /// The materials' names as resolved (built-in spelling normalised): sphere, cylinder,
+    /// and the box's walls when the scene names one (for the summaries' provenance).
+    pub material_names: MaterialNames,
+}
+
+/// Names of a resolved scene's materials.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
+pub struct MaterialNames {
+    /// Sphere material.
+    pub sphere: String,
+    /// Cylinder material.
+    pub cylinder: String,
+    /// Wall material (`None`: the sphere material).
+    pub wall: Option<String>,
 }
 
 impl Scene {
@@ -654,6 +668,11 @@ impl Scene {
             disorder,
             settling,
             damping,
+            material_names: MaterialNames {
+                sphere: sphere_name,
+                cylinder: table.canonical_name(&l.cylinder_material),
+                wall: b.wall_material.as_ref().map(|n| table.canonical_name(n)),
+            },
         })
     }
 }

@@ -11,6 +11,7 @@ pub mod figures;
 pub mod interrupt;
 pub mod output;
 pub mod progress;
+pub mod provenance;
 pub mod regime_figures;
 pub mod scaling;
 pub mod sweep;

@@ -341,6 +341,8 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         },
     });
     crate::report::damping::annotate(&mut v, r.scene.damping, r.dissipated_energy_j);
+    let walls = crate::model::assemble::scene_walls(s);
+    crate::report::provenance::annotate_crystal(&mut v, s, walls.as_ref());
     v
 }
 

@@ -232,8 +232,10 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
     }
     println!();
     println!(
-        "{:<13} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10} {:>9}",
+        "{:<13} {:>8} {:>8} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10} {:>9}",
         "system",
+        "m_c/m_s",
+        "E_c/E_s",
         "front",
         "r_mid",
         "r_edge",
@@ -245,9 +247,13 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
         "wall (s)"
     );
     for r in runs {
+        let q =
+            crate::model::ratios::Ratios::of(&r.scene.sphere, &r.scene.cylinder, r.scene.radius);
         println!(
-            "{:<13} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
+            "{:<13} {:>8.4} {:>8.4} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
             r.scene.name,
+            q.mass_ratio,
+            q.stiffness_ratio,
             r.front.shape.name(),
             r.front.r_mid,
             r.front.r_edge,

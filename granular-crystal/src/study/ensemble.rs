@@ -118,9 +118,15 @@ pub fn validate_spec(spec: &DisorderSpec, field: &dyn Fn(&str) -> String) -> App
     Ok(())
 }
 
-/// A manifest without `disorder.count`.
+/// The manifest's key for the members' box (derived, not a parameter).
+pub const MEMBERS_BOUNDARIES: &str = "members_boundaries";
+
+/// A manifest without `disorder.count` (and the derived members' box).
 fn without_count(v: &Value) -> Value {
     let mut v = v.clone();
+    if let Value::Object(m) = &mut v {
+        m.remove(MEMBERS_BOUNDARIES);
+    }
     if let Some(Value::Object(d)) = v.get_mut("disorder") {
         d.remove("count");
     }
@@ -236,6 +242,15 @@ impl Ensemble {
         if self.shard != Shard::ALL {
             m["shard"] = json!(self.shard);
         }
+        // The scene's `boundaries` are those of its free ideal crystal (`ideal/`); the members
+        // and `ideal-box/` are settled and struck in this box. Derived from the scene, so not
+        // compared on resume (a manifest written before this key resumes).
+        let mut b = crate::report::provenance::boxed(
+            &self.resolved,
+            &crate::run::settle::member_box(&self.resolved),
+        );
+        b["kind"] = json!("box");
+        m[MEMBERS_BOUNDARIES] = b;
         m
     }
 
@@ -479,6 +494,12 @@ impl Ensemble {
         let dir = self.job_dir(job);
         std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
         let mut summary = crystal_summary(r);
+        // Members and the box ideal were settled and struck in the member box, whatever the
+        // scene's own boundaries: say so.
+        if !matches!(job, Job::IdealFree) {
+            let walls = crate::run::settle::member_box(&self.resolved);
+            crate::report::provenance::annotate_crystal(&mut summary, &r.scene, Some(&walls));
+        }
         if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
             s.extend(e);
         }

@@ -61,10 +61,13 @@ fn read_shard(d: &Path) -> AppResult<(Value, Shard)> {
     Ok((m, shard))
 }
 
+/// The parameters: without the shard, and without the derived members' box (shards written
+/// before that key merge with those written after).
 fn without_shard(m: &Value) -> Value {
     let mut m = m.clone();
     if let Value::Object(o) = &mut m {
         o.remove("shard");
+        o.remove(crate::study::ensemble::MEMBERS_BOUNDARIES);
     }
     m
 }
@@ -189,7 +192,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, figures: bool) -> AppResult<(Ensemble
         )
     })?;
     let e = Ensemble::new(scene, out.to_path_buf(), &|f| format!("manifest.json {f}"))?;
-    if let Some(diff) = first_difference(&params, &e.manifest(), "") {
+    if let Some(diff) = first_difference(&params, &without_shard(&e.manifest()), "") {
         return Err(bad(
             format!(
                 "{} (written by another version of the tool: {diff})",

@@ -38,6 +38,9 @@ pub struct StudyOptions {
     pub restart: bool,
     /// Contact damping of every run (none: the paper's elastic model).
     pub damping: Option<crate::model::damping::DampingSpec>,
+    /// The crystals studied instead of the paper's four systems (empty: the four), e.g. a
+    /// user's pair from a scene file; each goes to `out/<name>`.
+    pub scenes: Vec<Scene>,
 }
 
 /// One system's part of the study.
@@ -68,11 +71,25 @@ impl SystemStudy {
 pub fn plan(o: &StudyOptions) -> AppResult<(Vec<Resolved>, Vec<Vec<Ensemble>>)> {
     let mut ideal = Vec::new();
     let mut ensembles = Vec::new();
-    for (name, _, _) in SYSTEMS {
-        let mut s = Scene::for_system(name)?;
+    let scenes: Vec<Scene> = if o.scenes.is_empty() {
+        SYSTEMS
+            .iter()
+            .map(|(name, _, _)| Scene::for_system(name))
+            .collect::<AppResult<_>>()?
+    } else {
+        o.scenes.clone()
+    };
+    for mut s in scenes {
+        let name = s.name.clone();
+        let name = name.as_str();
+        // The ideal crystal runs without the scene's disorder; its tolerances go to the
+        // ensembles (a user's sphere material needs them).
+        let tolerances = s.disorder.take().unwrap_or_default();
         s.run.integrator = o.integrator.name().into();
         s.output.figures = o.figures;
-        s.damping = o.damping.clone();
+        if o.damping.is_some() {
+            s.damping = o.damping.clone();
+        }
         ideal.push(s.resolve()?);
         let mut list = Vec::new();
         if o.count > 0 {
@@ -83,7 +100,7 @@ pub fn plan(o: &StudyOptions) -> AppResult<(Vec<Resolved>, Vec<Vec<Ensemble>>)> 
                     mode,
                     count: o.count,
                     realization,
-                    ..DisorderSpec::default()
+                    ..tolerances.clone()
                 });
                 e
             };

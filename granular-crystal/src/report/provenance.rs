@@ -1,0 +1,148 @@
+//! Provenance: what a summary says about how its run was made, so that a result file alone
+//! tells it: the scene as resolved (materials with their numbers, lattice, boundaries as run,
+//! damping, disorder, settling, integrator, precision, the time-step rule) and the pair's place
+//! on the regime map (mass and stiffness ratios, the intruder's size; [`crate::model::ratios`]).
+//!
+//! Summaries call [`annotate_crystal`] / [`annotate_extended`]; the keys they add are new, the
+//! old ones stay (`boundaries` is still `"free"` or `"box"`, now true for ensemble members,
+//! which are settled and struck in a box although their scene has free edges).
+use crate::model::assemble::BoxWalls;
+use crate::model::extended::ExtendedScene;
+use crate::model::ratios::Ratios;
+use crate::model::scene::Resolved;
+use crate::model::timestep::{C_OMEGA, N_CONTACT};
+use dem_core::Material;
+use serde_json::{Value, json};
+
+/// The dt rule, as the summaries state it.
+pub const DT_RULE: &str = "dt = min(c_omega / omega_max, t_contact_min / n_contact) over all \
+contacts at the striker speed (automatic unless given)";
+
+/// A material's numbers, named.
+pub fn material(name: &str, m: &Material) -> Value {
+    json!({
+        "name": name,
+        "density_kg_m3": m.density,
+        "youngs_modulus_pa": m.youngs_modulus,
+        "poisson_ratio": m.poisson_ratio,
+    })
+}
+
+/// The ratios' keys: `mass_ratio`, `stiffness_ratio`, `cylinder_radius_m`, `cylinder_height_m`
+/// and the formulas.
+pub fn ratios(q: &Ratios) -> Value {
+    json!({
+        "mass_ratio": q.mass_ratio,
+        "stiffness_ratio": q.stiffness_ratio,
+        "cylinder_radius_m": q.cylinder_radius_m,
+        "cylinder_height_m": q.cylinder_height_m,
+        "ratio_definitions": "mass_ratio = m_c/m_s = rho_c pi r^2 2R / (rho_s 4/3 pi R^3) = 1.5 (sqrt2-1)^2 rho_c/rho_s with r = (sqrt2-1) R; stiffness_ratio = E_c/E_s",
+    })
+}
+
+/// The box a run was struck in: walls' material, clearance to the nominal crystal, whether
+/// the struck edge has its wall (with the striker's opening).
+pub fn boxed(r: &Resolved, w: &BoxWalls) -> Value {
+    let name = r
+        .material_names
+        .wall
+        .clone()
+        .unwrap_or_else(|| r.material_names.sphere.clone());
+    json!({
+        "wall_material": material(&name, &w.material),
+        "clearance_m": w.gap,
+        "struck_edge_wall": w.struck_wall,
+    })
+}
+
+/// The scene of a crystal run as resolved; `walls`: the box it was struck in, if any.
+pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
+    let n = &r.material_names;
+    json!({
+        "name": r.name,
+        "materials": {
+            "sphere": material(&n.sphere, &r.sphere),
+            "cylinder": material(&n.cylinder, &r.cylinder),
+        },
+        "lattice": {"kind": "centered-square", "nx": r.nx, "ny": r.ny, "sphere_radius_m": r.radius, "intruders": r.intruders},
+        "excitation": {"striker_velocity_m_s": r.striker_velocity},
+        "boundaries": match walls {
+            None => json!({"kind": "free"}),
+            Some(w) => {
+                let mut b = boxed(r, w);
+                b["kind"] = json!("box");
+                b
+            }
+        },
+        "damping": r.damping.map_or(json!("none"), |d| d.json()),
+        "disorder": r.disorder,
+        // Settling happens only in an ensemble's box (members and the box ideal).
+        "settling": if walls.is_some_and(|w| w.struck_wall) { serde_json::to_value(&r.settling).expect("serialisable") } else { json!("none") },
+        "run": {
+            "integrator": r.integrator.name(),
+            "precision": r.precision.name(),
+            "dt_s": r.dt.map_or(json!("automatic"), |d| json!(d)),
+            "t_end_s": r.t_end.map_or(json!("automatic"), |t| json!(t)),
+            "sensor_interval_steps": r.sensor_interval,
+            "dt_rule": DT_RULE,
+            "c_omega": C_OMEGA,
+            "n_contact": N_CONTACT,
+        },
+    })
+}
+
+/// Adds to a crystal summary: the ratios, `boundaries` as run (with `box` details when there
+/// was one) and `scene_as_run`.
+pub fn annotate_crystal(summary: &mut Value, r: &Resolved, walls: Option<&BoxWalls>) {
+    let Some(map) = summary.as_object_mut() else {
+        return;
+    };
+    if let Value::Object(q) = ratios(&Ratios::of(&r.sphere, &r.cylinder, r.radius)) {
+        map.extend(q);
+    }
+    map.insert(
+        "boundaries".into(),
+        json!(if walls.is_some() { "box" } else { "free" }),
+    );
+    if let Some(w) = walls {
+        map.insert("box".into(), boxed(r, w));
+    }
+    map.insert("scene_as_run".into(), crystal_scene(r, walls));
+}
+
+/// Adds to an extended summary: the intruder's size and `scene_as_run` (its ratios are
+/// already top-level keys).
+pub fn annotate_extended(summary: &mut Value, s: &ExtendedScene) {
+    let Some(map) = summary.as_object_mut() else {
+        return;
+    };
+    let q = Ratios::of(&s.sphere, &s.cylinder, s.radius);
+    map.insert("cylinder_radius_m".into(), json!(q.cylinder_radius_m));
+    map.insert("boundaries".into(), json!("free"));
+    map.insert(
+        "scene_as_run".into(),
+        json!({
+            "name": s.name,
+            "materials": {
+                "sphere": material(&s.sphere_name, &s.sphere),
+                "cylinder": material("(from the ratios)", &s.cylinder),
+            },
+            "lattice": {"kind": "centered-square", "nx": s.size, "ny": s.size, "sphere_radius_m": s.radius, "intruders": true},
+            "boundaries": {"kind": "free"},
+            "excitation": {"speed_m_s": s.speed, "direction": s.direction.name(), "spheres": "the four around the central cylinder"},
+            "damping": s.damping.map_or(json!("none"), |d| d.json()),
+            "disorder": "none",
+            "settling": "none",
+            "run": {
+                "integrator": "verlet",
+                "precision": "f64",
+                "dt_s": s.dt.map_or(json!("automatic"), |d| json!(d)),
+                "steps": s.steps.map_or(json!("automatic: until the front reaches the boundary region"), |n| json!(n)),
+                "active_set": s.active_set,
+                "dt_rule": DT_RULE,
+                "c_omega": C_OMEGA,
+                "n_contact": N_CONTACT,
+            },
+        }),
+    );
+}
