@@ -393,3 +393,55 @@ fn mass_ratio_is_the_assembled_masses_ratio() {
     );
     assert_eq!(q.stiffness_ratio, 70.0 / 100.0);
 }
+
+/// `dissipation --scene FILE` gives the `--system`-less study's entries of that system, and
+/// refuses a scene with its own damping.
+#[test]
+fn dissipation_takes_a_scene_file() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    ok(&["dissipation", "-q", "--out", "all"], d);
+    let file = scene_path("delrin-steel");
+    ok(
+        &[
+            "dissipation",
+            "-q",
+            "--out",
+            "one",
+            "--scene",
+            file.to_str().unwrap(),
+        ],
+        d,
+    );
+    let all = read_json(&d.join("all/dissipation.json"));
+    let one = read_json(&d.join("one/dissipation.json"));
+    let of = |v: &Value| -> Vec<Value> {
+        v["systems"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| s["system"] == "delrin-steel")
+            .cloned()
+            .collect()
+    };
+    assert_eq!(of(&all).len(), 4);
+    assert_eq!(of(&all), of(&one));
+    assert_eq!(all["chain"], one["chain"]);
+    let damped = write(
+        d,
+        "damped.toml",
+        &format!("{BRASS_AL}[damping]\nmodel = \"tsuji\"\nrestitution = 0.9\n"),
+    );
+    refused(
+        &[
+            "dissipation",
+            "--scene",
+            damped.to_str().unwrap(),
+            "--out",
+            "x",
+        ],
+        d,
+        "damping",
+    );
+    assert!(!d.join("x").exists());
+}

@@ -1,6 +1,6 @@
 //! `granular-crystal dissipation`: what contact damping does to the paper's waves.
 use crate::model::error::AppResult;
-use crate::study::dissipation::run_dissipation;
+use crate::study::dissipation::run_dissipation_of;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -10,11 +10,20 @@ pub struct DissipationArgs {
     /// Output folder.
     #[arg(long, default_value = "results/dissipation", value_name = "DIR")]
     pub out: PathBuf,
+    /// Study these crystals' scene files instead of the paper's four systems (a user's pair;
+    /// no [damping] or [disorder]: the study sets them); repeatable.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Vec<PathBuf>,
 }
 
 /// Runs the study and prints one line per system and restitution.
 pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
-    let (systems, chains) = run_dissipation(&a.out, quiet)?;
+    let scenes = a
+        .scene
+        .iter()
+        .map(|f| crate::model::scene::Scene::from_file(f))
+        .collect::<AppResult<Vec<_>>>()?;
+    let (systems, chains) = run_dissipation_of(&a.out, quiet, &scenes)?;
     if !quiet {
         println!("system         e     far X2 peak ratio  far X2 delay (us)  dissipated");
         for s in &systems {

@@ -19,8 +19,8 @@ pub const RESTITUTIONS: [f64; 4] = [1.0, 0.95, 0.9, 0.8];
 /// Spheres of the chain.
 pub const CHAIN_N: usize = 60;
 
-fn scene(system: &str, e: f64) -> AppResult<crate::model::scene::Resolved> {
-    let mut s = Scene::for_system(system)?;
+fn scene(base: &Scene, e: f64) -> AppResult<crate::model::scene::Resolved> {
+    let mut s = base.clone();
     s.output.figures = false;
     if e < 1.0 {
         s.damping = Some(DampingSpec {
@@ -110,15 +110,56 @@ fn chain(e: f64) -> AppResult<ChainDecay> {
 
 /// Runs the study and writes `dissipation.json` and `figures/` into `out` (staged, renamed).
 pub fn run_dissipation(out: &Path, quiet: bool) -> AppResult<(Vec<DampedSystem>, Vec<ChainDecay>)> {
+    run_dissipation_of(out, quiet, &[])
+}
+
+/// [`run_dissipation`] over the crystals of `scenes` (a user's pair from a scene file) instead
+/// of the paper's four systems (when empty). A scene's own `[damping]` or `[disorder]` is
+/// refused: the study sets the damping, and runs ideal crystals. The chain stays steel.
+pub fn run_dissipation_of(
+    out: &Path,
+    quiet: bool,
+    scenes: &[Scene],
+) -> AppResult<(Vec<DampedSystem>, Vec<ChainDecay>)> {
+    use crate::model::error::AppError;
+    for s in scenes {
+        if s.damping.is_some() {
+            return Err(AppError::invalid(
+                "damping",
+                "[damping]",
+                "no [damping] section (the study runs restitutions 1, 0.95, 0.9, 0.8 itself)",
+            ));
+        }
+        if s.disorder.is_some() {
+            return Err(AppError::invalid(
+                "disorder",
+                "[disorder]",
+                "no [disorder] section (the study runs ideal crystals)",
+            ));
+        }
+    }
+    let scenes: Vec<Scene> = if scenes.is_empty() {
+        SYSTEMS
+            .iter()
+            .map(|(n, _, _)| Scene::for_system(n))
+            .collect::<AppResult<_>>()?
+    } else {
+        scenes.to_vec()
+    };
+    // Validate every scene before anything runs.
+    for s in &scenes {
+        scene(s, 1.0)?;
+    }
     let dir = OutDir::prepare(out)?;
     let mut systems = Vec::new();
     let mut runs: Vec<Vec<CrystalRun>> = Vec::new();
-    for (name, _, _) in SYSTEMS {
-        let elastic = run_crystal(&scene(name, 1.0)?, None, None)?;
+    for base in &scenes {
+        let name = base.name.as_str();
+        let elastic = run_crystal(&scene(base, 1.0)?, None, None)?;
         let mut per = vec![compared(&elastic, &elastic)];
         let mut kept = vec![elastic.clone()];
         for &e in &RESTITUTIONS[1..] {
-            let r = run_crystal(&scene(name, e)?, None, None)?;
+            let r = run_crystal(&scene(base, e)?, None, None)?;
             per.push(compared(&r, &elastic));
             kept.push(r);
         }
