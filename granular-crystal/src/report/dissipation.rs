@@ -108,8 +108,8 @@ pub fn dissipation_figures(
             .map(|s| series(label(s), &s.lines[0], |c| c.y as f64, |c| c.peak_m_s2))
             .collect();
         let axes = Axes::new(
-            format!("{name}: leading-pulse peak along X1 (column X8)"),
-            "row Y along X1",
+            format!("{name}: leading-pulse peak on the X1 line (column X8)"),
+            "row Y on the X1 line (column X8)",
             "peak |a| (m/s^2)",
         )
         .log_y();

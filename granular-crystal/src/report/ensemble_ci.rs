@@ -74,7 +74,7 @@ pub fn convergence_figure(
     for (label, e) in ensembles {
         let rows = e.convergence();
         let picks: [(&str, Pick); 2] = [
-            ("X1 mean / ideal", |r| r.mean_over_ideal),
+            ("X1 line mean / ideal", |r| r.mean_over_ideal),
             ("mean std / mean", |r| r.mean_relative_std),
         ];
         for (what, pick) in picks {
@@ -89,7 +89,7 @@ pub fn convergence_figure(
     }
     let axes = Axes::new(
         format!(
-            "{}: X1 line figures of the first N members, 95 % bootstrap bands",
+            "{}: X1 line (column X8) figures of the first N members, 95 % bootstrap bands",
             first.system
         ),
         "members N (in member order)",
@@ -147,10 +147,10 @@ pub fn peaks_x1_ci95(
     }
     let axes = Axes::new(
         format!(
-            "{}: leading-pulse peak along X1, means with 95 % bootstrap intervals",
+            "{}: leading-pulse peak on the X1 line (column X8), means with 95 % bootstrap intervals",
             first.system
         ),
-        "row Y along X1 (column X8)",
+        "row Y on the X1 line (column X8)",
         "peak |a| (m/s²)",
     );
     let p = out.staged(stem)?;

@@ -75,7 +75,7 @@ const LINE_NAMES: [&str; 3] = ["X1", "X2", "X3"];
 
 fn line_axis(line: usize) -> &'static str {
     match line {
-        0 => "row Y along X1 (column X8)",
+        0 => "row Y on the X1 line (column X8)",
         1 => "column X along X2 (mid row)",
         _ => "column X along X3 (45° line)",
     }
@@ -245,7 +245,7 @@ pub fn study_figures(
     files.extend(profile_figure(
         out,
         &format!("{prefix}arrival_x1"),
-        format!("{sys}: arrival time along X1 relative to X8Y10"),
+        format!("{sys}: arrival time on the X1 line (column X8) relative to X8Y10"),
         0,
         Quantity::Arrival,
         first,
@@ -270,7 +270,10 @@ pub fn study_figures(
         files.extend(profile_figure(
             out,
             &format!("{prefix}sr_mi_x1"),
-            format!("{sys}: peak along X1, {} single realizations", srs.len()),
+            format!(
+                "{sys}: peak on the X1 line (column X8), {} single realizations",
+                srs.len()
+            ),
             0,
             Quantity::Peak,
             first,

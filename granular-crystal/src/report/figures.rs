@@ -133,7 +133,7 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
             "peaks_x1",
             x1_line,
             x1_s,
-            format!("row Y along X1 (column X{col})"),
+            format!("row Y on the X1 line (column X{col})"),
             "X1",
         ),
         (
@@ -252,8 +252,8 @@ pub fn comparison_figures(runs: &[CrystalRun], out: &OutDir) -> AppResult<Vec<Pa
         return Ok(Vec::new());
     }
     let axes = Axes::new(
-        "Wave fronts along X1: X8 peaks relative to X8Y10 (ideal crystals)",
-        "row Y along X1 (column X8)",
+        "Wave fronts on the X1 line (column X8): peaks relative to X8Y10 (ideal crystals)",
+        "row Y on the X1 line (column X8)",
         "peak |a| / peak at X8Y10",
     );
     let p = out.staged("front_shapes")?;

@@ -91,7 +91,7 @@ pub fn sweep_figure(
     let mut top = 1.0f64;
     for mode in modes {
         for (fig, what) in [
-            ("mean_over_ideal", "X1 mean / ideal"),
+            ("mean_over_ideal", "X1 line mean / ideal"),
             ("mean_relative_std", "std / mean"),
         ] {
             let mut pts: Vec<(f64, f64, [f64; 2])> = rows
@@ -130,7 +130,7 @@ pub fn sweep_figure(
     ));
     errors.push(None);
     let axes = Axes::new(
-        format!("{system}: X1 line against the tolerance scale, 95 % bootstrap bands"),
+        format!("{system}: X1 line (column X8) against the tolerance scale, 95 % bootstrap bands"),
         "tolerance scale (× the paper's diameter tolerances)",
         "ratio",
     );

@@ -76,7 +76,7 @@ fn overlap(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<bool> {
 /// The differences the paper draws between MR-SI and SR-MI (the deviation of the mean profile
 /// from the ideal, and the members' spread) against their 95 % bootstrap intervals.
 pub fn print_differences(systems: &[(&str, Option<&EnsembleStats>, Option<&EnsembleStats>)]) {
-    println!("MR-SI against SR-MI along X1, with 95 % bootstrap intervals:");
+    println!("MR-SI against SR-MI on the X1 line (column X8), with 95 % bootstrap intervals:");
     for &(name, mr, sr) in systems {
         let (Some(mr), Some(sr)) = (mr, sr) else {
             continue;
