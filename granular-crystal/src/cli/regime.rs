@@ -1,5 +1,7 @@
 //! `granular-crystal regime --scene FILE`: which regime of Fig. 3 a material pair falls in, in
-//! one line (the extended crystal of the scene's materials, summary only).
+//! one line (the extended crystal of the scene's materials, summary only). Only the pair is
+//! read (materials, sphere radius, damping): a crystal's `[disorder]`, `[settling]`, box and
+//! `[run]` choices are its own, not the map's, and are left aside.
 use crate::model::error::AppResult;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -26,7 +28,7 @@ pub fn run(a: &RegimeArgs, _quiet: bool) -> AppResult<()> {
     let scene = a.scene.load()?.ok_or_else(|| {
         AppError::invalid("--scene", "(missing)", "a crystal's scene file (TOML)")
     })?;
-    let scene = ExtendedScene::from_scene(&scene, a.size)?;
+    let scene = ExtendedScene::from_scene(&crate::model::extended::pair_of(&scene), a.size)?;
     let out = a
         .out
         .clone()

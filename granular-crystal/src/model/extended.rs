@@ -119,6 +119,18 @@ fn resolve_materials(scene: &Scene) -> AppResult<crate::model::scene::Resolved> 
     probe.resolve()
 }
 
+/// The pair of a crystal's scene (materials, sphere radius, damping), without what only the
+/// 20 × 20 crystal uses: its `[disorder]`, `[settling]`, box and `[run]` table (the extended
+/// crystal runs ideal, free, velocity Verlet at its automatic step).
+pub fn pair_of(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.disorder = None;
+    s.settling = None;
+    s.boundaries = Default::default();
+    s.run = Default::default();
+    s
+}
+
 /// The map coordinates of a crystal's scene file (any scene that resolves: disorder and
 /// boundaries do not change the pair).
 pub fn scene_ratios(scene: &Scene) -> AppResult<Ratios> {
