@@ -213,13 +213,10 @@ fn scene_and_mark_bad_inputs() {
     ];
     for (extra, field) in cases {
         let f = with(extra);
-        for cmd in ["extended", "regime"] {
-            refused(
-                &[cmd, "--scene", f.to_str().unwrap(), "--size", "8"],
-                d,
-                field,
-            );
-        }
+        let file = f.to_str().unwrap();
+        refused(&["extended", "--scene", file, "--size", "8"], d, field);
+        // `regime` reads only the pair: the crystal's own choices are left aside.
+        ok(&["regime", "--scene", file, "--size", "8", "--out", "r"], d);
     }
     let unknown = write(
         d,
