@@ -11,7 +11,7 @@ pub struct DissipationArgs {
     #[arg(long, default_value = "results/dissipation", value_name = "DIR")]
     pub out: PathBuf,
     /// Study these crystals' scene files instead of the paper's four systems (a user's pair;
-    /// no [damping] or [disorder]: the study sets them); repeatable.
+    /// no `[damping]` or `[disorder]`: the study sets them); repeatable.
     #[arg(long, value_name = "FILE")]
     pub scene: Vec<PathBuf>,
 }

@@ -41,8 +41,8 @@ pub struct EnsembleArgs {
     #[arg(long, required_unless_present = "scene", conflicts_with = "scene")]
     pub system: Option<String>,
     /// A crystal's scene file instead of --system: its materials (built-in or its own
-    /// [materials]), lattice, boundaries, settling, damping, and the tolerances of its
-    /// [disorder] if any (required for spheres other than steel and delrin); the flags set
+    /// `[materials]`), lattice, boundaries, settling, damping, and the tolerances of its
+    /// `[disorder]` if any (required for spheres other than steel and delrin); the flags set
     /// the mode, count, seed, distribution and tolerance scale.
     #[command(flatten)]
     pub scene: crate::cli::scene_arg::SceneArg,

@@ -36,7 +36,7 @@ pub struct PaperArgs {
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
     /// Study these crystals' scene files instead of the paper's four systems (each into
-    /// DIR/NAME; a scene's own [disorder] tolerances are kept); repeatable.
+    /// DIR/NAME; a scene's own `[disorder]` tolerances are kept); repeatable.
     #[arg(long, value_name = "FILE")]
     pub scene: Vec<PathBuf>,
 }

@@ -23,7 +23,7 @@ pub struct RegimeMapArgs {
     #[arg(long, default_value = "steel", conflicts_with = "scene")]
     pub sphere_material: String,
     /// The spheres of a crystal's scene file (its sphere material, built-in or from its
-    /// [materials]); the scene's pair is marked on the map too.
+    /// `[materials]`); the scene's pair is marked on the map too.
     #[command(flatten)]
     pub scene: crate::cli::scene_arg::SceneArg,
     /// Mark a point on the map: NAME=M,K (mass ratio, stiffness ratio); repeatable.

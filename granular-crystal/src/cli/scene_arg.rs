@@ -10,7 +10,7 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Default, Args)]
 pub struct SceneArg {
     /// A crystal's scene file (TOML, as for `run`): its materials (built-in or its own
-    /// [materials]), sphere radius and damping; a section this subcommand cannot run is refused.
+    /// `[materials]`), sphere radius and damping; a section this subcommand cannot run is refused.
     #[arg(long, value_name = "FILE")]
     pub scene: Option<PathBuf>,
 }
