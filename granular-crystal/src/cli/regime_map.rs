@@ -103,7 +103,8 @@ pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
             let opts = MapOptions {
                 figures: !a.no_figures,
                 marks,
-                bar: crate::report::progress::members_bar(quiet, None),
+                bar: crate::report::progress::members_bar(quiet, None)
+                    .inspect(|b| b.set_prefix("regime map")),
             };
             (a.out.clone(), run_map_with(&spec, &a.out, &opts)?)
         }
