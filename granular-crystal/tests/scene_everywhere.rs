@@ -442,3 +442,30 @@ fn dissipation_takes_a_scene_file() {
     );
     assert!(!d.join("x").exists());
 }
+
+/// The chain's summary says how it was made too (the crystal's and the extended crystal's are
+/// checked above through `scene_as_run`'s material names).
+#[test]
+fn chain_summary_carries_its_scene() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    ok(
+        &[
+            "chain",
+            "--n",
+            "12",
+            "--material",
+            "delrin",
+            "--out",
+            "c",
+            "-q",
+        ],
+        d,
+    );
+    let s = read_json(&d.join("c/summary.json"));
+    let m = &s["scene_as_run"]["materials"]["sphere"];
+    assert_eq!(m["name"], "delrin");
+    assert_eq!(m["density_kg_m3"], 1400.0);
+    assert_eq!(s["scene_as_run"]["lattice"]["n"], 12);
+    assert_eq!(s["scene_as_run"]["run"]["dt_s"], "automatic");
+}

@@ -408,6 +408,7 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "speed_over_nesterov": r.wave_speed / r.theory_speed,
     });
     crate::report::damping::annotate(&mut v, r.spec.damping, r.dissipated_energy_j);
+    crate::report::provenance::annotate_chain(&mut v, &r.spec);
     v
 }
 

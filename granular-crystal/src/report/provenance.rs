@@ -146,3 +146,31 @@ pub fn annotate_extended(summary: &mut Value, s: &ExtendedScene) {
         }),
     );
 }
+
+/// Adds `scene_as_run` to a chain summary (spheres only: no intruders, no ratios).
+pub fn annotate_chain(summary: &mut Value, c: &crate::run::chain::ChainSpec) {
+    let Some(map) = summary.as_object_mut() else {
+        return;
+    };
+    map.insert(
+        "scene_as_run".into(),
+        json!({
+            "name": "chain",
+            "materials": {"sphere": material(&c.material_name, &c.material)},
+            "lattice": {"kind": "chain", "n": c.n, "sphere_radius_m": c.radius},
+            "excitation": {"striker_velocity_m_s": c.velocity, "striker": "a sphere identical to the chain's, at one end"},
+            "boundaries": {"kind": "free"},
+            "damping": c.damping.map_or(json!("none"), |d| d.json()),
+            "disorder": "none",
+            "settling": "none",
+            "run": {
+                "integrator": c.integrator.name(),
+                "precision": c.precision.name(),
+                "dt_s": c.dt.map_or(json!("automatic"), |d| json!(d)),
+                "dt_rule": DT_RULE,
+                "c_omega": C_OMEGA,
+                "n_contact": N_CONTACT,
+            },
+        }),
+    );
+}
