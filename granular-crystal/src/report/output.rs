@@ -341,6 +341,8 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         },
     });
     crate::report::damping::annotate(&mut v, r.scene.damping, r.dissipated_energy_j);
+    let walls = crate::model::assemble::scene_walls(s);
+    crate::report::provenance::annotate_crystal(&mut v, s, walls.as_ref());
     v
 }
 
@@ -406,6 +408,7 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "speed_over_nesterov": r.wave_speed / r.theory_speed,
     });
     crate::report::damping::annotate(&mut v, r.spec.damping, r.dissipated_energy_j);
+    crate::report::provenance::annotate_chain(&mut v, &r.spec);
     v
 }
 

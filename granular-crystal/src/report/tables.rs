@@ -76,7 +76,7 @@ fn overlap(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<bool> {
 /// The differences the paper draws between MR-SI and SR-MI (the deviation of the mean profile
 /// from the ideal, and the members' spread) against their 95 % bootstrap intervals.
 pub fn print_differences(systems: &[(&str, Option<&EnsembleStats>, Option<&EnsembleStats>)]) {
-    println!("MR-SI against SR-MI along X1, with 95 % bootstrap intervals:");
+    println!("MR-SI against SR-MI on the X1 line (column X8), with 95 % bootstrap intervals:");
     for &(name, mr, sr) in systems {
         let (Some(mr), Some(sr)) = (mr, sr) else {
             continue;
@@ -232,8 +232,10 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
     }
     println!();
     println!(
-        "{:<13} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10} {:>9}",
+        "{:<13} {:>8} {:>8} {:<12} {:>7} {:>7} {:>7} {:>9} {:>10} {:>7} {:>10} {:>9}",
         "system",
+        "m_c/m_s",
+        "E_c/E_s",
         "front",
         "r_mid",
         "r_edge",
@@ -245,9 +247,13 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
         "wall (s)"
     );
     for r in runs {
+        let q =
+            crate::model::ratios::Ratios::of(&r.scene.sphere, &r.scene.cylinder, r.scene.radius);
         println!(
-            "{:<13} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
+            "{:<13} {:>8.4} {:>8.4} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
             r.scene.name,
+            q.mass_ratio,
+            q.stiffness_ratio,
             r.front.shape.name(),
             r.front.r_mid,
             r.front.r_edge,
