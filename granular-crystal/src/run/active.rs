@@ -367,8 +367,12 @@ pub fn time_loop(
     let mut margin = Margin::of(&members, &ring, w, &full.pos0);
     let mut stats = ActiveStats::default();
     let mut frames = Vec::new();
-    // Outside the window every particle is where it started, so its field is the initial one.
-    let initial_field = sim.model().compressive_force(sim.state());
+    // Outside the window every particle is where it started, so its field is the initial one
+    // (wanted only for snapshots).
+    let initial_field = match plan.snapshot_every {
+        Some(_) => sim.model().compressive_force(sim.state()),
+        None => Vec::new(),
+    };
     let snapshot = |members: &[usize], win: &Simulation<VelocityVerlet>, steps: u64| {
         let mut force = initial_field.clone();
         for (k, f) in win

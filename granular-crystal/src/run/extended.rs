@@ -231,7 +231,7 @@ pub struct ExtendedRun {
 /// Runs an extended scene. `snapshots`: record the force field even in a fixed-step run (for the
 /// figures and the CSV); an automatically stopped run always records it.
 pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun> {
-    let sys = assemble_extended(s)?;
+    let mut sys = assemble_extended(s)?;
     let dt = s.dt.unwrap_or(sys.auto_dt);
     check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;
     let positions = sys.state.pos().to_vec();
@@ -244,7 +244,8 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         max_steps: (T_CAP_S / dt).ceil() as u64,
         snapshot_every: (s.steps.is_none() || snapshots).then_some(every),
         boundary: boundary_region(s, &positions),
-        active: (s.active_set && s.damping.is_none()).then(|| sys.active.clone()),
+        // Moved, not cloned: the crystal's bodies and pairs are not needed again here.
+        active: (s.active_set && s.damping.is_none()).then(|| std::mem::take(&mut sys.active)),
     };
     let mut sim = Simulation::new(sys.state, sys.model, VelocityVerlet::new(), dt)
         .and_then(|sim| sim.with_checks(extended_checks()))

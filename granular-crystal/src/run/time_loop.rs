@@ -57,7 +57,7 @@ pub fn extended_checks() -> Checks {
 }
 
 /// What the windowed loop needs beyond the simulation: the crystal's bodies and contacts.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct ActiveSet {
     /// Body of every particle.
     pub bodies: Vec<Body>,
