@@ -70,6 +70,9 @@ pub struct EnsembleArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Settling method.
+    #[command(flatten)]
+    pub settling: crate::cli::settling::SettlingArgs,
     /// mr-si: run only members K-1, K-1+N, ... into DIR (K/N, 1 <= K <= N); join with `merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
@@ -114,6 +117,7 @@ pub fn parse_count(field: &str, s: &str) -> AppResult<usize> {
 pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
     let mut scene = Scene::for_system(a.system.as_deref().unwrap_or(""))?;
     scene.damping = a.damping.spec()?;
+    a.settling.apply(&mut scene)?;
     let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;

@@ -14,6 +14,7 @@ mod paper;
 mod regime_map;
 mod run;
 mod scaling;
+pub mod settling;
 
 pub use accuracy::AccuracyArgs;
 pub use chain::ChainArgs;

@@ -8,6 +8,7 @@ pub mod damping;
 pub mod disorder;
 pub mod error;
 pub mod extended;
+pub mod fire;
 pub mod interrupt;
 pub mod materials;
 pub mod precision;

@@ -1,6 +1,7 @@
 //! The scene section `[settling]`: how a realization is settled in its box before an impact (the
 //! procedure itself is [`crate::run::settle`]).
 use crate::model::error::{AppError, AppResult, num, positive};
+use crate::model::fire::{FireSpec, SettlingMethod};
 use dem_core::Vec2;
 use serde::{Deserialize, Serialize};
 
@@ -72,6 +73,12 @@ pub struct SettlingSpec {
     /// Safety factor of the adaptive step (fraction of the stability limit).
     #[serde(default = "default_safety")]
     pub dt_safety: f64,
+    /// How the packing is brought to rest after gravity's ramp: `"damped"` (default) or `"fire"`.
+    #[serde(default)]
+    pub method: SettlingMethod,
+    /// FIRE's parameters (`[settling.fire]`; used with `method = "fire"`).
+    #[serde(default)]
+    pub fire: FireSpec,
 }
 
 fn default_clearance() -> f64 {
@@ -124,6 +131,8 @@ impl Default for SettlingSpec {
             force_tolerance: default_force_tol(),
             max_time: default_max_time(),
             dt_safety: default_safety(),
+            method: SettlingMethod::default(),
+            fire: FireSpec::default(),
         }
     }
 }
@@ -168,6 +177,7 @@ impl SettlingSpec {
                 format!("more than hold + ramp = {} s", num(self.hold + self.ramp)),
             ));
         }
+        self.fire.resolve()?;
         Ok(self)
     }
 }

@@ -7,6 +7,7 @@ pub mod chain;
 pub mod collision;
 pub mod crystal;
 pub mod extended;
+pub mod fire;
 pub mod observe;
 pub mod settle;
 pub mod settled_state;

@@ -34,10 +34,12 @@
 //! single-member peaks), which is part of the ensembles' scatter.
 use crate::model::assemble::{Assembled, BoxWalls, assemble_with};
 use crate::model::error::{AppError, AppResult, num};
+use crate::model::fire::SettlingMethod;
 use crate::model::realization::{Realization, realize};
 use crate::model::scene::Resolved;
 use crate::model::timestep::peak_overlap;
 use crate::run::crystal::{CrystalRun, run_assembled};
+use crate::run::fire::{Rest, relax};
 use dem_contacts::{Hertz, HertzParams, TensionCutoff};
 use dem_core::{Checks, ContactList, Ramp, Simulation, UniformAcceleration, Vec2, ViscousDamping};
 use dem_integrators::VelocityVerlet;
@@ -234,25 +236,40 @@ fn stable_dt(
     cap: f64,
     safety: f64,
 ) -> f64 {
+    let m: Vec<f64> = a.bodies.iter().map(|b| b.mass).collect();
+    stable_dt_for(a, pos, walls, force_floor, cap, safety, &m)
+}
+
+/// The tangent stiffness of a Hertz contact at `overlap`, or at the overlap `force_floor` causes.
+fn k_lin(k: f64, overlap: f64, force_floor: f64) -> f64 {
+    let floor = (force_floor / k).powf(2.0 / 3.0);
+    1.5 * k * overlap.max(floor).max(0.0).sqrt()
+}
+
+/// [`stable_dt`] for the masses `m`.
+fn stable_dt_for(
+    a: &Assembled,
+    pos: &[Vec2],
+    walls: &WallGeometry,
+    force_floor: f64,
+    cap: f64,
+    safety: f64,
+    m: &[f64],
+) -> f64 {
     let list = hertz_list(a);
     let mut row = vec![0.0f64; pos.len()];
-    let m: Vec<f64> = a.bodies.iter().map(|b| b.mass).collect();
-    let k_lin = |k: f64, overlap: f64| {
-        let floor = (force_floor / k).powf(2.0 / 3.0);
-        1.5 * k * overlap.max(floor).max(0.0).sqrt()
-    };
     for (c, (&[i, j], p)) in list.pairs().iter().zip(list.params()).enumerate() {
         let (i, j) = (i as usize, j as usize);
         if i == a.striker || j == a.striker {
             continue;
         }
-        let kc = k_lin(p.k, list.overlap(c, pos));
+        let kc = k_lin(p.k, list.overlap(c, pos), force_floor);
         let off = kc / (m[i] * m[j]).sqrt();
         row[i] += kc / m[i] + off;
         row[j] += kc / m[j] + off;
     }
     walls.for_each_overlap(a, pos, |i, overlap| {
-        row[i] += k_lin(walls.k, overlap) / m[i];
+        row[i] += k_lin(walls.k, overlap, force_floor) / m[i];
     });
     let w2 = row.iter().cloned().fold(0.0, f64::max);
     if w2 > 0.0 {
@@ -373,16 +390,19 @@ fn settle(
         .map_err(AppError::Model)?;
     let mut dt_range = [dt0, dt0];
     let g_off = st.hold + st.ramp;
-    let (residual, kinetic) = loop {
+    let handover = loop {
         crate::model::interrupt::check()?;
         sim.run(CHECK_EVERY, &mut ()).map_err(AppError::Run)?;
         let t = sim.state().time();
         if t >= g_off {
+            if st.method == SettlingMethod::Fire {
+                break None;
+            }
             let kinetic = sim.state().kinetic_energy() / e0;
             let forces = sim.current_forces();
             let residual = forces.iter().map(|f| f.norm()).fold(0.0, f64::max) / f0;
             if kinetic < st.kinetic_tolerance && residual < st.force_tolerance {
-                break (residual, kinetic);
+                break Some((residual, kinetic));
             }
         }
         if t >= st.max_time {
@@ -411,9 +431,40 @@ fn settle(
         sim.set_dt(dt).map_err(AppError::Model)?;
         dt_range = [dt_range[0].min(dt), dt_range[1].max(dt)];
     };
-    let settling_steps = sim.steps();
-    let settling_time_s = sim.state().time();
-    let (state, _, _) = sim.into_parts();
+    let mut settling_steps = sim.steps();
+    let dt_handover = sim.dt();
+    let (mut state, _, _) = sim.into_parts();
+    let (residual, kinetic) = match handover {
+        Some(done) => done,
+        None => {
+            let rest = Rest {
+                energy_scale: e0,
+                force_scale: f0,
+                kinetic_tolerance: st.kinetic_tolerance,
+                force_tolerance: st.force_tolerance,
+                max_time: st.max_time,
+                check_every: CHECK_EVERY,
+            };
+            // Without damping or gravity the only limit is the contacts' stability bound.
+            let bound = |pos: &[Vec2]| stable_dt(&a, pos, &walls, rest_force, st.max_time, 1.0);
+            let r = relax(
+                &a.model,
+                &mut state,
+                &st.fire,
+                &rest,
+                dt_handover,
+                bound,
+                realization.index,
+            )?;
+            settling_steps += r.steps;
+            dt_range = [
+                dt_range[0].min(r.dt_range[0]),
+                dt_range[1].max(r.dt_range[1]),
+            ];
+            (r.residual, r.kinetic)
+        }
+    };
+    let settling_time_s = state.time();
     a.state = state;
     {
         let (time, _, vel, _) = a.state.kinematics_mut();
