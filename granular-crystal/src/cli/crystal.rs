@@ -14,7 +14,7 @@ pub struct CrystalArgs {
     /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel (sphere–cylinder materials).
     #[arg(long)]
     pub system: String,
-    /// verlet, rk4 or yoshida4.
+    /// verlet, rk4, yoshida4, or auto (with --accuracy: the fewest force evaluations).
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Contact forces in f64, or f32 in displacement form (see docs/conventions.md, "Precision").
@@ -70,13 +70,19 @@ pub struct CrystalArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
 }
 
 /// The scene the `crystal` flags describe (validated with the flags' names).
 pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     let mut s = Scene::for_system(&a.system)?;
-    IntegratorKind::parse("--integrator", &a.integrator)?;
+    if a.integrator != "auto" {
+        IntegratorKind::parse("--integrator", &a.integrator)?;
+    }
     s.run.integrator = a.integrator.clone();
+    a.step_accuracy.apply(&mut s)?;
     crate::model::precision::Precision::parse("--precision", &a.precision)?;
     s.run.precision = a.precision.clone();
     if let Some(dt) = a.dt {

@@ -15,6 +15,7 @@ mod regime_map;
 mod run;
 mod scaling;
 pub mod settling;
+pub mod step_accuracy;
 
 pub use accuracy::AccuracyArgs;
 pub use chain::ChainArgs;

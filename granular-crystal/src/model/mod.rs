@@ -2,6 +2,7 @@
 //! weak-disorder realizations, assembly into a `dem-core` system, time scales and the automatic
 //! step, precision, and the one error type. Imports no other layer of this crate.
 
+pub mod accuracy_rule;
 pub mod assemble;
 pub mod collision;
 pub mod damping;

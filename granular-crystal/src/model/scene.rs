@@ -159,6 +159,11 @@ pub struct RunSpec {
     pub integrator: String,
     /// Time step, s (default: automatic, see [`crate::model::timestep`]).
     pub dt: Option<f64>,
+    /// Relative error allowed on leading-pulse peaks and arrival times, in (0, 0.1]: the step
+    /// from the measured error model ([`crate::model::accuracy_rule`]); default none, the
+    /// automatic step. With `integrator = "auto"` it also picks the integrator.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
     /// End time, s (default: automatic, see [`crate::run::crystal`]).
     pub t_end: Option<f64>,
     /// Record sensors every this many steps.
@@ -175,6 +180,7 @@ impl Default for RunSpec {
         RunSpec {
             integrator: default_integrator(),
             dt: None,
+            accuracy: None,
             t_end: None,
             sensor_interval: 1,
             precision: default_precision(),
@@ -376,6 +382,9 @@ pub struct Resolved {
     pub precision: Precision,
     /// Fixed time step, if given.
     pub dt: Option<f64>,
+    /// The accuracy asked for (`[run] accuracy`), if any: the step is then the automatic one
+    /// times [`crate::model::accuracy_rule::factor`].
+    pub accuracy: Option<f64>,
     /// Fixed end time, if given.
     pub t_end: Option<f64>,
     /// Sensor recording interval, steps.
@@ -532,7 +541,15 @@ impl Scene {
             k => return Err(AppError::invalid("boundaries.kind", k, "free, box")),
         };
         let r = &self.run;
-        let integrator = IntegratorKind::parse("run.integrator", &r.integrator)?;
+        let accuracy = r
+            .accuracy
+            .map(|t| crate::model::accuracy_rule::check_accuracy("run.accuracy", t))
+            .transpose()?;
+        let integrator = if r.integrator == "auto" {
+            accuracy.map_or(IntegratorKind::Verlet, crate::model::accuracy_rule::cheapest)
+        } else {
+            IntegratorKind::parse("run.integrator", &r.integrator)?
+        };
         let precision = Precision::parse("run.precision", &r.precision)?;
         let dt = r.dt.map(|v| positive("run.dt", v, "s")).transpose()?;
         let t_end = r.t_end.map(|v| positive("run.t_end", v, "s")).transpose()?;
@@ -644,6 +661,7 @@ impl Scene {
             integrator,
             precision,
             dt,
+            accuracy,
             t_end,
             sensor_interval: r.sensor_interval,
             sensors,

@@ -213,7 +213,9 @@ pub fn run_assembled(
     sink: Option<&mut dyn FrameSink>,
 ) -> AppResult<(CrystalRun, Assembled)> {
     let scales = time_scales(&a, scene.striker_velocity);
-    let dt = scene.dt.unwrap_or(scales.dt);
+    let dt = scene.dt.unwrap_or_else(|| {
+        scales.dt * crate::model::accuracy_rule::factor(scene.integrator, scene.accuracy)
+    });
     check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;
     let n = a.state.len();
     let positions = a.state.pos().to_vec();
