@@ -118,6 +118,7 @@ fn chains_against_lammps() {
             velocity: v[1],
             integrator: IntegratorKind::Verlet,
             dt: None,
+            accuracy: None,
             precision: Default::default(),
             damping: None,
         };

@@ -1,6 +1,7 @@
 //! The accuracy study's contracts, the instability error and the accuracy warning, through the
 //! built binary; and the automatic time step against a converged run.
 use granular_crystal::analysis::accuracy::{TARGET, compare};
+use granular_crystal::model::accuracy_rule::step_ratio;
 use granular_crystal::model::scene::IntegratorKind;
 use granular_crystal::run::observe::observe;
 use granular_crystal::study::accuracy::{REFERENCE_DIVISOR, study_systems};
@@ -185,7 +186,8 @@ fn accuracy_csv_contract() {
 
 /// The automatic step meets the target (1e-3 relative on every sensor's peak and arrival time) on
 /// every scene of the study, with Verlet and RK4 (and Yoshida4), against RK4 at the automatic
-/// step / 4 (whose own error the study measures at < 2e-6; see `granular-crystal accuracy`).
+/// step / 4 (whose own error the study measures at < 2e-6; see `granular-crystal accuracy`);
+/// and the step `--accuracy 1e-3` gives meets 1e-3 with at most half the evaluations.
 #[test]
 fn automatic_step_meets_the_target_against_a_converged_run() {
     const { assert!(REFERENCE_DIVISOR >= 4.0) };
@@ -217,6 +219,33 @@ fn automatic_step_meets_the_target_against_a_converged_run() {
                 e.arrival_error_rel < TARGET,
                 "{system} {}: {e:?}",
                 integrator.name()
+            );
+            // `--accuracy 1e-3`: the rule's step meets 1e-3 against the same converged run,
+            // with at most half the automatic step's force evaluations.
+            let r = step_ratio(integrator, 1e-3);
+            let fast = observe(system, integrator, Some(probe.auto_dt * r), t_end).unwrap();
+            let f = compare(&fast, &reference);
+            println!(
+                "{system} {} --accuracy 1e-3 (dt = {r:.2} x auto): peak {:.2e}, arrival {:.2e}, \
+                 evaluations {} against {}",
+                integrator.name(),
+                f.peak_error,
+                f.arrival_error_rel,
+                fast.force_evals,
+                run.force_evals
+            );
+            assert!(f.peak_error < 1e-3, "{system} {}: {f:?}", integrator.name());
+            assert!(
+                f.arrival_error_rel < 1e-3,
+                "{system} {}: {f:?}",
+                integrator.name()
+            );
+            assert!(
+                2 * fast.force_evals <= run.force_evals + 2 * 3,
+                "{system} {}: {} evaluations against {}",
+                integrator.name(),
+                fast.force_evals,
+                run.force_evals
             );
         }
     }

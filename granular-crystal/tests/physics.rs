@@ -118,6 +118,7 @@ fn steel_chain(n: usize, v: f64) -> granular_crystal::run::chain::ChainRun {
         velocity: v,
         integrator: IntegratorKind::Verlet,
         dt: None,
+        accuracy: None,
         precision: Default::default(),
         damping: None,
     };

@@ -23,7 +23,7 @@ pub struct ChainArgs {
     /// Sphere radius, m.
     #[arg(long, default_value_t = 19.05e-3 / 2.0, allow_hyphen_values = true)]
     pub radius: f64,
-    /// verlet, rk4 or yoshida4.
+    /// verlet, rk4, yoshida4, or auto (with --accuracy: the fewest force evaluations).
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Contact forces in f64, or f32 in displacement form.
@@ -38,6 +38,9 @@ pub struct ChainArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
 }
 
 /// Runs `chain` with these flags.
@@ -55,7 +58,14 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
             )
         })?,
     };
-    let integrator = IntegratorKind::parse("--integrator", &a.integrator)?;
+    let accuracy = a.step_accuracy.value()?;
+    let integrator = match a.integrator.as_str() {
+        "auto" => accuracy.map_or(
+            IntegratorKind::Verlet,
+            crate::model::accuracy_rule::cheapest,
+        ),
+        name => IntegratorKind::parse("--integrator", name)?,
+    };
     let spec = ChainSpec {
         n: a.n,
         material_name: name,
@@ -64,6 +74,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         velocity,
         integrator,
         dt: a.dt.map(|d| positive("--dt", d, "s")).transpose()?,
+        accuracy,
         precision: crate::model::precision::Precision::parse("--precision", &a.precision)?,
         damping: a.damping.resolve()?,
     };

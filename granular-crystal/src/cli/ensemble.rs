@@ -73,6 +73,9 @@ pub struct EnsembleArgs {
     /// Settling method.
     #[command(flatten)]
     pub settling: crate::cli::settling::SettlingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
     /// mr-si: run only members K-1, K-1+N, ... into DIR (K/N, 1 <= K <= N); join with `merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
@@ -118,6 +121,7 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
     let mut scene = Scene::for_system(a.system.as_deref().unwrap_or(""))?;
     scene.damping = a.damping.spec()?;
     a.settling.apply(&mut scene)?;
+    a.step_accuracy.apply(&mut scene)?;
     let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;

@@ -60,6 +60,9 @@ pub struct ExtendedArgs {
     /// Contact damping (a damped run steps the whole crystal: the active set is elastic only).
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
 }
 
 /// Runs `extended` with these flags.
@@ -82,6 +85,7 @@ pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
     let mut scene =
         scene.with_excitation(a.speed, Direction::parse("--direction", &a.direction)?)?;
     scene.dt = a.dt.map(|d| positive("--dt", d, "s")).transpose()?;
+    scene.accuracy = a.step_accuracy.value()?;
     if a.steps == Some(0) {
         return Err(AppError::invalid("--steps", 0, "an integer >= 1"));
     }

@@ -35,6 +35,12 @@ pub struct PaperArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Settling method.
+    #[command(flatten)]
+    pub settling: crate::cli::settling::SettlingArgs,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -48,6 +54,8 @@ impl Default for PaperArgs {
             ideal_only: false,
             restart: false,
             damping: Default::default(),
+            step_accuracy: Default::default(),
+            settling: Default::default(),
         }
     }
 }
@@ -67,6 +75,8 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         count,
         restart: a.restart,
         damping: a.damping.spec()?,
+        accuracy: a.step_accuracy.value()?,
+        settling: a.settling.method()?,
     };
     let multi = MultiProgress::new();
     let bars: Vec<Option<ProgressBar>> = SYSTEMS

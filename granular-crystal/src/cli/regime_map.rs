@@ -34,6 +34,9 @@ pub struct RegimeMapArgs {
     /// Output folder.
     #[arg(long, default_value = "results/regime-map", value_name = "DIR")]
     pub out: PathBuf,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
 }
 
 /// Subcommands of `regime-map`.
@@ -76,6 +79,7 @@ pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
             };
             let mut spec = MapSpec::new(masses, stiff, a.size, &a.sphere_material, shard)?;
             spec.active_set = !a.no_active_set;
+            spec.accuracy = a.step_accuracy.value()?;
             (a.out.clone(), run_map(&spec, &a.out, !a.no_figures)?)
         }
     };

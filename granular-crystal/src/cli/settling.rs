@@ -14,6 +14,14 @@ pub struct SettlingArgs {
 }
 
 impl SettlingArgs {
+    /// The method asked for, validated with the flag's name.
+    pub fn method(&self) -> AppResult<Option<SettlingMethod>> {
+        self.method
+            .as_deref()
+            .map(|m| SettlingMethod::parse("--settling", m))
+            .transpose()
+    }
+
     /// Sets the scene's `[settling] method` when the flag is given (validated with its name).
     pub fn apply(&self, scene: &mut Scene) -> AppResult<()> {
         if let Some(m) = &self.method {

@@ -11,18 +11,25 @@
 //! | RK4 | 3.6e-6 | 3 | r = 4: 2.33e-4 (delrin–PTFE), r = 8: 1.81e-3 | 0.117 (chain) |
 //! | Yoshida4 | 3.0e-6 | 3.5 | r = 1: 3.0e-6, r = 8: 2.87e-3 (steel–PTFE) | 0.222 (chain) |
 //!
-//! Arrival times are limited by sampling (≤ 6e-5 relative for every method and step), so the
-//! peaks set the step.
+//! Arrival times (the interpolated threshold crossing of the sampled trace) have their own error,
+//! the same for every integrator because it is the sampling's: worst `err ≈ a · r²` with
+//! [`ARRIVAL_C`] `a = 5.1e-5` (r = 1: 5.1e-5 delrin–PTFE, r = 2: 2.0e-4, r = 4: 6.5e-4, r = 8:
+//! 2.8e-3 steel–PTFE, RK4 and Yoshida4; Verlet's is lower, 3.2e-5 at r = 1).
 //!
-//! **The rule.** `r = (ACCURACY_MARGIN · TOL / c)^(1/p)`, never above [`STABILITY_FRACTION`] of
-//! the smallest measured stability limit (`r ≤ 0.5 · limit / (t_c,min/100)`), and `dt = r · dt_auto`.
-//! Without an accuracy the step is the automatic one, unchanged (the project's standing 3e-4 on the
-//! ideal crystals; its measured worst error is 2.2e-4, so `--accuracy 3e-4` is allowed a slightly
-//! larger step, `r = 1.13`).
+//! **The rule.** `r = min((m · TOL / c)^(1/p), (m · TOL / a)^(1/2))` with the margin
+//! `m` = [`ACCURACY_MARGIN`], never above [`STABILITY_FRACTION`] of the smallest measured
+//! stability limit (`r ≤ 0.5 · limit / (t_c,min/100)`), and `dt = r · dt_auto`. Without an
+//! accuracy the step is the automatic one, unchanged (the project's standing 3e-4 on the ideal
+//! crystals; its measured worst error is 2.2e-4, so `--accuracy 3e-4` is allowed a slightly larger
+//! step, `r = 1.13`).
 //!
 //! **`--integrator auto`** picks, for the accuracy, the integrator with the fewest force
-//! evaluations per simulated time by the same models, `evaluations per step / r`: Verlet above
-//! about 4.7e-4, Yoshida4 below (at 1e-4 it needs 73 % of Verlet's evaluations; RK4 never wins).
+//! evaluations per simulated time by the same models, `evaluations per step / r`. By the peaks
+//! alone Yoshida4 would win below about 4.4e-4 (at 1e-4 with 73 % of Verlet's evaluations), but
+//! the arrival times' sampling error caps every integrator's step at `r ≤ 2.1 ×` Verlet's, and
+//! Yoshida4's three evaluations per step then always cost more: `auto` picks Verlet at every
+//! accuracy with these models (kept so that a better arrival estimate, or an integrator with a
+//! cheaper step, changes the choice where it should).
 use crate::model::error::{AppError, AppResult, num};
 use crate::model::scene::IntegratorKind;
 
@@ -30,6 +37,9 @@ use crate::model::scene::IntegratorKind;
 pub const ACCURACY_MARGIN: f64 = 0.95;
 /// The step never exceeds this fraction of the smallest measured stability limit.
 pub const STABILITY_FRACTION: f64 = 0.5;
+/// The worst measured arrival-time error at the automatic step (relative), for every integrator;
+/// it grows as `r²`.
+pub const ARRIVAL_C: f64 = 5.1e-5;
 /// The largest accuracy accepted (10 %: beyond it the leading pulse is not resolved).
 pub const MAX_ACCURACY: f64 = 0.1;
 
@@ -74,7 +84,9 @@ pub fn error_model(kind: IntegratorKind) -> ErrorModel {
 pub fn step_ratio(kind: IntegratorKind, tol: f64) -> f64 {
     let m = error_model(kind);
     let cap = STABILITY_FRACTION * m.stability_tc * crate::model::timestep::N_CONTACT;
-    (ACCURACY_MARGIN * tol / m.c).powf(1.0 / m.p).min(cap)
+    let peaks = (ACCURACY_MARGIN * tol / m.c).powf(1.0 / m.p);
+    let arrivals = (ACCURACY_MARGIN * tol / ARRIVAL_C).sqrt();
+    peaks.min(arrivals).min(cap)
 }
 
 /// Force evaluations per automatic step's worth of simulated time, by the model.
@@ -129,10 +141,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_rule_halves_verlet_steps_at_1e3_and_picks_yoshida4_below_5e4() {
+    fn the_rule_halves_verlet_steps_at_1e3_and_caps_every_step_by_arrivals_and_stability() {
         assert!(step_ratio(IntegratorKind::Verlet, 1e-3) >= 2.0);
-        assert_eq!(cheapest(1e-3), IntegratorKind::Verlet);
-        assert_eq!(cheapest(1e-4), IntegratorKind::Yoshida4);
+        // Arrivals bind for the fourth-order methods: r = sqrt(0.95e-3 / 5.1e-5) = 4.32.
+        let arrivals = (0.95e-3f64 / ARRIVAL_C).sqrt();
+        assert_eq!(step_ratio(IntegratorKind::Yoshida4, 1e-3), arrivals);
+        for tol in [1e-5, 1e-4, 1e-3, 1e-2] {
+            assert_eq!(cheapest(tol), IntegratorKind::Verlet, "{tol}");
+        }
         // Capped by the stability limit: Verlet never beyond 9.55 automatic steps.
         assert!((step_ratio(IntegratorKind::Verlet, 0.1) - 9.55).abs() < 1e-12);
     }

@@ -99,6 +99,8 @@ pub struct ExtendedScene {
     pub direction: Direction,
     /// Time step, s (`None`: automatic).
     pub dt: Option<f64>,
+    /// The accuracy asked for, if any ([`crate::model::accuracy_rule`]; none: the automatic step).
+    pub accuracy: Option<f64>,
     /// Exactly this many steps (`None`: stop when the front reaches the boundary region).
     pub steps: Option<u64>,
     /// Simulate only the rings the wave has reached ([`crate::run::active`]); `false`: the whole
@@ -163,6 +165,7 @@ impl ExtendedScene {
             speed: DEFAULT_SPEED,
             direction: Direction::Outward,
             dt: None,
+            accuracy: None,
             steps: None,
             active_set: true,
             damping: None,
@@ -206,6 +209,7 @@ impl ExtendedScene {
             speed: DEFAULT_SPEED,
             direction: Direction::Outward,
             dt: None,
+            accuracy: None,
             steps: None,
             active_set: true,
             damping: None,

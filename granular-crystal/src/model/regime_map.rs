@@ -133,6 +133,9 @@ pub struct MapSpec {
     pub shard: Shard,
     /// Run each point with the active set ([`crate::run::active`]; the default, exact).
     pub active_set: bool,
+    /// `--accuracy` of every point (none: the automatic step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
 }
 
 impl MapSpec {
@@ -154,6 +157,7 @@ impl MapSpec {
             sphere_material: probe.sphere_name,
             shard,
             active_set: true,
+            accuracy: None,
         })
     }
 
@@ -186,6 +190,7 @@ impl MapSpec {
             self.size,
         )?;
         s.active_set = self.active_set;
+        s.accuracy = self.accuracy;
         Ok(s)
     }
 
@@ -198,6 +203,7 @@ impl MapSpec {
             && lists(&self.stiffness_ratios, &other.stiffness_ratios)
             && self.size == other.size
             && self.sphere_material == other.sphere_material
+            && self.accuracy == other.accuracy
     }
 
     /// The same map and the same shard.

@@ -546,7 +546,10 @@ impl Scene {
             .map(|t| crate::model::accuracy_rule::check_accuracy("run.accuracy", t))
             .transpose()?;
         let integrator = if r.integrator == "auto" {
-            accuracy.map_or(IntegratorKind::Verlet, crate::model::accuracy_rule::cheapest)
+            accuracy.map_or(
+                IntegratorKind::Verlet,
+                crate::model::accuracy_rule::cheapest,
+            )
         } else {
             IntegratorKind::parse("run.integrator", &r.integrator)?
         };

@@ -389,6 +389,7 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "integrator": r.spec.integrator.name(),
         "precision": r.spec.precision.name(),
         "dt_s": r.dt,
+        "accuracy": r.spec.accuracy,
         "t_end_s": r.t_end,
         "steps": r.steps,
         "wall_time_s": r.wall_time_s,

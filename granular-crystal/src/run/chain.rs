@@ -39,6 +39,8 @@ pub struct ChainSpec {
     pub integrator: IntegratorKind,
     /// Fixed step, s (default: the rule of [`crate::model::timestep`]).
     pub dt: Option<f64>,
+    /// The accuracy asked for, if any ([`crate::model::accuracy_rule`]; none: the automatic step).
+    pub accuracy: Option<f64>,
     /// Float type of the contact forces.
     pub precision: crate::model::precision::Precision,
     /// Contact damping (none: elastic).
@@ -195,7 +197,13 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         }],
         spec.velocity,
     );
-    let dt = spec.dt.unwrap_or(scales.dt);
+    let dt = spec.dt.unwrap_or_else(|| {
+        scales.dt * crate::model::accuracy_rule::factor(spec.integrator, spec.accuracy)
+    });
+    // The stopping check comes every 200 automatic steps' worth of time, whatever the step (200
+    // steps exactly at the automatic one, as before), so that the end time does not depend on
+    // the step by up to 200 of them.
+    let chunk = ((200.0 * scales.dt / dt).round() as u64).max(1);
     let c1 = spec.n / 3;
     let c2 = 2 * spec.n / 3;
     let integrator = spec.integrator.build();
@@ -235,7 +243,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let mut total = cap_steps;
     while sim.steps() < total {
         crate::model::interrupt::check()?;
-        sim.run(200.min(total - sim.steps()), &mut rec)
+        sim.run(chunk.min(total - sim.steps()), &mut rec)
             .map_err(AppError::Run)?;
         if let Some(p) = progress {
             p.set_position(sim.steps());

@@ -232,7 +232,14 @@ pub struct ExtendedRun {
 /// figures and the CSV); an automatically stopped run always records it.
 pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun> {
     let sys = assemble_extended(s)?;
-    let dt = s.dt.unwrap_or(sys.auto_dt);
+    // The extended crystal runs velocity Verlet.
+    let dt = s.dt.unwrap_or_else(|| {
+        sys.auto_dt
+            * crate::model::accuracy_rule::factor(
+                crate::model::scene::IntegratorKind::Verlet,
+                s.accuracy,
+            )
+    });
     check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;
     let positions = sys.state.pos().to_vec();
     let radii = sys.state.radius().to_vec();

@@ -41,6 +41,7 @@ pub fn observe_at(
             velocity: 0.73,
             integrator,
             dt,
+            accuracy: None,
             precision,
             damping: None,
         };

@@ -90,6 +90,7 @@ fn chain(e: f64) -> AppResult<ChainDecay> {
         velocity: 0.73,
         integrator: IntegratorKind::Verlet,
         dt: None,
+        accuracy: None,
         precision: crate::model::precision::Precision::F64,
         damping,
     };

@@ -38,6 +38,10 @@ pub struct StudyOptions {
     pub restart: bool,
     /// Contact damping of every run (none: the paper's elastic model).
     pub damping: Option<crate::model::damping::DampingSpec>,
+    /// `[run] accuracy` of every run (none: the automatic step).
+    pub accuracy: Option<f64>,
+    /// `[settling] method` of every member (none: the default, damped).
+    pub settling: Option<crate::model::fire::SettlingMethod>,
 }
 
 /// One system's part of the study.
@@ -73,6 +77,13 @@ pub fn plan(o: &StudyOptions) -> AppResult<(Vec<Resolved>, Vec<Vec<Ensemble>>)> 
         s.run.integrator = o.integrator.name().into();
         s.output.figures = o.figures;
         s.damping = o.damping.clone();
+        s.run.accuracy = o.accuracy;
+        if let Some(method) = o.settling {
+            s.settling = Some(crate::model::settling::SettlingSpec {
+                method,
+                ..Default::default()
+            });
+        }
         ideal.push(s.resolve()?);
         let mut list = Vec::new();
         if o.count > 0 {
