@@ -332,6 +332,36 @@ fn write_scene(dir: &Path, text: &str) -> PathBuf {
 #[test]
 fn bad_inputs_on_the_command_line() {
     bad(&["crystal", "--system", "steel-wood"], "--system");
+    for tol in ["0", "0.2", "-1e-3", "nan", "fast"] {
+        bad(
+            &["crystal", "--system", "steel-steel", "--accuracy", tol],
+            "--accuracy",
+        );
+    }
+    bad(
+        &[
+            "chain",
+            "--n",
+            "40",
+            "--material",
+            "steel",
+            "--accuracy",
+            "1",
+        ],
+        "--accuracy",
+    );
+    bad(
+        &[
+            "ensemble",
+            "--system",
+            "steel-steel",
+            "--mode",
+            "mr-si",
+            "--settling",
+            "anneal",
+        ],
+        "--settling",
+    );
     bad(
         &[
             "crystal",
@@ -468,6 +498,22 @@ fn bad_scene_files() {
             "sensors.extra",
         ),
         (base.replace("nx = 20 ", "nx = 1 "), "lattice.nx"),
+        (
+            base.replace("[run]", "[run]\naccuracy = 0.5"),
+            "run.accuracy",
+        ),
+        (
+            format!("{base}\n[settling]\nmethod = \"anneal\"\n"),
+            "method",
+        ),
+        (
+            format!("{base}\n[settling.fire]\nf_inc = 3.0\n"),
+            "settling.fire.f_inc",
+        ),
+        (
+            format!("{base}\n[settling.fire]\ndt_max = 1.5\n"),
+            "settling.fire.dt_max",
+        ),
         (
             base.replace("integrator = \"verlet\"", "integrator = \"leapfrog\""),
             "run.integrator",

@@ -3,23 +3,33 @@
 //! ideal reference settled likewise (`ideal_member`), and one impact from the settled member
 //! (`impact`), so that settling's share of a member's cost can be read off directly.
 //!
+//! `settle_member_fire` settles the same member with `[settling] method = "fire"`
+//! (`granular_crystal::run::fire`), measured in the same run as the damped one.
+//!
 //! `cargo bench -p dem-tests --bench settle` (about a minute).
 use criterion::{Criterion, SamplingMode};
 use granular_crystal::model::disorder::DisorderSpec;
+use granular_crystal::model::fire::SettlingMethod;
 use granular_crystal::model::scene::{Resolved, Scene};
+use granular_crystal::model::settling::SettlingSpec;
 use granular_crystal::run::settle::{ideal_member, impact, settle_member};
 use std::hint::black_box;
 use std::time::Duration;
 
-fn scene() -> Resolved {
+fn scene(method: Option<SettlingMethod>) -> Resolved {
     let mut s = Scene::for_system("steel-steel").expect("a paper system");
     s.output.figures = false;
     s.disorder = Some(DisorderSpec::default());
+    s.settling = method.map(|method| SettlingSpec {
+        method,
+        ..SettlingSpec::default()
+    });
     s.resolve().expect("the default scene is valid")
 }
 
 fn main() {
-    let s = scene();
+    let s = scene(None);
+    let fire = scene(Some(SettlingMethod::Fire));
     let mut c = Criterion::default()
         .without_plots()
         .sample_size(10)
@@ -29,6 +39,9 @@ fn main() {
     g.sampling_mode(SamplingMode::Flat);
     g.bench_function("settle_member", |b| {
         b.iter(|| black_box(settle_member(&s, 0).expect("settles")))
+    });
+    g.bench_function("settle_member_fire", |b| {
+        b.iter(|| black_box(settle_member(&fire, 0).expect("settles")))
     });
     g.bench_function("ideal_member", |b| {
         b.iter(|| black_box(ideal_member(&s).expect("settles")))

@@ -169,6 +169,21 @@ pub struct SystemStudy {
     pub f32_vs_f64: Vec<PrecisionRow>,
     /// The dt-halving check of the automatic step ([`crate::study::dt_check`]), per integrator.
     pub dt_check: Vec<HalvingCheck>,
+    /// Runs at the steps `--accuracy` gives ([`crate::model::accuracy_rule`]) for each of
+    /// [`RULE_ACCURACIES`], per integrator: the rule's points on the work–precision charts.
+    pub rule_points: Vec<RulePoint>,
+}
+
+/// The accuracies whose rule steps the study runs and charts.
+pub const RULE_ACCURACIES: [f64; 2] = [1e-3, 1e-4];
+
+/// One run at the step the accuracy rule gives.
+#[derive(Debug, Clone, Serialize)]
+pub struct RulePoint {
+    /// The accuracy asked for.
+    pub accuracy: f64,
+    /// The run (its `dt_over_auto` is the rule's factor).
+    pub row: Row,
 }
 
 /// The chart label of Verlet with f32 contact forces (displacement form).

@@ -105,11 +105,28 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
         ),
     ];
     for (stem, what, err, label) in charts {
-        let s = series_by_integrator(
+        let mut s = series_by_integrator(
             &st.rows,
             |r| r.integrator,
             |r| Some((r.force_evals as f64, floored(err(r)))),
         );
+        // The steps `--accuracy` gives, one short series per integrator through its points
+        // for each accuracy of RULE_ACCURACIES (they lie on the integrator's line).
+        for k in line_names() {
+            let pts: Vec<&RulePoint> = st
+                .rule_points
+                .iter()
+                .filter(|p| p.row.integrator == k)
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            s.push(Series::new(
+                format!("{k} at --accuracy 1e-3, 1e-4"),
+                pts.iter().map(|p| p.row.force_evals as f64).collect(),
+                pts.iter().map(|p| floored(err(&p.row))).collect(),
+            ));
+        }
         let axes = Axes::new(
             format!("{sys}: {what} error against cost (target 1e-3; zeros drawn at 1e-16)"),
             "force evaluations",

@@ -35,6 +35,7 @@
 //! critical step is then bisected (geometrically) between the last good and the first failed one.
 use crate::analysis::accuracy::HalvingCheck;
 use crate::analysis::accuracy::*;
+use crate::model::accuracy_rule::step_ratio;
 use crate::model::error::{AppError, AppResult};
 use crate::model::materials::MaterialTable;
 use crate::model::precision::Precision;
@@ -203,7 +204,28 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
             energy_error: o.energy_error,
         });
     }
+    let mut rule_points = Vec::new();
+    for accuracy in RULE_ACCURACIES {
+        for integrator in IntegratorKind::ALL {
+            let f = step_ratio(integrator, accuracy);
+            let o = observe(system, integrator, Some(f * auto_dt), t_end)?;
+            rule_points.push(RulePoint {
+                accuracy,
+                row: Row {
+                    system: system.into(),
+                    integrator: integrator.name(),
+                    dt_s: o.dt,
+                    dt_over_auto: f,
+                    force_evals: o.force_evals,
+                    wall_time_s: o.wall_time_s,
+                    errors: compare(&o, &reference),
+                    energy_error: o.energy_error,
+                },
+            });
+        }
+    }
     Ok(SystemStudy {
+        rule_points,
         system: system.into(),
         auto_dt_s: auto_dt,
         t_contact_min_s: probe.t_contact_min,
