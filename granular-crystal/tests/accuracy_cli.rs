@@ -222,7 +222,7 @@ fn automatic_step_meets_the_target_against_a_converged_run() {
             );
             // `--accuracy 1e-3`: the rule's step meets 1e-3 against the same converged run,
             // with at most half the automatic step's force evaluations.
-            let r = step_ratio(integrator, 1e-3);
+            let r = step_ratio(integrator.name(), 1e-3);
             let fast = observe(system, integrator, Some(probe.auto_dt * r), t_end).unwrap();
             let f = compare(&fast, &reference);
             println!(

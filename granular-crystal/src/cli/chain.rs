@@ -60,10 +60,10 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
     };
     let accuracy = a.step_accuracy.value()?;
     let integrator = match a.integrator.as_str() {
-        "auto" => accuracy.map_or(
-            IntegratorKind::Verlet,
-            crate::model::accuracy_rule::cheapest,
-        ),
+        "auto" => IntegratorKind::parse(
+            "--integrator",
+            accuracy.map_or("verlet", crate::model::accuracy_rule::cheapest),
+        )?,
         name => IntegratorKind::parse("--integrator", name)?,
     };
     let spec = ChainSpec {

@@ -31,7 +31,6 @@
 //! accuracy with these models (kept so that a better arrival estimate, or an integrator with a
 //! cheaper step, changes the choice where it should).
 use crate::model::error::{AppError, AppResult, num};
-use crate::model::scene::IntegratorKind;
 
 /// The rule aims at this fraction of the accuracy asked for (the model's constants are fits).
 pub const ACCURACY_MARGIN: f64 = 0.95;
@@ -56,33 +55,39 @@ pub struct ErrorModel {
     pub evaluations: u32,
 }
 
-/// The measured model of `kind` (see the module docs for where each number comes from).
-pub fn error_model(kind: IntegratorKind) -> ErrorModel {
-    match kind {
-        IntegratorKind::Verlet => ErrorModel {
-            c: 2.25e-4,
-            p: 2.0,
-            stability_tc: 0.191,
-            evaluations: 1,
-        },
-        IntegratorKind::Rk4 => ErrorModel {
+/// The integrators the rule knows, by name (those of `crate::model::scene::IntegratorKind`, in
+/// the order of the charts). Names rather than the enum keep this module below the scene's.
+pub const INTEGRATORS: [&str; 3] = ["verlet", "rk4", "yoshida4"];
+
+/// The measured model of integrator `name` (see the module docs for where each number comes
+/// from); an unknown name gets Verlet's, the most conservative per evaluation.
+pub fn error_model(name: &str) -> ErrorModel {
+    match name {
+        "rk4" => ErrorModel {
             c: 3.6e-6,
             p: 3.0,
             stability_tc: 0.117,
             evaluations: 4,
         },
-        IntegratorKind::Yoshida4 => ErrorModel {
+        "yoshida4" => ErrorModel {
             c: 3.0e-6,
             p: 3.5,
             stability_tc: 0.222,
             evaluations: 3,
         },
+        _ => ErrorModel {
+            c: 2.25e-4,
+            p: 2.0,
+            stability_tc: 0.191,
+            evaluations: 1,
+        },
     }
 }
 
-/// The step, as a multiple of the automatic one, that the model gives `kind` for accuracy `tol`.
-pub fn step_ratio(kind: IntegratorKind, tol: f64) -> f64 {
-    let m = error_model(kind);
+/// The step, as a multiple of the automatic one, that the model gives integrator `name` for
+/// accuracy `tol`.
+pub fn step_ratio(name: &str, tol: f64) -> f64 {
+    let m = error_model(name);
     let cap = STABILITY_FRACTION * m.stability_tc * crate::model::timestep::N_CONTACT;
     let peaks = (ACCURACY_MARGIN * tol / m.c).powf(1.0 / m.p);
     let arrivals = (ACCURACY_MARGIN * tol / ARRIVAL_C).sqrt();
@@ -90,15 +95,15 @@ pub fn step_ratio(kind: IntegratorKind, tol: f64) -> f64 {
 }
 
 /// Force evaluations per automatic step's worth of simulated time, by the model.
-pub fn evaluations_per_auto_step(kind: IntegratorKind, tol: f64) -> f64 {
-    error_model(kind).evaluations as f64 / step_ratio(kind, tol)
+pub fn evaluations_per_auto_step(name: &str, tol: f64) -> f64 {
+    error_model(name).evaluations as f64 / step_ratio(name, tol)
 }
 
-/// The integrator with the fewest force evaluations for accuracy `tol` (ties: the earlier in
-/// [`IntegratorKind::ALL`]).
-pub fn cheapest(tol: f64) -> IntegratorKind {
-    let mut best = IntegratorKind::Verlet;
-    for k in IntegratorKind::ALL {
+/// The name of the integrator with the fewest force evaluations for accuracy `tol` (ties: the
+/// earlier in [`INTEGRATORS`]).
+pub fn cheapest(tol: f64) -> &'static str {
+    let mut best = INTEGRATORS[0];
+    for k in INTEGRATORS {
         if evaluations_per_auto_step(k, tol) < evaluations_per_auto_step(best, tol) {
             best = k;
         }
@@ -131,9 +136,10 @@ pub fn parse_accuracy(field: &str, s: &str) -> AppResult<f64> {
     check_accuracy(field, v)
 }
 
-/// The step factor of a run: 1 (the automatic step, bit for bit) without an accuracy.
-pub fn factor(kind: IntegratorKind, accuracy: Option<f64>) -> f64 {
-    accuracy.map_or(1.0, |t| step_ratio(kind, t))
+/// The step factor of a run of integrator `name`: 1 (the automatic step, bit for bit) without
+/// an accuracy.
+pub fn factor(name: &str, accuracy: Option<f64>) -> f64 {
+    accuracy.map_or(1.0, |t| step_ratio(name, t))
 }
 
 #[cfg(test)]
@@ -142,14 +148,14 @@ mod tests {
 
     #[test]
     fn the_rule_halves_verlet_steps_at_1e3_and_caps_every_step_by_arrivals_and_stability() {
-        assert!(step_ratio(IntegratorKind::Verlet, 1e-3) >= 2.0);
+        assert!(step_ratio("verlet", 1e-3) >= 2.0);
         // Arrivals bind for the fourth-order methods: r = sqrt(0.95e-3 / 5.1e-5) = 4.32.
         let arrivals = (0.95e-3f64 / ARRIVAL_C).sqrt();
-        assert_eq!(step_ratio(IntegratorKind::Yoshida4, 1e-3), arrivals);
+        assert_eq!(step_ratio("yoshida4", 1e-3), arrivals);
         for tol in [1e-5, 1e-4, 1e-3, 1e-2] {
-            assert_eq!(cheapest(tol), IntegratorKind::Verlet, "{tol}");
+            assert_eq!(cheapest(tol), "verlet", "{tol}");
         }
         // Capped by the stability limit: Verlet never beyond 9.55 automatic steps.
-        assert!((step_ratio(IntegratorKind::Verlet, 0.1) - 9.55).abs() < 1e-12);
+        assert!((step_ratio("verlet", 0.1) - 9.55).abs() < 1e-12);
     }
 }

@@ -546,10 +546,8 @@ impl Scene {
             .map(|t| crate::model::accuracy_rule::check_accuracy("run.accuracy", t))
             .transpose()?;
         let integrator = if r.integrator == "auto" {
-            accuracy.map_or(
-                IntegratorKind::Verlet,
-                crate::model::accuracy_rule::cheapest,
-            )
+            let name = accuracy.map_or("verlet", crate::model::accuracy_rule::cheapest);
+            IntegratorKind::parse("run.integrator", name)?
         } else {
             IntegratorKind::parse("run.integrator", &r.integrator)?
         };

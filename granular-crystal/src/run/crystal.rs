@@ -214,7 +214,7 @@ pub fn run_assembled(
 ) -> AppResult<(CrystalRun, Assembled)> {
     let scales = time_scales(&a, scene.striker_velocity);
     let dt = scene.dt.unwrap_or_else(|| {
-        scales.dt * crate::model::accuracy_rule::factor(scene.integrator, scene.accuracy)
+        scales.dt * crate::model::accuracy_rule::factor(scene.integrator.name(), scene.accuracy)
     });
     check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;
     let n = a.state.len();

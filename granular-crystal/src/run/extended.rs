@@ -233,13 +233,9 @@ pub struct ExtendedRun {
 pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun> {
     let sys = assemble_extended(s)?;
     // The extended crystal runs velocity Verlet.
-    let dt = s.dt.unwrap_or_else(|| {
-        sys.auto_dt
-            * crate::model::accuracy_rule::factor(
-                crate::model::scene::IntegratorKind::Verlet,
-                s.accuracy,
-            )
-    });
+    let dt = s
+        .dt
+        .unwrap_or_else(|| sys.auto_dt * crate::model::accuracy_rule::factor("verlet", s.accuracy));
     check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;
     let positions = sys.state.pos().to_vec();
     let radii = sys.state.radius().to_vec();

@@ -11,7 +11,9 @@
 //!
 //! **Schedule** (times from the start of settling): gravity at full strength and damping at rate
 //! `c` until `hold`, gravity falling linearly to zero at `hold + ramp` while damping stays on,
-//! then damped relaxation until at rest.
+//! then damped relaxation until at rest. With `[settling] method = "fire"` the last stage is FIRE
+//! instead ([`crate::run::fire`]: no viscous damping, same rest criteria), from the state and the
+//! step at the end of the ramp.
 //!
 //! **At rest** (checked every [`CHECK_EVERY`] steps once gravity is zero): the kinetic energy is
 //! below `kinetic_tolerance` × the striker's kinetic energy, and the largest net force on any
@@ -224,6 +226,12 @@ fn hertz_list(a: &Assembled) -> &ContactList<TensionCutoff<Hertz>> {
         .expect("the crystal's contacts are one Hertz list")
 }
 
+/// The tangent stiffness of a Hertz contact at `overlap`, or at the overlap `force_floor` causes.
+fn k_lin(k: f64, overlap: f64, force_floor: f64) -> f64 {
+    let floor = (force_floor / k).powf(2.0 / 3.0);
+    1.5 * k * overlap.max(floor).max(0.0).sqrt()
+}
+
 /// The largest stable settling step of the current state (see the module docs): a Gershgorin
 /// bound of the highest frequency of `M^{-1/2} K M^{-1/2}`, with every contact's tangent stiffness
 /// `1.5 k δ^{1/2}` taken at its current overlap or at the overlap that `force_floor` would cause,
@@ -237,25 +245,6 @@ fn stable_dt(
     safety: f64,
 ) -> f64 {
     let m: Vec<f64> = a.bodies.iter().map(|b| b.mass).collect();
-    stable_dt_for(a, pos, walls, force_floor, cap, safety, &m)
-}
-
-/// The tangent stiffness of a Hertz contact at `overlap`, or at the overlap `force_floor` causes.
-fn k_lin(k: f64, overlap: f64, force_floor: f64) -> f64 {
-    let floor = (force_floor / k).powf(2.0 / 3.0);
-    1.5 * k * overlap.max(floor).max(0.0).sqrt()
-}
-
-/// [`stable_dt`] for the masses `m`.
-fn stable_dt_for(
-    a: &Assembled,
-    pos: &[Vec2],
-    walls: &WallGeometry,
-    force_floor: f64,
-    cap: f64,
-    safety: f64,
-    m: &[f64],
-) -> f64 {
     let list = hertz_list(a);
     let mut row = vec![0.0f64; pos.len()];
     for (c, (&[i, j], p)) in list.pairs().iter().zip(list.params()).enumerate() {

@@ -207,7 +207,7 @@ pub fn study_system(system: &str, sweep: &[f64]) -> AppResult<SystemStudy> {
     let mut rule_points = Vec::new();
     for accuracy in RULE_ACCURACIES {
         for integrator in IntegratorKind::ALL {
-            let f = step_ratio(integrator, accuracy);
+            let f = step_ratio(integrator.name(), accuracy);
             let o = observe(system, integrator, Some(f * auto_dt), t_end)?;
             rule_points.push(RulePoint {
                 accuracy,
