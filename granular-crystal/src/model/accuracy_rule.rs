@@ -88,7 +88,7 @@ pub fn error_model(name: &str) -> ErrorModel {
 /// accuracy `tol`.
 pub fn step_ratio(name: &str, tol: f64) -> f64 {
     let m = error_model(name);
-    let cap = STABILITY_FRACTION * m.stability_tc * crate::model::timestep::N_CONTACT;
+    let cap = STABILITY_FRACTION * m.stability_tc * dem_core::StepRule::DEFAULT.n_contact;
     let peaks = (ACCURACY_MARGIN * tol / m.c).powf(1.0 / m.p);
     let arrivals = (ACCURACY_MARGIN * tol / ARRIVAL_C).sqrt();
     peaks.min(arrivals).min(cap)
