@@ -76,6 +76,12 @@ pub struct EnsembleArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Settling method.
+    #[command(flatten)]
+    pub settling: crate::cli::settling::SettlingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
     /// mr-si: run only members K-1, K-1+N, ... into DIR (K/N, 1 <= K <= N); join with `merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
@@ -125,6 +131,8 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
     if let Some(d) = a.damping.spec()? {
         scene.damping = Some(d);
     }
+    a.settling.apply(&mut scene)?;
+    a.step_accuracy.apply(&mut scene)?;
     let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;

@@ -68,6 +68,9 @@ pub struct ExtendedArgs {
     /// Contact damping (a damped run steps the whole crystal: the active set is elastic only).
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
 }
 
 /// The scene the flags describe (validated with the flags' names).
@@ -93,6 +96,9 @@ pub fn scene_of(a: &ExtendedArgs) -> AppResult<crate::model::extended::ExtendedS
     // A flag given overrides the scene file's value; one not given keeps it.
     if let Some(d) = a.dt {
         scene.dt = Some(positive("--dt", d, "s")?);
+    }
+    if let Some(acc) = a.step_accuracy.value()? {
+        scene.accuracy = Some(acc);
     }
     if a.steps == Some(0) {
         return Err(AppError::invalid("--steps", 0, "an integer >= 1"));

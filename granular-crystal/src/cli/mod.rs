@@ -17,6 +17,8 @@ mod regime_map;
 mod run;
 mod scaling;
 pub mod scene_arg;
+pub mod settling;
+pub mod step_accuracy;
 
 pub use accuracy::AccuracyArgs;
 pub use chain::ChainArgs;

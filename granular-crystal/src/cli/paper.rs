@@ -39,6 +39,12 @@ pub struct PaperArgs {
     /// DIR/NAME; a scene's own `[disorder]` tolerances are kept); repeatable.
     #[arg(long, value_name = "FILE")]
     pub scene: Vec<PathBuf>,
+    /// Step from a stated accuracy.
+    #[command(flatten)]
+    pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Settling method.
+    #[command(flatten)]
+    pub settling: crate::cli::settling::SettlingArgs,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -53,6 +59,8 @@ impl Default for PaperArgs {
             restart: false,
             damping: Default::default(),
             scene: Vec::new(),
+            step_accuracy: Default::default(),
+            settling: Default::default(),
         }
     }
 }
@@ -77,6 +85,8 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
             .iter()
             .map(|f| crate::model::scene::Scene::from_file(f))
             .collect::<AppResult<_>>()?,
+        accuracy: a.step_accuracy.value()?,
+        settling: a.settling.method()?,
     };
     let multi = MultiProgress::new();
     let names: Vec<String> = if o.scenes.is_empty() {

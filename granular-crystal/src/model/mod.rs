@@ -2,12 +2,14 @@
 //! weak-disorder realizations, assembly into a `dem-core` system, time scales and the automatic
 //! step, precision, and the one error type. Imports no other layer of this crate.
 
+pub mod accuracy_rule;
 pub mod assemble;
 pub mod collision;
 pub mod damping;
 pub mod disorder;
 pub mod error;
 pub mod extended;
+pub mod fire;
 pub mod interrupt;
 pub mod materials;
 pub mod precision;

@@ -140,6 +140,9 @@ pub struct MapSpec {
     pub shard: Shard,
     /// Run each point with the active set ([`crate::run::active`]; the default, exact).
     pub active_set: bool,
+    /// `--accuracy` of every point (none: the automatic step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
 }
 
 impl MapSpec {
@@ -162,6 +165,7 @@ impl MapSpec {
             sphere: None,
             shard,
             active_set: true,
+            accuracy: None,
         })
     }
 
@@ -198,6 +202,7 @@ impl MapSpec {
             }
         };
         s.active_set = self.active_set;
+        s.accuracy = self.accuracy;
         Ok(s)
     }
 
@@ -235,6 +240,7 @@ impl MapSpec {
             && self.size == other.size
             && self.sphere_material == other.sphere_material
             && self.sphere == other.sphere
+            && self.accuracy == other.accuracy
     }
 
     /// The same map and the same shard.

@@ -41,6 +41,10 @@ pub struct StudyOptions {
     /// The crystals studied instead of the paper's four systems (empty: the four), e.g. a
     /// user's pair from a scene file; each goes to `out/<name>`.
     pub scenes: Vec<Scene>,
+    /// `[run] accuracy` of every run (none: the automatic step).
+    pub accuracy: Option<f64>,
+    /// `[settling] method` of every member (none: the default, damped).
+    pub settling: Option<crate::model::fire::SettlingMethod>,
 }
 
 /// One system's part of the study.
@@ -89,6 +93,15 @@ pub fn plan(o: &StudyOptions) -> AppResult<(Vec<Resolved>, Vec<Vec<Ensemble>>)> 
         s.output.figures = o.figures;
         if o.damping.is_some() {
             s.damping = o.damping.clone();
+        }
+        if o.accuracy.is_some() {
+            s.run.accuracy = o.accuracy;
+        }
+        if let Some(method) = o.settling {
+            s.settling = Some(crate::model::settling::SettlingSpec {
+                method,
+                ..s.settling.clone().unwrap_or_default()
+            });
         }
         ideal.push(s.resolve()?);
         let mut list = Vec::new();
