@@ -225,6 +225,53 @@ fn ideal_reference_in_the_box_matches_the_free_crystal_where_walls_come_late() {
     }
 }
 
+/// `[settling] method = "fire"`: for every system the ideal reference settled by FIRE still
+/// matches the free ideal crystal within 1 % at X8Y10 and X8Y11, and member 0 comes to rest in
+/// less than half the damped settling's steps with the same pre-compressed contacts (within 1 %)
+/// as the damped settling found independently.
+#[test]
+fn fire_settles_in_fewer_steps_to_the_same_packing() {
+    use granular_crystal::model::fire::SettlingMethod;
+    use granular_crystal::model::settling::SettlingSpec;
+    for system in ["steel-ptfe", "delrin-ptfe", "steel-steel", "delrin-steel"] {
+        let damped = scene(system, normal(0));
+        let mut f = Scene::for_system(system).unwrap();
+        f.output.figures = false;
+        f.disorder = normal(0);
+        f.settling = Some(SettlingSpec {
+            method: SettlingMethod::Fire,
+            ..SettlingSpec::default()
+        });
+        let fire = f.resolve().unwrap();
+        let free = run_crystal(&fire, None, None).unwrap();
+        let (boxed, _) = impact(&fire, &ideal_member(&fire).unwrap(), None).unwrap();
+        for name in ["X8Y10", "X8Y11"] {
+            let a = free.pulses[free.sensor(name).unwrap()].unwrap().peak;
+            let b = boxed.pulses[boxed.sensor(name).unwrap()].unwrap().peak;
+            assert!(
+                (b / a - 1.0).abs() < 0.01,
+                "{system} {name}: box {b} free {a}"
+            );
+        }
+        let d = settle_member(&damped, 0).unwrap().report;
+        let r = settle_member(&fire, 0).unwrap().report;
+        println!(
+            "{system}: {} FIRE steps against {} damped; pre-compressed {} against {}",
+            r.settling_steps, d.settling_steps, r.precompressed_contacts, d.precompressed_contacts
+        );
+        assert!(2 * r.settling_steps < d.settling_steps, "{system}: {r:?}");
+        assert!(
+            r.residual_force_rel < 1e-4 && r.kinetic_energy_rel < 1e-8,
+            "{r:?}"
+        );
+        let (a, b) = (
+            r.precompressed_contacts as f64,
+            d.precompressed_contacts as f64,
+        );
+        assert!((a / b - 1.0).abs() < 0.01, "{system}: {a} against {b}");
+    }
+}
+
 #[test]
 fn zero_tolerance_reproduces_the_ideal_reference() {
     let zero = scene(
