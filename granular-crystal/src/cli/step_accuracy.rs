@@ -10,8 +10,8 @@ use clap::Args;
 pub struct StepAccuracyArgs {
     /// Relative error allowed on leading-pulse peaks and arrival times, in (0, 0.1]: the step
     /// comes from the integrator's measured error model (docs/accuracy.md, "A step from an
-    /// accuracy"); default: the automatic step (3e-4 on the ideal crystals). With
-    /// --integrator auto the integrator with the fewest force evaluations is picked.
+    /// accuracy"); default: the automatic step (3e-4 on the ideal crystals). Where the
+    /// integrator can be chosen, `auto` picks the one with the fewest force evaluations.
     #[arg(long, value_name = "TOL", allow_hyphen_values = true)]
     pub accuracy: Option<String>,
 }
