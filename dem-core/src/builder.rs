@@ -91,7 +91,14 @@ impl SystemBuilder {
         mut body_of: impl FnMut(usize, &Site) -> Result<Body>,
     ) -> Result<usize> {
         let offset = self.len();
-        for (s, site) in lattice.sites().iter().enumerate() {
+        let sites = lattice.sites();
+        // One allocation per array instead of a doubling series (a 10⁴-site lattice's bodies
+        // were copied some fourteen times).
+        self.bodies.reserve(sites.len());
+        self.pos.reserve(sites.len());
+        self.vel.reserve(sites.len());
+        self.species.reserve(sites.len());
+        for (s, site) in sites.iter().enumerate() {
             let body = body_of(s, site)?;
             self.add_particle(body, origin + site.position, Vec2::zeros(), site.species)?;
         }
