@@ -55,6 +55,20 @@ pub fn boxed(r: &Resolved, w: &BoxWalls) -> Value {
     })
 }
 
+/// `run` with the step's keys every summary shares: the fixed step (or "automatic"), the
+/// accuracy asked for, and the automatic step's rule with its constants.
+fn with_step_rule(mut run: Value, dt: Option<f64>, accuracy: Option<f64>) -> Value {
+    if let Some(map) = run.as_object_mut() {
+        map.insert("dt_s".into(), dt.map_or(json!("automatic"), |d| json!(d)));
+        let asked = accuracy.map_or(json!("default (the automatic step)"), |a| json!(a));
+        map.insert("accuracy".into(), asked);
+        map.insert("dt_rule".into(), json!(DT_RULE));
+        map.insert("c_omega".into(), json!(C_OMEGA));
+        map.insert("n_contact".into(), json!(N_CONTACT));
+    }
+    run
+}
+
 /// The scene of a crystal run as resolved; `walls`: the box it was struck in, if any.
 pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
     let n = &r.material_names;
@@ -78,17 +92,12 @@ pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
         "disorder": r.disorder,
         // Settling happens only in an ensemble's box (members and the box ideal).
         "settling": if walls.is_some_and(|w| w.struck_wall) { serde_json::to_value(&r.settling).expect("serialisable") } else { json!("none") },
-        "run": {
+        "run": with_step_rule(json!({
             "integrator": r.integrator.name(),
             "precision": r.precision.name(),
-            "dt_s": r.dt.map_or(json!("automatic"), |d| json!(d)),
-            "accuracy": r.accuracy.map_or(json!("default (the automatic step)"), |a| json!(a)),
             "t_end_s": r.t_end.map_or(json!("automatic"), |t| json!(t)),
             "sensor_interval_steps": r.sensor_interval,
-            "dt_rule": DT_RULE,
-            "c_omega": C_OMEGA,
-            "n_contact": N_CONTACT,
-        },
+        }), r.dt, r.accuracy),
     })
 }
 
@@ -134,17 +143,12 @@ pub fn annotate_extended(summary: &mut Value, s: &ExtendedScene) {
             "damping": s.damping.map_or(json!("none"), |d| d.json()),
             "disorder": "none",
             "settling": "none",
-            "run": {
+            "run": with_step_rule(json!({
                 "integrator": "verlet",
                 "precision": "f64",
-                "dt_s": s.dt.map_or(json!("automatic"), |d| json!(d)),
-                "accuracy": s.accuracy.map_or(json!("default (the automatic step)"), |a| json!(a)),
                 "steps": s.steps.map_or(json!("automatic: until the front reaches the boundary region"), |n| json!(n)),
                 "active_set": s.active_set,
-                "dt_rule": DT_RULE,
-                "c_omega": C_OMEGA,
-                "n_contact": N_CONTACT,
-            },
+            }), s.dt, s.accuracy),
         }),
     );
 }
@@ -165,15 +169,10 @@ pub fn annotate_chain(summary: &mut Value, c: &crate::run::chain::ChainSpec) {
             "damping": c.damping.map_or(json!("none"), |d| d.json()),
             "disorder": "none",
             "settling": "none",
-            "run": {
+            "run": with_step_rule(json!({
                 "integrator": c.integrator.name(),
                 "precision": c.precision.name(),
-                "dt_s": c.dt.map_or(json!("automatic"), |d| json!(d)),
-                "accuracy": c.accuracy.map_or(json!("default (the automatic step)"), |a| json!(a)),
-                "dt_rule": DT_RULE,
-                "c_omega": C_OMEGA,
-                "n_contact": N_CONTACT,
-            },
+            }), c.dt, c.accuracy),
         }),
     );
 }
