@@ -41,6 +41,9 @@ pub struct ChainArgs {
     /// Step from a stated accuracy.
     #[command(flatten)]
     pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// Runs `chain` with these flags.
@@ -79,6 +82,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         damping: a.damping.resolve()?,
     };
     spec.validate()?;
+    a.sense.review("chain", &spec.review()?)?;
     let r = run_and_write_chain(&spec, &a.out, progress_bar(quiet, None))?;
     if !quiet {
         println!(

@@ -27,6 +27,9 @@ pub struct CollisionArgs {
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// Runs `collision` with these flags.
@@ -45,6 +48,7 @@ pub fn run(a: &CollisionArgs, quiet: bool) -> AppResult<()> {
         speed: positive("--speed", a.speed, "m/s")?,
         damping: a.damping.resolve()?,
     };
+    a.sense.review("collision", &spec.review()?)?;
     let r = run_and_write_collision(&spec, a.out.as_deref())?;
     if !quiet {
         println!(

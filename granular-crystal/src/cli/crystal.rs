@@ -73,6 +73,9 @@ pub struct CrystalArgs {
     /// Step from a stated accuracy.
     #[command(flatten)]
     pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// The scene the `crystal` flags describe (validated with the flags' names).
@@ -197,5 +200,7 @@ pub fn run_one(resolved: &Resolved, out: Option<PathBuf>, quiet: bool) -> AppRes
 
 /// Runs `crystal` with these flags.
 pub fn run(a: &CrystalArgs, quiet: bool) -> AppResult<()> {
-    run_one(&crystal_scene(a)?.resolve()?, a.out.clone(), quiet)
+    let r = crystal_scene(a)?.resolve()?;
+    a.sense.review(&r.name, &r.warnings)?;
+    run_one(&r, a.out.clone(), quiet)
 }

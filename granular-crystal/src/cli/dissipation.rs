@@ -14,6 +14,9 @@ pub struct DissipationArgs {
     /// no `[damping]` or `[disorder]`: the study sets them); repeatable.
     #[arg(long, value_name = "FILE")]
     pub scene: Vec<PathBuf>,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// Runs the study and prints one line per system and restitution.
@@ -23,6 +26,10 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         .iter()
         .map(|f| crate::model::scene::Scene::from_file(f))
         .collect::<AppResult<Vec<_>>>()?;
+    for s in &scenes {
+        let r = s.resolve()?;
+        a.sense.review(&r.name, &r.warnings)?;
+    }
     let (systems, chains) = run_dissipation_of(&a.out, quiet, &scenes)?;
     if !quiet {
         println!("system         e     far X2 peak ratio  far X2 delay (us)  dissipated");

@@ -46,6 +46,9 @@ pub struct EnsembleArgs {
     /// the mode, count, seed, distribution and tolerance scale.
     #[command(flatten)]
     pub scene: crate::cli::scene_arg::SceneArg,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
     /// mr-si (multiple realizations, single impacts) or sr-mi (single realization, multiple impacts).
     #[arg(long, required = true)]
     pub mode: Option<String>,
@@ -220,6 +223,7 @@ pub fn run(a: &EnsembleArgs, quiet: bool) -> AppResult<()> {
         return Ok(());
     }
     let e = ensemble_of(a)?;
+    a.sense.review(&e.resolved.name, &e.resolved.warnings)?;
     if e.shard != Shard::ALL {
         let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(e.resolved.name.clone()));
         let n = run_shard(&e, a.restart, pb)?;

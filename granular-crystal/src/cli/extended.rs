@@ -71,6 +71,9 @@ pub struct ExtendedArgs {
     /// Step from a stated accuracy.
     #[command(flatten)]
     pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// The scene the flags describe (validated with the flags' names).
@@ -124,6 +127,7 @@ pub fn scene_of(a: &ExtendedArgs) -> AppResult<crate::model::extended::ExtendedS
 pub fn run(a: &ExtendedArgs, quiet: bool) -> AppResult<()> {
     use crate::study::extended::{OutputChoice, run_and_write_extended};
     let scene = scene_of(a)?;
+    a.sense.review(&scene.name, &scene.review()?)?;
     let out = a
         .out
         .clone()

@@ -17,6 +17,7 @@ mod regime_map;
 mod run;
 mod scaling;
 pub mod scene_arg;
+pub mod sense;
 pub mod settling;
 pub mod step_accuracy;
 

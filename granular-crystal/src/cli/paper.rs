@@ -45,6 +45,9 @@ pub struct PaperArgs {
     /// Settling method.
     #[command(flatten)]
     pub settling: crate::cli::settling::SettlingArgs,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -61,6 +64,7 @@ impl Default for PaperArgs {
             scene: Vec::new(),
             step_accuracy: Default::default(),
             settling: Default::default(),
+            sense: Default::default(),
         }
     }
 }
@@ -88,6 +92,10 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         accuracy: a.step_accuracy.value()?,
         settling: a.settling.method()?,
     };
+    for s in &o.scenes {
+        let r = s.resolve()?;
+        a.sense.review(&r.name, &r.warnings)?;
+    }
     let multi = MultiProgress::new();
     let names: Vec<String> = if o.scenes.is_empty() {
         SYSTEMS.iter().map(|s| s.0.to_string()).collect()

@@ -18,6 +18,9 @@ pub struct RegimeArgs {
     /// Output folder of the run's summary.json (default: results/regime/NAME).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// Runs `regime`: prints the answer line (even with --quiet: it is the result).
@@ -29,6 +32,7 @@ pub fn run(a: &RegimeArgs, _quiet: bool) -> AppResult<()> {
         AppError::invalid("--scene", "(missing)", "a crystal's scene file (TOML)")
     })?;
     let scene = ExtendedScene::from_scene(&crate::model::extended::pair_of(&scene), a.size)?;
+    a.sense.review(&scene.name, &scene.review()?)?;
     let out = a
         .out
         .clone()

@@ -47,6 +47,9 @@ pub struct RegimeMapArgs {
     /// Step from a stated accuracy.
     #[command(flatten)]
     pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// Subcommands of `regime-map`.
@@ -98,6 +101,7 @@ pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
             };
             spec.active_set = !a.no_active_set;
             spec.accuracy = a.step_accuracy.value()?;
+            a.sense.review("regime map", &spec.review()?)?;
             for m in &a.mark {
                 marks.push(Mark::parse("--mark", m)?);
             }

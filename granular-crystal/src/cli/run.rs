@@ -21,6 +21,9 @@ pub struct RunArgs {
     /// A scene with a disorder section: discard earlier results in DIR instead of resuming.
     #[arg(long)]
     pub restart: bool,
+    /// Warnings as errors.
+    #[command(flatten)]
+    pub sense: crate::cli::sense::SenseArgs,
 }
 
 /// Runs `run` with these flags.
@@ -29,6 +32,8 @@ pub fn run(a: &RunArgs, quiet: bool) -> AppResult<()> {
     if a.no_figures {
         scene.output.figures = false;
     }
+    let resolved = scene.resolve()?;
+    a.sense.review(&resolved.name, &resolved.warnings)?;
     if scene.disorder.is_some() {
         let out = a
             .out
@@ -38,5 +43,5 @@ pub fn run(a: &RunArgs, quiet: bool) -> AppResult<()> {
         let e = Ensemble::new(scene, out, &|f| format!("disorder.{f}"))?;
         return ensemble_and_report(&e, a.restart, figures, quiet);
     }
-    run_one(&scene.resolve()?, a.out.clone(), quiet)
+    run_one(&resolved, a.out.clone(), quiet)
 }

@@ -26,6 +26,21 @@ pub struct CollisionSpec {
 pub const STEPS_PER_CONTACT: f64 = 2000.0;
 
 impl CollisionSpec {
+    /// The physical sense of the collision ([`crate::model::sense`]): warnings on the radius and
+    /// speed, or the refusal of a speed at which the pair would overlap beyond Hertz's
+    /// small-strain range (the spheres would pass through each other long before).
+    pub fn review(&self) -> AppResult<Vec<String>> {
+        use crate::model::error::AppError;
+        use crate::model::sense::{ContactKind, review};
+        let body = |m| dem_core::Body::sphere(self.radius, m).map_err(AppError::Model);
+        let kinds = [ContactKind {
+            name: "sphere-sphere",
+            a: body(self.materials[0])?,
+            b: body(self.materials[1])?,
+        }];
+        review(["--radius", "--speed"], self.radius, self.speed, &[], &kinds)
+    }
+
     /// Validates the numbers (with the flags' names).
     pub fn validate(&self) -> AppResult<()> {
         positive("--speed", self.speed, "m/s")?;

@@ -53,6 +53,10 @@ pub enum AppError {
     /// A realization did not come to rest within the settling time: a failure during a run.
     #[error("settling failed: {0}")]
     NotSettled(String),
+    /// A crystal run ended on its time cap because sensors the stopping rule watches never saw a
+    /// pulse: a failure during a run (nothing of it is written).
+    #[error("no pulse: {0}")]
+    NoPulse(String),
     /// The run was stopped by a signal (SIGINT, SIGTERM); `kept` says what stays and how to
     /// resume.
     #[error("interrupted by {}{}{kept}", signal_name(*signal), if kept.is_empty() { "" } else { "; " })]
@@ -82,7 +86,9 @@ impl AppError {
     /// signal for an interrupted run (130 SIGINT, 143 SIGTERM).
     pub fn exit_code(&self) -> i32 {
         match self {
-            AppError::Run(_) | AppError::Write(_) | AppError::NotSettled(_) => 1,
+            AppError::Run(_) | AppError::Write(_) | AppError::NotSettled(_) | AppError::NoPulse(_) => {
+                1
+            }
             AppError::Interrupted { signal, .. } => 128 + signal,
             _ => 2,
         }

@@ -26,6 +26,9 @@ pub const BOUNDARY_MIN_LAYERS: usize = 2;
 /// Hard cap on the simulated time of an automatically stopped run, s: ten times the time a pulse at
 /// the slowest wave speed of the map's corners (~ 100 m/s) needs to cross a 70-lattice.
 pub const T_CAP_S: f64 = 0.02;
+/// The striker speed at which a scene's materials are resolved for the extended crystal, m/s:
+/// a plausible one, far below any speed that strains a contact beyond Hertz.
+const PROBE_SPEED: f64 = 1e-3;
 /// Largest size accepted (a 1000 × 1000 crystal already has two million particles).
 pub const MAX_SIZE: usize = 1000;
 
@@ -110,6 +113,9 @@ pub struct ExtendedScene {
     /// Contact damping (none: elastic). The active set is elastic only: a damped run steps
     /// the whole crystal.
     pub damping: Option<crate::model::damping::Damping>,
+    /// Implausible values of the scene file it came from (its materials, its sphere radius;
+    /// [`crate::model::sense`]); the speed's are added by [`ExtendedScene::review`].
+    pub warnings: Vec<String>,
 }
 
 /// A scene resolved for its materials and sizes only: the striker is the crystal's, not the
@@ -117,7 +123,9 @@ pub struct ExtendedScene {
 /// resolves as well.
 fn resolve_materials(scene: &Scene) -> AppResult<crate::model::scene::Resolved> {
     let mut probe = scene.clone();
-    probe.excitation.striker_velocity.get_or_insert(1.0);
+    // The crystal's striker is not the extended crystal's excitation (checked at its own
+    // `--speed` by `ExtendedScene::review`): probe at a speed that raises nothing.
+    probe.excitation.striker_velocity = Some(PROBE_SPEED);
     probe.resolve()
 }
 
@@ -190,6 +198,7 @@ impl ExtendedScene {
             steps: None,
             active_set: true,
             damping: None,
+            warnings: Vec::new(),
         })
     }
 
@@ -254,6 +263,7 @@ impl ExtendedScene {
             steps: None,
             active_set: true,
             damping: None,
+            warnings: Vec::new(),
         })
     }
 
@@ -317,6 +327,7 @@ impl ExtendedScene {
             steps: None,
             active_set: true,
             damping: r.damping,
+            warnings: r.warnings,
         })
     }
 
@@ -325,6 +336,19 @@ impl ExtendedScene {
         self.speed = positive("--speed", speed, "m/s")?;
         self.direction = direction;
         Ok(self)
+    }
+
+    /// The physical sense of the scene at its speed ([`crate::model::sense`]): its warnings (the
+    /// scene file's and the speed's), or the refusal of a speed at which a sphere–sphere or
+    /// sphere–cylinder contact (an excited sphere against its resting neighbour sees the full
+    /// speed) would overlap beyond Hertz's small-strain range.
+    pub fn review(&self) -> AppResult<Vec<String>> {
+        use crate::model::sense::{Quantity, check, check_overlaps, crystal_kinds};
+        let mut w = self.warnings.clone();
+        w.extend(check("--speed", Quantity::Speed, self.speed));
+        let kinds = crystal_kinds(self.radius, self.sphere, Some(self.cylinder), None)?;
+        check_overlaps("--speed", self.speed, &kinds, &w)?;
+        Ok(w)
     }
 
     /// Particle indices of the four excited spheres (`X, Y ∈ {N/2, N/2 + 1}`).

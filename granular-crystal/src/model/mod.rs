@@ -17,5 +17,6 @@ pub mod ratios;
 pub mod realization;
 pub mod regime_map;
 pub mod scene;
+pub mod sense;
 pub mod settling;
 pub mod timestep;

@@ -206,6 +206,31 @@ impl MapSpec {
         Ok(s)
     }
 
+    /// The physical sense of every point of the map ([`ExtendedScene::review`]) and of a user's
+    /// sphere material: the warnings, each once, or the refusal of the first point whose
+    /// contacts the excitation would strain beyond Hertz (before any point runs).
+    pub fn review(&self) -> AppResult<Vec<String>> {
+        let mut w = match &self.sphere {
+            Some(m) => crate::model::sense::material_warnings(
+                &format!("materials.{}", self.sphere_material),
+                m.density,
+                m.youngs_modulus,
+                m.poisson_ratio,
+            ),
+            None => Vec::new(),
+        };
+        for &m in &self.mass_ratios {
+            for &k in &self.stiffness_ratios {
+                for x in self.scene_at(m, k)?.review()? {
+                    if !w.contains(&x) {
+                        w.push(x);
+                    }
+                }
+            }
+        }
+        Ok(w)
+    }
+
     /// Number of points of the whole map.
     pub fn len(&self) -> usize {
         self.mass_ratios.len() * self.stiffness_ratios.len()

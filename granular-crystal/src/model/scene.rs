@@ -408,6 +408,8 @@ pub struct Resolved {
     /// The materials' names as resolved (built-in spelling normalised): sphere, cylinder,
     /// and the box's walls when the scene names one (for the summaries' provenance).
     pub material_names: MaterialNames,
+    /// Values far outside engineering solids ([`crate::model::sense`]), one line each.
+    pub warnings: Vec<String>,
 }
 
 /// Names of a resolved scene's materials.
@@ -663,6 +665,7 @@ impl Scene {
                 "f64 with contact damping (the f32 displacement form is elastic only)",
             ));
         }
+        let warnings = self.review(radius, striker_velocity, sphere, cylinder, walls)?;
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -692,6 +695,41 @@ impl Scene {
                 cylinder: table.canonical_name(&l.cylinder_material),
                 wall: b.wall_material.as_ref().map(|n| table.canonical_name(n)),
             },
+            warnings,
         })
+    }
+
+    /// The physical sense of the resolved numbers ([`crate::model::sense`]): warnings, or the
+    /// refusal of a striker speed beyond Hertz's small-strain range.
+    fn review(
+        &self,
+        radius: f64,
+        speed: f64,
+        sphere: Material,
+        cylinder: Material,
+        walls: Option<(Material, f64)>,
+    ) -> AppResult<Vec<String>> {
+        let user: Vec<(String, Material)> = self
+            .materials
+            .iter()
+            .map(|(n, m)| {
+                let m = Material::new(m.density, m.youngs_modulus, m.poisson_ratio)
+                    .map_err(AppError::Model)?;
+                Ok((format!("materials.{n}"), m))
+            })
+            .collect::<AppResult<_>>()?;
+        let kinds = crate::model::sense::crystal_kinds(
+            radius,
+            sphere,
+            self.lattice.intruders.then_some(cylinder),
+            walls.map(|w| w.0),
+        )?;
+        crate::model::sense::review(
+            ["lattice.sphere_radius", "excitation.striker_velocity"],
+            radius,
+            speed,
+            &user,
+            &kinds,
+        )
     }
 }

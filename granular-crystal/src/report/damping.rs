@@ -28,6 +28,8 @@ pub fn collision_summary(r: &crate::run::collision::CollisionRun) -> serde_json:
         "speed_m_s": s.speed,
         "damping": s.damping.map_or(serde_json::Value::from("none"), |d| d.json()),
         "restitution": r.restitution,
+        "restitution_measured": r.restitution_measured,
+        "warnings": r.warnings,
         "contact_time_s": r.contact_time_s,
         "max_overlap_m": r.max_overlap_m,
         "elastic_max_overlap_m": r.elastic.0,
@@ -39,7 +41,7 @@ pub fn collision_summary(r: &crate::run::collision::CollisionRun) -> serde_json:
         "dissipated_energy_j": r.dissipated_energy_j,
         "energy_error": r.energy_error,
         "definitions": {
-            "restitution": "relative normal speed after the contact force is off for good, over the approach speed",
+            "restitution": "relative normal speed after the contact force is off for good, over the approach speed; in [0, 1] (a measured excess over 1 below 1e-6, the integrator's error, reads 1: restitution_measured keeps it); a pass-through or a value outside is an error, not a result",
             "contact_time": "time the contact force was non-zero, to a step (dt = elastic contact time / 2000)",
             "elastic_contact_time": "2.9433 d_max / v, d_max = (5 m* v^2 / (4 k))^(2/5)",
             "energy_error": "|E + D - E0| / E0 at the end, E kinetic + potential, D dissipated (trapezoidal integral of the damping power)",

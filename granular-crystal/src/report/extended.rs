@@ -41,6 +41,7 @@ pub fn extended_summary(r: &ExtendedRun) -> serde_json::Value {
             "final_window": a.final_window,
         })),
         "definitions": crate::analysis::regime::DEFINITIONS,
+        "warnings": r.warnings,
     });
     crate::report::damping::annotate(&mut v, s.damping, r.dissipated_energy_j);
     crate::report::provenance::annotate_extended(&mut v, s);

@@ -320,6 +320,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         "front_shape": r.front.shape.name(),
         "front_metric": r.front,
         "stop_reason": r.stop_reason,
+        "warnings": r.warnings(),
         "striker_velocity_m_s": s.striker_velocity,
         "lattice": {"kind": "centered-square", "nx": s.nx, "ny": s.ny, "sphere_radius_m": s.radius, "intruders": s.intruders},
         "materials": {"sphere": mat(&s.sphere), "cylinder": mat(&s.cylinder)},
@@ -384,6 +385,7 @@ pub fn force_field_csv(r: &CrystalRun) -> String {
 pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
     let mut v = serde_json::json!({
         "scene": "chain",
+        "warnings": r.warnings,
         "n": r.spec.n,
         "material": r.spec.material_name,
         "sphere_radius_m": r.spec.radius,

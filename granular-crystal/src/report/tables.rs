@@ -250,19 +250,35 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
         let q =
             crate::model::ratios::Ratios::of(&r.scene.sphere, &r.scene.cylinder, r.scene.radius);
         println!(
-            "{:<13} {:>8.4} {:>8.4} {:<12} {:>7.3} {:>7.3} {:>7.3} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
+            "{:<13} {:>8.4} {:>8.4} {:<12} {:>7} {:>7} {:>7} {:>9.3e} {:>10.3e} {:>7} {:>10.2e} {:>9.3}",
             r.scene.name,
             q.mass_ratio,
             q.stiffness_ratio,
             r.front.shape.name(),
-            r.front.r_mid,
-            r.front.r_edge,
-            r.front.r_max,
+            finite(r.front.r_mid),
+            finite(r.front.r_edge),
+            finite(r.front.r_max),
             r.dt,
             r.t_end,
             r.steps,
             r.energy_error,
             r.wall_time_s
         );
+    }
+    // The summary's `warnings`, so that a table is never read without them.
+    for r in runs {
+        for w in r.warnings() {
+            println!("warning: {}: {w}", r.scene.name);
+        }
+    }
+}
+
+/// A front ratio to three decimals, or `-` when undetermined (no pulse on the X1 line): never
+/// `NaN` in a table.
+fn finite(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.3}")
+    } else {
+        "-".into()
     }
 }

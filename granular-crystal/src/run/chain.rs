@@ -51,6 +51,14 @@ pub struct ChainSpec {
 pub const MIN_N: usize = 12;
 
 impl ChainSpec {
+    /// The physical sense of the chain ([`crate::model::sense`]): warnings on its radius and
+    /// speed, or the refusal of a speed that would strain its sphere–sphere contacts beyond Hertz.
+    pub fn review(&self) -> AppResult<Vec<String>> {
+        use crate::model::sense::{crystal_kinds, review};
+        let kinds = crystal_kinds(self.radius, self.material, None, None)?;
+        review(["--radius", "--striker-velocity"], self.radius, self.velocity, &[], &kinds)
+    }
+
     /// Validates the numbers.
     pub fn validate(&self) -> AppResult<()> {
         if !(MIN_N..=1_000_000).contains(&self.n) {
@@ -83,6 +91,8 @@ impl ChainSpec {
 pub struct ChainRun {
     /// The scene.
     pub spec: ChainSpec,
+    /// Implausible radius or speed ([`ChainSpec::review`]), one line each.
+    pub warnings: Vec<String>,
     /// Time scales.
     pub scales: TimeScales,
     /// Step, s.
@@ -170,6 +180,7 @@ impl Observer for Recorder {
 /// Runs a chain.
 pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<ChainRun> {
     spec.validate()?;
+    let warnings = spec.review()?;
     let r = spec.radius;
     let body = Body::sphere(r, spec.material).map_err(AppError::Model)?;
     let mut b = SystemBuilder::new();
@@ -282,6 +293,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
     let wave_speed = 2.0 * r * (c2 - c1) as f64 / (p2.peak_time - p1.peak_time);
     Ok(ChainRun {
         spec: spec.clone(),
+        warnings,
         scales,
         dt,
         t_end: sim.state().time(),

@@ -2,6 +2,7 @@
 //! measured restitution, contact time, peak overlap and the energy balance.
 use crate::model::collision::{CollisionSpec, STEPS_PER_CONTACT};
 use crate::model::error::{AppError, AppResult};
+use crate::model::sense::{Quantity, check};
 use dem_contacts::{HertzSphereSphere, TensionCutoff, hertz_impact, k_sphere_sphere};
 use dem_core::{Body, Simulation, SystemBuilder, Vec2};
 use dem_integrators::VelocityVerlet;
@@ -11,8 +12,14 @@ use dem_integrators::VelocityVerlet;
 pub struct CollisionRun {
     /// The collision.
     pub spec: CollisionSpec,
-    /// Relative normal speed after over before.
+    /// Implausible radius or speed ([`crate::model::sense`]), one line each.
+    pub warnings: Vec<String>,
+    /// Relative normal speed after over before, in [0, 1]: the measured value, except that an
+    /// excess over 1 within [`RESTITUTION_SLACK`] (the integrator's error on an elastic
+    /// collision, ~5e-10 at the step used) reads 1.
     pub restitution: f64,
+    /// The measured ratio itself (above 1 by the integration error for an elastic contact).
+    pub restitution_measured: f64,
     /// Time the contact force was on, s (to a step).
     pub contact_time_s: f64,
     /// Largest overlap, m.
@@ -30,6 +37,10 @@ pub struct CollisionRun {
     /// `|E + D − E₀| / E₀` at the end (kinetic + potential + dissipated).
     pub energy_error: f64,
 }
+
+/// Largest excess of a measured restitution over 1 taken for the integrator's error (the elastic
+/// collision at `t_c/2000` measures 1 + 5.4e-10); beyond it the run is a failure.
+pub const RESTITUTION_SLACK: f64 = 1e-6;
 
 /// Runs the collision with velocity Verlet at `t_c / 2000` of the elastic collision, in the
 /// centre-of-mass frame, until the force is off and the bodies no longer overlap.
@@ -67,6 +78,11 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
         sim.step().map_err(AppError::Run)?;
         let p = sim.state().pos();
         let overlap = 2.0 * r - (p[1] - p[0]).norm();
+        if p[1].x <= p[0].x {
+            // The centres crossed: the pair passed through each other, and any "restitution"
+            // measured after this (negative) means nothing.
+            return Err(pass_through(spec, sim.state().time()));
+        }
         max_overlap = max_overlap.max(overlap);
         if sim.current_forces()[1].norm() > 0.0 {
             (started, on) = (true, sim.steps());
@@ -79,9 +95,28 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
     }
     let s = sim.state();
     let dissipated = sim.stats().dissipated_energy;
+    let measured = (s.vel()[1].x - s.vel()[0].x) / v;
+    if !(0.0..=1.0 + RESTITUTION_SLACK).contains(&measured) {
+        return Err(AppError::invalid(
+            "--speed",
+            format!("{} m/s", spec.speed),
+            format!(
+                "a speed whose measured restitution is in [0, 1] (here {measured}, allowed \
+                 excess {RESTITUTION_SLACK:e}): the contact law cannot model this collision"
+            ),
+        ));
+    }
     Ok(CollisionRun {
         spec: spec.clone(),
-        restitution: (s.vel()[1].x - s.vel()[0].x) / v,
+        restitution: measured.min(1.0),
+        restitution_measured: measured,
+        warnings: [
+            check("--radius", Quantity::Radius, r),
+            check("--speed", Quantity::Speed, v),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
         contact_time_s: on as f64 * dt,
         max_overlap_m: max_overlap,
         elastic: (scale.peak_overlap, scale.contact_time),
@@ -91,4 +126,16 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
         dissipated_energy_j: dissipated,
         energy_error: ((sim.energy() + dissipated - e0) / e0).abs(),
     })
+}
+
+/// The failure of a collision whose spheres passed through each other at `t`.
+fn pass_through(spec: &CollisionSpec, t: f64) -> AppError {
+    AppError::invalid(
+        "--speed",
+        format!("{} m/s", spec.speed),
+        format!(
+            "a speed at which the spheres rebound: at {t:.3e} s their centres crossed (the \
+             spheres passed through each other), no restitution can be measured"
+        ),
+    )
 }

@@ -91,9 +91,17 @@ pub struct CrystalRun {
     pub radii: Vec<f64>,
     /// Species of all particles.
     pub species: Vec<u32>,
+    /// What the run itself found implausible (sensors that saw no pulse, a stopping rule that
+    /// never fired), one line each.
+    pub notes: Vec<String>,
 }
 
 impl CrystalRun {
+    /// Every warning of the run: the scene's ([`Resolved::warnings`]), then the run's own notes.
+    pub fn warnings(&self) -> Vec<String> {
+        self.scene.warnings.iter().chain(&self.notes).cloned().collect()
+    }
+
     /// Index of the sensor named `name`.
     pub fn sensor(&self, name: &str) -> Option<usize> {
         self.scene.sensors.iter().position(|s| s.name == name)
@@ -101,6 +109,7 @@ impl CrystalRun {
 }
 
 struct PulseWatch {
+    names: Vec<String>,
     particles: Vec<usize>,
     floor: f64,
     running_max: Vec<f64>,
@@ -257,13 +266,13 @@ pub fn run_assembled(
         .map(|s| s.x)
         .max()
         .expect("at least one sensor");
-    let far: Vec<usize> = scene
+    let (far_names, far): (Vec<String>, Vec<usize>) = scene
         .sensors
         .iter()
         .zip(&sensor_particles)
         .filter(|(s, _)| s.x == far_x)
-        .map(|(_, &p)| p)
-        .collect();
+        .map(|(s, &p)| (s.name.clone(), p))
+        .unzip();
     // The striker's peak acceleration in a binary collision with one edge sphere: the scale of
     // the signals, against which the silence floor is set.
     let k_ss = a.striker_contact.k;
@@ -274,6 +283,7 @@ pub fn run_assembled(
         floor: SIGNAL_FLOOR * a0,
         running_max: vec![0.0; far.len()],
         passed_at: vec![None; far.len()],
+        names: far_names,
         particles: far,
         interval: 1,
     };
@@ -303,6 +313,7 @@ pub fn run_assembled(
     let chunk = 200u64;
     let start = Instant::now();
     let mut stop_reason = "t_end";
+    let mut cap_notes = Vec::new();
     let total_steps = match scene.t_end {
         Some(te) => ((te / dt).round() as u64).max(1),
         None => {
@@ -326,6 +337,7 @@ pub fn run_assembled(
                 }
                 if sim.steps() >= cap_steps {
                     stop_reason = "cap";
+                    cap_notes = never_passed(&obs.1.0.0, a0)?;
                     break cap_steps;
                 }
             }
@@ -377,7 +389,9 @@ pub fn run_assembled(
     // record-relative definition (the two differ at a few profile positions of delrin–steel
     // and delrin–PTFE, none of the paper's sensors).
     let floor = a.model.has_external().then_some(LEAD_FLOOR * a0);
-    let pulses = pulses_of(&sensors, floor);
+    let mut pulses = pulses_of(&sensors, floor);
+    let mut notes = silent_sensors(scene, &sensors, &mut pulses, a0, t_end, stop_reason);
+    notes.extend(cap_notes);
     let prof = pulses_of(&profile, floor);
     let (pc, rest) = prof.split_at(col.len());
     let (pr, pd) = rest.split_at(row.len());
@@ -405,6 +419,74 @@ pub fn run_assembled(
         positions,
         radii,
         species,
+        notes,
     };
     Ok((run, a))
+}
+
+/// At the cap: a watched sensor that never rose above the silence floor is a failure (the
+/// stopping rule could not fire: there was no pulse to pass); one whose pulse never fell away
+/// is a note.
+fn never_passed(w: &PulseWatch, a0: f64) -> AppResult<Vec<String>> {
+    let names = |pick: &dyn Fn(usize) -> bool| -> Vec<&str> {
+        (0..w.names.len())
+            .filter(|&k| pick(k))
+            .map(|k| w.names[k].as_str())
+            .collect()
+    };
+    let silent = names(&|k| w.running_max[k] <= w.floor);
+    if !silent.is_empty() {
+        return Err(AppError::NoPulse(format!(
+            "sensor(s) {} (watched by the stopping rule) never saw a pulse before the {T_CAP} s cap: \
+             |a| stayed below the silence floor {:.3e} m/s^2 ({SIGNAL_FLOOR:e} x the striker's \
+             binary-collision peak {a0:.3e} m/s^2), so the wave never reached them; nothing of \
+             this run is written (a fixed end time, --t-end or run.t_end, records the traces anyway)",
+            silent.join(", "),
+            w.floor
+        )));
+    }
+    let held = names(&|k| w.passed_at[k].is_none());
+    Ok((!held.is_empty())
+        .then(|| {
+            format!(
+                "the stopping rule never fired: at {} |a| never fell below {PASS_FRACTION} x its \
+                 maximum, and the run ended on the {T_CAP} s cap",
+                held.join(", ")
+            )
+        })
+        .into_iter()
+        .collect())
+}
+
+/// Sensors whose record never rose above the silence floor ([`SIGNAL_FLOOR`] × the striker's
+/// peak `a0`) saw no pulse: whatever the pulse rule found there is rounding noise, so their
+/// pulse is none; one note names them and says why.
+fn silent_sensors(
+    scene: &Resolved,
+    sensors: &AccelerationSensors,
+    pulses: &mut [Option<Pulse>],
+    a0: f64,
+    t_end: f64,
+    stop_reason: &str,
+) -> Vec<String> {
+    let floor = SIGNAL_FLOOR * a0;
+    let mut silent = Vec::new();
+    for (k, p) in pulses.iter_mut().enumerate() {
+        let top = sensors.series(k).iter().map(|a| a.norm()).fold(0.0, f64::max);
+        if p.is_none() || !(top > floor) {
+            *p = None;
+            silent.push(scene.sensors[k].name.as_str());
+        }
+    }
+    (!silent.is_empty())
+        .then(|| {
+            format!(
+                "sensor(s) {} saw no pulse: |a| stayed below the silence floor {floor:.3e} m/s^2 \
+                 ({SIGNAL_FLOOR:e} x the striker's binary-collision peak) up to t = {t_end:.4e} s \
+                 (stop: {stop_reason}); their peaks and arrivals are null",
+                silent.join(", ")
+            )
+        })
+        .into_iter()
+        .collect()
 }

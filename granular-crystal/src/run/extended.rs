@@ -226,11 +226,14 @@ pub struct ExtendedRun {
     pub species: Vec<u32>,
     /// What the active set saved (`None`: the whole crystal was stepped).
     pub active: Option<ActiveStats>,
+    /// Implausible values of the scene ([`ExtendedScene::review`]).
+    pub warnings: Vec<String>,
 }
 
 /// Runs an extended scene. `snapshots`: record the force field even in a fixed-step run (for the
 /// figures and the CSV); an automatically stopped run always records it.
 pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun> {
+    let warnings = s.review()?;
     let mut sys = assemble_extended(s)?;
     // The extended crystal runs velocity Verlet.
     let dt = s
@@ -266,6 +269,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
     };
     let classification = classify_field(2.0 * s.radius, &positions, &analysis.force);
     Ok(ExtendedRun {
+        warnings,
         particles: state.len(),
         contacts: sys.contacts,
         dt,

@@ -39,6 +39,9 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
     if let Some(t) = sink {
         t.finish()?;
     }
+    for n in &r.notes {
+        eprintln!("warning: {}: {n}", s.name);
+    }
     if let Some(w) = crate::model::timestep::energy_warning(
         s.integrator.name(),
         r.dt,
