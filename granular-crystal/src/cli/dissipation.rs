@@ -27,6 +27,7 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         .map(|f| crate::model::scene::Scene::from_file(f))
         .collect::<AppResult<Vec<_>>>()?;
     for s in &scenes {
+        s.refuse_unrun("dissipation", false)?;
         let r = s.resolve()?;
         a.sense.review(&r.name, &r.warnings)?;
     }

@@ -134,6 +134,7 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
     if let Some(d) = a.damping.spec()? {
         scene.damping = Some(d);
     }
+    scene.refuse_unrun("ensemble", false)?;
     a.settling.apply(&mut scene)?;
     a.step_accuracy.apply(&mut scene)?;
     let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;

@@ -81,7 +81,11 @@ pub fn scene_of(a: &ExtendedArgs) -> AppResult<crate::model::extended::ExtendedS
     use crate::model::extended::{Direction, ExtendedScene};
     let file = a.scene.load()?;
     let scene = match (&a.system, a.mass_ratio, a.stiffness_ratio) {
-        _ if file.is_some() => ExtendedScene::from_scene(file.as_ref().expect("given"), a.size)?,
+        _ if file.is_some() => {
+            let f = file.as_ref().expect("given");
+            f.refuse_unrun("extended", true)?;
+            ExtendedScene::from_scene(f, a.size)?
+        }
         (Some(s), _, _) => ExtendedScene::for_system(s, a.size)?,
         (None, Some(m), Some(k)) => {
             ExtendedScene::for_ratios(&a.sphere_material, m, k, a.intruder_poisson, a.size)?

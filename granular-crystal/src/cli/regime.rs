@@ -31,6 +31,7 @@ pub fn run(a: &RegimeArgs, _quiet: bool) -> AppResult<()> {
     let scene = a.scene.load()?.ok_or_else(|| {
         AppError::invalid("--scene", "(missing)", "a crystal's scene file (TOML)")
     })?;
+    scene.refuse_unrun("regime", true)?;
     let scene = ExtendedScene::from_scene(&crate::model::extended::pair_of(&scene), a.size)?;
     a.sense.review(&scene.name, &scene.review()?)?;
     let out = a

@@ -94,6 +94,7 @@ pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
             let mut marks = Vec::new();
             let mut spec = match a.scene.load()? {
                 Some(scene) => {
+                    scene.refuse_unrun("regime-map", true)?;
                     marks.push(Mark::of_scene(&scene)?);
                     MapSpec::for_scene(masses, stiff, a.size, &scene, shard)?
                 }
@@ -106,7 +107,9 @@ pub fn run(a: &RegimeMapArgs, quiet: bool) -> AppResult<()> {
                 marks.push(Mark::parse("--mark", m)?);
             }
             for f in &a.mark_scene {
-                marks.push(Mark::of_scene(&Scene::from_file(f)?)?);
+                let s = Scene::from_file(f)?;
+                s.refuse_unrun("regime-map --mark-scene", true)?;
+                marks.push(Mark::of_scene(&s)?);
             }
             let opts = MapOptions {
                 figures: !a.no_figures,

@@ -35,6 +35,7 @@ pub fn run(a: &RunArgs, quiet: bool) -> AppResult<()> {
     let resolved = scene.resolve()?;
     a.sense.review(&resolved.name, &resolved.warnings)?;
     if scene.disorder.is_some() {
+        scene.refuse_unrun("run with [disorder] (an ensemble)", false)?;
         let out = a
             .out
             .clone()

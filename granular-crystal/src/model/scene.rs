@@ -247,6 +247,10 @@ impl Default for OutputSpec {
     }
 }
 
+fn num_text(v: f64) -> String {
+    crate::model::error::num(v)
+}
+
 fn default_field_every() -> f64 {
     1e-4
 }
@@ -484,6 +488,62 @@ impl Scene {
                 message,
             }
         })
+    }
+
+    /// Refuses what `subcommand` would otherwise leave aside silently: a trajectory or
+    /// force-field snapshots asked for in `[output]` (only `crystal`, `run` and `paper`'s ideal
+    /// crystals write them) and, when `no_sensors` (the extended crystal has no acceleration
+    /// sensors), a `[sensors]` choice or `run.sensor_interval`. Each refusal names the field and
+    /// the subcommand (exit 2).
+    pub fn refuse_unrun(&self, subcommand: &str, no_sensors: bool) -> AppResult<()> {
+        let refuse = |field: &str, value: &str, instead: &str| {
+            Err(AppError::invalid(
+                field,
+                value,
+                format!("nothing here with `{subcommand}`, which {instead}; remove it, or run the scene with `run`"),
+            ))
+        };
+        let o = &self.output;
+        if let Some(t) = &o.trajectory {
+            return refuse(
+                "output.trajectory",
+                &format!("{{ format = \"{}\", every = {} }}", t.format, t.every),
+                "writes no trajectory",
+            );
+        }
+        if let Some(ts) = &o.force_field_times {
+            let instead = if no_sensors {
+                "takes its snapshot times from --field-times"
+            } else {
+                "writes no force field"
+            };
+            return refuse("output.force_field_times", &format!("{ts:?}"), instead);
+        }
+        if o.force_field_every_s != default_field_every() {
+            return refuse(
+                "output.force_field_every_s",
+                &num_text(o.force_field_every_s),
+                "writes no force-field series",
+            );
+        }
+        if no_sensors {
+            let s = &self.sensors;
+            if !s.paper || !s.extra.is_empty() {
+                return refuse(
+                    "sensors",
+                    &format!("paper = {}, extra = {:?}", s.paper, s.extra),
+                    "has no acceleration sensors",
+                );
+            }
+            if self.run.sensor_interval != 1 {
+                return refuse(
+                    "run.sensor_interval",
+                    &self.run.sensor_interval.to_string(),
+                    "has no acceleration sensors",
+                );
+            }
+        }
+        Ok(())
     }
 
     /// Validates everything and resolves names.
