@@ -38,7 +38,13 @@ impl CollisionSpec {
             a: body(self.materials[0])?,
             b: body(self.materials[1])?,
         }];
-        review(["--radius", "--speed"], self.radius, self.speed, &[], &kinds)
+        review(
+            ["--radius", "--speed"],
+            self.radius,
+            self.speed,
+            &[],
+            &kinds,
+        )
     }
 
     /// Validates the numbers (with the flags' names).

@@ -86,9 +86,10 @@ impl AppError {
     /// signal for an interrupted run (130 SIGINT, 143 SIGTERM).
     pub fn exit_code(&self) -> i32 {
         match self {
-            AppError::Run(_) | AppError::Write(_) | AppError::NotSettled(_) | AppError::NoPulse(_) => {
-                1
-            }
+            AppError::Run(_)
+            | AppError::Write(_)
+            | AppError::NotSettled(_)
+            | AppError::NoPulse(_) => 1,
             AppError::Interrupted { signal, .. } => 128 + signal,
             _ => 2,
         }

@@ -500,7 +500,9 @@ impl Scene {
             Err(AppError::invalid(
                 field,
                 value,
-                format!("nothing here with `{subcommand}`, which {instead}; remove it, or run the scene with `run`"),
+                format!(
+                    "nothing here with `{subcommand}`, which {instead}; remove it, or run the scene with `run`"
+                ),
             ))
         };
         let o = &self.output;

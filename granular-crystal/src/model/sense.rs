@@ -151,7 +151,12 @@ pub fn check(field: &str, q: Quantity, value: f64) -> Option<String> {
 }
 
 /// The warnings of a material's three numbers (`prefix` names it, e.g. `materials.rubber`).
-pub fn material_warnings(prefix: &str, density: f64, youngs_modulus: f64, poisson: f64) -> Vec<String> {
+pub fn material_warnings(
+    prefix: &str,
+    density: f64,
+    youngs_modulus: f64,
+    poisson: f64,
+) -> Vec<String> {
     [
         ("density", Quantity::Density, density),
         ("youngs_modulus", Quantity::Modulus, youngs_modulus),
@@ -337,7 +342,11 @@ mod tests {
         for b in BUILTIN {
             assert!(material_warnings(b.0, b.1, b.2, b.3).is_empty(), "{}", b.0);
         }
-        for (e, rho, nu) in [(1e6, 1100.0, 0.49), (10e6, 1200.0, 0.499), (3e6, 950.0, 0.45)] {
+        for (e, rho, nu) in [
+            (1e6, 1100.0, 0.49),
+            (10e6, 1200.0, 0.499),
+            (3e6, 950.0, 0.45),
+        ] {
             assert!(material_warnings("rubber", rho, e, nu).is_empty());
         }
         for v in [0.73, 0.92, 0.5, 0.1, 5.0] {

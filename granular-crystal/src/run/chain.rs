@@ -56,7 +56,13 @@ impl ChainSpec {
     pub fn review(&self) -> AppResult<Vec<String>> {
         use crate::model::sense::{crystal_kinds, review};
         let kinds = crystal_kinds(self.radius, self.material, None, None)?;
-        review(["--radius", "--striker-velocity"], self.radius, self.velocity, &[], &kinds)
+        review(
+            ["--radius", "--striker-velocity"],
+            self.radius,
+            self.velocity,
+            &[],
+            &kinds,
+        )
     }
 
     /// Validates the numbers.

@@ -99,7 +99,12 @@ pub struct CrystalRun {
 impl CrystalRun {
     /// Every warning of the run: the scene's ([`Resolved::warnings`]), then the run's own notes.
     pub fn warnings(&self) -> Vec<String> {
-        self.scene.warnings.iter().chain(&self.notes).cloned().collect()
+        self.scene
+            .warnings
+            .iter()
+            .chain(&self.notes)
+            .cloned()
+            .collect()
     }
 
     /// Index of the sensor named `name`.
@@ -472,7 +477,11 @@ fn silent_sensors(
     let floor = SIGNAL_FLOOR * a0;
     let mut silent = Vec::new();
     for (k, p) in pulses.iter_mut().enumerate() {
-        let top = sensors.series(k).iter().map(|a| a.norm()).fold(0.0, f64::max);
+        let top = sensors
+            .series(k)
+            .iter()
+            .map(|a| a.norm())
+            .fold(0.0, f64::max);
         if p.is_none() || !(top > floor) {
             *p = None;
             silent.push(scene.sensors[k].name.as_str());
