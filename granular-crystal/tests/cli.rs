@@ -377,8 +377,8 @@ fn bad_inputs_on_the_command_line() {
         "--dt",
     );
     bad(&["crystal", "--system", "steel-steel", "--dt", "0"], "--dt");
-    // A step so small (given, or automatic from an absurd striker speed) that the run would
-    // never finish is refused before anything runs.
+    // A step so small that the run would never finish is refused before anything runs; an
+    // absurd striker speed is refused earlier, by the overlap bound (issue 27), naming the speed.
     bad(
         &["crystal", "--system", "steel-steel", "--dt", "1e-15"],
         "dt",
@@ -391,7 +391,7 @@ fn bad_inputs_on_the_command_line() {
             "--striker-velocity",
             "1e300",
         ],
-        "dt",
+        "excitation.striker_velocity: 1e300 m/s is invalid (allowed: at most 27.79 m/s",
     );
     bad(
         &[
@@ -403,7 +403,7 @@ fn bad_inputs_on_the_command_line() {
             "--striker-velocity",
             "1e300",
         ],
-        "dt",
+        "--striker-velocity: 1e300 m/s is invalid (allowed: at most",
     );
     bad(
         &["crystal", "--system", "steel-steel", "--dt", "NaN"],

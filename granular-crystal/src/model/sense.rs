@@ -207,11 +207,12 @@ impl ContactKind {
         } else {
             self.a.radius.min(self.b.radius)
         };
-        let fraction = overlap / radius;
+        // δ_max = (5 μ V² / (4 k))^{2/5} = f R solved for V (no overflow at absurd speeds).
+        let max_speed = (4.0 * k * (MAX_OVERLAP_FRACTION * radius).powf(2.5) / (5.0 * mu)).sqrt();
         Ok(OverlapEstimate {
             overlap,
             radius,
-            max_speed: v * (MAX_OVERLAP_FRACTION / fraction).powf(1.25),
+            max_speed,
         })
     }
 }

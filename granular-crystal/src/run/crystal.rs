@@ -482,7 +482,7 @@ fn silent_sensors(
             .iter()
             .map(|a| a.norm())
             .fold(0.0, f64::max);
-        if p.is_none() || !(top > floor) {
+        if p.is_none() || top <= floor {
             *p = None;
             silent.push(scene.sensors[k].name.as_str());
         }
