@@ -552,12 +552,15 @@ fn bad_scene_files() {
         &["run", tmp.path().join("nope.toml").to_str().unwrap()],
         "scene",
     );
-    // A user-defined material is accepted.
+    // A user-defined material is accepted (at 0.5 m/s: at 0.73 m/s a steel sphere would indent
+    // a rubber intruder by 6.4 % of its radius, beyond Hertz's small strain, refused since
+    // issue 27).
     let ok = base
         .replace(
             "cylinder_material = \"steel\"",
             "cylinder_material = \"rubber\"",
         )
+        .replace("striker_velocity = 0.73", "striker_velocity = 0.5")
         .replace("# t_end = 2e-3", "t_end = 1e-4")
         + "\n[materials.rubber]\ndensity = 1100.0\nyoungs_modulus = 5e6\npoisson_ratio = 0.49\n";
     let p = write_scene(tmp.path(), &ok);
