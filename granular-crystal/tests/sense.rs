@@ -362,7 +362,7 @@ fn sections_a_subcommand_cannot_run_are_refused() {
             p(f),
         ]
     };
-    let cases: Vec<(Vec<String>, &str, &str)> = vec![
+    let mut cases: Vec<(Vec<String>, &str, &str)> = vec![
         (
             vec!["extended".into(), "--scene".into(), p(&traj)],
             "output.trajectory",
@@ -408,6 +408,21 @@ fn sections_a_subcommand_cannot_run_are_refused() {
             "`dissipation`",
         ),
     ];
+    let settling = write(
+        d,
+        "g.toml",
+        &format!("{base}[settling]\nmethod = \"fire\"\n"),
+    );
+    cases.push((
+        vec!["run".into(), p(&settling)],
+        "settling",
+        "`run` of a scene without [disorder]",
+    ));
+    cases.push((
+        vec!["dissipation".into(), "--scene".into(), p(&settling)],
+        "settling",
+        "`dissipation`",
+    ));
     for (args, field, who) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
         let e = expect(&a, d, 2);

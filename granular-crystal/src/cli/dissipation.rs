@@ -28,6 +28,13 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         .collect::<AppResult<Vec<_>>>()?;
     for s in &scenes {
         s.refuse_unrun("dissipation", false)?;
+        if s.settling.is_some() {
+            return Err(crate::model::error::AppError::invalid(
+                "settling",
+                "[settling]",
+                "nothing here with `dissipation`, which runs unsettled ideal crystals; remove it",
+            ));
+        }
         let r = s.resolve()?;
         a.sense.review(&r.name, &r.warnings)?;
     }

@@ -44,5 +44,14 @@ pub fn run(a: &RunArgs, quiet: bool) -> AppResult<()> {
         let e = Ensemble::new(scene, out, &|f| format!("disorder.{f}"))?;
         return ensemble_and_report(&e, a.restart, figures, quiet);
     }
+    if scene.settling.is_some() {
+        // Only an ensemble settles (its members, in the box): a single crystal would run unsettled.
+        return Err(crate::model::error::AppError::invalid(
+            "settling",
+            "[settling]",
+            "nothing here with `run` of a scene without [disorder], which does not settle; \
+             add a [disorder] section (an ensemble settles its members in the box) or remove it",
+        ));
+    }
     run_one(&resolved, a.out.clone(), quiet)
 }
