@@ -7,7 +7,11 @@
 //! counts) and `|a|` has since fallen below [`PASS_FRACTION`] × `M`. When all of them have passed, at
 //! `t_pass`, the run continues for a margin of [`MARGIN`] × `t_pass` to record the pulse's tail, and
 //! ends at `t_end = (1 + MARGIN) t_pass`, rounded up to a whole step. A hard cap of [`T_CAP`] stops
-//! runs where the pulse never arrives.
+//! runs where the pulse never arrives: when a watched sensor never rose above the floor by then,
+//! the run fails ([`AppError::NoPulse`], exit 1: the rule could not fire, and a table of dashes
+//! would be a silent wrong answer); one whose pulse never fell away is a note. In every run, a
+//! sensor whose record never rose above the floor saw no pulse: its pulse is none, and a note
+//! names it ([`CrystalRun::notes`]).
 use crate::analysis::pulse::{
     FrontMetric, LEAD_FLOOR, Pulse, front_shape, leading_pulse, leading_pulse_in_box,
 };
