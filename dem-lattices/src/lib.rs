@@ -20,12 +20,38 @@ pub const SPHERE: u32 = 0;
 /// Species id of a cylindrical intruder in [`CenteredSquare`].
 pub const CYLINDER: u32 = 1;
 
-/// The centered-square crystal: spheres at `((X−1)·2R, (Y−1)·2R)` for `X = 1…nx` (columns, counted
-/// from the impacted edge at `x = 0`) and `Y = 1…ny` (rows), and optionally cylinders at the centres
-/// of the `(nx−1) × (ny−1)` cells.
+/// The centered-square crystal: spheres at `((X−1)·d, (Y−1)·d)`, `d = 2R + gap` (touching when
+/// `gap = 0`), for `X = 1…nx` (columns, counted from the impacted edge at `x = 0`) and `Y = 1…ny`
+/// (rows), and optionally cylinders at the centres of the `(nx−1) × (ny−1)` cells. Without
+/// intruders it is the plain square packing ([`CenteredSquare::square`]).
+///
+/// **Two index conventions, kept apart.** The *site labels* `(X, Y)` of
+/// [`CenteredSquare::sphere_index`] and `(i, j)` of [`CenteredSquare::cylinder_index`] count from
+/// 1, as the paper and the LAMMPS peer do. The *row and column helpers*
+/// ([`CenteredSquare::row`], [`CenteredSquare::column`]) count from 0, as on every lattice of this
+/// crate ([`Hexagonal::row`], [`Chain::row`]): `row(0)` is the bottom row (`Y = 1`), and its `k`-th
+/// entry is the sphere `k` places from the left edge. Use the helpers and no index arithmetic is
+/// needed.
 ///
 /// Particle order: sphere `(X, Y)` is `(X−1)·ny + (Y−1)`; cylinder `(i, j)`, `i = 1…nx−1`,
 /// `j = 1…ny−1`, is `nx·ny + (i−1)·(ny−1) + (j−1)` (the same order as the LAMMPS peer's atom ids).
+///
+/// ```
+/// use dem_core::Lattice;
+/// use dem_lattices::CenteredSquare;
+///
+/// // A plain 30 × 30 square packing of touching spheres, no intruders.
+/// let sq = CenteredSquare::square(30, 30, 9.525e-3);
+/// assert_eq!(sq.sites().len(), 900);
+/// // The middle row, left to right: its first sphere is on the left edge (x = 0).
+/// let row = sq.row(15).expect("inside");
+/// assert_eq!(row.len(), 30);
+/// assert_eq!(Some(row[0]), sq.sphere_index(1, 16)); // the labels count from 1
+/// assert_eq!(sq.sites()[row[5]].position.x, 5.0 * 2.0 * 9.525e-3);
+/// // The same with 0.1 mm gaps between neighbours.
+/// let gapped = CenteredSquare::square(30, 30, 9.525e-3).with_gap(1e-4);
+/// assert_eq!(gapped.spacing(), 2.0 * 9.525e-3 + 1e-4);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CenteredSquare {
     /// Columns of spheres (≥ 1).
@@ -36,17 +62,42 @@ pub struct CenteredSquare {
     pub sphere_radius: f64,
     /// Whether the cells hold cylindrical intruders.
     pub intruders: bool,
+    /// Gap between neighbouring spheres along rows and columns, m (0: touching; the intruders
+    /// then touch their corner spheres too). Centres are `2R + gap` apart.
+    #[serde(default)]
+    pub gap: f64,
 }
 
 impl CenteredSquare {
-    /// The crystal with intruders.
+    /// The crystal with intruders, touching (`gap = 0`).
     pub fn new(nx: usize, ny: usize, sphere_radius: f64) -> Self {
         CenteredSquare {
             nx,
             ny,
             sphere_radius,
             intruders: true,
+            gap: 0.0,
         }
+    }
+
+    /// The plain square packing: `nx` columns of `ny` touching spheres, no intruders.
+    pub fn square(nx: usize, ny: usize, sphere_radius: f64) -> Self {
+        CenteredSquare {
+            intruders: false,
+            ..Self::new(nx, ny, sphere_radius)
+        }
+    }
+
+    /// The same lattice with `gap` (m) between neighbouring spheres: centres `2R + gap` apart,
+    /// the intruders (if any) at the cells' centres with their radius unchanged, so that a gap
+    /// leaves them loose too. The contacts are the same pairs (they close under compression).
+    pub fn with_gap(self, gap: f64) -> Self {
+        CenteredSquare { gap, ..self }
+    }
+
+    /// Distance between neighbouring sphere centres along a row or a column, `2R + gap`, m.
+    pub fn spacing(&self) -> f64 {
+        2.0 * self.sphere_radius + self.gap
     }
 
     /// Radius of the intruders, `(√2 − 1) R`: they touch their four diagonal spheres.
@@ -82,8 +133,22 @@ impl CenteredSquare {
 
     /// Position of sphere `(X, Y)` (1-based).
     pub fn sphere_position(&self, x: usize, y: usize) -> Vec2 {
-        let d = 2.0 * self.sphere_radius;
+        let d = self.spacing();
         Vec2::new((x as f64 - 1.0) * d, (y as f64 - 1.0) * d)
+    }
+
+    /// The spheres of row `j` (**0-based**: `j = 0` is the bottom row, label `Y = j + 1`), from
+    /// the left edge (`x = 0`) to the right: entry `k` is the sphere `k` places from the left
+    /// edge. `None` when `j ≥ ny`. Indices are the lattice's (add the offset
+    /// [`dem_core::SystemBuilder::add_lattice`] returned).
+    pub fn row(&self, j: usize) -> Option<Vec<usize>> {
+        (j < self.ny).then(|| (0..self.nx).map(|i| i * self.ny + j).collect())
+    }
+
+    /// The spheres of column `i` (**0-based**: `i = 0` is the left, impacted edge, label
+    /// `X = i + 1`), from the bottom up. `None` when `i ≥ nx`.
+    pub fn column(&self, i: usize) -> Option<Vec<usize>> {
+        (i < self.nx).then(|| (0..self.ny).map(|j| i * self.ny + j).collect())
     }
 }
 
@@ -108,8 +173,9 @@ impl Lattice for CenteredSquare {
             for i in 1..self.nx {
                 for j in 1..self.ny {
                     sites.push(Site {
+                        // The cell's centre (for gap = 0 exactly `+ (R, R)`).
                         position: self.sphere_position(i, j)
-                            + Vec2::new(self.sphere_radius, self.sphere_radius),
+                            + Vec2::new(0.5 * self.spacing(), 0.5 * self.spacing()),
                         radius: r,
                         species: CYLINDER,
                     });
@@ -177,12 +243,38 @@ impl Lattice for CenteredSquare {
 }
 
 /// A straight chain of `n` touching spheres of radius `radius` along x, starting at the origin.
+///
+/// Site `i` (0-based, from the left end at `x = 0`) is particle `i`, at `(2R·i, 0)`. As a lattice
+/// it is one row of `n` columns: [`Chain::row`]`(0)` is the whole chain, [`Chain::column`]`(i)`
+/// sphere `i` alone, the same 0-based convention as [`CenteredSquare::row`] and
+/// [`Hexagonal::row`].
+///
+/// ```
+/// use dem_lattices::Chain;
+///
+/// let chain = Chain { n: 5, radius: 0.01 };
+/// assert_eq!(chain.row(0), Some(vec![0, 1, 2, 3, 4]));
+/// assert_eq!(chain.column(3), Some(vec![3]));
+/// assert_eq!(chain.row(1), None);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Chain {
     /// Number of spheres.
     pub n: usize,
     /// Radius, m.
     pub radius: f64,
+}
+
+impl Chain {
+    /// Row `j` (0-based): the whole chain, left to right, for `j = 0`; `None` otherwise.
+    pub fn row(&self, j: usize) -> Option<Vec<usize>> {
+        (j == 0).then(|| (0..self.n).collect())
+    }
+
+    /// Column `i` (0-based): sphere `i` alone, `None` when `i ≥ n`.
+    pub fn column(&self, i: usize) -> Option<Vec<usize>> {
+        (i < self.n).then(|| vec![i])
+    }
 }
 
 impl Lattice for Chain {
@@ -263,6 +355,27 @@ impl Hexagonal {
         let r = self.radius;
         let shift = if j % 2 == 1 { r } else { 0.0 };
         Vec2::new(shift + i as f64 * 2.0 * r, j as f64 * 3f64.sqrt() * r)
+    }
+
+    /// The sites of row `j` (0-based, from the bottom row at `y = 0`), left to right: entry `k`
+    /// is site `(k, j)`, `k` places from the left edge. `None` when `j ≥ ny`. The same convention
+    /// as [`CenteredSquare::row`].
+    ///
+    /// ```
+    /// use dem_lattices::Hexagonal;
+    ///
+    /// let hex = Hexagonal::new(4, 3, 0.01);
+    /// assert_eq!(hex.row(2), Some(vec![8, 9, 10, 11]));
+    /// assert_eq!(hex.column(1), Some(vec![1, 5, 9])); // a zigzag: odd rows are shifted by R
+    /// ```
+    pub fn row(&self, j: usize) -> Option<Vec<usize>> {
+        (j < self.ny).then(|| (0..self.nx).map(|i| self.index(i, j)).collect())
+    }
+
+    /// The sites `(i, j)` of column `i` (0-based), from the bottom up: a zigzag, since odd rows
+    /// are shifted right by `R`. `None` when `i ≥ nx`.
+    pub fn column(&self, i: usize) -> Option<Vec<usize>> {
+        (i < self.nx).then(|| (0..self.ny).map(|j| self.index(i, j)).collect())
     }
 
     fn index(&self, i: usize, j: usize) -> usize {
@@ -388,5 +501,116 @@ mod tests {
                 assert_eq!(hex.site_index(0, ny), None);
             }
         }
+    }
+
+    /// Each row and column helper against the sites it names, found by hand from `sites()`:
+    /// a row is the spheres at `y = j·d` ordered by `x`, a column those at `x = i·d` ordered by
+    /// `y`; together the rows (and the columns) hold every sphere once. With gaps, with and
+    /// without intruders, and single rows or columns.
+    #[test]
+    fn rows_and_columns_are_the_sites_by_position() {
+        fn by_coordinate(
+            sites: &[Site],
+            keep: impl Fn(&Site) -> bool,
+            along_x: bool,
+        ) -> Vec<usize> {
+            let mut v: Vec<usize> = (0..sites.len()).filter(|&s| keep(&sites[s])).collect();
+            let key = |s: &usize| {
+                if along_x {
+                    sites[*s].position.x
+                } else {
+                    sites[*s].position.y
+                }
+            };
+            v.sort_by(|a, b| key(a).total_cmp(&key(b)));
+            v
+        }
+        for (nx, ny) in [(1, 1), (1, 4), (3, 1), (4, 3), (7, 5)] {
+            for intruders in [false, true] {
+                for gap in [0.0, 2.5e-4] {
+                    let lat = CenteredSquare {
+                        intruders,
+                        ..CenteredSquare::square(nx, ny, 4.7e-3)
+                    }
+                    .with_gap(gap);
+                    let sites = lat.sites();
+                    let d = lat.spacing();
+                    let mut seen = vec![0; lat.n_spheres()];
+                    for j in 0..ny {
+                        let y = j as f64 * d;
+                        let hand = by_coordinate(
+                            &sites,
+                            |s| s.species == SPHERE && s.position.y == y,
+                            true,
+                        );
+                        let row = lat.row(j).unwrap();
+                        assert_eq!(row, hand, "{nx}x{ny} row {j}");
+                        for (k, &s) in row.iter().enumerate() {
+                            assert_eq!(sites[s].position, Vec2::new(k as f64 * d, y));
+                            seen[s] += 1;
+                        }
+                    }
+                    assert!(seen.iter().all(|&c| c == 1));
+                    for i in 0..nx {
+                        let x = i as f64 * d;
+                        let hand = by_coordinate(
+                            &sites,
+                            |s| s.species == SPHERE && s.position.x == x,
+                            false,
+                        );
+                        assert_eq!(lat.column(i).unwrap(), hand, "{nx}x{ny} column {i}");
+                    }
+                    assert_eq!((lat.row(ny), lat.column(nx)), (None, None));
+                }
+            }
+        }
+        for (nx, ny) in [(1, 1), (4, 3), (5, 6)] {
+            let hex = Hexagonal::new(nx, ny, 4.7e-3);
+            let sites = hex.sites();
+            for j in 0..ny {
+                let y = sites[hex.site_index(0, j).unwrap()].position.y;
+                let hand = by_coordinate(&sites, |s| s.position.y == y, true);
+                assert_eq!(hex.row(j).unwrap(), hand, "hex {nx}x{ny} row {j}");
+            }
+            for i in 0..nx {
+                let col = hex.column(i).unwrap();
+                for (j, &s) in col.iter().enumerate() {
+                    assert_eq!(sites[s].position, hex.site_position(i, j));
+                }
+            }
+            assert_eq!((hex.row(ny), hex.column(nx)), (None, None));
+        }
+        let chain = Chain { n: 6, radius: 1e-2 };
+        let sites = chain.sites();
+        assert_eq!(chain.row(0).unwrap(), by_coordinate(&sites, |_| true, true));
+        assert_eq!(chain.column(5), Some(vec![5]));
+        assert_eq!((chain.row(1), chain.column(6)), (None, None));
+    }
+
+    /// A gap moves the spheres to `(X−1)·(2R + gap)` and the intruders to the cells' centres;
+    /// without one the positions are those of the touching lattice to the bit
+    /// (`(X−1)·2R`, the cylinder at its corner sphere `+ (R, R)`).
+    #[test]
+    fn gaps_space_the_centres() {
+        let r = 4.7e-3;
+        let touching = CenteredSquare::new(4, 3, r);
+        for (s, site) in touching.sites().iter().enumerate() {
+            let n = touching.n_spheres();
+            let expect = if s < n {
+                Vec2::new((s / 3) as f64 * 2.0 * r, (s % 3) as f64 * 2.0 * r)
+            } else {
+                let c = s - n;
+                Vec2::new((c / 2) as f64 * 2.0 * r + r, (c % 2) as f64 * 2.0 * r + r)
+            };
+            assert_eq!(site.position, expect, "site {s}");
+        }
+        let gap = 1e-4;
+        let gapped = touching.with_gap(gap);
+        let d = 2.0 * r + gap;
+        assert_eq!(gapped.sphere_position(3, 2), Vec2::new(2.0 * d, d));
+        let cyl = gapped.sites()[gapped.cylinder_index(1, 1).unwrap()].position;
+        assert!((cyl - Vec2::new(0.5 * d, 0.5 * d)).norm() < 1e-18);
+        assert_eq!(gapped.contacts(), touching.contacts());
+        assert!(!CenteredSquare::square(4, 3, r).intruders);
     }
 }

@@ -109,10 +109,8 @@ fn any_lattice() -> impl Strategy<Value = AnyLattice> {
     prop_oneof![
         (2usize..6, 2usize..6, any::<bool>()).prop_map(|(nx, ny, intruders)| AnyLattice::Square(
             CenteredSquare {
-                nx,
-                ny,
-                sphere_radius: R,
-                intruders
+                intruders,
+                ..CenteredSquare::new(nx, ny, R)
             }
         )),
         (2usize..6, 2usize..6).prop_map(|(nx, ny)| AnyLattice::Hex(Hexagonal {

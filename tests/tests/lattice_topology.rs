@@ -71,7 +71,7 @@ proptest! {
 
     #[test]
     fn centered_square_topology(nx in 0usize..9, ny in 0usize..9, intruders: bool, r in 1e-3..0.1f64) {
-        let lat = CenteredSquare { nx, ny, sphere_radius: r, intruders };
+        let lat = CenteredSquare { intruders, ..CenteredSquare::new(nx, ny, r) };
         let nb = check_topology(&lat)?;
         let sites = lat.sites();
         prop_assert_eq!(sites.len(), lat.n_spheres() + lat.n_cylinders());

@@ -123,10 +123,8 @@ pub fn assemble_with(
 ) -> AppResult<Assembled> {
     let r = s.radius;
     let lattice = CenteredSquare {
-        nx: s.nx,
-        ny: s.ny,
-        sphere_radius: r,
         intruders: s.intruders,
+        ..CenteredSquare::new(s.nx, s.ny, r)
     };
     if realization.sphere_radii.len() != lattice.n_spheres()
         || realization.cylinder_radii.len() != lattice.n_cylinders()
