@@ -118,6 +118,119 @@ impl SystemBuilder {
         Ok(())
     }
 
+    /// Adds a striker: `body` moving at `speed` (m/s) along `direction` onto particle `target`,
+    /// touching it with zero overlap, so that time 0 is the moment of impact; its contact with
+    /// `target` is listed with `law` (a contact list of its own). Returns the striker's index. The
+    /// same as [`SystemBuilder::add_striker_with_gap`] with `gap = 0`.
+    ///
+    /// The striker sits at `x_target − n̂ d_c`, `n̂ = direction / |direction|` and `d_c` the law's
+    /// contact distance ([`Contact::contact_distance`], the sum of radii unless the law says),
+    /// with velocity `speed · n̂` and `target`'s species. It is refused
+    /// ([`DemError::StrikerOverlap`]) where it would overlap another particle: it has no contact
+    /// with any but `target`, and would pass through it silently.
+    ///
+    /// ```
+    /// use dem_core::{Body, Contact, Material, SystemBuilder, Vec2};
+    /// # #[derive(Debug, Clone, Copy)] struct Spring;
+    /// # impl Contact for Spring {
+    /// #     type Params = ();
+    /// #     fn name(&self) -> &'static str { "spring" }
+    /// #     fn pair_params(&self, _: &Body, _: &Body) -> dem_core::Result<()> { Ok(()) }
+    /// #     fn force(&self, _: &(), d: f64) -> f64 { 1e6 * d }
+    /// #     fn energy(&self, _: &(), d: f64) -> f64 { 0.5e6 * d * d }
+    /// #     fn stiffness(&self, _: &(), _: f64) -> f64 { 1e6 }
+    /// # }
+    /// let steel = Material::new(8000.0, 193e9, 0.30)?;
+    /// let mut b = SystemBuilder::new();
+    /// let target = b.add_particle(Body::sphere(0.01, steel)?, Vec2::zeros(), Vec2::zeros(), 0)?;
+    /// // A sphere of 5 mm coming from the left at 0.7 m/s.
+    /// let s = b.add_striker(Body::sphere(0.005, steel)?, target, Vec2::new(1.0, 0.0), 0.7, Spring)?;
+    /// assert_eq!(b.positions()[s], Vec2::new(-0.015, 0.0));
+    /// # Ok::<(), dem_core::DemError>(())
+    /// ```
+    pub fn add_striker<C: Contact>(
+        &mut self,
+        body: Body,
+        target: usize,
+        direction: Vec2,
+        speed: f64,
+        law: C,
+    ) -> Result<usize> {
+        self.add_striker_with_gap(body, target, direction, speed, 0.0, law)
+    }
+
+    /// [`SystemBuilder::add_striker`] with the striker `gap` (m, ≥ 0) short of touching: it
+    /// reaches `target` at `gap / speed`.
+    pub fn add_striker_with_gap<C: Contact>(
+        &mut self,
+        body: Body,
+        target: usize,
+        direction: Vec2,
+        speed: f64,
+        gap: f64,
+        law: C,
+    ) -> Result<usize> {
+        let count = self.len();
+        if target >= count {
+            return Err(DemError::IndexOutOfRange {
+                field: "striker target",
+                index: target,
+                count,
+            });
+        }
+        check_vec("striker direction", count, direction)?;
+        let length = direction.norm();
+        if !(length > 0.0 && length.is_finite()) {
+            return Err(DemError::invalid(
+                "striker direction length",
+                length,
+                "must be a finite, non-zero vector",
+            ));
+        }
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(DemError::invalid(
+                "striker speed",
+                speed,
+                "must be finite and >= 0 m/s (the direction says where it goes)",
+            ));
+        }
+        if !(gap.is_finite() && gap >= 0.0) {
+            return Err(DemError::invalid(
+                "striker gap",
+                gap,
+                "must be finite and >= 0 m",
+            ));
+        }
+        body.validate()?;
+        let n = direction / length;
+        let hit = self.bodies[target];
+        // Asked before the particle is added, so that a refused pair leaves the builder as it was.
+        law.pair_params(&body, &hit)?;
+        let position = self.pos[target] - n * (law.contact_distance(&body, &hit) + gap);
+        self.check_striker_clear(&body, position, target)?;
+        let striker = self.add_particle(body, position, n * speed, self.species[target])?;
+        self.add_contacts(law, &[[striker, target]])?;
+        Ok(striker)
+    }
+
+    /// Refuses a striker at `position` that overlaps a particle other than `target` by more than
+    /// rounding (a relative 10⁻¹², so that neighbours merely touching pass).
+    fn check_striker_clear(&self, body: &Body, position: Vec2, target: usize) -> Result<()> {
+        let overlap =
+            |i: usize| body.radius + self.bodies[i].radius - (self.pos[i] - position).norm();
+        let hit = (0..self.len())
+            .filter(|&i| i != target)
+            .find(|&i| overlap(i) > 1e-12 * (body.radius + self.bodies[i].radius));
+        match hit {
+            Some(particle) => Err(DemError::StrikerOverlap {
+                particle,
+                overlap: overlap(particle),
+                target,
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// Adds a contact list governed by `law`. Pairs are checked for range, self-contacts and
     /// duplicates, within this list and against every list added before.
     pub fn add_contacts<C: Contact>(&mut self, law: C, pairs: &[[usize; 2]]) -> Result<()> {

@@ -118,6 +118,28 @@ pub enum DemError {
         /// [`crate::suggested_dt`]).
         suggested_dt: f64,
     },
+    /// [`crate::Simulation::energy_balance`] was asked of a model with a term that neither
+    /// conserves energy nor reports what it dissipates.
+    #[error(
+        "no energy balance: the force term {term:?} neither conserves energy nor reports the power it dissipates (ForceTerm::conservative / dissipative), so its work is unknown"
+    )]
+    NoEnergyBalance {
+        /// The first such term's name.
+        term: String,
+    },
+    /// [`crate::SystemBuilder::add_striker`] would place the striker overlapping a particle other
+    /// than its target, with which it has no contact.
+    #[error(
+        "the striker would overlap particle {particle} by {overlap:e} m, and only its target {target} is paired with it; choose another direction or target, or a gap"
+    )]
+    StrikerOverlap {
+        /// The particle it would overlap.
+        particle: usize,
+        /// The overlap, m.
+        overlap: f64,
+        /// The striker's target.
+        target: usize,
+    },
     /// The automatic time step met contacts whose law gives no binary-collision scale
     /// ([`crate::Contact::impact_scale`] or [`crate::ForceTerm::impact_scales`] not
     /// implemented).

@@ -3,7 +3,8 @@
 //! The core of a Discrete Element Method (DEM) framework for nonlinear granular crystals.
 //!
 //! * [`State`]: particle state in structure-of-arrays form (positions, velocities, inverse masses,
-//!   radii, species), in the plane: particles are point masses with two translational degrees of freedom.
+//!   radii, species), in the plane: particles are point masses with two translational degrees of
+//!   freedom (the framework is planar; see [`State`] for why).
 //! * The three plug-in traits: [`Contact`] (a normal force law on the overlap), [`Integrator`]
 //!   (advances a [`State`] through a [`ForceEval`]) and [`Lattice`] (sites and candidate contacts).
 //! * [`ContactList`]: force evaluation over a fixed contact list, generic over the law (static dispatch),
@@ -14,7 +15,9 @@
 //!   forces), with energy and momentum accounting.
 //! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth) and [`Observer`]s
 //!   such as [`AccelerationSensors`] and [`ParticleRecorder`] (positions and velocities of chosen
-//!   particles); [`Simulation::run_until_condition`] stops a run on a condition of yours.
+//!   particles); [`Simulation::run_until_condition`] stops a run on a condition of yours,
+//!   [`Simulation::run_until_stop`] on a [`StopCondition`] (one that sees the force model, or
+//!   the ready-made [`PulsePassed`]); [`Simulation::energy_balance`] says where the energy went.
 //! * The automatic time step ([`StepRule`], [`ForceModel::time_scales`],
 //!   [`SystemBuilder::time_scales`]): `t_c`, `ω_max` and `dt` from every contact's binary
 //!   collision at an impact speed. ([`suggested_dt`] is something else: the smaller step an
@@ -42,7 +45,14 @@ mod observe;
 pub mod pulse;
 mod sim;
 mod state;
+mod stop;
 mod timestep;
+
+/// The linear algebra crate the framework is written in ([`Vec2`] is its `Vector2<f64>`),
+/// re-exported so that a program needs no dependency line of its own for it (and gets the same
+/// version). The workspace builds it with `default-features = false, features = ["std",
+/// "serde-serialize"]`: no `macros` feature (its proc-macro crates need not be fetched).
+pub use nalgebra;
 
 pub use body::{Body, Material, Shape};
 pub use builder::SystemBuilder;
@@ -62,8 +72,9 @@ pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
 pub use pulse::{Pulse, leading_pulse, leading_pulse_in_box};
-pub use sim::{Checks, RunEnd, RunStats, Simulation, StopReason, suggested_dt};
+pub use sim::{Checks, EnergyBalance, RunEnd, RunStats, Simulation, StopReason, suggested_dt};
 pub use state::State;
+pub use stop::{PulsePassed, StopCondition};
 pub use timestep::{ImpactScale, StepRule, TimeScales, reduced_mass};
 
 /// A vector in the plane.

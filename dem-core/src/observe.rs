@@ -8,6 +8,13 @@ pub trait Observer {
 
     /// Records what it needs from the state, the forces at that state (N) and the model.
     fn observe(&mut self, step: u64, state: &State, forces: &[Vec2], model: &ForceModel);
+
+    /// Refuses a system it cannot watch (e.g. a recorded particle beyond `state.len()`), so that
+    /// [`Observer::observe`] stays infallible. [`crate::Simulation`] asks it before every run;
+    /// the default accepts any state.
+    fn validate(&self, _state: &State) -> Result<()> {
+        Ok(())
+    }
 }
 
 impl Observer for () {
@@ -24,6 +31,9 @@ impl<O: Observer + ?Sized> Observer for &mut O {
     fn observe(&mut self, step: u64, state: &State, forces: &[Vec2], model: &ForceModel) {
         (**self).observe(step, state, forces, model)
     }
+    fn validate(&self, state: &State) -> Result<()> {
+        (**self).validate(state)
+    }
 }
 
 impl<A: Observer, B: Observer> Observer for (A, B) {
@@ -38,6 +48,10 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
             self.1.observe(step, state, forces, model);
         }
     }
+    fn validate(&self, state: &State) -> Result<()> {
+        self.0.validate(state)?;
+        self.1.validate(state)
+    }
 }
 
 impl<O: Observer> Observer for Vec<O> {
@@ -48,6 +62,9 @@ impl<O: Observer> Observer for Vec<O> {
         for o in self.iter_mut().filter(|o| o.wants(step)) {
             o.observe(step, state, forces, model);
         }
+    }
+    fn validate(&self, state: &State) -> Result<()> {
+        self.iter().try_for_each(|o| o.validate(state))
     }
 }
 
@@ -227,11 +244,15 @@ impl Observer for EnergyTrace {
 /// let p = b.add_particle(Body::sphere(0.01, steel)?, Vec2::zeros(), Vec2::new(1.0, 0.0), 0)?;
 /// let (state, model) = b.build();
 /// let mut sim = Simulation::new(state, model, Drift(Vec::new()), 1e-3)?; // a force-free drift
-/// let mut rec = ParticleRecorder::new(vec![p], 10, sim.state().len())?;
+/// let mut rec = ParticleRecorder::new(vec![p], 10)?;
 /// sim.run(100, &mut rec)?;
 /// assert_eq!(rec.times().len(), 11); // steps 0, 10, …, 100
 /// assert!((rec.position_series(0)[10].x - 0.1).abs() < 1e-12);
 /// assert_eq!(rec.speed_series(0)[5], 1.0);
+/// assert_eq!(rec.vx_series(0)[5], 1.0);
+/// // A particle the system does not have is refused when the run starts, not at the first record.
+/// let mut wrong = ParticleRecorder::new(vec![p + 1], 10)?;
+/// assert!(sim.run(10, &mut wrong).is_err());
 /// # Ok::<(), dem_core::DemError>(())
 /// ```
 #[derive(Debug, Clone)]
@@ -245,22 +266,16 @@ pub struct ParticleRecorder {
 }
 
 impl ParticleRecorder {
-    /// A recorder of `particles` (indices into a system of `n_particles`; repeats allowed) every
-    /// `interval` (≥ 1) steps, the initial state included.
-    pub fn new(particles: Vec<usize>, interval: u64, n_particles: usize) -> Result<Self> {
+    /// A recorder of `particles` (repeats allowed) every `interval` (≥ 1) steps, the initial
+    /// state included. The indices are checked against the system when a run starts
+    /// ([`Observer::validate`]): [`crate::DemError::IndexOutOfRange`] names the first one beyond it.
+    pub fn new(particles: Vec<usize>, interval: u64) -> Result<Self> {
         if interval == 0 {
             return Err(DemError::invalid(
                 "recorder interval",
                 0.0,
                 "must be at least 1 step",
             ));
-        }
-        if let Some(&p) = particles.iter().find(|&&p| p >= n_particles) {
-            return Err(DemError::IndexOutOfRange {
-                field: "recorder",
-                index: p,
-                count: n_particles,
-            });
         }
         Ok(ParticleRecorder {
             particles,
@@ -321,6 +336,15 @@ impl ParticleRecorder {
     pub fn velocity_series(&self, k: usize) -> Vec<Vec2> {
         (0..self.records()).map(|r| self.velocity(r, k)).collect()
     }
+    /// The history of the velocity's x component of the `k`-th recorded particle, m/s (a pulse
+    /// along a row: the motion along it, signed).
+    pub fn vx_series(&self, k: usize) -> Vec<f64> {
+        (0..self.records()).map(|r| self.velocity(r, k).x).collect()
+    }
+    /// The history of the velocity's y component of the `k`-th recorded particle, m/s.
+    pub fn vy_series(&self, k: usize) -> Vec<f64> {
+        (0..self.records()).map(|r| self.velocity(r, k).y).collect()
+    }
     /// The speed `|v|` history of the `k`-th recorded particle, m/s (e.g. for
     /// [`crate::leading_pulse`]).
     pub fn speed_series(&self, k: usize) -> Vec<f64> {
@@ -342,6 +366,16 @@ impl ParticleRecorder {
 impl Observer for ParticleRecorder {
     fn wants(&self, step: u64) -> bool {
         step.is_multiple_of(self.interval)
+    }
+    fn validate(&self, state: &State) -> Result<()> {
+        match self.particles.iter().find(|&&p| p >= state.len()) {
+            Some(&index) => Err(DemError::IndexOutOfRange {
+                field: "recorder",
+                index,
+                count: state.len(),
+            }),
+            None => Ok(()),
+        }
     }
     fn observe(&mut self, step: u64, state: &State, _forces: &[Vec2], _model: &ForceModel) {
         self.times.push(state.time());

@@ -1,4 +1,4 @@
-use crate::{DemError, ForceModel, Integrator, Observer, Result, State, Vec2};
+use crate::{DemError, ForceModel, Integrator, Observer, Result, State, StopCondition, Vec2};
 
 /// Safety checks made during a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,6 +77,40 @@ pub struct Simulation<I: Integrator> {
     power: Option<f64>,
     /// [`ForceModel::dissipative`], once (the model does not change).
     dissipative: bool,
+    /// Kinetic + potential + dissipated energy at the start or the last velocity change, J, for
+    /// [`Simulation::energy_balance`] (`None` when the model cannot account for its energy).
+    reference_energy: Option<f64>,
+}
+
+/// Where the energy of a run went ([`Simulation::energy_balance`]), J.
+///
+/// `kinetic + potential + dissipated` is what a model whose every term conserves energy or
+/// accounts for what it dissipates keeps equal to `initial`; `relative_error` is how far the run
+/// is from that, the integrator's error (and rounding).
+///
+/// **The order of the dissipated energy.** `dissipated` is [`RunStats::dissipated_energy`]: the
+/// dissipated power at the end of every step summed by the trapezoidal rule, second order in `dt`
+/// whatever the integrator. With velocity Verlet (second order) the balance's error is the
+/// scheme's own; with a fourth-order scheme (RK4, Yoshida4) on a dissipative model the balance
+/// converges at second order, so its error overstates the error of the motion (peaks, arrival
+/// times), which converges at the scheme's order: judge a fourth-order run by a converged
+/// comparison (a run at `dt/2`), not by this balance. Conservative models (nothing dissipated)
+/// are not affected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyBalance {
+    /// Kinetic + potential + dissipated energy at the start (or at the last
+    /// [`Simulation::set_velocity`]), J.
+    pub initial: f64,
+    /// Kinetic energy now, J.
+    pub kinetic: f64,
+    /// Potential energy now, J.
+    pub potential: f64,
+    /// Energy dissipated since the start, J ([`RunStats::dissipated_energy`]; 0 for a
+    /// conservative model).
+    pub dissipated: f64,
+    /// `(kinetic + potential + dissipated − initial) / |initial|`; `None` when `initial` is 0
+    /// (a system at rest, with nothing to compare to).
+    pub relative_error: Option<f64>,
 }
 
 fn validate_dt(dt: f64) -> Result<f64> {
@@ -149,8 +183,10 @@ impl<I: Integrator> Simulation<I> {
             stats: RunStats::default(),
             power: None,
             dissipative: false,
+            reference_energy: None,
         };
         sim.dissipative = sim.model.dissipative();
+        sim.reference_energy = sim.balance_reference();
         sim.integrator.invalidate();
         Ok(sim)
     }
@@ -228,7 +264,46 @@ impl<I: Integrator> Simulation<I> {
         self.integrator.invalidate();
         self.stats.initial_energy = None;
         self.power = None;
+        self.reference_energy = self.balance_reference();
         Ok(())
+    }
+
+    /// The energy the balance compares with, when the model can account for its energy.
+    fn balance_reference(&self) -> Option<f64> {
+        self.model
+            .energy_accounted()
+            .then(|| self.accounted_energy())
+    }
+
+    /// Where the energy went since the start (or the last [`Simulation::set_velocity`]): the
+    /// initial, kinetic, potential and dissipated energy and the relative error of their balance
+    /// ([`EnergyBalance`], which says how accurate the dissipated part is). Independent of the
+    /// energy checks ([`Checks`]): it works with them off.
+    ///
+    /// Fails with [`DemError::NoEnergyBalance`], naming the term, when a force term neither
+    /// conserves energy nor reports what it dissipates (a time-dependent field, viscous
+    /// damping): its work is not known, so no balance can be drawn.
+    ///
+    /// The guide (`docs/library.md`, "The energy balance") has a worked example: a damped
+    /// collision whose lost energy is `(1 − e²)` of the relative motion's.
+    pub fn energy_balance(&self) -> Result<EnergyBalance> {
+        let Some(initial) = self.reference_energy else {
+            let term = (self.model.terms().iter())
+                .find(|t| !(t.conservative() || t.dissipative()))
+                .map_or_else(String::new, |t| t.name().to_string());
+            return Err(DemError::NoEnergyBalance { term });
+        };
+        let kinetic = self.state.kinetic_energy();
+        let potential = self.model.potential_energy(&self.state);
+        let dissipated = self.stats.dissipated_energy;
+        let total = kinetic + potential + dissipated;
+        Ok(EnergyBalance {
+            initial,
+            kinetic,
+            potential,
+            dissipated,
+            relative_error: (initial != 0.0).then(|| (total - initial) / initial.abs()),
+        })
     }
 
     /// Total energy (kinetic + potential), J.
@@ -333,6 +408,7 @@ impl<I: Integrator> Simulation<I> {
         n_steps: u64,
         observer: &mut O,
     ) -> Result<RunStats> {
+        observer.validate(&self.state)?;
         if self.stats.initial_energy.is_none()
             && self.checks.energy_every > 0
             && self.model.energy_accounted()
@@ -383,7 +459,7 @@ impl<I: Integrator> Simulation<I> {
     /// let p = b.add_particle(Body::sphere(0.01, steel)?, Vec2::zeros(), Vec2::new(1.0, 0.0), 0)?;
     /// let (state, model) = b.build();
     /// let mut sim = Simulation::new(state, model, Drift(Vec::new()), 1e-3)?;
-    /// let mut rec = ParticleRecorder::new(vec![p], 1, 1)?;
+    /// let mut rec = ParticleRecorder::new(vec![p], 1)?;
     /// // Stop once the particle has travelled 5 cm (at 1 m/s and 1 ms a step: step 50).
     /// let end = sim.run_until_condition(1_000, &mut rec, |s, _| s.pos()[p].x >= 0.05 - 1e-12)?;
     /// assert_eq!(end.reason, StopReason::Condition);
@@ -395,12 +471,44 @@ impl<I: Integrator> Simulation<I> {
         &mut self,
         max_steps: u64,
         observer: &mut O,
-        mut stop: S,
+        stop: S,
     ) -> Result<RunEnd>
     where
         O: Observer + ?Sized,
         S: FnMut(&State, &O) -> bool,
     {
+        /// A condition that does not look at the model.
+        struct StateAndObserver<S>(S);
+        impl<O: ?Sized, S: FnMut(&State, &O) -> bool> StopCondition<O> for StateAndObserver<S> {
+            fn stop(&mut self, state: &State, _: &ForceModel, observer: &O) -> bool {
+                (self.0)(state, observer)
+            }
+        }
+        self.run_until_stop(max_steps, observer, StateAndObserver(stop))
+    }
+
+    /// [`Simulation::run_until_condition`] with a [`StopCondition`]: a ready-made one
+    /// ([`crate::PulsePassed`]), one of yours, or a closure `|state: &State, model:
+    /// &ForceModel, observer: &O| -> bool` that also sees the force model (its argument types
+    /// written out: Rust infers a closure's arguments only for a plain closure parameter). The
+    /// condition's [`StopCondition::validate`] is asked first, then it is asked after the
+    /// observer has seen each state, as in [`Simulation::run_until_condition`] (the same steps,
+    /// the same bits).
+    ///
+    /// The guide (`docs/library.md`, section 4) shows one that stops when a contact has opened
+    /// again, from the model's potential energy.
+    pub fn run_until_stop<O, S>(
+        &mut self,
+        max_steps: u64,
+        observer: &mut O,
+        mut stop: S,
+    ) -> Result<RunEnd>
+    where
+        O: Observer + ?Sized,
+        S: StopCondition<O>,
+    {
+        observer.validate(&self.state)?;
+        stop.validate(&self.state)?;
         if self.stats.initial_energy.is_none()
             && self.checks.energy_every > 0
             && self.model.energy_accounted()
@@ -414,7 +522,7 @@ impl<I: Integrator> Simulation<I> {
             stats: sim.stats(),
             reason,
         };
-        if stop(&self.state, observer) {
+        if stop.stop(&self.state, &self.model, observer) {
             return Ok(end(self, StopReason::Condition));
         }
         for _ in 0..max_steps {
@@ -422,7 +530,7 @@ impl<I: Integrator> Simulation<I> {
             if observer.wants(self.steps) {
                 self.observe(observer)?;
             }
-            if stop(&self.state, observer) {
+            if stop.stop(&self.state, &self.model, observer) {
                 return Ok(end(self, StopReason::Condition));
             }
         }

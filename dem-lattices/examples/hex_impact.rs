@@ -15,8 +15,8 @@
 //! The walk-through is in `docs/library.md`.
 use dem_contacts::{Hertz, TensionCutoff};
 use dem_core::{
-    Body, DemError, EnergyTrace, Material, ParticleRecorder, Report, Simulation, StopReason,
-    SystemBuilder, Vec2, leading_pulse,
+    Body, DemError, EnergyTrace, Material, ParticleRecorder, PulsePassed, Report, Simulation,
+    StopReason, SystemBuilder, Vec2, leading_pulse,
 };
 use dem_integrators::VelocityVerlet;
 use dem_lattices::Hexagonal;
@@ -46,16 +46,17 @@ fn run() -> Result<(), DemError> {
     })?;
     // Hexagonal is regular (Lattice::grid): this adds a column-by-column GridContacts term.
     builder.add_lattice_contacts(TensionCutoff(Hertz), &hex, offset)?;
-    let site = |i: usize| offset + hex.site_index(i, ROW).expect("inside the lattice");
+    // The kicked row, left to right (0-based, as every lattice's `row`).
+    let row = hex.row(ROW).expect("inside the lattice");
+    let site = |i: usize| offset + row[i];
     let kicked = site(0);
     builder.set_velocity(kicked, Vec2::new(SPEED, 0.0))?;
     // Every contact's binary collision at the impact speed: t_c, ω_max and the step.
     let scales = builder.time_scales(SPEED)?;
     let (state, model) = builder.build();
 
-    let n = state.len();
     let targets: Vec<usize> = PLACES.iter().map(|&p| site(p)).collect();
-    let recorder = ParticleRecorder::new(targets, 1, n)?;
+    let recorder = ParticleRecorder::new(targets.clone(), 1)?;
     let energy = EnergyTrace::new(10);
     let mut observers = (recorder, energy);
     let mut sim = Simulation::new(state, model, VelocityVerlet::new(), scales.dt)?;
@@ -64,16 +65,9 @@ fn run() -> Result<(), DemError> {
     // Stop when the farthest sphere's pulse has passed: its speed has fallen below half of its
     // running maximum (once that exceeded a floor far above rounding) at t_pass; run on to
     // 1.5 t_pass, before the reflection from the far edge (9 places beyond) comes back.
-    let far = PLACES.len() - 1;
-    let (mut peak, mut t_pass) = (0.0f64, f64::INFINITY);
-    let end = sim.run_until_condition(2_000_000, &mut observers, |state, (rec, _)| {
-        let speed = rec.last_velocity(far).map_or(0.0, |v| v.norm());
-        peak = peak.max(speed);
-        if t_pass.is_infinite() && peak > 1e-4 * SPEED && speed < 0.5 * peak {
-            t_pass = state.time();
-        }
-        state.time() >= 1.5 * t_pass
-    })?;
+    let far = *targets.last().expect("places");
+    let passed = PulsePassed::new(far, 1e-4 * SPEED)?;
+    let end = sim.run_until_stop(2_000_000, &mut observers, passed)?;
     let (recorder, energy) = observers;
 
     println!(
@@ -107,12 +101,11 @@ fn run() -> Result<(), DemError> {
         }
     }
     let p1 = sim.state().momentum();
+    // Initial, kinetic, potential (and dissipated: none here) energy and their balance.
+    let balance = sim.energy_balance()?;
     println!(
         "energy: relative error at the end {:.3e}, largest over the run {:.3e} (every 10 steps)",
-        {
-            let (e0, e1) = (energy.kinetic[0] + energy.potential[0], sim.energy());
-            ((e1 - e0) / e0).abs()
-        },
+        balance.relative_error.map_or(0.0, f64::abs),
         energy.max_relative_error()
     );
     println!(

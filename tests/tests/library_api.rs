@@ -302,7 +302,7 @@ fn run_until_condition_is_run_with_a_stop() {
     let target = Hexagonal::new(9, 8, 9.525e-3).site_index(4, 4).unwrap();
     let mut plain = Simulation::new(s.clone(), m.clone(), VelocityVerlet::new(), dt).unwrap();
     let mut stopped = Simulation::new(s.clone(), m.clone(), VelocityVerlet::new(), dt).unwrap();
-    let mut rec = ParticleRecorder::new(vec![target, 0], 3, s.len()).unwrap();
+    let mut rec = ParticleRecorder::new(vec![target, 0], 3).unwrap();
     // Stop when the pulse has reached the target: its speed passes 1 mm/s.
     let end = stopped
         .run_until_condition(100_000, &mut rec, |state, _| {
