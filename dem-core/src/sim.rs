@@ -38,7 +38,8 @@ pub struct RunStats {
     pub max_energy_error: f64,
     /// Energy taken out of the motion by dissipative terms ([`crate::ForceTerm::dissipative`])
     /// so far, J: their power ([`crate::ForceModel::dissipation_power`]) at the end of every
-    /// step, integrated by the trapezoidal rule (second order in `dt`). 0 without such terms.
+    /// step, integrated by the trapezoidal rule (at best second order in `dt`, whatever the
+    /// integrator: see [`EnergyBalance`] for what that means for RK4). 0 without such terms.
     pub dissipated_energy: f64,
 }
 
@@ -89,13 +90,16 @@ pub struct Simulation<I: Integrator> {
 /// is from that, the integrator's error (and rounding).
 ///
 /// **The order of the dissipated energy.** `dissipated` is [`RunStats::dissipated_energy`]: the
-/// dissipated power at the end of every step summed by the trapezoidal rule, second order in `dt`
-/// whatever the integrator. With velocity Verlet (second order) the balance's error is the
-/// scheme's own; with a fourth-order scheme (RK4, Yoshida4) on a dissipative model the balance
-/// converges at second order, so its error overstates the error of the motion (peaks, arrival
-/// times), which converges at the scheme's order: judge a fourth-order run by a converged
-/// comparison (a run at `dt/2`), not by this balance. Conservative models (nothing dissipated)
-/// are not affected.
+/// dissipated power at the end of every step summed by the trapezoidal rule, whatever the
+/// integrator: at best second order in `dt`, less where the power is not smooth (a Hertz
+/// dashpot's power starts as `δ^{1/4}` at first touch). Measured on a damped binary collision
+/// (Tsuji, `e = 0.9`; `dem-lattices/tests/helpers.rs`): with velocity Verlet the balance error
+/// falls 3.8–3.9 × per halving of `dt` (second order, the scheme's own); with RK4 only 2.3 ×
+/// (order ≈ 1.2), and it is 6–7 × the error of the motion itself (the rebound speed), because
+/// the sum sees only step ends, not RK4's stages. So with a fourth-order scheme (RK4, Yoshida4)
+/// on a dissipative model the balance overstates the error of peaks and arrival times: judge
+/// such a run by a converged comparison (a run at `dt/2`), not by this balance. Conservative
+/// models (nothing dissipated) are not affected: their balance is the scheme's energy error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnergyBalance {
     /// Kinetic + potential + dissipated energy at the start (or at the last
