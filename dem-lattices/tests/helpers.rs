@@ -357,6 +357,14 @@ fn energy_balance_is_the_hand_written_sums() {
         "{} vs {lost}",
         bal.dissipated
     );
+    // A new impact restarts the balance: its initial energy is the accounted energy after the
+    // change (the dissipated energy so far included), and the error starts from 0.
+    let d = bal.dissipated;
+    sim.set_velocity(0, Vec2::new(-0.3, 0.0)).unwrap();
+    let restart = sim.energy_balance().unwrap();
+    let k = sim.state().kinetic_energy();
+    assert_eq!(restart.initial.to_bits(), (k + 0.0 + d).to_bits());
+    assert_eq!(restart.relative_error, Some(0.0));
 
     let mut b = SystemBuilder::new();
     let p = b
