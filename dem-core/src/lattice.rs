@@ -19,6 +19,14 @@ pub struct Site {
 ///
 /// For a lattice the topology is known, so the force loop walks these fixed lists and never
 /// searches for neighbours. Implement this in your own crate to add a geometry.
+///
+/// **Planar.** Sites are points of the plane ([`crate::Vec2`]) and the particles placed on them
+/// are point masses with two translational degrees of freedom (no rotation, no third axis): the
+/// framework models the 2D granular crystals of Leonard et al. 2012, spheres and cylinders whose
+/// centres lie in one plane, struck in that plane, with normal (frictionless) contacts, where by
+/// symmetry nothing leaves the plane and a contact without tangential force exerts no torque. A
+/// 3D lattice (a simple cubic packing) cannot be written against this trait; a monolayer of
+/// spheres is one, and so is a planar slice of a 3D packing if the motion stays in it.
 pub trait Lattice {
     /// Names of the species, indexed by [`Site::species`].
     fn species_names(&self) -> Vec<String>;

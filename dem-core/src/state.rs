@@ -2,6 +2,14 @@ use crate::Vec2;
 
 /// Particle state in structure-of-arrays form.
 ///
+/// **Planar point masses.** Every particle has a position and a velocity in the plane
+/// ([`crate::Vec2`]) and a mass: two translational degrees of freedom, no orientation, no spin.
+/// That is all the crystals this framework was built for need: spheres and cylinders with their
+/// centres in one plane, struck in it, with normal, frictionless contacts (forces along the line
+/// of centres), so that the motion stays in the plane and no contact exerts a torque. Tangential
+/// friction, rolling or out-of-plane motion would need rotational and third-axis state that is
+/// not here (see [`crate::Lattice`]).
+///
 /// Positions and velocities change during a run; inverse masses, radii and species are fixed at
 /// assembly (contact parameters were derived from them), so they are read-only here.
 #[derive(Debug, Clone, PartialEq)]

@@ -440,3 +440,71 @@ fn balance_order_is_the_documented_one() {
         );
     }
 }
+
+/// The leading pulses at places 5, 10, 15 and 20 of the struck row, and the final balance.
+type StudyNumbers = (Vec<[u64; 3]>, [u64; 4], u64);
+
+fn pulses(rec: &ParticleRecorder) -> Vec<[u64; 3]> {
+    (0..rec.len())
+        .map(|k| {
+            let p = leading_pulse(rec.times(), &rec.speed_series(k)).expect("a pulse");
+            [p.peak, p.peak_time, p.arrival_time].map(f64::to_bits)
+        })
+        .collect()
+}
+
+/// `examples/square_study.rs`'s elastic run, with the helpers (as the example has it).
+fn study_with_helpers() -> StudyNumbers {
+    let (state, model, dt, row) = square_with_helpers(30, 30, 15, 1.0);
+    let watched: Vec<usize> = [5, 10, 15, 20].iter().map(|&p| row[p]).collect();
+    let mut rec = ParticleRecorder::new(watched.clone(), 1).unwrap();
+    let mut sim = Simulation::new(state, model, VelocityVerlet::new(), dt).unwrap();
+    let passed = PulsePassed::new(watched[3], 1e-4).unwrap();
+    let end = sim.run_until_stop(2_000_000, &mut rec, passed).unwrap();
+    let e = sim.energy_balance().unwrap();
+    let balance = [e.initial, e.kinetic, e.potential, e.relative_error.unwrap()].map(f64::to_bits);
+    (pulses(&rec), balance, end.stats.steps)
+}
+
+/// The same study as the newcomer wrote it before the helpers: the struct literal, the 1-based
+/// labels, the striker placed by hand, the example's stop rule copied, the balance summed.
+fn study_by_hand() -> StudyNumbers {
+    let (state, model, dt, row) = square_by_hand(30, 30, 15, 1.0);
+    let watched: Vec<usize> = [5, 10, 15, 20].iter().map(|&p| row[p]).collect();
+    let mut rec = ParticleRecorder::new(watched, 1).unwrap();
+    let e0 = state.kinetic_energy() + model.potential_energy(&state);
+    let mut sim = Simulation::new(state, model, VelocityVerlet::new(), dt).unwrap();
+    let (mut peak, mut t_pass) = (0.0f64, f64::INFINITY);
+    let end = sim
+        .run_until_condition(2_000_000, &mut rec, |state, rec| {
+            let speed = rec.last_velocity(3).map_or(0.0, |v| v.norm());
+            peak = peak.max(speed);
+            if t_pass.is_infinite() && peak > 1e-4 && speed < 0.5 * peak {
+                t_pass = state.time();
+            }
+            state.time() >= 1.5 * t_pass
+        })
+        .unwrap();
+    let k = sim.state().kinetic_energy();
+    let u = sim.model().potential_energy(sim.state());
+    let d = sim.stats().dissipated_energy;
+    let err = (k + u + d - e0) / e0.abs();
+    (
+        pulses(&rec),
+        [e0, k, u, err].map(f64::to_bits),
+        end.stats.steps,
+    )
+}
+
+/// The newcomer's 30 × 30 study (its elastic law): the helpers give the hand-written numbers to
+/// the bit, pulses, balance and step count.
+#[test]
+fn the_study_with_helpers_is_the_study_by_hand() {
+    let helpers = study_with_helpers();
+    assert_eq!(helpers, study_by_hand());
+    assert!(
+        helpers.2 > 1000,
+        "ran to the far sphere's pass: {} steps",
+        helpers.2
+    );
+}
