@@ -9,7 +9,15 @@
 //! * [`Hexagonal`]: the triangular packing of touching discs (the close packing of equal discs in
 //!   the plane; each disc has six neighbours on a hexagon), coordination 6.
 //!
-//! All sites of the ideal lattices touch their neighbours exactly (zero initial overlap).
+//! All sites of the ideal lattices touch their neighbours exactly (zero initial overlap), unless
+//! a gap is asked for ([`CenteredSquare::with_gap`]).
+//!
+//! **Rows and columns.** Every lattice here has `row(j)` and `column(i)`, 0-based on all of them
+//! (`row(0)` the bottom row, `column(0)` the left edge), listing the lattice's particle indices
+//! along the row from left to right or up the column, whatever the lattice's own site order or
+//! labels ([`CenteredSquare`]'s labels count from 1, as the paper's do).
+//!
+//! The lattices are planar, as the whole framework is (see [`dem_core::Lattice`]).
 #![warn(missing_docs)]
 
 use dem_core::{BondFamily, GridBlock, GridStructure, Lattice, Site, Vec2};
