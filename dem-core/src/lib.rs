@@ -20,7 +20,9 @@
 //!   collision at an impact speed. ([`suggested_dt`] is something else: the smaller step an
 //!   [`DemError::Unstable`] error proposes after a run failed.)
 //! * Leading-pulse analysis of any non-negative series (speed, `|a|`, force): [`leading_pulse`],
-//!   [`leading_pulse_in_box`] (module [`pulse`]).
+//!   [`leading_pulse_in_box`]; the rule as a choice with what it passed over ([`Leading`],
+//!   [`LeadRule`]) and the same physical pulse in two records ([`match_by_time`]) (module
+//!   [`pulse`]).
 //!
 //! Errors are structured ([`DemError`]); everything is validated at construction so that the kernels
 //! stay infallible. A program's `main` shows them by their message with [`Report`]
@@ -61,7 +63,10 @@ pub use grid::{
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
-pub use pulse::{Pulse, leading_pulse, leading_pulse_in_box};
+pub use pulse::{
+    LeadRule, Leading, Pulse, PulseRecord, Taken, TimeMatch, distinct_pulses, leading_pulse,
+    leading_pulse_in_box, match_by_time,
+};
 pub use sim::{Checks, RunEnd, RunStats, Simulation, StopReason, suggested_dt};
 pub use state::State;
 pub use timestep::{ImpactScale, StepRule, TimeScales, reduced_mass};

@@ -125,6 +125,250 @@ pub fn leading_pulse_in_box(t: &[f64], m: &[f64], floor: f64) -> Option<Pulse> {
     None
 }
 
+/// Which pulse of a record is taken as the leading one ([`Leading::analyse`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LeadRule {
+    /// The paper's rule: [`leading_pulse`] on a free record, [`leading_pulse_in_box`] on a record
+    /// that may hold reflections. The default, and what every published number used.
+    Paper,
+    /// The first distinct pulse ([`distinct_pulses`]) that reaches the stated fraction
+    /// ([`Leading::fraction`]) of the paper's pulse; the paper's pulse when none does before it.
+    First,
+}
+
+impl LeadRule {
+    /// The name (`"paper"` or `"first"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            LeadRule::Paper => "paper",
+            LeadRule::First => "first",
+        }
+    }
+
+    /// The rule named `s` (`"paper"` or `"first"`).
+    pub fn parse(s: &str) -> Option<LeadRule> {
+        match s {
+            "paper" => Some(LeadRule::Paper),
+            "first" => Some(LeadRule::First),
+            _ => None,
+        }
+    }
+}
+
+/// The default of [`Leading::fraction`]: an earlier distinct pulse reaching a quarter of the
+/// taken one is reported (and taken by [`LeadRule::First`]).
+pub const PASSED_OVER_FRACTION: f64 = 0.25;
+
+/// How the leading pulse of a record is chosen, and what is reported beside it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Leading {
+    /// The rule.
+    pub rule: LeadRule,
+    /// In (0, 1]: an earlier distinct pulse reaching this fraction of the taken one is reported
+    /// as passed over ([`Taken::passed_over`]); [`LeadRule::First`] takes the first distinct
+    /// pulse reaching this fraction of the paper's pulse.
+    pub fraction: f64,
+    /// A distinct pulse must reach this value (series unit, > 0): rounding noise and faint
+    /// precursors are no pulses. Also the floor of [`leading_pulse_in_box`] when `boxed`.
+    pub floor: f64,
+    /// Whether the record may hold reflections larger than the pulse (a crystal in a box): the
+    /// paper's rule is then [`leading_pulse_in_box`], else [`leading_pulse`].
+    pub boxed: bool,
+}
+
+/// The leading pulse taken from a record, with what the choice passed over.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Taken {
+    /// The pulse.
+    pub pulse: Pulse,
+    /// How many of the record's distinct pulses peak before it (its index among them when it is
+    /// one of them, see `distinct`).
+    pub index: usize,
+    /// Whether the taken pulse is one of the record's distinct pulses (the paper's rule on a
+    /// free record may take a maximum that is not: a shoulder of a larger pulse).
+    pub distinct: bool,
+    /// The earliest distinct pulse before the taken one that reaches [`Leading::fraction`] of
+    /// it: a pulse the rule passed over, which a reader may have called the leading one.
+    pub passed_over: Option<Pulse>,
+}
+
+/// A record's pulses: the one taken and every distinct pulse (for matching by time,
+/// [`match_by_time`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PulseRecord {
+    /// The leading pulse, `None` when the rule finds none.
+    pub taken: Option<Taken>,
+    /// Every distinct pulse of the record ([`distinct_pulses`]), in time order.
+    pub distinct: Vec<Pulse>,
+}
+
+impl PulseRecord {
+    /// The taken pulse.
+    pub fn pulse(&self) -> Option<Pulse> {
+        self.taken.map(|t| t.pulse)
+    }
+
+    /// The pulses a comparison may pair with a reference: the distinct ones and the taken one
+    /// (if it is not among them), in time order.
+    pub fn candidates(&self) -> Vec<Pulse> {
+        let mut c = self.distinct.clone();
+        if let Some(t) = self.taken.filter(|t| !t.distinct) {
+            c.insert(t.index, t.pulse);
+        }
+        c
+    }
+}
+
+impl Leading {
+    /// The paper's rule with the default fraction: free records.
+    pub fn paper(floor: f64) -> Leading {
+        Leading {
+            rule: LeadRule::Paper,
+            fraction: PASSED_OVER_FRACTION,
+            floor,
+            boxed: false,
+        }
+    }
+
+    /// The leading pulse of `m(t)` by this rule, what it passed over, and the record's distinct
+    /// pulses. With [`LeadRule::Paper`] the taken pulse is bit for bit [`leading_pulse`]'s (or
+    /// [`leading_pulse_in_box`]'s when `boxed`).
+    pub fn analyse(&self, t: &[f64], m: &[f64]) -> PulseRecord {
+        let distinct = distinct_pulses(t, m, self.floor);
+        let paper = if self.boxed {
+            leading_pulse_in_box(t, m, self.floor)
+        } else {
+            leading_pulse(t, m)
+        };
+        let taken = paper.map(|p| {
+            let pulse = match self.rule {
+                LeadRule::Paper => p,
+                LeadRule::First => distinct
+                    .iter()
+                    .take_while(|q| q.peak_time < p.peak_time)
+                    .find(|q| q.peak >= self.fraction * p.peak)
+                    .copied()
+                    .unwrap_or(p),
+            };
+            let index = distinct
+                .iter()
+                .take_while(|q| q.peak_time < pulse.peak_time)
+                .count();
+            Taken {
+                pulse,
+                index,
+                distinct: distinct.get(index) == Some(&pulse),
+                passed_over: distinct[..index]
+                    .iter()
+                    .find(|q| q.peak >= self.fraction * pulse.peak)
+                    .copied(),
+            }
+        });
+        PulseRecord { taken, distinct }
+    }
+}
+
+/// The distinct pulses of `m(t)`, in time order: the local maxima `m_i ≥ floor` that stand out
+/// on both sides, i.e. on each side the series falls below [`LEAD_FRACTION`]` · m_i` before it
+/// reaches `m_i` again (or the record ends). Ripples on an edge and shoulders of a larger pulse
+/// are not distinct; of two equal maxima without such a fall between them, the first is. Peak
+/// and arrival are refined as by [`leading_pulse`]. Empty for records shorter than three
+/// samples or a `floor` that is not finite and > 0.
+pub fn distinct_pulses(t: &[f64], m: &[f64], floor: f64) -> Vec<Pulse> {
+    let n = m.len().min(t.len());
+    if n < 3 || !(floor.is_finite() && floor > 0.0) {
+        return Vec::new();
+    }
+    let stands_out = |i: usize| {
+        let (top, fall) = (m[i], LEAD_FRACTION * m[i]);
+        let after = m[i + 1..n]
+            .iter()
+            .find(|&&x| x > top || x < fall)
+            .is_none_or(|&x| x < fall);
+        // Backwards, past the flat top the sample belongs to; an equal earlier maximum wins.
+        let plateau = m[..i].iter().rev().take_while(|&&x| x == top).count();
+        let before = m[..i - plateau]
+            .iter()
+            .rev()
+            .find(|&&x| x >= top || x < fall)
+            .is_none_or(|&x| x < fall);
+        after && before
+    };
+    (1..n - 1)
+        .filter(|&i| m[i] >= floor && m[i].is_finite() && m[i] >= m[i - 1] && m[i] > m[i + 1])
+        .filter(|&i| stands_out(i))
+        .map(|i| refine(t, m, i))
+        .collect()
+}
+
+/// How a pulse of one record is paired with a reference pulse of another ([`match_by_time`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "match", rename_all = "lowercase")]
+pub enum TimeMatch {
+    /// Exactly one candidate peaks within the window of the reference's peak time.
+    One {
+        /// The candidate.
+        pulse: Pulse,
+    },
+    /// No candidate peaks within the window.
+    None,
+    /// Several candidates peak within the window: no pairing is made.
+    Ambiguous {
+        /// Their peak times, s.
+        peak_times: Vec<f64>,
+    },
+}
+
+impl TimeMatch {
+    /// The paired pulse, if exactly one matched.
+    pub fn pulse(&self) -> Option<Pulse> {
+        match self {
+            TimeMatch::One { pulse } => Some(*pulse),
+            _ => None,
+        }
+    }
+
+    /// `"one"`, `"none"` or `"ambiguous"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TimeMatch::One { .. } => "one",
+            TimeMatch::None => "none",
+            TimeMatch::Ambiguous { .. } => "ambiguous",
+        }
+    }
+}
+
+/// The match window of a reference pulse, s: [`MATCH_WINDOW`] times its rise time (peak time
+/// minus arrival time), the pulse's own time scale.
+pub fn match_window(reference: &Pulse) -> f64 {
+    MATCH_WINDOW * (reference.peak_time - reference.arrival_time)
+}
+
+/// [`match_window`] in rise times of the reference pulse.
+pub const MATCH_WINDOW: f64 = 1.0;
+
+/// Pairs a reference pulse (the elastic crystal's, the ideal's, the finer step's) with the same
+/// physical pulse among `candidates` (another record's pulses, e.g. [`PulseRecord::candidates`]):
+/// the candidates whose peak time lies within [`match_window`] of the reference's peak time.
+/// One such candidate is the match; none or several are reported as such, never silently
+/// paired.
+pub fn match_by_time(reference: &Pulse, candidates: &[Pulse]) -> TimeMatch {
+    let w = match_window(reference);
+    let near: Vec<Pulse> = candidates
+        .iter()
+        .filter(|c| (c.peak_time - reference.peak_time).abs() <= w)
+        .copied()
+        .collect();
+    match near.as_slice() {
+        [] => TimeMatch::None,
+        [one] => TimeMatch::One { pulse: *one },
+        _ => TimeMatch::Ambiguous {
+            peak_times: near.iter().map(|p| p.peak_time).collect(),
+        },
+    }
+}
+
 /// Peak by a parabola through sample `i` and its neighbours; arrival on the rising edge.
 fn refine(t: &[f64], m: &[f64], i: usize) -> Pulse {
     let (a, b, c) = (m[i - 1], m[i], m[i + 1]);
@@ -396,5 +640,142 @@ mod tests {
         // Silence and a non-positive floor give nothing.
         assert!(leading_pulse_in_box(&t, &vec![0.0; 400], 0.1).is_none());
         assert!(leading_pulse_in_box(&t, &m, 0.0).is_none());
+    }
+
+    /// The delrin–PTFE X16Y10 record in outline (elastic crystal): a distinct 382 m/s² pulse
+    /// at 1.53 ms, then a 767 m/s² pulse at 1.87 ms; the first is below half the record's
+    /// largest |a|, so the paper's rule takes the second.
+    fn two_pulse_record() -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..4000).map(|i| i as f64 * 1e-6).collect();
+        let g = |s: f64, c: f64, w: f64, a: f64| a * (-((s - c) / w).powi(2)).exp();
+        let m = t
+            .iter()
+            .map(|&s| g(s, 1.53e-3, 4e-5, 382.0) + g(s, 1.87e-3, 4e-5, 767.0))
+            .collect();
+        (t, m)
+    }
+
+    #[test]
+    fn paper_rule_flags_the_pulse_it_passed_over_and_first_takes_it() {
+        let (t, m) = two_pulse_record();
+        for boxed in [false, true] {
+            let rule = Leading {
+                boxed,
+                ..Leading::paper(10.0)
+            };
+            let r = rule.analyse(&t, &m);
+            assert_eq!(r.distinct.len(), 2, "{r:?}");
+            let taken = r.taken.unwrap();
+            // Bit for bit the paper's pulse.
+            let paper = if boxed {
+                leading_pulse_in_box(&t, &m, 10.0)
+            } else {
+                leading_pulse(&t, &m)
+            };
+            assert_eq!(Some(taken.pulse), paper);
+            assert!((taken.pulse.peak_time - 1.87e-3).abs() < 1e-7, "{taken:?}");
+            assert_eq!((taken.index, taken.distinct), (1, true));
+            let passed = taken.passed_over.expect("the 382 m/s² pulse is flagged");
+            assert!((passed.peak - 382.0).abs() < 0.5 && (passed.peak_time - 1.53e-3).abs() < 1e-7);
+            // `first` takes it, and then nothing earlier is passed over.
+            let first = Leading {
+                rule: LeadRule::First,
+                ..rule
+            };
+            let f = first.analyse(&t, &m).taken.unwrap();
+            assert_eq!(f.pulse, passed);
+            assert_eq!((f.index, f.passed_over), (0, None));
+            // A fraction above 382/767 = 0.498: no flag, and `first` is the paper's pulse.
+            let strict = Leading {
+                fraction: 0.52,
+                ..first
+            };
+            let s = strict.analyse(&t, &m).taken.unwrap();
+            assert_eq!((s.pulse, s.passed_over), (taken.pulse, None));
+            let flagless = Leading {
+                fraction: 0.52,
+                ..rule
+            };
+            assert_eq!(flagless.analyse(&t, &m).taken.unwrap().passed_over, None);
+            // Just below the ratio, flagged again.
+            let loose = Leading {
+                fraction: 0.48,
+                ..rule
+            };
+            assert!(loose.analyse(&t, &m).taken.unwrap().passed_over.is_some());
+        }
+    }
+
+    /// Distinct pulses stand out by a fall below half their peak on both sides: a ripple on a
+    /// rising edge, a shoulder and a faint precursor below the floor are not pulses; a pulse
+    /// on the tail of a larger one, separated by a dip below its half, is.
+    #[test]
+    fn distinct_pulses_stand_out_on_both_sides() {
+        let t: Vec<f64> = (0..1000).map(|i| i as f64).collect();
+        let g = |s: f64, c: f64, w: f64, a: f64| a * (-((s - c) / w).powi(2)).exp();
+        let m: Vec<f64> = t
+            .iter()
+            .map(|&s| {
+                g(s, 50.0, 5.0, 0.05) // below the floor
+                    + g(s, 200.0, 10.0, 1.0)
+                    + g(s, 190.0, 1.0, 0.02) // ripple on the rising edge
+                    + g(s, 400.0, 10.0, 2.0)
+                    + g(s, 418.0, 6.0, 1.5) // shoulder: no dip below half
+                    + g(s, 600.0, 10.0, 0.6) // separate, on nothing
+            })
+            .collect();
+        let d = distinct_pulses(&t, &m, 0.1);
+        let times: Vec<f64> = d.iter().map(|p| p.peak_time.round()).collect();
+        assert_eq!(times.len(), 3, "{d:?}");
+        assert!((times[0] - 200.0).abs() <= 1.0 && (times[2] - 600.0).abs() <= 1.0, "{times:?}");
+        assert!((400.0..418.0).contains(&times[1]), "{times:?}");
+        // Twin maxima without a dip below half between them: only the first.
+        let twin = [0.0, 1.0, 0.8, 0.7, 0.8, 1.0, 0.8, 0.2, 0.0];
+        let p = distinct_pulses(&t[..9], &twin, 0.1);
+        assert_eq!(p.len(), 1);
+        assert!((p[0].peak_time - 1.0).abs() < 0.5, "{p:?}");
+        // A flat top is one pulse.
+        let top = [0.0, 0.2, 1.0, 1.0, 0.6, 0.0];
+        assert_eq!(distinct_pulses(&t[..6], &top, 0.1).len(), 1);
+        assert!(distinct_pulses(&t, &m, 0.0).is_empty());
+    }
+
+    /// A shifted copy of a record: the same physical pulse is found by time, not by re-running
+    /// the rule. The compared record's own rule would take its first pulse (it is now above
+    /// half the largest); matching pairs the reference's second pulse with the second.
+    #[test]
+    fn matching_by_time_pairs_the_same_physical_pulse() {
+        let (t, m) = two_pulse_record();
+        let reference = Leading::paper(10.0).analyse(&t, &m).taken.unwrap().pulse;
+        // Damped-like: the first pulse a little smaller, the second much smaller and 5 µs later.
+        let g = |s: f64, c: f64, w: f64, a: f64| a * (-((s - c) / w).powi(2)).exp();
+        let damped: Vec<f64> = t
+            .iter()
+            .map(|&s| g(s, 1.532e-3, 4e-5, 300.0) + g(s, 1.875e-3, 4e-5, 290.0))
+            .collect();
+        let rec = Leading::paper(10.0).analyse(&t, &damped);
+        let own = rec.pulse().unwrap();
+        assert!((own.peak_time - 1.532e-3).abs() < 1e-6, "the rule's own pick: {own:?}");
+        let matched = match_by_time(&reference, &rec.candidates());
+        let p = matched.pulse().expect("one match");
+        assert!((p.peak_time - 1.875e-3).abs() < 1e-6, "{matched:?}");
+        assert!((p.peak - 290.0).abs() < 0.5);
+        // The window is the reference's rise time: nothing 342 µs away matches on its own.
+        let early = [rec.distinct[0]];
+        assert_eq!(match_by_time(&reference, &early), TimeMatch::None);
+        // Two candidates inside the window: ambiguous, not paired.
+        let w = match_window(&reference);
+        let near = |dt: f64| Pulse {
+            peak_time: reference.peak_time + dt,
+            ..reference
+        };
+        let both = [near(-0.5 * w), near(0.5 * w)];
+        match match_by_time(&reference, &both) {
+            TimeMatch::Ambiguous { peak_times } => assert_eq!(peak_times.len(), 2),
+            other => panic!("{other:?}"),
+        }
+        // The window's edge from both sides.
+        assert!(match_by_time(&reference, &[near(0.98 * w)]).pulse().is_some());
+        assert_eq!(match_by_time(&reference, &[near(-1.02 * w)]), TimeMatch::None);
     }
 }

@@ -35,6 +35,9 @@ pub struct Observed {
     pub omega_max: f64,
     /// Per measured point: its name (a sensor, or `contact c` of the chain).
     pub names: Vec<String>,
+    /// Per measured point: the pulse record (taken pulse and distinct pulses), for pairing the
+    /// same physical pulse of two runs by time ([`halving_change`]).
+    pub records: Vec<crate::analysis::pulse::PulseRecord>,
 }
 
 /// Errors of one run against the reference.
@@ -250,25 +253,53 @@ pub struct HalvingCheck {
     pub worst_point: String,
     /// Largest relative change of an arrival time.
     pub max_arrival_change: f64,
+    /// Largest relative change of a peak time.
+    pub max_peak_time_change: f64,
+    /// Points whose coarse pulse could not be paired by time with the finer run's (name and
+    /// why: `none` or `ambiguous`); they are left out of the changes.
+    pub unpaired: Vec<String>,
 }
 
 /// Compares a run at the automatic step with one at half of it.
 pub fn halving_change(system: &str, coarse: &Observed, fine: &Observed) -> HalvingCheck {
-    let (mut dp, mut da) = (0.0f64, 0.0f64);
+    let (mut dp, mut da, mut dpt) = (0.0f64, 0.0f64, 0.0f64);
     let mut worst = String::new();
+    let mut unpaired = Vec::new();
     for (k, name) in coarse.names.iter().enumerate() {
-        if let (Some(a), Some(b), Some(ta), Some(tb)) = (
-            coarse.peaks[k],
-            fine.peaks[k],
-            coarse.arrivals[k],
-            fine.arrivals[k],
-        ) {
-            let rel = ((a - b) / b).abs();
+        // The coarse run's pulse paired by time with the finer run's (the same physical pulse);
+        // without records (none kept), the rule's own pulses.
+        let (a, b) = match (coarse.records.get(k), fine.records.get(k)) {
+            (Some(c), Some(f)) => {
+                let paired = crate::analysis::pulse::Paired::of(f.pulse(), c);
+                if f.pulse().is_some() && paired.pulse.is_none() {
+                    unpaired.push(format!("{name} ({})", paired.matched));
+                }
+                (paired.pulse, f.pulse())
+            }
+            _ => {
+                let p = |o: &Observed| {
+                    o.peaks[k]
+                        .zip(o.arrivals[k])
+                        .map(|(peak, arrival_time)| crate::analysis::pulse::Pulse {
+                            peak,
+                            peak_time: f64::NAN,
+                            arrival_time,
+                        })
+                };
+                (p(coarse), p(fine))
+            }
+        };
+        if let Some((a, b)) = a.zip(b) {
+            let rel = ((a.peak - b.peak) / b.peak).abs();
             if rel > dp {
                 dp = rel;
                 worst = name.clone();
             }
-            da = da.max(((ta - tb) / tb).abs());
+            da = da.max(((a.arrival_time - b.arrival_time) / b.arrival_time).abs());
+            let t = ((a.peak_time - b.peak_time) / b.peak_time).abs();
+            if t.is_finite() {
+                dpt = dpt.max(t);
+            }
         }
     }
     HalvingCheck {
@@ -279,6 +310,8 @@ pub fn halving_change(system: &str, coarse: &Observed, fine: &Observed) -> Halvi
         max_peak_change: dp,
         worst_point: worst,
         max_arrival_change: da,
+        max_peak_time_change: dpt,
+        unpaired,
     }
 }
 

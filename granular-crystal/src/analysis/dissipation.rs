@@ -1,37 +1,59 @@
 //! What contact damping does to the leading pulse: peak ratios and arrival delays against the
 //! elastic crystal along a line of positions, and the decay of a chain's leading pulse.
-use crate::analysis::pulse::Pulse;
+use crate::analysis::pulse::{Paired, Pulse, PulseRecord};
 use serde::Serialize;
 
-/// One position of a line, damped against elastic.
+/// One position of a line, damped against elastic: the damped run's pulse paired by time with
+/// the elastic crystal's leading pulse there ([`Paired`]), so that both sides are the same
+/// physical pulse.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Compared {
     /// Column X, row Y (1-based).
     pub x: usize,
     /// Row Y.
     pub y: usize,
-    /// Leading-pulse peak |a|, m/s² (damped run).
+    /// Leading-pulse peak |a|, m/s² (damped run, the pulse paired with the elastic one).
     pub peak_m_s2: Option<f64>,
     /// Peak over the elastic crystal's peak there.
     pub peak_ratio: Option<f64>,
-    /// Arrival time minus the elastic crystal's arrival there, s.
+    /// Arrival time (0.1 of the peak on the rising edge) minus the elastic crystal's there, s.
     pub arrival_delay_s: Option<f64>,
+    /// Peak time minus the elastic crystal's there, s (under damping the arrival moves earlier
+    /// while the peak arrives later).
+    pub peak_time_delay_s: Option<f64>,
+    /// How the damped pulse was paired: `"one"`, `"none"`, `"ambiguous"` (several candidates in
+    /// the window: not compared) or `"no reference"` (no elastic pulse there).
+    pub matched: &'static str,
+    /// Candidates in the window.
+    pub in_window: usize,
+    /// Whether the paired pulse differs from the one the damped run's own rule took (re-running
+    /// the rule on each record would have compared different pulses here).
+    pub own_rule_differs: bool,
 }
 
-/// Compares the pulses `damped` with `elastic` at the positions `at` (all three alike long).
+/// Compares the pulse records `damped` with the pulses `elastic` at the positions `at` (all
+/// three alike long), pairing by time.
 pub fn compare(
     at: &[(usize, usize)],
-    damped: &[Option<Pulse>],
+    damped: &[PulseRecord],
     elastic: &[Option<Pulse>],
 ) -> Vec<Compared> {
     at.iter()
         .zip(damped.iter().zip(elastic))
-        .map(|(&(x, y), (d, e))| Compared {
-            x,
-            y,
-            peak_m_s2: d.map(|p| p.peak),
-            peak_ratio: d.zip(*e).map(|(d, e)| d.peak / e.peak),
-            arrival_delay_s: d.zip(*e).map(|(d, e)| d.arrival_time - e.arrival_time),
+        .map(|(&(x, y), (d, e))| {
+            let paired = Paired::of(*e, d);
+            let both = paired.pulse.zip(*e);
+            Compared {
+                x,
+                y,
+                peak_m_s2: paired.pulse.map(|p| p.peak),
+                peak_ratio: both.map(|(d, e)| d.peak / e.peak),
+                arrival_delay_s: both.map(|(d, e)| d.arrival_time - e.arrival_time),
+                peak_time_delay_s: both.map(|(d, e)| d.peak_time - e.peak_time),
+                matched: paired.matched,
+                in_window: paired.in_window,
+                own_rule_differs: paired.differs_from_own,
+            }
         })
         .collect()
 }
@@ -94,15 +116,35 @@ mod tests {
     fn decay_and_comparison() {
         let peaks: Vec<f64> = (0..10).map(|k| 3.0 * (-0.02 * k as f64).exp()).collect();
         assert!((decay_rate(&peaks) - 0.02).abs() < 1e-12);
-        let p = |peak, t| {
-            Some(Pulse {
-                peak,
-                peak_time: t,
-                arrival_time: t,
-            })
+        let p = |peak, t| Pulse {
+            peak,
+            peak_time: t,
+            arrival_time: t - 1.0,
         };
-        let c = compare(&[(1, 2)], &[p(2.0, 5.0)], &[p(4.0, 3.0)]);
+        let record = |ps: Vec<Pulse>, taken: usize| PulseRecord {
+            taken: Some(dem_core::pulse::Taken {
+                pulse: ps[taken],
+                index: taken,
+                distinct: true,
+                passed_over: None,
+            }),
+            distinct: ps,
+        };
+        // The damped run's own rule took its first pulse (at 3.2); the elastic one's pulse is
+        // at 5: the damped pulse at 5.5 is paired with it, within its rise time of 1.
+        let damped = record(vec![p(3.0, 3.2), p(2.0, 5.5)], 0);
+        let c = compare(&[(1, 2)], &[damped], &[Some(p(4.0, 5.0))]);
         assert_eq!(c[0].peak_ratio, Some(0.5));
-        assert_eq!(c[0].arrival_delay_s, Some(2.0));
+        assert_eq!(c[0].arrival_delay_s, Some(0.5));
+        assert_eq!(c[0].peak_time_delay_s, Some(0.5));
+        assert_eq!((c[0].matched, c[0].own_rule_differs), ("one", true));
+        // Two damped pulses within the window: flagged, not compared.
+        let two = record(vec![p(3.0, 4.6), p(2.0, 5.5)], 0);
+        let c = compare(&[(1, 2)], &[two], &[Some(p(4.0, 5.0))]);
+        assert_eq!((c[0].matched, c[0].in_window, c[0].peak_ratio), ("ambiguous", 2, None));
+        // No elastic pulse: nothing to compare.
+        let one = record(vec![p(3.0, 4.6)], 0);
+        let c = compare(&[(1, 2)], &[one], &[None]);
+        assert_eq!((c[0].matched, c[0].peak_ratio), ("no reference", None));
     }
 }

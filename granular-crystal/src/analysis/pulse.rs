@@ -25,13 +25,75 @@
 //! criterion and it would call the ideal steel–steel crystal squared, `r_max` = 1.18, because rows
 //! Y8–Y9 peak above Y10. `r_max` is still reported.)
 //!
-//! The leading pulse itself is the library's ([`dem_core::pulse`], for any non-negative series);
-//! this module adds the crystal's floor ([`LEAD_FLOOR`]) and the front shape.
+//! The leading pulse itself is the library's ([`dem_core::pulse`], for any non-negative series),
+//! chosen by a rule ([`dem_core::pulse::Leading`]: the paper's by default, or the first distinct
+//! pulse above a threshold) that also reports what it passed over; this module adds the
+//! crystal's floor ([`LEAD_FLOOR`]), a run's records ([`PulseRecords`]), the pairing of two
+//! runs' pulses by time ([`Paired`]) and the front shape.
 pub use dem_core::pulse::{
-    ARRIVAL_FRACTION, LEAD_FRACTION, LOOKAHEAD, Pulse, leading_pulse, leading_pulse_in_box,
-    magnitude,
+    ARRIVAL_FRACTION, LEAD_FRACTION, LOOKAHEAD, Leading, MATCH_WINDOW, Pulse, PulseRecord, Taken,
+    TimeMatch, leading_pulse, leading_pulse_in_box, magnitude, match_by_time, match_window,
 };
 use serde::Serialize;
+
+/// Every pulse record of a crystal run: the sensors (in the scene's order) and the profile
+/// lines (X8 column, mid row, diagonal), as [`crate::run::crystal`] records them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PulseRecords {
+    /// Per sensor.
+    pub sensors: Vec<PulseRecord>,
+    /// The X8 column, rows 1..=ny.
+    pub column: Vec<PulseRecord>,
+    /// The mid row, X = 1..=nx.
+    pub row: Vec<PulseRecord>,
+    /// The diagonal.
+    pub diagonal: Vec<PulseRecord>,
+}
+
+/// The rule that pairs two runs' pulses, as the outputs state it.
+pub const MATCH_RULE: &str = "the compared run's distinct pulse (or its taken one) whose peak time lies within one rise time (peak time - arrival time) of the reference run's taken pulse; none or several in that window: not paired (flagged)";
+
+/// A compared run's pulse paired by time with a reference run's pulse at the same position
+/// (damped against elastic, a member against the ideal, dt against dt/2): the same physical
+/// pulse, not the rule re-run on each record.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Paired {
+    /// The paired pulse (`None` when there is no reference, or no or several candidates).
+    pub pulse: Option<Pulse>,
+    /// `"one"`, `"none"`, `"ambiguous"` or `"no reference"`.
+    pub matched: &'static str,
+    /// How many candidates peaked in the window.
+    pub in_window: usize,
+    /// Whether the paired pulse is not the one the compared run's own rule took.
+    pub differs_from_own: bool,
+}
+
+impl Paired {
+    /// Pairs `record`'s pulses with `reference` ([`match_by_time`]).
+    pub fn of(reference: Option<Pulse>, record: &PulseRecord) -> Paired {
+        let Some(r) = reference else {
+            return Paired {
+                pulse: None,
+                matched: "no reference",
+                in_window: 0,
+                differs_from_own: false,
+            };
+        };
+        let m = match_by_time(&r, &record.candidates());
+        let in_window = match &m {
+            TimeMatch::One { .. } => 1,
+            TimeMatch::None => 0,
+            TimeMatch::Ambiguous { peak_times } => peak_times.len(),
+        };
+        let pulse = m.pulse();
+        Paired {
+            pulse,
+            matched: m.name(),
+            in_window,
+            differs_from_own: pulse.is_some() && pulse != record.pulse(),
+        }
+    }
+}
 
 /// [`leading_pulse_in_box`]'s floor in the crystal runs, as a fraction of the striker's peak
 /// acceleration in a binary collision with one edge sphere.

@@ -73,6 +73,9 @@ pub struct CrystalArgs {
     /// Step from a stated accuracy.
     #[command(flatten)]
     pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Which pulse is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// The scene the `crystal` flags describe (validated with the flags' names).
@@ -182,6 +185,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     }
     s.output.figures = !a.no_figures;
     s.damping = a.damping.spec()?;
+    a.lead.apply(&mut s)?;
     Ok(s)
 }
 

@@ -39,6 +39,9 @@ pub struct DisorderSweepArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Which pulse is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs `disorder-sweep` with these flags.
@@ -68,6 +71,7 @@ pub fn run(a: &DisorderSweepArgs, quiet: bool) -> AppResult<()> {
             .clone()
             .unwrap_or_else(|| format!("results/disorder-sweep-{}", a.system).into()),
         figures: !a.no_figures,
+        pulse: a.lead.spec()?,
     };
     let start = std::time::Instant::now();
     let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(a.system.clone()));

@@ -1,6 +1,6 @@
 //! `granular-crystal dissipation`: what contact damping does to the paper's waves.
 use crate::model::error::AppResult;
-use crate::study::dissipation::run_dissipation_of;
+use crate::study::dissipation::run_dissipation_with;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -14,6 +14,10 @@ pub struct DissipationArgs {
     /// no `[damping]` or `[disorder]`: the study sets them); repeatable.
     #[arg(long, value_name = "FILE")]
     pub scene: Vec<PathBuf>,
+    /// Which pulse is the leading one (of the elastic crystal; the damped ones are paired with
+    /// it by time).
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs the study and prints one line per system and restitution.
@@ -23,7 +27,7 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         .iter()
         .map(|f| crate::model::scene::Scene::from_file(f))
         .collect::<AppResult<Vec<_>>>()?;
-    let (systems, chains) = run_dissipation_of(&a.out, quiet, &scenes)?;
+    let (systems, chains) = run_dissipation_with(&a.out, quiet, &scenes, a.lead.spec()?)?;
     if !quiet {
         println!("system         e     far X2 peak ratio  far X2 delay (us)  dissipated");
         for s in &systems {

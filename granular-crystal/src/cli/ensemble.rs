@@ -85,6 +85,9 @@ pub struct EnsembleArgs {
     /// mr-si: run only members K-1, K-1+N, ... into DIR (K/N, 1 <= K <= N); join with `merge`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Which pulse is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Subcommands of `ensemble`.
@@ -133,6 +136,7 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
     }
     a.settling.apply(&mut scene)?;
     a.step_accuracy.apply(&mut scene)?;
+    a.lead.apply(&mut scene)?;
     let mode = EnsembleMode::parse("--mode", a.mode.as_deref().unwrap_or(""))?;
     let distribution = Distribution::parse("--distribution", &a.distribution)?;
     let count = parse_count("--count", &a.count)?;

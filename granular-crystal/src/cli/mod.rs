@@ -11,6 +11,7 @@ mod dt_check;
 mod ensemble;
 mod extended;
 mod help;
+pub mod lead_pulse;
 mod paper;
 mod regime;
 mod regime_map;
@@ -72,7 +73,7 @@ pub enum Command {
     Paper(PaperArgs),
     /// Time-step convergence check: every system and integrator at the automatic dt and at dt/2
     /// (same end time); prints the largest relative change of the sensors' peaks and arrival times.
-    DtCheck,
+    DtCheck(dt_check::DtCheckArgs),
     /// Speed against accuracy: work-precision sweep, stability limits and orders per integrator
     /// (see docs/accuracy.md), Verlet with f32 contact forces, the dt-halving check; writes
     /// DIR/accuracy.csv, stability.csv, orders.csv, dt_check.csv, study.json and figures/.
@@ -162,7 +163,7 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Chain(a)) => chain::run(&a, quiet),
         Some(Command::Collision(a)) => collision::run(&a, quiet),
         Some(Command::Dissipation(a)) => dissipation::run(&a, quiet),
-        Some(Command::DtCheck) => dt_check::run(),
+        Some(Command::DtCheck(a)) => dt_check::run(&a),
         Some(Command::Accuracy(a)) => accuracy::run(&a, quiet),
         Some(Command::Extended(a)) => extended::run(&a, quiet),
         Some(Command::Regime(a)) => regime::run(&a, quiet),

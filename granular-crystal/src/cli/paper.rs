@@ -45,6 +45,9 @@ pub struct PaperArgs {
     /// Settling method.
     #[command(flatten)]
     pub settling: crate::cli::settling::SettlingArgs,
+    /// Which pulse is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -61,6 +64,7 @@ impl Default for PaperArgs {
             scene: Vec::new(),
             step_accuracy: Default::default(),
             settling: Default::default(),
+            lead: Default::default(),
         }
     }
 }
@@ -80,6 +84,7 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         count,
         restart: a.restart,
         damping: a.damping.spec()?,
+        pulse: a.lead.spec()?,
         scenes: a
             .scene
             .iter()

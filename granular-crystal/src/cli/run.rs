@@ -21,6 +21,9 @@ pub struct RunArgs {
     /// A scene with a disorder section: discard earlier results in DIR instead of resuming.
     #[arg(long)]
     pub restart: bool,
+    /// Which pulse is the leading one (overrides the scene's `[pulse]`).
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs `run` with these flags.
@@ -29,6 +32,7 @@ pub fn run(a: &RunArgs, quiet: bool) -> AppResult<()> {
     if a.no_figures {
         scene.output.figures = false;
     }
+    a.lead.apply(&mut scene)?;
     if scene.disorder.is_some() {
         let out = a
             .out

@@ -11,6 +11,7 @@ pub mod error;
 pub mod extended;
 pub mod fire;
 pub mod interrupt;
+pub mod lead;
 pub mod materials;
 pub mod precision;
 pub mod ratios;

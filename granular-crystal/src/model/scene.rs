@@ -4,6 +4,7 @@
 use crate::model::damping::{Damping, DampingSpec};
 use crate::model::disorder::{Disorder, DisorderSpec};
 use crate::model::error::{AppError, AppResult, positive};
+use crate::model::lead::{LeadChoice, PulseSpec};
 use crate::model::materials::{MaterialSpec, MaterialTable, default_striker_speed};
 pub use crate::model::precision::Precision;
 use crate::model::settling::{Settling, SettlingSpec};
@@ -66,6 +67,9 @@ pub struct Scene {
     /// Contact damping (see [`crate::model::damping`]); none: the paper's elastic contacts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<DampingSpec>,
+    /// Which pulse is the leading one (see [`crate::model::lead`]); none: the paper's rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pulse: Option<PulseSpec>,
 }
 
 fn default_name() -> String {
@@ -405,6 +409,8 @@ pub struct Resolved {
     pub settling: Settling,
     /// Contact damping (none: elastic).
     pub damping: Option<Damping>,
+    /// Which pulse is the leading one (default: the paper's rule).
+    pub lead: LeadChoice,
     /// The materials' names as resolved (built-in spelling normalised): sphere, cylinder,
     /// and the box's walls when the scene names one (for the summaries' provenance).
     pub material_names: MaterialNames,
@@ -449,6 +455,7 @@ impl Scene {
             disorder: None,
             settling: None,
             damping: None,
+            pulse: None,
         })
     }
 
@@ -687,6 +694,10 @@ impl Scene {
             disorder,
             settling,
             damping,
+            lead: self
+                .pulse
+                .as_ref()
+                .map_or(Ok(LeadChoice::default()), PulseSpec::resolve)?,
             material_names: MaterialNames {
                 sphere: sphere_name,
                 cylinder: table.canonical_name(&l.cylinder_material),

@@ -301,39 +301,50 @@ pub fn print_study(studies: &[SystemStudy]) {
 /// The table `granular-crystal dt-check` prints.
 pub fn print_halving(rows: &[HalvingCheck]) {
     println!(
-        "{:<13} {:<8} {:>10} {:>8} {:>12} {:>8} {:>12}",
-        "system", "integr.", "dt (s)", "w_max dt", "max dpeak", "sensor", "max darrival"
+        "{:<13} {:<8} {:>10} {:>8} {:>12} {:>8} {:>12} {:>12}",
+        "system", "integr.", "dt (s)", "w_max dt", "max dpeak", "sensor", "max darrival", "max dpeak t"
     );
     for r in rows {
         println!(
-            "{:<13} {:<8} {:>10.3e} {:>8.4} {:>12.2e} {:>8} {:>12.2e}",
+            "{:<13} {:<8} {:>10.3e} {:>8.4} {:>12.2e} {:>8} {:>12.2e} {:>12.2e}",
             r.system,
             r.integrator,
             r.dt_s,
             r.omega_dt,
             r.max_peak_change,
             r.worst_point,
-            r.max_arrival_change
+            r.max_arrival_change,
+            r.max_peak_time_change
         );
+        if !r.unpaired.is_empty() {
+            println!("  not paired with dt/2's pulse (left out): {}", r.unpaired.join(", "));
+        }
     }
+    println!(
+        "(each point's pulse at dt paired by time with its pulse at dt/2: {})",
+        crate::analysis::pulse::MATCH_RULE
+    );
 }
 
-/// `dt_check.csv`: `system,integrator,dt_s,omega_dt,max_peak_change,worst_point,max_arrival_change`.
+/// `dt_check.csv`: `system,integrator,dt_s,omega_dt,max_peak_change,worst_point,
+/// max_arrival_change,max_peak_time_change,unpaired` (`unpaired`: points separated by `;`).
 pub fn halving_csv(rows: &[HalvingCheck]) -> String {
     let mut s = String::from(
-        "system,integrator,dt_s,omega_dt,max_peak_change,worst_point,max_arrival_change\n",
+        "system,integrator,dt_s,omega_dt,max_peak_change,worst_point,max_arrival_change,max_peak_time_change,unpaired\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{:e},{:e},{:e},{},{:e}",
+            "{},{},{:e},{:e},{:e},{},{:e},{:e},{}",
             r.system,
             r.integrator,
             r.dt_s,
             r.omega_dt,
             r.max_peak_change,
             r.worst_point,
-            r.max_arrival_change
+            r.max_arrival_change,
+            r.max_peak_time_change,
+            r.unpaired.join(";")
         );
     }
     s

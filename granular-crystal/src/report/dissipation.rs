@@ -30,6 +30,10 @@ pub fn dissipation_json(systems: &[DampedSystem], chains: &[ChainDecay]) -> serd
         "definitions": {
             "peak_ratio": "leading-pulse peak |a| of the damped crystal over the elastic crystal's at the same position",
             "arrival_delay_s": "arrival time (0.1 x peak crossing) of the damped crystal minus the elastic crystal's",
+            "peak_time_delay_s": "peak time of the damped crystal minus the elastic crystal's (under damping the 0.1 x peak crossing moves earlier while the peak arrives later)",
+            "matching": crate::analysis::pulse::MATCH_RULE,
+            "matched": "one: paired; none: no damped pulse in the window; ambiguous: several (not compared); no reference: no elastic pulse",
+            "own_rule_differs": "the paired pulse is not the one the damped run's own leading-pulse rule took (re-running the rule per record would compare different pulses)",
             "chain_peak": "leading-pulse peak of k d^1.5 (the elastic part of the contact force) at each contact of a 60-sphere steel chain struck at 0.73 m/s",
             "decay_per_contact": "least-squares slope of -ln(peak) against the contact index over the middle third",
         },

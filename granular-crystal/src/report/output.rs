@@ -5,7 +5,7 @@
 //! whole run succeeded ([`OutDir::commit`]); on any error the staging folder is removed, so a
 //! failed run leaves no partial files. Single files are written with [`dem_viz::atomic`], the
 //! workspace's one mechanism for atomic writes (a temporary file beside the target, renamed over it).
-use crate::analysis::pulse::Pulse;
+use crate::analysis::pulse::{Pulse, PulseRecord};
 use crate::model::error::{AppError, AppResult};
 use crate::model::timestep::{C_OMEGA, N_CONTACT};
 use crate::run::chain::ChainRun;
@@ -237,6 +237,66 @@ pub struct SensorSummary {
     pub peak_rel_x8y10: Option<f64>,
     /// Arrival time minus X8Y10's, s.
     pub arrival_rel_x8y10_s: Option<f64>,
+    /// Peak time minus X8Y10's, s (under damping the arrival moves earlier as the peak moves
+    /// later: both are given).
+    pub peak_time_rel_x8y10_s: Option<f64>,
+    /// Which pulse was taken, and what the rule passed over.
+    pub pulse: PulseNote,
+}
+
+/// Which of a record's pulses was taken (`summary.json`, beside each sensor and profile point).
+#[derive(Debug, Serialize)]
+pub struct PulseNote {
+    /// How many distinct pulses peak before the taken one (its index among them).
+    pub index: Option<usize>,
+    /// Whether the taken pulse is one of the distinct pulses.
+    pub distinct: Option<bool>,
+    /// The earliest earlier distinct pulse reaching the threshold of the taken one: passed over.
+    pub passed_over: Option<PulseValues>,
+    /// Every distinct pulse of the record (what comparisons between runs pair by time).
+    pub distinct_pulses: Vec<PulseValues>,
+}
+
+/// A pulse's values with their units.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct PulseValues {
+    /// Peak |a|, m/s².
+    pub peak_accel_m_s2: f64,
+    /// Time of the peak, s.
+    pub peak_time_s: f64,
+    /// Arrival (0.1 of the peak on the rising edge), s.
+    pub arrival_time_s: f64,
+}
+
+impl From<Pulse> for PulseValues {
+    fn from(p: Pulse) -> Self {
+        PulseValues {
+            peak_accel_m_s2: p.peak,
+            peak_time_s: p.peak_time,
+            arrival_time_s: p.arrival_time,
+        }
+    }
+}
+
+impl PulseValues {
+    /// The pulse back from `summary.json`'s values (for runs compared after the fact).
+    pub fn pulse(&self) -> Pulse {
+        Pulse {
+            peak: self.peak_accel_m_s2,
+            peak_time: self.peak_time_s,
+            arrival_time: self.arrival_time_s,
+        }
+    }
+}
+
+/// The note of one record.
+pub fn pulse_note(r: &PulseRecord) -> PulseNote {
+    PulseNote {
+        index: r.taken.map(|t| t.index),
+        distinct: r.taken.map(|t| t.distinct),
+        passed_over: r.taken.and_then(|t| t.passed_over).map(PulseValues::from),
+        distinct_pulses: r.distinct.iter().copied().map(PulseValues::from).collect(),
+    }
 }
 
 /// A point of a peak profile (X1, X2 or X3 line).
@@ -250,14 +310,21 @@ pub struct ProfilePoint {
     pub peak_accel_m_s2: Option<f64>,
     /// Arrival, s.
     pub arrival_time_s: Option<f64>,
+    /// Time of the peak, s.
+    pub peak_time_s: Option<f64>,
+    /// Which pulse was taken, and what the rule passed over.
+    pub pulse: PulseNote,
 }
 
-fn point(x: usize, y: usize, p: &Option<Pulse>) -> ProfilePoint {
+fn point(x: usize, y: usize, r: &PulseRecord) -> ProfilePoint {
+    let p = r.pulse();
     ProfilePoint {
         x,
         y,
         peak_accel_m_s2: p.map(|p| p.peak),
         arrival_time_s: p.map(|p| p.arrival_time),
+        peak_time_s: p.map(|p| p.peak_time),
+        pulse: pulse_note(r),
     }
 }
 
@@ -269,7 +336,8 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         .sensors
         .iter()
         .zip(&r.pulses)
-        .map(|(p, pulse)| {
+        .zip(&r.records.sensors)
+        .map(|((p, pulse), record)| {
             let pos = crate::model::assemble::sphere_position(p.x, p.y, s.ny, s.radius);
             SensorSummary {
                 name: p.name.clone(),
@@ -284,16 +352,22 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
                 arrival_rel_x8y10_s: pulse
                     .zip(reference)
                     .map(|(q, r0)| q.arrival_time - r0.arrival_time),
+                peak_time_rel_x8y10_s: pulse
+                    .zip(reference)
+                    .map(|(q, r0)| q.peak_time - r0.peak_time),
+                pulse: pulse_note(record),
             }
         })
         .collect();
     let x1: Vec<ProfilePoint> = r
+        .records
         .column
         .iter()
         .enumerate()
         .map(|(i, p)| point(r.column_x, i + 1, p))
         .collect();
     let x2: Vec<ProfilePoint> = r
+        .records
         .row
         .iter()
         .enumerate()
@@ -302,7 +376,15 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
     let x3: Vec<ProfilePoint> = r
         .diagonal
         .iter()
-        .map(|((x, y), p)| point(*x, *y, p))
+        .zip(&r.records.diagonal)
+        .map(|(((x, y), _), p)| point(*x, *y, p))
+        .collect();
+    let passed_over: Vec<&str> = s
+        .sensors
+        .iter()
+        .zip(&r.records.sensors)
+        .filter(|(_, rec)| rec.taken.is_some_and(|t| t.passed_over.is_some()))
+        .map(|(p, _)| p.name.as_str())
         .collect();
     let mat = |m: &dem_core::Material| serde_json::json!({"density_kg_m3": m.density, "youngs_modulus_pa": m.youngs_modulus, "poisson_ratio": m.poisson_ratio});
     let mut v = serde_json::json!({
@@ -332,11 +414,17 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "accuracy": s.accuracy, "dt_over_auto": r.dt / r.scales.dt,
         },
         "sensor_interval_steps": s.sensor_interval,
+        "lead_pulse": s.lead.to_json(),
+        "sensors_passed_over": passed_over,
         "sensors": sensors,
         "profiles": {"x1_column": x1, "x2_row": x2, "x3_diagonal": x3},
         "force_field_times_s": r.fields.iter().map(|f| f.t).collect::<Vec<_>>(),
         "definitions": {
-            "peak_accel": "first local maximum of |a| reaching 0.5 of the record's largest |a| (leading pulse), refined by a parabola through 3 samples",
+            "peak_accel": match s.lead.rule {
+                crate::model::lead::LeadRule::Paper => "first local maximum of |a| reaching 0.5 of the record's largest |a| (leading pulse), refined by a parabola through 3 samples",
+                crate::model::lead::LeadRule::First => "first distinct pulse of |a| reaching lead_pulse.threshold of the paper's leading pulse (see lead_pulse), refined by a parabola through 3 samples",
+            },
+            "peak_time_rel_x8y10": "peak time minus the same run's peak time at X8Y10, s",
             "arrival_time": "last upward crossing of 0.1 x the leading peak before the peak, linearly interpolated",
             "front_shape": "X8 column peaks p(Y) averaged with mirror rows; r_mid=p(Y7)/p(Y10), r_edge=p(Y4)/p(Y10): squared if r_edge>1, else directional if r_mid<0.25, else circular if r_edge>=0.5, else triangular",
             "stop_rule": "farthest (largest X) sensors: |a| fell below 0.2 x its running max after exceeding 1e-4 x the striker's peak acceleration, at t_pass; t_end = 2 t_pass (cap 0.05 s)",

@@ -160,6 +160,27 @@ pub fn print_ensemble_table(e: &EnsembleStats) {
     );
 }
 
+/// The mark of a sensor whose rule passed over an earlier distinct pulse.
+pub const PASSED_MARK: &str = "†";
+
+/// The one line saying what [`PASSED_MARK`] means, when any sensor of the table carries it
+/// (`marked`: system and rule of each marked sensor; the first one's rule is quoted).
+pub fn passed_over_footnote(
+    marked: &[(&str, crate::model::lead::LeadChoice)],
+) -> Option<String> {
+    let (_, lead) = marked.first()?;
+    Some(format!(
+        "{PASSED_MARK} the {} rule passed over an earlier distinct pulse reaching {} of the taken \
+         one (its peak and time: summary.json, sensors[].pulse.passed_over); {}",
+        lead.rule.name(),
+        lead.threshold,
+        match lead.rule {
+            crate::model::lead::LeadRule::Paper => "--lead-pulse first would take it",
+            crate::model::lead::LeadRule::First => "a lower --lead-threshold would take it",
+        }
+    ))
+}
+
 fn fmt_opt(v: Option<f64>, scale: f64, prec: usize) -> String {
     v.map_or("-".into(), |v| format!("{:.*}", prec, v * scale))
 }
@@ -186,8 +207,15 @@ fn mean_std(s: Option<Stats>, scale: f64) -> String {
 pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats>; 2]]) {
     let extra = !ensembles.is_empty();
     print!(
-        "{:<13} {:<7} {:>12} {:>9} {:>12} {:>13}",
-        "system", "sensor", "peak (m/s²)", "peak/1A", "arrival (µs)", "Δt vs 1A (µs)"
+        "{:<13} {:<8} {:>12} {:>9} {:>12} {:>13} {:>11} {:>13}",
+        "system",
+        "sensor",
+        "peak (m/s²)",
+        "peak/1A",
+        "arrival (µs)",
+        "Δt vs 1A (µs)",
+        "peak t (µs)",
+        "Δt_pk 1A (µs)"
     );
     if extra {
         print!(
@@ -196,13 +224,18 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
         );
     }
     println!();
+    let mut marked = Vec::new();
     for (i, r) in runs.iter().enumerate() {
         let reference = r.sensor("X8Y10").and_then(|k| r.pulses[k]);
-        for (s, p) in r.scene.sensors.iter().zip(&r.pulses) {
+        for ((s, p), rec) in r.scene.sensors.iter().zip(&r.pulses).zip(&r.records.sensors) {
+            let passed = rec.taken.is_some_and(|t| t.passed_over.is_some());
+            if passed {
+                marked.push((r.scene.name.as_str(), r.scene.lead));
+            }
             print!(
-                "{:<13} {:<7} {:>12} {:>9} {:>12} {:>13}",
+                "{:<13} {:<8} {:>12} {:>9} {:>12} {:>13} {:>11} {:>13}",
                 r.scene.name,
-                s.name,
+                format!("{}{}", s.name, if passed { PASSED_MARK } else { "" }),
                 fmt_opt(p.map(|p| p.peak), 1.0, 1),
                 fmt_opt(p.zip(reference).map(|(p, q)| p.peak / q.peak), 1.0, 3),
                 fmt_opt(p.map(|p| p.arrival_time), 1e6, 1),
@@ -212,6 +245,8 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
                     1e6,
                     1
                 ),
+                fmt_opt(p.map(|p| p.peak_time), 1e6, 1),
+                fmt_opt(p.zip(reference).map(|(p, q)| p.peak_time - q.peak_time), 1e6, 1),
             );
             if let Some([mr, sr]) = ensembles.get(i) {
                 let (m, q) = (
@@ -229,6 +264,9 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
             }
             println!();
         }
+    }
+    if let Some(line) = passed_over_footnote(&marked) {
+        println!("{line}");
     }
     println!();
     println!(

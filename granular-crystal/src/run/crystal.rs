@@ -9,7 +9,7 @@
 //! ends at `t_end = (1 + MARGIN) t_pass`, rounded up to a whole step. A hard cap of [`T_CAP`] stops
 //! runs where the pulse never arrives.
 use crate::analysis::pulse::{
-    FrontMetric, LEAD_FLOOR, Pulse, front_shape, leading_pulse, leading_pulse_in_box,
+    FrontMetric, LEAD_FLOOR, Leading, Pulse, PulseRecord, PulseRecords, front_shape,
 };
 use crate::model::assemble::{Assembled, assemble};
 use crate::model::error::{AppError, AppResult};
@@ -71,8 +71,13 @@ pub struct CrystalRun {
     pub times: Vec<f64>,
     /// Per sensor: `(ax, ay)` histories, m/s².
     pub traces: Vec<(Vec<f64>, Vec<f64>)>,
-    /// Per sensor: the leading pulse.
+    /// Per sensor: the leading pulse (by the scene's rule, [`Resolved::lead`]).
     pub pulses: Vec<Option<Pulse>>,
+    /// Every pulse record (sensors and profile lines): the taken pulse, what it passed over,
+    /// and the distinct pulses that comparisons pair by time.
+    pub records: PulseRecords,
+    /// The rule's floor and box setting (for records analysed after the run, e.g. ensembles).
+    pub leading: Leading,
     /// The X8 column (rows 1..ny): leading pulses (for the front shape and the X1 profile).
     pub column: Vec<Option<Pulse>>,
     /// Column used for `column`.
@@ -177,18 +182,16 @@ pub fn time_scales(a: &Assembled, v: f64) -> TimeScales {
     auto_dt(&a.scales, v)
 }
 
-/// Leading pulses of every recorded trace: in a box against the fixed `floor`
-/// ([`leading_pulse_in_box`]), free crystals (no reflections) as before ([`leading_pulse`]).
-fn pulses_of(sensors: &AccelerationSensors, floor: Option<f64>) -> Vec<Option<Pulse>> {
+/// The pulse records of every recorded trace of `|a|` by `rule` (in a box the paper's rule is
+/// [`crate::analysis::pulse::leading_pulse_in_box`] against the fixed floor; free crystals, no
+/// reflections, [`crate::analysis::pulse::leading_pulse`]).
+fn records_of(sensors: &AccelerationSensors, rule: &Leading) -> Vec<PulseRecord> {
     let t = sensors.times();
     (0..sensors.len())
         .map(|k| {
             let s = sensors.series(k);
             let m: Vec<f64> = s.iter().map(|a| a.norm()).collect();
-            match floor {
-                Some(f) => leading_pulse_in_box(t, &m, f),
-                None => leading_pulse(t, &m),
-            }
+            rule.analyse(t, &m)
         })
         .collect()
 }
@@ -375,12 +378,28 @@ pub fn run_assembled(
     // In a box, the leading pulse against a fixed scale, so that reflections and the record's
     // length do not move it (see `analysis::leading_pulse_in_box`); free crystals keep the
     // record-relative definition (the two differ at a few profile positions of delrin–steel
-    // and delrin–PTFE, none of the paper's sensors).
-    let floor = a.model.has_external().then_some(LEAD_FLOOR * a0);
-    let pulses = pulses_of(&sensors, floor);
-    let prof = pulses_of(&profile, floor);
-    let (pc, rest) = prof.split_at(col.len());
-    let (pr, pd) = rest.split_at(row.len());
+    // and delrin–PTFE, none of the paper's sensors). The same floor makes the distinct pulses
+    // of both (what a choice passed over, what comparisons pair by time).
+    let leading = scene
+        .lead
+        .leading(LEAD_FLOOR * a0, a.model.has_external());
+    let sensor_records = records_of(&sensors, &leading);
+    let pulses = sensor_records.iter().map(PulseRecord::pulse).collect();
+    let mut prof = records_of(&profile, &leading);
+    let diagonal = prof.split_off(col.len() + row.len());
+    let row_records = prof.split_off(col.len());
+    let records = PulseRecords {
+        sensors: sensor_records,
+        column: prof,
+        row: row_records,
+        diagonal,
+    };
+    let taken = |r: &[PulseRecord]| -> Vec<Option<Pulse>> { r.iter().map(PulseRecord::pulse).collect() };
+    let (pc, pr, pd) = (
+        taken(&records.column),
+        taken(&records.row),
+        taken(&records.diagonal),
+    );
     let peaks: Vec<f64> = pc.iter().map(|p| p.map_or(0.0, |p| p.peak)).collect();
     let front = front_shape(&peaks);
     let run = CrystalRun {
@@ -396,10 +415,12 @@ pub fn run_assembled(
         times,
         traces,
         pulses,
-        column: pc.to_vec(),
+        records,
+        leading,
+        column: pc,
         column_x,
-        row: pr.to_vec(),
-        diagonal: diag.into_iter().zip(pd.iter().cloned()).collect(),
+        row: pr,
+        diagonal: diag.into_iter().zip(pd).collect(),
         front,
         fields: fields.frames,
         positions,

@@ -1,7 +1,8 @@
 //! One run of a named system (the four crystals or the chain) at a chosen integrator, step and
 //! precision, observed at its sensors: what the accuracy study and the dt-check compare.
 use crate::analysis::accuracy::Observed;
-use crate::analysis::pulse::leading_pulse;
+use crate::analysis::pulse::{Leading, PulseRecord};
+use crate::model::lead::LeadChoice;
 use crate::model::error::AppResult;
 use crate::model::materials::MaterialTable;
 use crate::model::precision::Precision;
@@ -28,6 +29,18 @@ pub fn observe_at(
     dt: Option<f64>,
     t_end: Option<f64>,
 ) -> AppResult<Observed> {
+    observe_with(system, integrator, precision, dt, t_end, LeadChoice::default())
+}
+
+/// [`observe_at`] with the leading pulse chosen by `lead`.
+pub fn observe_with(
+    system: &str,
+    integrator: IntegratorKind,
+    precision: Precision,
+    dt: Option<f64>,
+    t_end: Option<f64>,
+    lead: LeadChoice,
+) -> AppResult<Observed> {
     let evals = u64::from(dem_core::Integrator::evaluations_per_step(
         &integrator.build(),
     ));
@@ -46,12 +59,14 @@ pub fn observe_at(
             damping: None,
         };
         let r = run_chain(&spec, None)?;
-        let (mut peaks, mut arrivals) = (Vec::new(), Vec::new());
+        let (mut peaks, mut arrivals, mut records) = (Vec::new(), Vec::new(), Vec::new());
         for c in r.contacts[0]..=r.contacts[1] {
             let f: Vec<f64> = r.forces.iter().map(|f| f[c]).collect();
-            let p = leading_pulse(&r.times, &f);
+            let rec = chain_record(&lead, &r.times, &f);
+            let p = rec.pulse();
             peaks.push(p.map(|p| p.peak));
             arrivals.push(p.map(|p| p.arrival_time));
+            records.push(rec);
         }
         return Ok(Observed {
             dt: r.dt,
@@ -68,6 +83,7 @@ pub fn observe_at(
             names: (r.contacts[0]..=r.contacts[1])
                 .map(|c| format!("contact {c}"))
                 .collect(),
+            records,
         });
     }
     let mut s = Scene::for_system(system)?.resolve()?;
@@ -76,6 +92,7 @@ pub fn observe_at(
     s.dt = dt;
     s.t_end = t_end;
     s.figures = false;
+    s.lead = lead;
     let r = run_crystal(&s, None, None)?;
     let watched = r.sensor("X8Y10").unwrap_or(0);
     let (ax, ay) = &r.traces[watched];
@@ -92,8 +109,21 @@ pub fn observe_at(
         t_contact_min: r.scales.t_contact_min,
         omega_max: r.scales.omega_max,
         names: r.scene.sensors.iter().map(|p| p.name.clone()).collect(),
+        records: r.records.sensors.clone(),
     })
 }
+
+/// The pulse record of a chain contact's force: a free record (the paper's rule is
+/// [`crate::analysis::pulse::leading_pulse`]), distinct pulses above [`CHAIN_FLOOR`] of the
+/// record's largest force.
+pub fn chain_record(lead: &LeadChoice, t: &[f64], f: &[f64]) -> PulseRecord {
+    let largest = f.iter().copied().fold(0.0, f64::max);
+    let rule: Leading = lead.leading(CHAIN_FLOOR * largest, false);
+    rule.analyse(t, f)
+}
+
+/// The distinct pulses of a chain's force record reach this fraction of its largest force.
+pub const CHAIN_FLOOR: f64 = 1e-3;
 
 /// Spheres in the study's chain.
 pub const CHAIN_N: usize = 40;

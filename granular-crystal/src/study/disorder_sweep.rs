@@ -66,6 +66,8 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Write figures (the sweep's and each ensemble's).
     pub figures: bool,
+    /// Which pulse is the leading one (none: the paper's rule).
+    pub pulse: Option<crate::model::lead::PulseSpec>,
 }
 
 /// The sweep's ensembles (validated; nothing written).
@@ -75,6 +77,7 @@ pub fn plan(o: &SweepOptions) -> AppResult<Vec<Ensemble>> {
         for &mode in &o.modes {
             let mut scene = Scene::for_system(&o.system)?;
             scene.output.figures = o.figures;
+            scene.pulse = o.pulse.clone();
             scene.disorder = Some(DisorderSpec {
                 distribution: o.distribution,
                 seed: o.seed,

@@ -3,7 +3,6 @@
 //! leading pulses along X1 (the X8 column), X2 (the mid row) and X3 (the diagonal) against the
 //! elastic crystal's, and a 60-sphere steel chain's leading-pulse amplitude against distance.
 use crate::analysis::dissipation::{ChainDecay, DampedSystem, compare, decay_rate};
-use crate::analysis::pulse::leading_pulse;
 use crate::model::damping::DampingSpec;
 use crate::model::error::AppResult;
 use crate::model::materials::MaterialTable;
@@ -12,6 +11,7 @@ use crate::report::dissipation::{dissipation_figures, dissipation_json};
 use crate::report::output::OutDir;
 use crate::run::chain::{ChainSpec, run_chain};
 use crate::run::crystal::{CrystalRun, run_crystal};
+use crate::run::observe::chain_record;
 use std::path::Path;
 
 /// The restitutions of the study (1 is the elastic crystal, bit for bit).
@@ -40,9 +40,10 @@ fn lines(r: &CrystalRun) -> [Vec<(usize, usize)>; 3] {
     [x1, x2, x3]
 }
 
+/// The damped run `r` against the elastic crystal: at every position the damped pulse paired by
+/// time with the elastic crystal's leading pulse there (see [`compare`]).
 fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
     let at = lines(r);
-    let diag: Vec<_> = r.diagonal.iter().map(|(_, p)| *p).collect();
     let diag0: Vec<_> = elastic.diagonal.iter().map(|(_, p)| *p).collect();
     let sensors = r
         .scene
@@ -50,7 +51,11 @@ fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
         .iter()
         .enumerate()
         .map(|(k, s)| {
-            let c = compare(&[(s.x, s.y)], &r.pulses[k..=k], &elastic.pulses[k..=k]);
+            let c = compare(
+                &[(s.x, s.y)],
+                &r.records.sensors[k..=k],
+                &elastic.pulses[k..=k],
+            );
             (s.name.clone(), c[0])
         })
         .collect();
@@ -65,9 +70,9 @@ fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
             _ => 1.0,
         },
         lines: [
-            compare(&at[0], &r.column, &elastic.column),
-            compare(&at[1], &r.row, &elastic.row),
-            compare(&at[2], &diag, &diag0),
+            compare(&at[0], &r.records.column, &elastic.column),
+            compare(&at[1], &r.records.row, &elastic.row),
+            compare(&at[2], &r.records.diagonal, &diag0),
         ],
         sensors,
         dissipated_fraction: r.dissipated_energy_j / striker_energy,
@@ -75,7 +80,8 @@ fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
     }
 }
 
-fn chain(e: f64) -> AppResult<ChainDecay> {
+fn chain(e: f64, pulse: Option<&crate::model::lead::PulseSpec>) -> AppResult<ChainDecay> {
+    let lead = pulse.map_or(Ok(Default::default()), |p| p.resolve())?;
     let table = MaterialTable::default();
     let damping = if e < 1.0 {
         crate::model::damping::from_flags(Some("tsuji"), Some(e), None)?
@@ -98,7 +104,9 @@ fn chain(e: f64) -> AppResult<ChainDecay> {
     let peaks: Vec<f64> = (0..CHAIN_N)
         .map(|c| {
             let f: Vec<f64> = r.forces.iter().map(|f| f[c]).collect();
-            leading_pulse(&r.times, &f).map_or(0.0, |p| p.peak)
+            chain_record(&lead, &r.times, &f)
+                .pulse()
+                .map_or(0.0, |p| p.peak)
         })
         .collect();
     let decay_per_contact = decay_rate(&peaks[CHAIN_N / 3..2 * CHAIN_N / 3]);
@@ -122,6 +130,18 @@ pub fn run_dissipation_of(
     quiet: bool,
     scenes: &[Scene],
 ) -> AppResult<(Vec<DampedSystem>, Vec<ChainDecay>)> {
+    run_dissipation_with(out, quiet, scenes, None)
+}
+
+/// [`run_dissipation_of`] with the leading pulse of every crystal chosen by `pulse` (none: each
+/// scene's own, by default the paper's rule). The elastic crystal's pulse is the reference; the
+/// damped crystals' pulses are paired with it by time.
+pub fn run_dissipation_with(
+    out: &Path,
+    quiet: bool,
+    scenes: &[Scene],
+    pulse: Option<crate::model::lead::PulseSpec>,
+) -> AppResult<(Vec<DampedSystem>, Vec<ChainDecay>)> {
     use crate::model::error::AppError;
     for s in scenes {
         if s.damping.is_some() {
@@ -139,7 +159,7 @@ pub fn run_dissipation_of(
             ));
         }
     }
-    let scenes: Vec<Scene> = if scenes.is_empty() {
+    let mut scenes: Vec<Scene> = if scenes.is_empty() {
         SYSTEMS
             .iter()
             .map(|(n, _, _)| Scene::for_system(n))
@@ -147,6 +167,9 @@ pub fn run_dissipation_of(
     } else {
         scenes.to_vec()
     };
+    if pulse.is_some() {
+        scenes.iter_mut().for_each(|s| s.pulse = pulse.clone());
+    }
     // Validate every scene before anything runs.
     for s in &scenes {
         scene(s, 1.0)?;
@@ -172,7 +195,7 @@ pub fn run_dissipation_of(
     }
     let chains = RESTITUTIONS
         .iter()
-        .map(|&e| chain(e))
+        .map(|&e| chain(e, scenes[0].pulse.as_ref()))
         .collect::<AppResult<Vec<_>>>()?;
     let json = dissipation_json(&systems, &chains);
     dir.write(

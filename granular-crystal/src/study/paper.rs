@@ -38,6 +38,8 @@ pub struct StudyOptions {
     pub restart: bool,
     /// Contact damping of every run (none: the paper's elastic model).
     pub damping: Option<crate::model::damping::DampingSpec>,
+    /// Which pulse is the leading one (none: each scene's own, by default the paper's rule).
+    pub pulse: Option<crate::model::lead::PulseSpec>,
     /// The crystals studied instead of the paper's four systems (empty: the four), e.g. a
     /// user's pair from a scene file; each goes to `out/<name>`.
     pub scenes: Vec<Scene>,
@@ -91,6 +93,9 @@ pub fn plan(o: &StudyOptions) -> AppResult<(Vec<Resolved>, Vec<Vec<Ensemble>>)> 
         let tolerances = s.disorder.take().unwrap_or_default();
         s.run.integrator = o.integrator.name().into();
         s.output.figures = o.figures;
+        if o.pulse.is_some() {
+            s.pulse = o.pulse.clone();
+        }
         if o.damping.is_some() {
             s.damping = o.damping.clone();
         }
