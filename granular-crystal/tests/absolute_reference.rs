@@ -121,6 +121,7 @@ fn chains_against_lammps() {
             accuracy: None,
             precision: Default::default(),
             damping: None,
+            lead: Default::default(),
         };
         let run = run_chain(&spec, None).unwrap();
         let (e_speed, e_force) = (rel(run.wave_speed, v[2]), rel(run.peak_force, v[3]));

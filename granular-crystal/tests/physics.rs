@@ -121,6 +121,7 @@ fn steel_chain(n: usize, v: f64) -> granular_crystal::run::chain::ChainRun {
         accuracy: None,
         precision: Default::default(),
         damping: None,
+        lead: Default::default(),
     };
     run_chain(&spec, None).unwrap()
 }

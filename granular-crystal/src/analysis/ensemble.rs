@@ -54,6 +54,9 @@ pub struct MemberData {
     pub settled: Value,
     /// Configuration-1 traces (if the file is there).
     pub traces: Option<Traces>,
+    /// The sensors and profile points whose pulse could not be paired by time with the box
+    /// ideal's (`"X16Y10 (ambiguous)"`, `"x1_column X8Y3 (none)"`): left out of the statistics.
+    pub unpaired: Vec<String>,
 }
 
 /// Mean, sample standard deviation, min and max of a set of values.
@@ -637,6 +640,11 @@ impl EnsembleStats {
             "tolerance_scale": self.spec.tolerance_scale,
             "realization": (self.spec.mode == EnsembleMode::SrMi).then_some(self.spec.realization),
             "reference_sensor": REFERENCE,
+            "pulse_matching": {
+                "rule": crate::analysis::pulse::MATCH_RULE,
+                "reference": "each member's pulse at each position is paired by time with the box ideal's (ideal-box/) leading pulse there; unpaired positions are left out of that position's statistics",
+                "unpaired": self.members.iter().enumerate().filter(|(_, m)| !m.unpaired.is_empty()).map(|(k, m)| json!({"member": k, "positions": m.unpaired})).collect::<Vec<_>>(),
+            },
             "sensors": self.sensors.iter().enumerate().map(|(i, p)| self.point_json(p, 2 * i)).collect::<Vec<_>>(),
             "profiles": {"x1_column": line(0), "x2_row": line(1), "x3_diagonal": line(2)},
             "x1_summary": x1,

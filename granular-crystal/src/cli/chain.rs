@@ -41,6 +41,9 @@ pub struct ChainArgs {
     /// Step from a stated accuracy.
     #[command(flatten)]
     pub step_accuracy: crate::cli::step_accuracy::StepAccuracyArgs,
+    /// Which pulse of a contact's force is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs `chain` with these flags.
@@ -77,6 +80,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         accuracy,
         precision: crate::model::precision::Precision::parse("--precision", &a.precision)?,
         damping: a.damping.resolve()?,
+        lead: a.lead.choice()?.unwrap_or_default(),
     };
     spec.validate()?;
     let r = run_and_write_chain(&spec, &a.out, progress_bar(quiet, None))?;

@@ -495,6 +495,8 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
             "peak_times_s": r.peak_times,
             "note": "contact c joins particles c and c+1; particle 0 is the striker, 1..=n the chain",
         },
+        "lead_pulse": r.spec.lead.to_json(),
+        "contacts_passed_over": r.passed_over,
         "nesterov_speed_m_s": r.theory_speed,
         "speed_over_nesterov": r.wave_speed / r.theory_speed,
     });

@@ -10,7 +10,8 @@
 //! The long-wave theory of Nesterov gives `V_s = (2/√5) c ξ_m^{1/4}`, `c² = 2E/(πρ(1−ν²))`, `ξ_m` the
 //! peak strain; for Hertz spheres of diameter `a` this is
 //! `V_s = 0.6802 (2E/(a(1−ν²)))^{1/3} F_m^{1/6} ρ^{−1/2}`, see [`nesterov_speed`].
-use crate::analysis::pulse::leading_pulse;
+use crate::analysis::pulse::{Leading, PulseRecord};
+use crate::model::lead::LeadChoice;
 use crate::model::assemble::ContactScale;
 use crate::model::error::{AppError, AppResult, positive};
 use crate::model::scene::IntegratorKind;
@@ -45,6 +46,8 @@ pub struct ChainSpec {
     pub precision: crate::model::precision::Precision,
     /// Contact damping (none: elastic).
     pub damping: Option<crate::model::damping::Damping>,
+    /// Which pulse of a contact's force is the leading one.
+    pub lead: crate::model::lead::LeadChoice,
 }
 
 /// The smallest chain accepted: the wave needs ~5 particles to form and is measured in the middle third.
@@ -107,6 +110,9 @@ pub struct ChainRun {
     pub contacts: [usize; 2],
     /// Peak times at the two contacts, s.
     pub peak_times: [f64; 2],
+    /// The measured contacts (`contacts[0]..=contacts[1]`) whose taken pulse passed over an
+    /// earlier distinct pulse reaching the threshold of it.
+    pub passed_over: Vec<usize>,
     /// Nesterov's speed for the measured peak force, m/s.
     pub theory_speed: f64,
     /// Recorded times, s.
@@ -266,11 +272,17 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         _ => stats.max_energy_error,
     };
     let series = |c: usize| -> Vec<f64> { rec.forces.iter().map(|f| f[c]).collect() };
+    let records: Vec<PulseRecord> = (c1..=c2)
+        .map(|c| chain_record(&spec.lead, &rec.times, &series(c)))
+        .collect();
     let pulse = |c: usize| {
-        leading_pulse(&rec.times, &series(c)).ok_or_else(|| {
+        records[c - c1].pulse().ok_or_else(|| {
             AppError::Write(format!("no force pulse found at contact {c} of the chain"))
         })
     };
+    let passed_over = (c1..=c2)
+        .filter(|&c| records[c - c1].taken.is_some_and(|t| t.passed_over.is_some()))
+        .collect();
     let (p1, p2) = (pulse(c1)?, pulse(c2)?);
     let peaks = (c1..=c2)
         .map(|c| pulse(c).map(|p| p.peak))
@@ -294,9 +306,22 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         peak_force_spread: spread,
         contacts: [c1, c2],
         peak_times: [p1.peak_time, p2.peak_time],
+        passed_over,
         theory_speed: nesterov_speed(&spec.material, 2.0 * r, mean),
         times: rec.times,
         forces: rec.forces,
         velocities: rec.velocities,
     })
 }
+
+/// The pulse record of a chain contact's force by `lead`: a free record (the paper's rule is
+/// [`crate::analysis::pulse::leading_pulse`]), distinct pulses above [`CHAIN_FLOOR`] of the
+/// record's largest force.
+pub fn chain_record(lead: &LeadChoice, t: &[f64], f: &[f64]) -> PulseRecord {
+    let largest = f.iter().copied().fold(0.0, f64::max);
+    let rule: Leading = lead.leading(CHAIN_FLOOR * largest, false);
+    rule.analyse(t, f)
+}
+
+/// The distinct pulses of a chain's force record reach this fraction of its largest force.
+pub const CHAIN_FLOOR: f64 = 1e-3;

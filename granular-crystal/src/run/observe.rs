@@ -1,13 +1,12 @@
 //! One run of a named system (the four crystals or the chain) at a chosen integrator, step and
 //! precision, observed at its sensors: what the accuracy study and the dt-check compare.
 use crate::analysis::accuracy::Observed;
-use crate::analysis::pulse::{Leading, PulseRecord};
 use crate::model::lead::LeadChoice;
 use crate::model::error::AppResult;
 use crate::model::materials::MaterialTable;
 use crate::model::precision::Precision;
 use crate::model::scene::{IntegratorKind, Scene};
-use crate::run::chain::{ChainSpec, run_chain};
+use crate::run::chain::{ChainSpec, chain_record, run_chain};
 use crate::run::crystal::run_crystal;
 
 /// Runs `system` with `integrator` at step `dt` (automatic when `None`) to `t_end` (automatic
@@ -57,6 +56,7 @@ pub fn observe_with(
             accuracy: None,
             precision,
             damping: None,
+            lead,
         };
         let r = run_chain(&spec, None)?;
         let (mut peaks, mut arrivals, mut records) = (Vec::new(), Vec::new(), Vec::new());
@@ -113,17 +113,6 @@ pub fn observe_with(
     })
 }
 
-/// The pulse record of a chain contact's force: a free record (the paper's rule is
-/// [`crate::analysis::pulse::leading_pulse`]), distinct pulses above [`CHAIN_FLOOR`] of the
-/// record's largest force.
-pub fn chain_record(lead: &LeadChoice, t: &[f64], f: &[f64]) -> PulseRecord {
-    let largest = f.iter().copied().fold(0.0, f64::max);
-    let rule: Leading = lead.leading(CHAIN_FLOOR * largest, false);
-    rule.analyse(t, f)
-}
-
-/// The distinct pulses of a chain's force record reach this fraction of its largest force.
-pub const CHAIN_FLOOR: f64 = 1e-3;
 
 /// Spheres in the study's chain.
 pub const CHAIN_N: usize = 40;

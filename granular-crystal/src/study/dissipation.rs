@@ -11,7 +11,7 @@ use crate::report::dissipation::{dissipation_figures, dissipation_json};
 use crate::report::output::OutDir;
 use crate::run::chain::{ChainSpec, run_chain};
 use crate::run::crystal::{CrystalRun, run_crystal};
-use crate::run::observe::chain_record;
+use crate::run::chain::chain_record;
 use std::path::Path;
 
 /// The restitutions of the study (1 is the elastic crystal, bit for bit).
@@ -99,6 +99,7 @@ fn chain(e: f64, pulse: Option<&crate::model::lead::PulseSpec>) -> AppResult<Cha
         accuracy: None,
         precision: crate::model::precision::Precision::F64,
         damping,
+        lead,
     };
     let r = run_chain(&spec, None)?;
     let peaks: Vec<f64> = (0..CHAIN_N)

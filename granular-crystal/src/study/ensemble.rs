@@ -25,6 +25,7 @@
 //!   impact starts from the state the previous one left). All jobs of all ensembles go into one
 //!   rayon pool, longest first. Member `k` depends only on the scene and `k`, so the results are
 //!   the same for any thread count.
+use crate::analysis::pulse::{Paired, Pulse, PulseRecord, Taken};
 use crate::analysis::ensemble::{
     EnsembleStats, LinePoint, MemberData, REFERENCE, SensorValue, Traces,
 };
@@ -515,18 +516,27 @@ impl Ensemble {
 
     /// Reads every member back and computes the statistics.
     pub fn collect(&self) -> AppResult<EnsembleStats> {
-        let load = |dir: PathBuf, traces: bool| -> AppResult<MemberData> {
+        let read = |dir: &Path| -> AppResult<Value> {
             let p = dir.join("summary.json");
-            let v = read_json(&p).ok_or_else(|| {
-                AppError::Write(format!("{}: missing or unreadable", p.display()))
-            })?;
-            let t = dir.join("traces_config1.csv");
-            Ok(MemberData::from_summary(&v, traces.then_some(t.as_path())))
+            read_json(&p)
+                .ok_or_else(|| AppError::Write(format!("{}: missing or unreadable", p.display())))
         };
-        let ideal = load(self.job_dir(Job::IdealFree), true)?;
-        let ideal_box = load(self.job_dir(Job::IdealBox), true)?;
+        let load = |dir: PathBuf, traces: bool, reference: Option<&Value>| -> AppResult<MemberData> {
+            let v = read(&dir)?;
+            let t = dir.join("traces_config1.csv");
+            Ok(MemberData::from_summary(
+                &v,
+                traces.then_some(t.as_path()),
+                reference,
+            ))
+        };
+        let ideal = load(self.job_dir(Job::IdealFree), true, None)?;
+        let box_summary = read(&self.job_dir(Job::IdealBox))?;
+        let ideal_box = load(self.job_dir(Job::IdealBox), true, None)?;
+        // Each member's pulses are those paired by time with the box ideal's (same box, same
+        // settling): the same physical pulse, not the rule re-run on each member.
         let members = (0..self.spec.count)
-            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN))
+            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN, Some(&box_summary)))
             .collect::<AppResult<Vec<_>>>()?;
         Ok(EnsembleStats::new(
             self.resolved.name.clone(),
@@ -613,46 +623,124 @@ fn read_traces(path: &Path) -> Option<Traces> {
     Some(tr)
 }
 
+/// A pulse entry of `summary.json` (a sensor or a profile point): its taken pulse and, when the
+/// summary has them, its distinct pulses.
+fn record_of(e: &Value) -> Option<PulseRecord> {
+    let f = |k: &str| e[k].as_f64();
+    let pulse = Pulse {
+        peak: f("peak_accel_m_s2")?,
+        peak_time: f("peak_time_s")?,
+        arrival_time: f("arrival_time_s")?,
+    };
+    let note = &e["pulse"];
+    let distinct: Vec<Pulse> = note["distinct_pulses"]
+        .as_array()?
+        .iter()
+        .map(|p| {
+            Some(Pulse {
+                peak: p["peak_accel_m_s2"].as_f64()?,
+                peak_time: p["peak_time_s"].as_f64()?,
+                arrival_time: p["arrival_time_s"].as_f64()?,
+            })
+        })
+        .collect::<Option<_>>()?;
+    Some(PulseRecord {
+        taken: Some(Taken {
+            pulse,
+            index: note["index"].as_u64()? as usize,
+            distinct: note["distinct"].as_bool()?,
+            passed_over: None,
+        }),
+        distinct,
+    })
+}
+
+/// A member's peak and absolute arrival at one position: its pulse paired by time with the
+/// reference's there (`reference`: the box ideal's entry), or its own pulse without a reference
+/// (the ideal crystals themselves; summaries of older versions, without distinct pulses). An
+/// unpaired position is pushed to `unpaired` under `label` and gives nothing.
+fn paired_values(
+    e: &Value,
+    reference: Option<&Value>,
+    label: String,
+    unpaired: &mut Vec<String>,
+) -> (Option<f64>, Option<f64>) {
+    let own = (e["peak_accel_m_s2"].as_f64(), e["arrival_time_s"].as_f64());
+    let (Some(r), Some(rec)) = (reference, record_of(e)) else {
+        return own;
+    };
+    let Some(reference) = record_of(r).and_then(|r| r.pulse()) else {
+        return own;
+    };
+    let paired = Paired::of(Some(reference), &rec);
+    match paired.pulse {
+        Some(p) => (Some(p.peak), Some(p.arrival_time)),
+        None => {
+            unpaired.push(format!("{label} ({})", paired.matched));
+            (None, None)
+        }
+    }
+}
+
 impl MemberData {
-    fn from_summary(v: &Value, traces: Option<&Path>) -> MemberData {
-        let f = |x: &Value| x.as_f64();
+    /// A run's data from its `summary.json`; with `reference` (the box ideal's summary) every
+    /// pulse is the one paired by time with the reference's at the same position.
+    fn from_summary(v: &Value, traces: Option<&Path>, reference: Option<&Value>) -> MemberData {
         let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
-        let sensors: Vec<_> = v["sensors"]
-            .as_array()
-            .map(Vec::as_slice)
-            .unwrap_or_default()
+        let mut unpaired = Vec::new();
+        let entries = |x: &Value| -> Vec<Value> { x.as_array().cloned().unwrap_or_default() };
+        let ref_sensors = reference.map(|r| entries(&r["sensors"]));
+        let raw: Vec<(String, usize, usize, Option<f64>, Option<f64>)> = entries(&v["sensors"])
             .iter()
-            .map(|s| SensorValue {
-                name: s["name"].as_str().unwrap_or("").to_string(),
-                x: u(&s["x"]),
-                y: u(&s["y"]),
-                peak: f(&s["peak_accel_m_s2"]),
-                arrival_rel: f(&s["arrival_rel_x8y10_s"]),
+            .map(|s| {
+                let name = s["name"].as_str().unwrap_or("").to_string();
+                let r = ref_sensors
+                    .as_ref()
+                    .and_then(|rs| rs.iter().find(|q| q["name"] == s["name"]));
+                let (peak, arrival) = paired_values(s, r, name.clone(), &mut unpaired);
+                (name, u(&s["x"]), u(&s["y"]), peak, arrival)
             })
             .collect();
-        let t_ref = v["sensors"]
-            .as_array()
-            .and_then(|a| a.iter().find(|s| s["name"] == REFERENCE))
-            .and_then(|s| s["arrival_time_s"].as_f64());
-        let line = |key: &str| -> Vec<LinePoint> {
-            v["profiles"][key]
-                .as_array()
-                .map(Vec::as_slice)
-                .unwrap_or_default()
+        let t_ref = raw
+            .iter()
+            .find(|s| s.0 == REFERENCE)
+            .and_then(|s| s.4);
+        let sensors: Vec<_> = raw
+            .into_iter()
+            .map(|(name, x, y, peak, arrival)| SensorValue {
+                name,
+                x,
+                y,
+                peak,
+                arrival_rel: arrival.zip(t_ref).map(|(a, r)| a - r),
+            })
+            .collect();
+        let mut line = |key: &str| -> Vec<LinePoint> {
+            let refs = reference.map(|r| entries(&r["profiles"][key]));
+            entries(&v["profiles"][key])
                 .iter()
-                .map(|p| LinePoint {
-                    x: u(&p["x"]),
-                    y: u(&p["y"]),
-                    peak: f(&p["peak_accel_m_s2"]),
-                    arrival_rel: f(&p["arrival_time_s"]).zip(t_ref).map(|(a, r)| a - r),
+                .enumerate()
+                .map(|(i, p)| {
+                    let (x, y) = (u(&p["x"]), u(&p["y"]));
+                    let r = refs.as_ref().and_then(|rs| rs.get(i));
+                    let label = format!("{key} X{x}Y{y}");
+                    let (peak, arrival) = paired_values(p, r, label, &mut unpaired);
+                    LinePoint {
+                        x,
+                        y,
+                        peak,
+                        arrival_rel: arrival.zip(t_ref).map(|(a, r)| a - r),
+                    }
                 })
                 .collect()
         };
+        let lines = [line("x1_column"), line("x2_row"), line("x3_diagonal")];
         MemberData {
             sensors,
-            lines: [line("x1_column"), line("x2_row"), line("x3_diagonal")],
+            lines,
             settled: v.get("settled").cloned().unwrap_or(Value::Null),
             traces: traces.and_then(read_traces),
+            unpaired,
         }
     }
 }
