@@ -727,7 +727,10 @@ mod tests {
         let d = distinct_pulses(&t, &m, 0.1);
         let times: Vec<f64> = d.iter().map(|p| p.peak_time.round()).collect();
         assert_eq!(times.len(), 3, "{d:?}");
-        assert!((times[0] - 200.0).abs() <= 1.0 && (times[2] - 600.0).abs() <= 1.0, "{times:?}");
+        assert!(
+            (times[0] - 200.0).abs() <= 1.0 && (times[2] - 600.0).abs() <= 1.0,
+            "{times:?}"
+        );
         assert!((400.0..418.0).contains(&times[1]), "{times:?}");
         // Twin maxima without a dip below half between them: only the first.
         let twin = [0.0, 1.0, 0.8, 0.7, 0.8, 1.0, 0.8, 0.2, 0.0];
@@ -755,7 +758,10 @@ mod tests {
             .collect();
         let rec = Leading::paper(10.0).analyse(&t, &damped);
         let own = rec.pulse().unwrap();
-        assert!((own.peak_time - 1.532e-3).abs() < 1e-6, "the rule's own pick: {own:?}");
+        assert!(
+            (own.peak_time - 1.532e-3).abs() < 1e-6,
+            "the rule's own pick: {own:?}"
+        );
         let matched = match_by_time(&reference, &rec.candidates());
         let p = matched.pulse().expect("one match");
         assert!((p.peak_time - 1.875e-3).abs() < 1e-6, "{matched:?}");
@@ -775,7 +781,14 @@ mod tests {
             other => panic!("{other:?}"),
         }
         // The window's edge from both sides.
-        assert!(match_by_time(&reference, &[near(0.98 * w)]).pulse().is_some());
-        assert_eq!(match_by_time(&reference, &[near(-1.02 * w)]), TimeMatch::None);
+        assert!(
+            match_by_time(&reference, &[near(0.98 * w)])
+                .pulse()
+                .is_some()
+        );
+        assert_eq!(
+            match_by_time(&reference, &[near(-1.02 * w)]),
+            TimeMatch::None
+        );
     }
 }

@@ -17,7 +17,14 @@ fn sensor<'a>(summary: &'a Value, name: &str) -> &'a Value {
 }
 
 fn crystal(dir: &Path, out: &str, extra: &[&str]) -> (String, Value) {
-    let mut args = vec!["crystal", "--system", "delrin-ptfe", "--no-figures", "--out", out];
+    let mut args = vec![
+        "crystal",
+        "--system",
+        "delrin-ptfe",
+        "--no-figures",
+        "--out",
+        out,
+    ];
     args.extend_from_slice(extra);
     let o = gc(&args, dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -33,10 +40,19 @@ fn delrin_ptfe_x16y10_passed_over_pulse_is_flagged_and_first_takes_it() {
     let dir = tempfile::tempdir().unwrap();
     let (table, s) = crystal(dir.path(), "paper", &[]);
     let x = sensor(&s, "X16Y10");
-    assert!((x["peak_accel_m_s2"].as_f64().unwrap() - 767.3).abs() < 0.5, "{x}");
+    assert!(
+        (x["peak_accel_m_s2"].as_f64().unwrap() - 767.3).abs() < 0.5,
+        "{x}"
+    );
     let passed = &x["pulse"]["passed_over"];
-    assert!((passed["peak_accel_m_s2"].as_f64().unwrap() - 382.0).abs() < 1.0, "{passed}");
-    assert!((passed["peak_time_s"].as_f64().unwrap() - 1.53e-3).abs() < 5e-6, "{passed}");
+    assert!(
+        (passed["peak_accel_m_s2"].as_f64().unwrap() - 382.0).abs() < 1.0,
+        "{passed}"
+    );
+    assert!(
+        (passed["peak_time_s"].as_f64().unwrap() - 1.53e-3).abs() < 5e-6,
+        "{passed}"
+    );
     assert_eq!(x["pulse"]["index"], 2, "{x}");
     assert_eq!(s["sensors_passed_over"], serde_json::json!(["X16Y10"]));
     assert_eq!(s["lead_pulse"]["rule"], "paper");
@@ -46,28 +62,47 @@ fn delrin_ptfe_x16y10_passed_over_pulse_is_flagged_and_first_takes_it() {
         }
     }
     let marked: Vec<&str> = table.lines().filter(|l| l.contains("X16Y10")).collect();
-    assert!(marked.len() == 1 && marked[0].contains("X16Y10†"), "{table}");
-    assert_eq!(table.matches('†').count(), 2, "one mark and its footnote:\n{table}");
     assert!(
-        table.lines().any(|l| l.starts_with("† the paper rule passed over")),
+        marked.len() == 1 && marked[0].contains("X16Y10†"),
+        "{table}"
+    );
+    assert_eq!(
+        table.matches('†').count(),
+        2,
+        "one mark and its footnote:\n{table}"
+    );
+    assert!(
+        table
+            .lines()
+            .any(|l| l.starts_with("† the paper rule passed over")),
         "{table}"
     );
     // The peak time and its delay beside the arrival's.
-    assert!(table.contains("peak t (µs)") && table.contains("Δt_pk 1A (µs)"), "{table}");
+    assert!(
+        table.contains("peak t (µs)") && table.contains("Δt_pk 1A (µs)"),
+        "{table}"
+    );
 
     let (table, f) = crystal(dir.path(), "first", &["--lead-pulse", "first"]);
     let y = sensor(&f, "X16Y10");
     assert_eq!(y["peak_accel_m_s2"], passed["peak_accel_m_s2"]);
     assert_eq!(y["peak_time_s"], passed["peak_time_s"]);
     assert_eq!(y["arrival_time_s"], passed["arrival_time_s"]);
-    assert_eq!((y["pulse"]["index"].as_u64(), &y["pulse"]["passed_over"]), (Some(0), &Value::Null));
+    assert_eq!(
+        (y["pulse"]["index"].as_u64(), &y["pulse"]["passed_over"]),
+        (Some(0), &Value::Null)
+    );
     assert_eq!(f["lead_pulse"]["rule"], "first");
     assert!(!table.contains('†'), "{table}");
     // Every other sensor: the same pulse under both rules (nothing was passed over there).
     for other in s["sensors"].as_array().unwrap() {
         let n = other["name"].as_str().unwrap();
         if n != "X16Y10" {
-            assert_eq!(sensor(&f, n)["peak_accel_m_s2"], other["peak_accel_m_s2"], "{n}");
+            assert_eq!(
+                sensor(&f, n)["peak_accel_m_s2"],
+                other["peak_accel_m_s2"],
+                "{n}"
+            );
         }
     }
     // A threshold above 382/767 = 0.498: `first` is the paper's pulse, nothing is flagged.
@@ -76,7 +111,10 @@ fn delrin_ptfe_x16y10_passed_over_pulse_is_flagged_and_first_takes_it() {
         "strict",
         &["--lead-pulse", "first", "--lead-threshold", "0.52"],
     );
-    assert_eq!(sensor(&t, "X16Y10")["peak_accel_m_s2"], x["peak_accel_m_s2"]);
+    assert_eq!(
+        sensor(&t, "X16Y10")["peak_accel_m_s2"],
+        x["peak_accel_m_s2"]
+    );
     assert_eq!(t["sensors_passed_over"], serde_json::json!([]));
 }
 
@@ -87,7 +125,10 @@ fn bad_lead_pulse_choices_are_refused() {
     for (args, field) in [
         (vec!["--lead-pulse", "last"], "--lead-pulse"),
         (vec!["--lead-threshold", "0"], "--lead-threshold"),
-        (vec!["--lead-pulse", "first", "--lead-threshold", "1.5"], "--lead-threshold"),
+        (
+            vec!["--lead-pulse", "first", "--lead-threshold", "1.5"],
+            "--lead-threshold",
+        ),
     ] {
         let mut a = vec!["crystal", "--system", "delrin-ptfe", "--out", "x"];
         a.extend(args);
@@ -123,12 +164,24 @@ fn dissipation_pairs_the_damped_pulse_with_the_elastic_one_by_time() {
     )
     .unwrap();
     let o = gc(
-        &["dissipation", "--scene", scene.to_str().unwrap(), "--out", "d", "-q"],
+        &[
+            "dissipation",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--out",
+            "d",
+            "-q",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let d = read_json(&dir.path().join("d/dissipation.json"));
-    assert!(d["definitions"]["matching"].as_str().unwrap().contains("rise time"));
+    assert!(
+        d["definitions"]["matching"]
+            .as_str()
+            .unwrap()
+            .contains("rise time")
+    );
     for s in d["systems"].as_array().unwrap() {
         let e = s["restitution"].as_f64().unwrap();
         let c = &s["sensors"]
@@ -141,7 +194,10 @@ fn dissipation_pairs_the_damped_pulse_with_the_elastic_one_by_time() {
         let arrival = c["arrival_delay_s"].as_f64().unwrap();
         let peak = c["peak_time_delay_s"].as_f64().unwrap();
         if e == 1.0 {
-            assert_eq!((arrival, peak, c["own_rule_differs"].as_bool()), (0.0, 0.0, Some(false)));
+            assert_eq!(
+                (arrival, peak, c["own_rule_differs"].as_bool()),
+                (0.0, 0.0, Some(false))
+            );
             continue;
         }
         // The damped run's own rule takes its first pulse: pairing by time does not.
@@ -158,7 +214,10 @@ fn dissipation_pairs_the_damped_pulse_with_the_elastic_one_by_time() {
         for line in ["x1_column", "x2_row", "x3_diagonal"] {
             for p in s[line].as_array().unwrap() {
                 let m = p["matched"].as_str().unwrap();
-                assert!(["one", "none", "ambiguous", "no reference"].contains(&m), "{p}");
+                assert!(
+                    ["one", "none", "ambiguous", "no reference"].contains(&m),
+                    "{p}"
+                );
                 assert_eq!(p["peak_ratio"].is_null(), m != "one", "{p}");
             }
         }

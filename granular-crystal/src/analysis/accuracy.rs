@@ -278,13 +278,13 @@ pub fn halving_change(system: &str, coarse: &Observed, fine: &Observed) -> Halvi
             }
             _ => {
                 let p = |o: &Observed| {
-                    o.peaks[k]
-                        .zip(o.arrivals[k])
-                        .map(|(peak, arrival_time)| crate::analysis::pulse::Pulse {
+                    o.peaks[k].zip(o.arrivals[k]).map(|(peak, arrival_time)| {
+                        crate::analysis::pulse::Pulse {
                             peak,
                             peak_time: f64::NAN,
                             arrival_time,
-                        })
+                        }
+                    })
                 };
                 (p(coarse), p(fine))
             }
@@ -326,3 +326,58 @@ pub fn line_names() -> Vec<&'static str> {
 
 /// A completed run whose energy error exceeds this counts as failed in the stability scan.
 pub const STABILITY_ENERGY: f64 = 1e-2;
+
+#[cfg(test)]
+mod halving_tests {
+    use super::*;
+    use crate::analysis::pulse::{Pulse, PulseRecord, Taken};
+
+    fn observed(dt: f64, pulses: &[Pulse], taken: usize) -> Observed {
+        let record = PulseRecord {
+            taken: Some(Taken {
+                pulse: pulses[taken],
+                index: taken,
+                distinct: true,
+                passed_over: None,
+            }),
+            distinct: pulses.to_vec(),
+        };
+        Observed {
+            dt,
+            t_end: 1.0,
+            force_evals: 0,
+            wall_time_s: 0.0,
+            energy_error: 0.0,
+            peaks: vec![Some(pulses[taken].peak)],
+            arrivals: vec![Some(pulses[taken].arrival_time)],
+            trace: Vec::new(),
+            auto_dt: dt,
+            t_contact_min: 1.0,
+            omega_max: 1.0,
+            names: vec!["X16Y10".into()],
+            records: vec![record],
+        }
+    }
+
+    /// The coarse run's pulse paired by time with the finer run's: when the coarse run's own
+    /// rule took another pulse, the change is still that of the same pulse; two candidates in
+    /// the window leave the point out, named.
+    #[test]
+    fn halving_compares_the_same_pulse() {
+        let p = |peak, t: f64| Pulse {
+            peak,
+            peak_time: t,
+            arrival_time: t - 0.1,
+        };
+        let fine = observed(0.5, &[p(1.0, 1.0), p(2.0, 2.0)], 1);
+        let coarse = observed(1.0, &[p(1.1, 1.0), p(2.002, 2.001)], 0);
+        let c = halving_change("s", &coarse, &fine);
+        assert!((c.max_peak_change - 1e-3).abs() < 1e-12, "{c:?}");
+        assert!((c.max_peak_time_change - 5e-4).abs() < 1e-12, "{c:?}");
+        assert!(c.unpaired.is_empty());
+        let twin = observed(1.0, &[p(2.1, 1.96), p(2.002, 2.04)], 0);
+        let c = halving_change("s", &twin, &fine);
+        assert_eq!(c.unpaired, vec!["X16Y10 (ambiguous)".to_string()]);
+        assert_eq!(c.max_peak_change, 0.0);
+    }
+}

@@ -141,7 +141,10 @@ mod tests {
         // Two damped pulses within the window: flagged, not compared.
         let two = record(vec![p(3.0, 4.6), p(2.0, 5.5)], 0);
         let c = compare(&[(1, 2)], &[two], &[Some(p(4.0, 5.0))]);
-        assert_eq!((c[0].matched, c[0].in_window, c[0].peak_ratio), ("ambiguous", 2, None));
+        assert_eq!(
+            (c[0].matched, c[0].in_window, c[0].peak_ratio),
+            ("ambiguous", 2, None)
+        );
         // No elastic pulse: nothing to compare.
         let one = record(vec![p(3.0, 4.6)], 0);
         let c = compare(&[(1, 2)], &[one], &[None]);

@@ -61,7 +61,11 @@ impl LeadPulseArgs {
                 .or(scene.pulse.as_ref().and_then(|p| p.threshold)),
         };
         // Validated with the flags' names.
-        LeadChoice::parse(["--lead-pulse", "--lead-threshold"], &spec.lead, spec.threshold)?;
+        LeadChoice::parse(
+            ["--lead-pulse", "--lead-threshold"],
+            &spec.lead,
+            spec.threshold,
+        )?;
         scene.pulse = Some(spec);
         Ok(())
     }

@@ -50,7 +50,8 @@ impl LeadChoice {
     /// Validates a rule name and a threshold; `fields` name them in errors (`pulse.lead`,
     /// `pulse.threshold` or the flags).
     pub fn parse(fields: [&str; 2], rule: &str, threshold: Option<f64>) -> AppResult<LeadChoice> {
-        let rule = LeadRule::parse(rule).ok_or_else(|| AppError::invalid(fields[0], rule, "paper, first"))?;
+        let rule = LeadRule::parse(rule)
+            .ok_or_else(|| AppError::invalid(fields[0], rule, "paper, first"))?;
         let threshold = match threshold {
             None => PASSED_OVER_FRACTION,
             Some(f) if f.is_finite() && f > 0.0 && f <= 1.0 => f,
@@ -94,7 +95,11 @@ impl LeadChoice {
 impl PulseSpec {
     /// The choice this section states.
     pub fn resolve(&self) -> AppResult<LeadChoice> {
-        LeadChoice::parse(["pulse.lead", "pulse.threshold"], &self.lead, self.threshold)
+        LeadChoice::parse(
+            ["pulse.lead", "pulse.threshold"],
+            &self.lead,
+            self.threshold,
+        )
     }
 }
 
@@ -114,7 +119,11 @@ mod tests {
         assert!(e.one_line().contains("--lead-pulse"), "{}", e.one_line());
         for bad in [0.0, -0.1, 1.5, f64::NAN] {
             let e = LeadChoice::parse(["a", "--lead-threshold"], "first", Some(bad)).unwrap_err();
-            assert!(e.one_line().contains("--lead-threshold"), "{}", e.one_line());
+            assert!(
+                e.one_line().contains("--lead-threshold"),
+                "{}",
+                e.one_line()
+            );
         }
     }
 }

@@ -302,7 +302,14 @@ pub fn print_study(studies: &[SystemStudy]) {
 pub fn print_halving(rows: &[HalvingCheck]) {
     println!(
         "{:<13} {:<8} {:>10} {:>8} {:>12} {:>8} {:>12} {:>12}",
-        "system", "integr.", "dt (s)", "w_max dt", "max dpeak", "sensor", "max darrival", "max dpeak t"
+        "system",
+        "integr.",
+        "dt (s)",
+        "w_max dt",
+        "max dpeak",
+        "sensor",
+        "max darrival",
+        "max dpeak t"
     );
     for r in rows {
         println!(
@@ -317,7 +324,10 @@ pub fn print_halving(rows: &[HalvingCheck]) {
             r.max_peak_time_change
         );
         if !r.unpaired.is_empty() {
-            println!("  not paired with dt/2's pulse (left out): {}", r.unpaired.join(", "));
+            println!(
+                "  not paired with dt/2's pulse (left out): {}",
+                r.unpaired.join(", ")
+            );
         }
     }
     println!(

@@ -165,9 +165,7 @@ pub const PASSED_MARK: &str = "†";
 
 /// The one line saying what [`PASSED_MARK`] means, when any sensor of the table carries it
 /// (`marked`: system and rule of each marked sensor; the first one's rule is quoted).
-pub fn passed_over_footnote(
-    marked: &[(&str, crate::model::lead::LeadChoice)],
-) -> Option<String> {
+pub fn passed_over_footnote(marked: &[(&str, crate::model::lead::LeadChoice)]) -> Option<String> {
     let (_, lead) = marked.first()?;
     Some(format!(
         "{PASSED_MARK} the {} rule passed over an earlier distinct pulse reaching {} of the taken \
@@ -227,7 +225,13 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
     let mut marked = Vec::new();
     for (i, r) in runs.iter().enumerate() {
         let reference = r.sensor("X8Y10").and_then(|k| r.pulses[k]);
-        for ((s, p), rec) in r.scene.sensors.iter().zip(&r.pulses).zip(&r.records.sensors) {
+        for ((s, p), rec) in r
+            .scene
+            .sensors
+            .iter()
+            .zip(&r.pulses)
+            .zip(&r.records.sensors)
+        {
             let passed = rec.taken.is_some_and(|t| t.passed_over.is_some());
             if passed {
                 marked.push((r.scene.name.as_str(), r.scene.lead));
@@ -246,7 +250,11 @@ pub fn print_table_with(runs: &[CrystalRun], ensembles: &[[Option<&EnsembleStats
                     1
                 ),
                 fmt_opt(p.map(|p| p.peak_time), 1e6, 1),
-                fmt_opt(p.zip(reference).map(|(p, q)| p.peak_time - q.peak_time), 1e6, 1),
+                fmt_opt(
+                    p.zip(reference).map(|(p, q)| p.peak_time - q.peak_time),
+                    1e6,
+                    1
+                ),
             );
             if let Some([mr, sr]) = ensembles.get(i) {
                 let (m, q) = (

@@ -11,9 +11,9 @@
 //! peak strain; for Hertz spheres of diameter `a` this is
 //! `V_s = 0.6802 (2E/(a(1−ν²)))^{1/3} F_m^{1/6} ρ^{−1/2}`, see [`nesterov_speed`].
 use crate::analysis::pulse::{Leading, PulseRecord};
-use crate::model::lead::LeadChoice;
 use crate::model::assemble::ContactScale;
 use crate::model::error::{AppError, AppResult, positive};
+use crate::model::lead::LeadChoice;
 use crate::model::scene::IntegratorKind;
 use crate::model::timestep::{TimeScales, auto_dt, check_step_budget};
 use dem_contacts::{HERTZ_CONTACT_TIME, HertzSphereSphere, TensionCutoff, k_sphere_sphere};
@@ -281,7 +281,11 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         })
     };
     let passed_over = (c1..=c2)
-        .filter(|&c| records[c - c1].taken.is_some_and(|t| t.passed_over.is_some()))
+        .filter(|&c| {
+            records[c - c1]
+                .taken
+                .is_some_and(|t| t.passed_over.is_some())
+        })
         .collect();
     let (p1, p2) = (pulse(c1)?, pulse(c2)?);
     let peaks = (c1..=c2)

@@ -380,9 +380,7 @@ pub fn run_assembled(
     // record-relative definition (the two differ at a few profile positions of delrin–steel
     // and delrin–PTFE, none of the paper's sensors). The same floor makes the distinct pulses
     // of both (what a choice passed over, what comparisons pair by time).
-    let leading = scene
-        .lead
-        .leading(LEAD_FLOOR * a0, a.model.has_external());
+    let leading = scene.lead.leading(LEAD_FLOOR * a0, a.model.has_external());
     let sensor_records = records_of(&sensors, &leading);
     let pulses = sensor_records.iter().map(PulseRecord::pulse).collect();
     let mut prof = records_of(&profile, &leading);
@@ -394,7 +392,8 @@ pub fn run_assembled(
         row: row_records,
         diagonal,
     };
-    let taken = |r: &[PulseRecord]| -> Vec<Option<Pulse>> { r.iter().map(PulseRecord::pulse).collect() };
+    let taken =
+        |r: &[PulseRecord]| -> Vec<Option<Pulse>> { r.iter().map(PulseRecord::pulse).collect() };
     let (pc, pr, pd) = (
         taken(&records.column),
         taken(&records.row),

@@ -1,8 +1,8 @@
 //! One run of a named system (the four crystals or the chain) at a chosen integrator, step and
 //! precision, observed at its sensors: what the accuracy study and the dt-check compare.
 use crate::analysis::accuracy::Observed;
-use crate::model::lead::LeadChoice;
 use crate::model::error::AppResult;
+use crate::model::lead::LeadChoice;
 use crate::model::materials::MaterialTable;
 use crate::model::precision::Precision;
 use crate::model::scene::{IntegratorKind, Scene};
@@ -28,7 +28,14 @@ pub fn observe_at(
     dt: Option<f64>,
     t_end: Option<f64>,
 ) -> AppResult<Observed> {
-    observe_with(system, integrator, precision, dt, t_end, LeadChoice::default())
+    observe_with(
+        system,
+        integrator,
+        precision,
+        dt,
+        t_end,
+        LeadChoice::default(),
+    )
 }
 
 /// [`observe_at`] with the leading pulse chosen by `lead`.
@@ -112,7 +119,6 @@ pub fn observe_with(
         records: r.records.sensors.clone(),
     })
 }
-
 
 /// Spheres in the study's chain.
 pub const CHAIN_N: usize = 40;

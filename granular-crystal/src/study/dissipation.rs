@@ -9,9 +9,9 @@ use crate::model::materials::MaterialTable;
 use crate::model::scene::{IntegratorKind, SYSTEMS, Scene};
 use crate::report::dissipation::{dissipation_figures, dissipation_json};
 use crate::report::output::OutDir;
+use crate::run::chain::chain_record;
 use crate::run::chain::{ChainSpec, run_chain};
 use crate::run::crystal::{CrystalRun, run_crystal};
-use crate::run::chain::chain_record;
 use std::path::Path;
 
 /// The restitutions of the study (1 is the elastic crystal, bit for bit).

@@ -7,9 +7,9 @@
 //! the converged reference ([`crate::study::accuracy`]) are the measurement.
 use crate::analysis::accuracy::{HalvingCheck, halving_change};
 use crate::model::error::AppResult;
-use crate::model::scene::IntegratorKind;
 use crate::model::lead::LeadChoice;
 use crate::model::precision::Precision;
+use crate::model::scene::IntegratorKind;
 use crate::run::observe::observe_with;
 use rayon::prelude::*;
 

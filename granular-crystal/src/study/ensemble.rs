@@ -25,10 +25,10 @@
 //!   impact starts from the state the previous one left). All jobs of all ensembles go into one
 //!   rayon pool, longest first. Member `k` depends only on the scene and `k`, so the results are
 //!   the same for any thread count.
-use crate::analysis::pulse::{Paired, Pulse, PulseRecord, Taken};
 use crate::analysis::ensemble::{
     EnsembleStats, LinePoint, MemberData, REFERENCE, SensorValue, Traces,
 };
+use crate::analysis::pulse::{Paired, Pulse, PulseRecord, Taken};
 use crate::model::disorder::{Disorder, DisorderSpec, EnsembleMode};
 use crate::model::error::{AppError, AppResult, with_kept};
 use crate::model::regime_map::Shard;
@@ -521,15 +521,16 @@ impl Ensemble {
             read_json(&p)
                 .ok_or_else(|| AppError::Write(format!("{}: missing or unreadable", p.display())))
         };
-        let load = |dir: PathBuf, traces: bool, reference: Option<&Value>| -> AppResult<MemberData> {
-            let v = read(&dir)?;
-            let t = dir.join("traces_config1.csv");
-            Ok(MemberData::from_summary(
-                &v,
-                traces.then_some(t.as_path()),
-                reference,
-            ))
-        };
+        let load =
+            |dir: PathBuf, traces: bool, reference: Option<&Value>| -> AppResult<MemberData> {
+                let v = read(&dir)?;
+                let t = dir.join("traces_config1.csv");
+                Ok(MemberData::from_summary(
+                    &v,
+                    traces.then_some(t.as_path()),
+                    reference,
+                ))
+            };
         let ideal = load(self.job_dir(Job::IdealFree), true, None)?;
         let box_summary = read(&self.job_dir(Job::IdealBox))?;
         let ideal_box = load(self.job_dir(Job::IdealBox), true, None)?;
@@ -701,10 +702,7 @@ impl MemberData {
                 (name, u(&s["x"]), u(&s["y"]), peak, arrival)
             })
             .collect();
-        let t_ref = raw
-            .iter()
-            .find(|s| s.0 == REFERENCE)
-            .and_then(|s| s.4);
+        let t_ref = raw.iter().find(|s| s.0 == REFERENCE).and_then(|s| s.4);
         let sensors: Vec<_> = raw
             .into_iter()
             .map(|(name, x, y, peak, arrival)| SensorValue {
@@ -815,5 +813,50 @@ mod tests {
             first_difference(&a, &b, "").as_deref(),
             Some("disorder.seed: 1 -> 2")
         );
+    }
+
+    /// A summary entry with a taken pulse `(peak, peak time)` (arrival 10 µs before) among its
+    /// distinct pulses.
+    fn entry(name: &str, taken: usize, pulses: &[(f64, f64)]) -> Value {
+        let p = |&(peak, t): &(f64, f64)| json!({"peak_accel_m_s2": peak, "peak_time_s": t, "arrival_time_s": t - 1e-5});
+        let (peak, t) = pulses[taken];
+        json!({
+            "name": name, "x": 16, "y": 10,
+            "peak_accel_m_s2": peak, "peak_time_s": t, "arrival_time_s": t - 1e-5,
+            "pulse": {"index": taken, "distinct": true, "distinct_pulses": pulses.iter().map(p).collect::<Vec<_>>()},
+        })
+    }
+
+    /// A member's pulse is the one paired by time with the box ideal's, not its own rule's pick;
+    /// a member with two candidates in the window is left out and listed; without a reference
+    /// (the ideal crystals) the own pulse stays.
+    #[test]
+    fn members_are_paired_with_the_box_ideal_by_time() {
+        let summary = |sensors: Vec<Value>| json!({"sensors": sensors, "profiles": {}});
+        let reference = summary(vec![
+            entry(REFERENCE, 0, &[(1000.0, 5e-4)]),
+            entry("X16Y10", 1, &[(380.0, 1.53e-3), (767.0, 1.83e-3)]),
+        ]);
+        // The member's own rule took its first pulse; the one at 1.835 ms is the ideal's.
+        let member = summary(vec![
+            entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
+            entry("X16Y10", 0, &[(500.0, 1.54e-3), (480.0, 1.835e-3)]),
+        ]);
+        let m = MemberData::from_summary(&member, None, Some(&reference));
+        let x = &m.sensors[1];
+        assert_eq!(x.peak, Some(480.0));
+        let rel = x.arrival_rel.unwrap() - (1.835e-3 - 5.01e-4);
+        assert!(rel.abs() < 1e-15, "{rel}");
+        assert!(m.unpaired.is_empty());
+        let own = MemberData::from_summary(&member, None, None);
+        assert_eq!(own.sensors[1].peak, Some(500.0));
+        // Two candidates within the ideal's rise time (10 µs) of 1.83 ms: not paired, listed.
+        let twin = summary(vec![
+            entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
+            entry("X16Y10", 0, &[(500.0, 1.826e-3), (480.0, 1.834e-3)]),
+        ]);
+        let t = MemberData::from_summary(&twin, None, Some(&reference));
+        assert_eq!((t.sensors[1].peak, t.sensors[1].arrival_rel), (None, None));
+        assert_eq!(t.unpaired, vec!["X16Y10 (ambiguous)".to_string()]);
     }
 }
