@@ -691,7 +691,8 @@ impl MemberData {
         let mut unpaired = Vec::new();
         let entries = |x: &Value| -> Vec<Value> { x.as_array().cloned().unwrap_or_default() };
         let ref_sensors = reference.map(|r| entries(&r["sensors"]));
-        let raw: Vec<(String, usize, usize, Option<f64>, Option<f64>)> = entries(&v["sensors"])
+        // Each sensor with its absolute arrival; relative to X8Y10's once that is known.
+        let mut raw: Vec<(SensorValue, Option<f64>)> = entries(&v["sensors"])
             .iter()
             .map(|s| {
                 let name = s["name"].as_str().unwrap_or("").to_string();
@@ -699,20 +700,21 @@ impl MemberData {
                     .as_ref()
                     .and_then(|rs| rs.iter().find(|q| q["name"] == s["name"]));
                 let (peak, arrival) = paired_values(s, r, name.clone(), &mut unpaired);
-                (name, u(&s["x"]), u(&s["y"]), peak, arrival)
+                let value = SensorValue {
+                    name,
+                    x: u(&s["x"]),
+                    y: u(&s["y"]),
+                    peak,
+                    arrival_rel: None,
+                };
+                (value, arrival)
             })
             .collect();
-        let t_ref = raw.iter().find(|s| s.0 == REFERENCE).and_then(|s| s.4);
-        let sensors: Vec<_> = raw
-            .into_iter()
-            .map(|(name, x, y, peak, arrival)| SensorValue {
-                name,
-                x,
-                y,
-                peak,
-                arrival_rel: arrival.zip(t_ref).map(|(a, r)| a - r),
-            })
-            .collect();
+        let t_ref = raw.iter().find(|s| s.0.name == REFERENCE).and_then(|s| s.1);
+        for (s, arrival) in &mut raw {
+            s.arrival_rel = arrival.zip(t_ref).map(|(a, r)| a - r);
+        }
+        let sensors: Vec<SensorValue> = raw.into_iter().map(|(s, _)| s).collect();
         let mut line = |key: &str| -> Vec<LinePoint> {
             let refs = reference.map(|r| entries(&r["profiles"][key]));
             entries(&v["profiles"][key])
