@@ -350,24 +350,41 @@ pub const MATCH_WINDOW: f64 = 1.0;
 
 /// Pairs a reference pulse (the elastic crystal's, the ideal's, the finer step's) with the same
 /// physical pulse among `candidates` (another record's pulses, e.g. [`PulseRecord::candidates`]):
-/// the candidates whose peak time lies within [`match_window`] of the reference's peak time.
-/// One such candidate is the match; none or several are reported as such, never silently
-/// paired.
+/// the candidate nearest in peak time, if it lies within [`match_window`] of the reference's
+/// peak time. When another candidate in the window is less than [`AMBIGUITY_RATIO`] times as far
+/// as the nearest, the match is ambiguous; no candidate in the window is no match. Neither is
+/// ever silently paired.
 pub fn match_by_time(reference: &Pulse, candidates: &[Pulse]) -> TimeMatch {
     let w = match_window(reference);
-    let near: Vec<Pulse> = candidates
+    let dist = |c: &Pulse| (c.peak_time - reference.peak_time).abs();
+    let mut near: Vec<Pulse> = candidates
         .iter()
-        .filter(|c| (c.peak_time - reference.peak_time).abs() <= w)
+        .filter(|c| dist(c) <= w)
         .copied()
         .collect();
+    near.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
     match near.as_slice() {
         [] => TimeMatch::None,
-        [one] => TimeMatch::One { pulse: *one },
+        [one, rest @ ..]
+            if rest
+                .first()
+                .is_none_or(|r| dist(r) >= AMBIGUITY_RATIO * dist(one)) =>
+        {
+            TimeMatch::One { pulse: *one }
+        }
         _ => TimeMatch::Ambiguous {
-            peak_times: near.iter().map(|p| p.peak_time).collect(),
+            peak_times: near
+                .iter()
+                .take_while(|c| dist(c) < AMBIGUITY_RATIO * dist(&near[0]))
+                .map(|p| p.peak_time)
+                .collect(),
         },
     }
 }
+
+/// [`match_by_time`]: a second candidate in the window less than this many times as far from the
+/// reference's peak time as the nearest makes the match ambiguous.
+pub const AMBIGUITY_RATIO: f64 = 2.0;
 
 /// Peak by a parabola through sample `i` and its neighbours; arrival on the rising edge.
 fn refine(t: &[f64], m: &[f64], i: usize) -> Pulse {
@@ -780,6 +797,22 @@ mod tests {
             TimeMatch::Ambiguous { peak_times } => assert_eq!(peak_times.len(), 2),
             other => panic!("{other:?}"),
         }
+        // A second candidate in the window, from both sides of twice the nearest's distance.
+        let clear = [near(0.9 * w), near(-0.42 * w)];
+        assert_eq!(
+            match_by_time(&reference, &clear).pulse(),
+            Some(near(-0.42 * w))
+        );
+        let close = [near(0.78 * w), near(-0.42 * w)];
+        assert!(matches!(
+            match_by_time(&reference, &close),
+            TimeMatch::Ambiguous { .. }
+        ));
+        // The reference's own record: itself, even with a neighbour inside the window.
+        assert_eq!(
+            match_by_time(&reference, &[reference, near(0.99 * w)]).pulse(),
+            Some(reference)
+        );
         // The window's edge from both sides.
         assert!(
             match_by_time(&reference, &[near(0.98 * w)])

@@ -51,7 +51,7 @@ pub struct PulseRecords {
 }
 
 /// The rule that pairs two runs' pulses, as the outputs state it.
-pub const MATCH_RULE: &str = "the compared run's distinct pulse (or its taken one) whose peak time lies within one rise time (peak time - arrival time) of the reference run's taken pulse; none or several in that window: not paired (flagged)";
+pub const MATCH_RULE: &str = "the compared run's distinct pulse (or its taken one) nearest in peak time to the reference run's taken pulse, within one rise time (peak time - arrival time) of it; none in that window, or a second one less than twice as far as the nearest: not paired (flagged)";
 
 /// A compared run's pulse paired by time with a reference run's pulse at the same position
 /// (damped against elastic, a member against the ideal, dt against dt/2): the same physical
