@@ -54,9 +54,10 @@ pub struct MemberData {
     pub settled: Value,
     /// Configuration-1 traces (if the file is there).
     pub traces: Option<Traces>,
-    /// The sensors and profile points whose pulse could not be paired by time with the box
-    /// ideal's (`"X16Y10 (ambiguous)"`, `"x1_column X8Y3 (none)"`): left out of the statistics.
-    pub unpaired: Vec<String>,
+    /// The sensors and profile points whose own pulse a pairing by time with the box ideal's
+    /// does not confirm (`"X16Y10 (differs)"`, `"x1_column X8Y3 (none)"`, `(ambiguous)`); the
+    /// statistics keep the own pulse (flagged, see `pulse_matching` in `ensemble.json`).
+    pub unconfirmed: Vec<String>,
 }
 
 /// Mean, sample standard deviation, min and max of a set of values.
@@ -642,8 +643,8 @@ impl EnsembleStats {
             "reference_sensor": REFERENCE,
             "pulse_matching": {
                 "rule": crate::analysis::pulse::MATCH_RULE,
-                "reference": "each member's pulse at each position is paired by time with the box ideal's (ideal-box/) leading pulse there; unpaired positions are left out of that position's statistics",
-                "unpaired": self.members.iter().enumerate().filter(|(_, m)| !m.unpaired.is_empty()).map(|(k, m)| json!({"member": k, "positions": m.unpaired})).collect::<Vec<_>>(),
+                "reference": "each member's pulses at each position are paired by time with the box ideal's (ideal-box/) leading pulse there; the statistics keep each member's own leading pulse (disorder moves pulses by more than a rise time), and list the positions where the pairing does not confirm it",
+                "unconfirmed": self.members.iter().enumerate().filter(|(_, m)| !m.unconfirmed.is_empty()).map(|(k, m)| json!({"member": k, "positions": m.unconfirmed})).collect::<Vec<_>>(),
             },
             "sensors": self.sensors.iter().enumerate().map(|(i, p)| self.point_json(p, 2 * i)).collect::<Vec<_>>(),
             "profiles": {"x1_column": line(0), "x2_row": line(1), "x3_diagonal": line(2)},

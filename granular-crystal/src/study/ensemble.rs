@@ -534,8 +534,7 @@ impl Ensemble {
         let ideal = load(self.job_dir(Job::IdealFree), true, None)?;
         let box_summary = read(&self.job_dir(Job::IdealBox))?;
         let ideal_box = load(self.job_dir(Job::IdealBox), true, None)?;
-        // Each member's pulses are those paired by time with the box ideal's (same box, same
-        // settling): the same physical pulse, not the rule re-run on each member.
+        // Each member's pulses checked against the box ideal's by time (same box, same settling).
         let members = (0..self.spec.count)
             .map(|k| load(self.member_dir(k), k < TRACES_SHOWN, Some(&box_summary)))
             .collect::<AppResult<Vec<_>>>()?;
@@ -656,15 +655,18 @@ fn record_of(e: &Value) -> Option<PulseRecord> {
     })
 }
 
-/// A member's peak and absolute arrival at one position: its pulse paired by time with the
-/// reference's there (`reference`: the box ideal's entry), or its own pulse without a reference
-/// (the ideal crystals themselves; summaries of older versions, without distinct pulses). An
-/// unpaired position is pushed to `unpaired` under `label` and gives nothing.
-fn paired_values(
+/// A member's peak and absolute arrival at one position: its own leading pulse. With a
+/// `reference` (the box ideal's entry there) the member's pulses are also paired by time with
+/// the reference's; where that pairing does not confirm the own pulse (another pulse, none or
+/// several in the window) `label` and why go to `unconfirmed`. Disorder shifts a member's
+/// pulses by more than their rise time at many positions (member 0 of a 5-member delrin–PTFE
+/// MR-SI ensemble: X8Y10 itself), so a time window against the ideal cannot replace the rule
+/// here; it flags.
+fn own_values(
     e: &Value,
     reference: Option<&Value>,
     label: String,
-    unpaired: &mut Vec<String>,
+    unconfirmed: &mut Vec<String>,
 ) -> (Option<f64>, Option<f64>) {
     let own = (e["peak_accel_m_s2"].as_f64(), e["arrival_time_s"].as_f64());
     let (Some(r), Some(rec)) = (reference, record_of(e)) else {
@@ -674,21 +676,21 @@ fn paired_values(
         return own;
     };
     let paired = Paired::of(Some(reference), &rec);
-    match paired.pulse {
-        Some(p) => (Some(p.peak), Some(p.arrival_time)),
-        None => {
-            unpaired.push(format!("{label} ({})", paired.matched));
-            (None, None)
-        }
+    if paired.pulse.is_none() {
+        unconfirmed.push(format!("{label} ({})", paired.matched));
+    } else if paired.differs_from_own {
+        unconfirmed.push(format!("{label} (differs)"));
     }
+    own
 }
 
 impl MemberData {
-    /// A run's data from its `summary.json`; with `reference` (the box ideal's summary) every
-    /// pulse is the one paired by time with the reference's at the same position.
+    /// A run's data from its `summary.json`; with `reference` (the box ideal's summary) the
+    /// positions whose own pulse a pairing by time with the reference does not confirm are
+    /// listed ([`MemberData::unconfirmed`]).
     fn from_summary(v: &Value, traces: Option<&Path>, reference: Option<&Value>) -> MemberData {
         let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
-        let mut unpaired = Vec::new();
+        let mut unconfirmed = Vec::new();
         let entries = |x: &Value| -> Vec<Value> { x.as_array().cloned().unwrap_or_default() };
         let ref_sensors = reference.map(|r| entries(&r["sensors"]));
         // Each sensor with its absolute arrival; relative to X8Y10's once that is known.
@@ -699,7 +701,7 @@ impl MemberData {
                 let r = ref_sensors
                     .as_ref()
                     .and_then(|rs| rs.iter().find(|q| q["name"] == s["name"]));
-                let (peak, arrival) = paired_values(s, r, name.clone(), &mut unpaired);
+                let (peak, arrival) = own_values(s, r, name.clone(), &mut unconfirmed);
                 let value = SensorValue {
                     name,
                     x: u(&s["x"]),
@@ -724,7 +726,7 @@ impl MemberData {
                     let (x, y) = (u(&p["x"]), u(&p["y"]));
                     let r = refs.as_ref().and_then(|rs| rs.get(i));
                     let label = format!("{key} X{x}Y{y}");
-                    let (peak, arrival) = paired_values(p, r, label, &mut unpaired);
+                    let (peak, arrival) = own_values(p, r, label, &mut unconfirmed);
                     LinePoint {
                         x,
                         y,
@@ -740,7 +742,7 @@ impl MemberData {
             lines,
             settled: v.get("settled").cloned().unwrap_or(Value::Null),
             traces: traces.and_then(read_traces),
-            unpaired,
+            unconfirmed,
         }
     }
 }
@@ -829,11 +831,10 @@ mod tests {
         })
     }
 
-    /// A member's pulse is the one paired by time with the box ideal's, not its own rule's pick;
-    /// a member with two candidates in the window is left out and listed; without a reference
-    /// (the ideal crystals) the own pulse stays.
+    /// A member keeps its own rule's pulse; where pairing by time with the box ideal's pulse
+    /// takes another one, or finds several in the window, the position is listed.
     #[test]
-    fn members_are_paired_with_the_box_ideal_by_time() {
+    fn members_whose_pulse_the_box_ideal_does_not_confirm_are_listed() {
         let summary = |sensors: Vec<Value>| json!({"sensors": sensors, "profiles": {}});
         let reference = summary(vec![
             entry(REFERENCE, 0, &[(1000.0, 5e-4)]),
@@ -846,19 +847,28 @@ mod tests {
         ]);
         let m = MemberData::from_summary(&member, None, Some(&reference));
         let x = &m.sensors[1];
-        assert_eq!(x.peak, Some(480.0));
-        let rel = x.arrival_rel.unwrap() - (1.835e-3 - 5.01e-4);
-        assert!(rel.abs() < 1e-15, "{rel}");
-        assert!(m.unpaired.is_empty());
+        assert_eq!(x.peak, Some(500.0));
+        assert_eq!(x.arrival_rel, Some((1.54e-3 - 1e-5) - (5.01e-4 - 1e-5)));
+        assert_eq!(m.unconfirmed, vec!["X16Y10 (differs)".to_string()]);
         let own = MemberData::from_summary(&member, None, None);
-        assert_eq!(own.sensors[1].peak, Some(500.0));
+        assert_eq!(own.sensors, m.sensors);
+        assert!(own.unconfirmed.is_empty());
+        let same = summary(vec![
+            entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
+            entry("X16Y10", 1, &[(500.0, 1.54e-3), (480.0, 1.835e-3)]),
+        ]);
+        assert!(
+            MemberData::from_summary(&same, None, Some(&reference))
+                .unconfirmed
+                .is_empty()
+        );
         // Two candidates within the ideal's rise time (10 µs) of 1.83 ms: not paired, listed.
         let twin = summary(vec![
             entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
             entry("X16Y10", 0, &[(500.0, 1.826e-3), (480.0, 1.834e-3)]),
         ]);
         let t = MemberData::from_summary(&twin, None, Some(&reference));
-        assert_eq!((t.sensors[1].peak, t.sensors[1].arrival_rel), (None, None));
-        assert_eq!(t.unpaired, vec!["X16Y10 (ambiguous)".to_string()]);
+        assert_eq!(t.sensors[1].peak, Some(500.0));
+        assert_eq!(t.unconfirmed, vec!["X16Y10 (ambiguous)".to_string()]);
     }
 }
