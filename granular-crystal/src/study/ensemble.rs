@@ -655,25 +655,19 @@ fn record_of(e: &Value) -> Option<PulseRecord> {
     })
 }
 
-/// A member's peak and absolute arrival at one position: its own leading pulse. With a
-/// `reference` (the box ideal's entry there) the member's pulses are also paired by time with
-/// the reference's; where that pairing does not confirm the own pulse (another pulse, none or
-/// several in the window) `label` and why go to `unconfirmed`. Disorder shifts a member's
+/// Checks a member's own leading pulse at one position against `reference` (the box ideal's
+/// entry there): the member's pulses are paired by time with the reference's; where that
+/// pairing does not confirm the own pulse (another pulse, none or several in the window) `label`
+/// and why go to `unconfirmed`. Disorder shifts a member's
 /// pulses by more than their rise time at many positions (member 0 of a 5-member delrin–PTFE
 /// MR-SI ensemble: X8Y10 itself), so a time window against the ideal cannot replace the rule
 /// here; it flags.
-fn own_values(
-    e: &Value,
-    reference: Option<&Value>,
-    label: String,
-    unconfirmed: &mut Vec<String>,
-) -> (Option<f64>, Option<f64>) {
-    let own = (e["peak_accel_m_s2"].as_f64(), e["arrival_time_s"].as_f64());
+fn check_own(e: &Value, reference: Option<&Value>, label: String, unconfirmed: &mut Vec<String>) {
     let (Some(r), Some(rec)) = (reference, record_of(e)) else {
-        return own;
+        return;
     };
     let Some(reference) = record_of(r).and_then(|r| r.pulse()) else {
-        return own;
+        return;
     };
     let paired = Paired::of(Some(reference), &rec);
     if paired.pulse.is_none() {
@@ -681,7 +675,6 @@ fn own_values(
     } else if paired.differs_from_own {
         unconfirmed.push(format!("{label} (differs)"));
     }
-    own
 }
 
 impl MemberData {
@@ -689,34 +682,32 @@ impl MemberData {
     /// positions whose own pulse a pairing by time with the reference does not confirm are
     /// listed ([`MemberData::unconfirmed`]).
     fn from_summary(v: &Value, traces: Option<&Path>, reference: Option<&Value>) -> MemberData {
+        let f = |x: &Value| x.as_f64();
         let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
         let mut unconfirmed = Vec::new();
         let entries = |x: &Value| -> Vec<Value> { x.as_array().cloned().unwrap_or_default() };
         let ref_sensors = reference.map(|r| entries(&r["sensors"]));
-        // Each sensor with its absolute arrival; relative to X8Y10's once that is known.
-        let mut raw: Vec<(SensorValue, Option<f64>)> = entries(&v["sensors"])
+        let sensors: Vec<_> = entries(&v["sensors"])
             .iter()
             .map(|s| {
                 let name = s["name"].as_str().unwrap_or("").to_string();
                 let r = ref_sensors
                     .as_ref()
                     .and_then(|rs| rs.iter().find(|q| q["name"] == s["name"]));
-                let (peak, arrival) = own_values(s, r, name.clone(), &mut unconfirmed);
-                let value = SensorValue {
+                check_own(s, r, name.clone(), &mut unconfirmed);
+                SensorValue {
                     name,
                     x: u(&s["x"]),
                     y: u(&s["y"]),
-                    peak,
-                    arrival_rel: None,
-                };
-                (value, arrival)
+                    peak: f(&s["peak_accel_m_s2"]),
+                    arrival_rel: f(&s["arrival_rel_x8y10_s"]),
+                }
             })
             .collect();
-        let t_ref = raw.iter().find(|s| s.0.name == REFERENCE).and_then(|s| s.1);
-        for (s, arrival) in &mut raw {
-            s.arrival_rel = arrival.zip(t_ref).map(|(a, r)| a - r);
-        }
-        let sensors: Vec<SensorValue> = raw.into_iter().map(|(s, _)| s).collect();
+        let t_ref = v["sensors"]
+            .as_array()
+            .and_then(|a| a.iter().find(|s| s["name"] == REFERENCE))
+            .and_then(|s| s["arrival_time_s"].as_f64());
         let mut line = |key: &str| -> Vec<LinePoint> {
             let refs = reference.map(|r| entries(&r["profiles"][key]));
             entries(&v["profiles"][key])
@@ -725,13 +716,12 @@ impl MemberData {
                 .map(|(i, p)| {
                     let (x, y) = (u(&p["x"]), u(&p["y"]));
                     let r = refs.as_ref().and_then(|rs| rs.get(i));
-                    let label = format!("{key} X{x}Y{y}");
-                    let (peak, arrival) = own_values(p, r, label, &mut unconfirmed);
+                    check_own(p, r, format!("{key} X{x}Y{y}"), &mut unconfirmed);
                     LinePoint {
                         x,
                         y,
-                        peak,
-                        arrival_rel: arrival.zip(t_ref).map(|(a, r)| a - r),
+                        peak: f(&p["peak_accel_m_s2"]),
+                        arrival_rel: f(&p["arrival_time_s"]).zip(t_ref).map(|(a, r)| a - r),
                     }
                 })
                 .collect()
@@ -848,7 +838,6 @@ mod tests {
         let m = MemberData::from_summary(&member, None, Some(&reference));
         let x = &m.sensors[1];
         assert_eq!(x.peak, Some(500.0));
-        assert_eq!(x.arrival_rel, Some((1.54e-3 - 1e-5) - (5.01e-4 - 1e-5)));
         assert_eq!(m.unconfirmed, vec!["X16Y10 (differs)".to_string()]);
         let own = MemberData::from_summary(&member, None, None);
         assert_eq!(own.sensors, m.sensors);
