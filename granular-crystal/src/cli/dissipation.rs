@@ -29,20 +29,27 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         .collect::<AppResult<Vec<_>>>()?;
     let (systems, chains) = run_dissipation_with(&a.out, quiet, &scenes, a.lead.spec()?)?;
     if !quiet {
-        println!("system         e     far X2 peak ratio  far X2 delay (us)  dissipated");
+        println!(
+            "system         e     far X2 peak ratio  far X2 delay (us)  peak delay (us)  dissipated"
+        );
+        let us = |v: Option<f64>| v.map_or("-".into(), |v| format!("{:.2}", v * 1e6));
         for s in &systems {
             let far = s.lines[1].iter().rev().find(|c| c.peak_ratio.is_some());
             println!(
-                "{:<14} {:<5} {:>18} {:>18} {:>10.3}",
+                "{:<14} {:<5} {:>18} {:>18} {:>16} {:>10.3}",
                 s.system,
                 s.restitution,
                 far.and_then(|c| c.peak_ratio)
                     .map_or("-".into(), |v| format!("{v:.3}")),
-                far.and_then(|c| c.arrival_delay_s)
-                    .map_or("-".into(), |v| format!("{:.2}", v * 1e6)),
+                us(far.and_then(|c| c.arrival_delay_s)),
+                us(far.and_then(|c| c.peak_time_delay_s)),
                 s.dissipated_fraction
             );
         }
+        println!(
+            "(delay: of the 0.1-of-peak crossing; peak delay: of the peak; each damped pulse is \
+             the elastic one's, paired by time: see dissipation.json \"matching\")"
+        );
         for c in &chains {
             println!(
                 "chain e = {}: decay {:.4} per contact",
