@@ -44,6 +44,9 @@ pub struct ChainArgs {
     /// Warnings as errors.
     #[command(flatten)]
     pub sense: crate::cli::sense::SenseArgs,
+    /// Which pulse of a contact's force is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs `chain` with these flags.
@@ -80,6 +83,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         accuracy,
         precision: crate::model::precision::Precision::parse("--precision", &a.precision)?,
         damping: a.damping.resolve()?,
+        lead: a.lead.choice()?.unwrap_or_default(),
     };
     spec.validate()?;
     a.sense.review("chain", &spec.review()?)?;

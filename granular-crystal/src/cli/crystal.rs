@@ -76,6 +76,9 @@ pub struct CrystalArgs {
     /// Warnings as errors.
     #[command(flatten)]
     pub sense: crate::cli::sense::SenseArgs,
+    /// Which pulse is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// The scene the `crystal` flags describe (validated with the flags' names).
@@ -185,6 +188,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     }
     s.output.figures = !a.no_figures;
     s.damping = a.damping.spec()?;
+    a.lead.apply(&mut s)?;
     Ok(s)
 }
 

@@ -1,6 +1,6 @@
 //! `granular-crystal dissipation`: what contact damping does to the paper's waves.
 use crate::model::error::AppResult;
-use crate::study::dissipation::run_dissipation_of;
+use crate::study::dissipation::run_dissipation_with;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -17,6 +17,10 @@ pub struct DissipationArgs {
     /// Warnings as errors.
     #[command(flatten)]
     pub sense: crate::cli::sense::SenseArgs,
+    /// Which pulse is the leading one (of the elastic crystal; the damped ones are paired with
+    /// it by time).
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs the study and prints one line per system and restitution.
@@ -38,22 +42,29 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         let r = s.resolve()?;
         a.sense.review(&r.name, &r.warnings)?;
     }
-    let (systems, chains) = run_dissipation_of(&a.out, quiet, &scenes)?;
+    let (systems, chains) = run_dissipation_with(&a.out, quiet, &scenes, a.lead.spec()?)?;
     if !quiet {
-        println!("system         e     far X2 peak ratio  far X2 delay (us)  dissipated");
+        println!(
+            "system         e     far X2 peak ratio  far X2 delay (us)  peak delay (us)  dissipated"
+        );
+        let us = |v: Option<f64>| v.map_or("-".into(), |v| format!("{:.2}", v * 1e6));
         for s in &systems {
             let far = s.lines[1].iter().rev().find(|c| c.peak_ratio.is_some());
             println!(
-                "{:<14} {:<5} {:>18} {:>18} {:>10.3}",
+                "{:<14} {:<5} {:>18} {:>18} {:>16} {:>10.3}",
                 s.system,
                 s.restitution,
                 far.and_then(|c| c.peak_ratio)
                     .map_or("-".into(), |v| format!("{v:.3}")),
-                far.and_then(|c| c.arrival_delay_s)
-                    .map_or("-".into(), |v| format!("{:.2}", v * 1e6)),
+                us(far.and_then(|c| c.arrival_delay_s)),
+                us(far.and_then(|c| c.peak_time_delay_s)),
                 s.dissipated_fraction
             );
         }
+        println!(
+            "(delay: of the 0.1-of-peak crossing; peak delay: of the peak; each damped pulse is \
+             the elastic one's, paired by time: see dissipation.json \"matching\")"
+        );
         for c in &chains {
             println!(
                 "chain e = {}: decay {:.4} per contact",

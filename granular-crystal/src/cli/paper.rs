@@ -48,6 +48,9 @@ pub struct PaperArgs {
     /// Warnings as errors.
     #[command(flatten)]
     pub sense: crate::cli::sense::SenseArgs,
+    /// Which pulse is the leading one.
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// The default run's flags: the whole study into `results/`, velocity Verlet, with figures.
@@ -65,6 +68,7 @@ impl Default for PaperArgs {
             step_accuracy: Default::default(),
             settling: Default::default(),
             sense: Default::default(),
+            lead: Default::default(),
         }
     }
 }
@@ -84,6 +88,7 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
         count,
         restart: a.restart,
         damping: a.damping.spec()?,
+        pulse: a.lead.spec()?,
         scenes: a
             .scene
             .iter()

@@ -24,6 +24,9 @@ pub struct RunArgs {
     /// Warnings as errors.
     #[command(flatten)]
     pub sense: crate::cli::sense::SenseArgs,
+    /// Which pulse is the leading one (overrides the scene's `[pulse]`).
+    #[command(flatten)]
+    pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
 /// Runs `run` with these flags.
@@ -32,6 +35,7 @@ pub fn run(a: &RunArgs, quiet: bool) -> AppResult<()> {
     if a.no_figures {
         scene.output.figures = false;
     }
+    a.lead.apply(&mut scene)?;
     let resolved = scene.resolve()?;
     a.sense.review(&resolved.name, &resolved.warnings)?;
     if scene.disorder.is_some() {

@@ -28,6 +28,7 @@
 use crate::analysis::ensemble::{
     EnsembleStats, LinePoint, MemberData, REFERENCE, SensorValue, Traces,
 };
+use crate::analysis::pulse::{Paired, Pulse, PulseRecord, Taken};
 use crate::model::disorder::{Disorder, DisorderSpec, EnsembleMode};
 use crate::model::error::{AppError, AppResult, with_kept};
 use crate::model::regime_map::Shard;
@@ -515,18 +516,27 @@ impl Ensemble {
 
     /// Reads every member back and computes the statistics.
     pub fn collect(&self) -> AppResult<EnsembleStats> {
-        let load = |dir: PathBuf, traces: bool| -> AppResult<MemberData> {
+        let read = |dir: &Path| -> AppResult<Value> {
             let p = dir.join("summary.json");
-            let v = read_json(&p).ok_or_else(|| {
-                AppError::Write(format!("{}: missing or unreadable", p.display()))
-            })?;
-            let t = dir.join("traces_config1.csv");
-            Ok(MemberData::from_summary(&v, traces.then_some(t.as_path())))
+            read_json(&p)
+                .ok_or_else(|| AppError::Write(format!("{}: missing or unreadable", p.display())))
         };
-        let ideal = load(self.job_dir(Job::IdealFree), true)?;
-        let ideal_box = load(self.job_dir(Job::IdealBox), true)?;
+        let load =
+            |dir: PathBuf, traces: bool, reference: Option<&Value>| -> AppResult<MemberData> {
+                let v = read(&dir)?;
+                let t = dir.join("traces_config1.csv");
+                Ok(MemberData::from_summary(
+                    &v,
+                    traces.then_some(t.as_path()),
+                    reference,
+                ))
+            };
+        let ideal = load(self.job_dir(Job::IdealFree), true, None)?;
+        let box_summary = read(&self.job_dir(Job::IdealBox))?;
+        let ideal_box = load(self.job_dir(Job::IdealBox), true, None)?;
+        // Each member's pulses checked against the box ideal's by time (same box, same settling).
         let members = (0..self.spec.count)
-            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN))
+            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN, Some(&box_summary)))
             .collect::<AppResult<Vec<_>>>()?;
         Ok(EnsembleStats::new(
             self.resolved.name.clone(),
@@ -613,46 +623,116 @@ fn read_traces(path: &Path) -> Option<Traces> {
     Some(tr)
 }
 
+/// A pulse entry of `summary.json` (a sensor or a profile point): its taken pulse and, when the
+/// summary has them, its distinct pulses.
+fn record_of(e: &Value) -> Option<PulseRecord> {
+    let f = |k: &str| e[k].as_f64();
+    let pulse = Pulse {
+        peak: f("peak_accel_m_s2")?,
+        peak_time: f("peak_time_s")?,
+        arrival_time: f("arrival_time_s")?,
+    };
+    let note = &e["pulse"];
+    let distinct: Vec<Pulse> = note["distinct_pulses"]
+        .as_array()?
+        .iter()
+        .map(|p| {
+            Some(Pulse {
+                peak: p["peak_accel_m_s2"].as_f64()?,
+                peak_time: p["peak_time_s"].as_f64()?,
+                arrival_time: p["arrival_time_s"].as_f64()?,
+            })
+        })
+        .collect::<Option<_>>()?;
+    Some(PulseRecord {
+        taken: Some(Taken {
+            pulse,
+            index: note["index"].as_u64()? as usize,
+            distinct: note["distinct"].as_bool()?,
+            passed_over: None,
+        }),
+        distinct,
+    })
+}
+
+/// Checks a member's own leading pulse at one position against `reference` (the box ideal's
+/// entry there): the member's pulses are paired by time with the reference's; where that
+/// pairing does not confirm the own pulse (another pulse, none or several in the window) `label`
+/// and why go to `unconfirmed`. Disorder shifts a member's
+/// pulses by more than their rise time at many positions (member 0 of a 5-member delrin–PTFE
+/// MR-SI ensemble: X8Y10 itself), so a time window against the ideal cannot replace the rule
+/// here; it flags.
+fn check_own(e: &Value, reference: Option<&Value>, label: String, unconfirmed: &mut Vec<String>) {
+    let (Some(r), Some(rec)) = (reference, record_of(e)) else {
+        return;
+    };
+    let Some(reference) = record_of(r).and_then(|r| r.pulse()) else {
+        return;
+    };
+    let paired = Paired::of(Some(reference), &rec);
+    if paired.pulse.is_none() {
+        unconfirmed.push(format!("{label} ({})", paired.matched));
+    } else if paired.differs_from_own {
+        unconfirmed.push(format!("{label} (differs)"));
+    }
+}
+
 impl MemberData {
-    fn from_summary(v: &Value, traces: Option<&Path>) -> MemberData {
+    /// A run's data from its `summary.json`; with `reference` (the box ideal's summary) the
+    /// positions whose own pulse a pairing by time with the reference does not confirm are
+    /// listed ([`MemberData::unconfirmed`]).
+    fn from_summary(v: &Value, traces: Option<&Path>, reference: Option<&Value>) -> MemberData {
         let f = |x: &Value| x.as_f64();
         let u = |x: &Value| x.as_u64().unwrap_or(0) as usize;
-        let sensors: Vec<_> = v["sensors"]
-            .as_array()
-            .map(Vec::as_slice)
-            .unwrap_or_default()
+        let mut unconfirmed = Vec::new();
+        let entries = |x: &Value| -> Vec<Value> { x.as_array().cloned().unwrap_or_default() };
+        let ref_sensors = reference.map(|r| entries(&r["sensors"]));
+        let sensors: Vec<_> = entries(&v["sensors"])
             .iter()
-            .map(|s| SensorValue {
-                name: s["name"].as_str().unwrap_or("").to_string(),
-                x: u(&s["x"]),
-                y: u(&s["y"]),
-                peak: f(&s["peak_accel_m_s2"]),
-                arrival_rel: f(&s["arrival_rel_x8y10_s"]),
+            .map(|s| {
+                let name = s["name"].as_str().unwrap_or("").to_string();
+                let r = ref_sensors
+                    .as_ref()
+                    .and_then(|rs| rs.iter().find(|q| q["name"] == s["name"]));
+                check_own(s, r, name.clone(), &mut unconfirmed);
+                SensorValue {
+                    name,
+                    x: u(&s["x"]),
+                    y: u(&s["y"]),
+                    peak: f(&s["peak_accel_m_s2"]),
+                    arrival_rel: f(&s["arrival_rel_x8y10_s"]),
+                }
             })
             .collect();
         let t_ref = v["sensors"]
             .as_array()
             .and_then(|a| a.iter().find(|s| s["name"] == REFERENCE))
             .and_then(|s| s["arrival_time_s"].as_f64());
-        let line = |key: &str| -> Vec<LinePoint> {
-            v["profiles"][key]
-                .as_array()
-                .map(Vec::as_slice)
-                .unwrap_or_default()
+        let mut line = |key: &str| -> Vec<LinePoint> {
+            let refs = reference.map(|r| entries(&r["profiles"][key]));
+            entries(&v["profiles"][key])
                 .iter()
-                .map(|p| LinePoint {
-                    x: u(&p["x"]),
-                    y: u(&p["y"]),
-                    peak: f(&p["peak_accel_m_s2"]),
-                    arrival_rel: f(&p["arrival_time_s"]).zip(t_ref).map(|(a, r)| a - r),
+                .enumerate()
+                .map(|(i, p)| {
+                    let (x, y) = (u(&p["x"]), u(&p["y"]));
+                    let r = refs.as_ref().and_then(|rs| rs.get(i));
+                    check_own(p, r, format!("{key} X{x}Y{y}"), &mut unconfirmed);
+                    LinePoint {
+                        x,
+                        y,
+                        peak: f(&p["peak_accel_m_s2"]),
+                        arrival_rel: f(&p["arrival_time_s"]).zip(t_ref).map(|(a, r)| a - r),
+                    }
                 })
                 .collect()
         };
+        let lines = [line("x1_column"), line("x2_row"), line("x3_diagonal")];
         MemberData {
             sensors,
-            lines: [line("x1_column"), line("x2_row"), line("x3_diagonal")],
+            lines,
             settled: v.get("settled").cloned().unwrap_or(Value::Null),
             traces: traces.and_then(read_traces),
+            unconfirmed,
         }
     }
 }
@@ -727,5 +807,57 @@ mod tests {
             first_difference(&a, &b, "").as_deref(),
             Some("disorder.seed: 1 -> 2")
         );
+    }
+
+    /// A summary entry with a taken pulse `(peak, peak time)` (arrival 10 µs before) among its
+    /// distinct pulses.
+    fn entry(name: &str, taken: usize, pulses: &[(f64, f64)]) -> Value {
+        let p = |&(peak, t): &(f64, f64)| json!({"peak_accel_m_s2": peak, "peak_time_s": t, "arrival_time_s": t - 1e-5});
+        let (peak, t) = pulses[taken];
+        json!({
+            "name": name, "x": 16, "y": 10,
+            "peak_accel_m_s2": peak, "peak_time_s": t, "arrival_time_s": t - 1e-5,
+            "pulse": {"index": taken, "distinct": true, "distinct_pulses": pulses.iter().map(p).collect::<Vec<_>>()},
+        })
+    }
+
+    /// A member keeps its own rule's pulse; where pairing by time with the box ideal's pulse
+    /// takes another one, or finds several in the window, the position is listed.
+    #[test]
+    fn members_whose_pulse_the_box_ideal_does_not_confirm_are_listed() {
+        let summary = |sensors: Vec<Value>| json!({"sensors": sensors, "profiles": {}});
+        let reference = summary(vec![
+            entry(REFERENCE, 0, &[(1000.0, 5e-4)]),
+            entry("X16Y10", 1, &[(380.0, 1.53e-3), (767.0, 1.83e-3)]),
+        ]);
+        // The member's own rule took its first pulse; the one at 1.835 ms is the ideal's.
+        let member = summary(vec![
+            entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
+            entry("X16Y10", 0, &[(500.0, 1.54e-3), (480.0, 1.835e-3)]),
+        ]);
+        let m = MemberData::from_summary(&member, None, Some(&reference));
+        let x = &m.sensors[1];
+        assert_eq!(x.peak, Some(500.0));
+        assert_eq!(m.unconfirmed, vec!["X16Y10 (differs)".to_string()]);
+        let own = MemberData::from_summary(&member, None, None);
+        assert_eq!(own.sensors, m.sensors);
+        assert!(own.unconfirmed.is_empty());
+        let same = summary(vec![
+            entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
+            entry("X16Y10", 1, &[(500.0, 1.54e-3), (480.0, 1.835e-3)]),
+        ]);
+        assert!(
+            MemberData::from_summary(&same, None, Some(&reference))
+                .unconfirmed
+                .is_empty()
+        );
+        // Two candidates within the ideal's rise time (10 µs) of 1.83 ms: not paired, listed.
+        let twin = summary(vec![
+            entry(REFERENCE, 0, &[(990.0, 5.01e-4)]),
+            entry("X16Y10", 0, &[(500.0, 1.826e-3), (480.0, 1.834e-3)]),
+        ]);
+        let t = MemberData::from_summary(&twin, None, Some(&reference));
+        assert_eq!(t.sensors[1].peak, Some(500.0));
+        assert_eq!(t.unconfirmed, vec!["X16Y10 (ambiguous)".to_string()]);
     }
 }
