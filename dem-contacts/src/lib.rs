@@ -9,8 +9,11 @@
 //! * [`Hertz`]: picks one of the three by the shapes of the two bodies;
 //! * [`LinearSpring`]: `F = k δ` (exact solutions for integrator tests);
 //! * [`TensionCutoff`]: wraps any law so that it only pushes (zero force and energy for `δ ≤ 0`);
-//! * [`Damped`]: an elastic Hertz law with a normal dashpot, [`Tsuji`] (given by its restitution
-//!   coefficient) or [`KuwabaraKono`] (viscoelastic, given by its damping time), the total
+//! * [`PowerLaw`]: `F = k δ^n`, `k` one constant or from the moduli and radii, its binary
+//!   collision (the automatic step) from its own scaled collision;
+//! * [`Damped`]: an elastic power law ([`PowerLawScaling`]: Hertz, the linear spring, the power
+//!   law) with a normal dashpot, [`Tsuji`] (given by its restitution coefficient, calibrated for
+//!   the law's exponent) or [`KuwabaraKono`] (viscoelastic, given by its damping time), the total
 //!   clamped so that it never pulls;
 //! * [`FloatLaw`] and the kernels of [`kernel`]: every law's force, energy and stiffness generic
 //!   over the float type ([`Real`]: `f64`, `f32`), the f64 [`dem_core::Contact`] impls included;
@@ -32,13 +35,16 @@ mod displacement;
 mod hertz;
 pub mod kernel;
 mod linear;
+mod power_law;
 mod stiffness;
 
 pub use damped::{
-    Damped, DampedParams, Dashpot, HertzStiffness, KuwabaraKono, SCALED_STEP, ScaledCollision,
-    Tsuji, kuwabara_kono_beta, kuwabara_kono_restitution, scaled_collision, tsuji_alpha,
-    tsuji_restitution,
+    Damped, DampedParams, Dashpot, HERTZ_EXPONENT, KuwabaraKono, PowerLawScaling, SCALED_STEP,
+    ScaledCollision, Tsuji, kuwabara_kono_beta, kuwabara_kono_restitution,
+    kuwabara_kono_restitution_for, scaled_collision, scaled_power_collision, tsuji_alpha,
+    tsuji_alpha_for, tsuji_restitution, tsuji_restitution_for, tsuji_shape_exponent,
 };
+pub use power_law::{PowerLaw, PowerLawParams};
 pub use displacement::DisplacementContacts;
 pub use kernel::{FloatLaw, Real};
 

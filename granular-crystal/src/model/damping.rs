@@ -4,8 +4,8 @@
 //! `--damping` with `--restitution` / `--damping-time` on the command line; one law for every
 //! contact of the scene (striker, lattice and walls alike).
 use crate::model::error::{AppError, AppResult, num};
-use dem_contacts::{Damped, HertzStiffness, KuwabaraKono, Tsuji};
-use dem_core::{Contact, SystemBuilder, Wall};
+use dem_contacts::{Damped, KuwabaraKono, PowerLawScaling, Tsuji};
+use dem_core::{SystemBuilder, Wall};
 use serde::{Deserialize, Serialize};
 
 /// The damping models by name, for messages.
@@ -154,8 +154,7 @@ pub fn add_contacts<L>(
     pairs: &[[usize; 2]],
 ) -> AppResult<()>
 where
-    L: Contact,
-    L::Params: HertzStiffness,
+    L: PowerLawScaling,
 {
     match damping {
         None => b.add_contacts(law, pairs),
@@ -175,8 +174,7 @@ pub fn add_walls<L>(
     particles: &[usize],
 ) -> AppResult<()>
 where
-    L: Contact,
-    L::Params: HertzStiffness,
+    L: PowerLawScaling,
 {
     match damping {
         None => b.add_walls(law, walls, material, particles),
@@ -197,8 +195,7 @@ pub fn add_lattice_contacts<L, T>(
     offset: usize,
 ) -> AppResult<()>
 where
-    L: Contact,
-    L::Params: HertzStiffness,
+    L: PowerLawScaling,
     T: dem_core::Lattice + ?Sized,
 {
     match damping {
