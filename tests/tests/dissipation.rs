@@ -7,8 +7,8 @@ mod common;
 
 use common::{R, materials, momentum_scale, proptest_config};
 use dem_contacts::{
-    Damped, Hertz, HertzSphereSphere, KuwabaraKono, TensionCutoff, Tsuji, hertz_impact,
-    k_sphere_sphere, kuwabara_kono_restitution,
+    Damped, Hertz, HertzSphereSphere, KuwabaraKono, PowerLaw, TensionCutoff, Tsuji, hertz_impact,
+    k_sphere_sphere, kuwabara_kono_restitution, kuwabara_kono_restitution_for,
 };
 use dem_core::{
     Body, Contact, ForceEval, ForceModel, Integrator, Lattice, Material, Simulation, State,
@@ -109,10 +109,14 @@ fn collide_from<C: Contact, I: Integrator>(
     builder
         .add_particle(b, n * (2.0 * R - overlap0), vb, 0)
         .unwrap();
+    // The law's own binary collision (for a Hertz law `hertz_impact`, to the bit).
+    let params = law.pair_params(&a, &b).unwrap();
+    let tc = law
+        .impact_scale(&params, mu, if speed > 0.0 { speed } else { 1.0 })
+        .unwrap()
+        .contact_time;
     builder.add_contacts(law, &[[0, 1]]).unwrap();
     let (state, model) = builder.build();
-    let k = k_sphere_sphere(ma.effective_modulus(&mb), R, R);
-    let tc = hertz_impact(k, mu, if speed > 0.0 { speed } else { 1.0 }).contact_time;
     let dt = tc * dt_fraction;
     if half_step {
         let sim = Simulation::new(state, model, HalfStep(integrator), dt).unwrap();
@@ -193,6 +197,85 @@ fn kuwabara_kono_restitution_follows_the_scaled_collision() {
         );
         assert!(expected < last, "e(v) must fall with v");
         last = expected;
+    }
+}
+
+/// Tsuji on power laws `F = k δ^n` (steel spheres, `k = (4/3) E* R_eff^{2−n}`), the user's
+/// case of issue 27 (`Damped<TensionCutoff<PowerLaw>, Tsuji>` with `e = 0.9` rebounded at
+/// 0.52–0.64 when given Hertz's α): for n in {1.5, 1.8, 2.5} and e in {0.5, 0.8, 0.9}, at 0.1,
+/// 1 and 5 m/s, the measured restitution is `e` to 1.5e-3 at `t_c/100` (the automatic step) and
+/// to 1.5e-4 at `t_c/1000`, the tolerances of the Hertz test above (the error is the onset's,
+/// where the dashpot grows as `t^{(n−1)/2}`: smallest for the stiffest exponent). The largest
+/// errors are printed.
+#[test]
+fn tsuji_on_a_power_law_rebounds_at_e_at_every_speed() {
+    let steel = common::steel();
+    for (fraction, tolerance) in [(0.01, 1.5e-3), (0.001, 1.5e-4)] {
+        for n in [1.5, 1.8, 2.5] {
+            let mut worst = 0.0f64;
+            for e in [0.5, 0.8, 0.9] {
+                let law = Damped::new(
+                    TensionCutoff(PowerLaw::from_modulus(4.0 / 3.0, n).unwrap()),
+                    Tsuji::from_restitution(e).unwrap(),
+                );
+                for v in [0.1, 1.0, 5.0] {
+                    let c = collide(law, VelocityVerlet::new(), (steel, steel), v, 0.3, fraction);
+                    let err = (c.restitution - e).abs();
+                    worst = worst.max(err);
+                    assert!(
+                        err < tolerance,
+                        "n {n}, e {e}, v {v}, dt = t_c x {fraction}: measured {}",
+                        c.restitution
+                    );
+                }
+            }
+            println!("n {n}, dt = t_c x {fraction}: largest |e_measured - e| = {worst:.2e}");
+        }
+    }
+}
+
+/// Kuwabara–Kono on a power law (n = 1.8, `η = n A k δ^{n−1}`): the measured restitution follows
+/// the law's own scaled collision ([`kuwabara_kono_restitution_for`]) to 2e-4 at `t_c/100`, as
+/// for Hertz, and falls with the speed.
+#[test]
+fn kuwabara_kono_on_a_power_law_follows_its_scaled_collision() {
+    let steel = common::steel();
+    let (n, a_time) = (1.8, 2e-6);
+    let elastic = PowerLaw::from_modulus(4.0 / 3.0, n).unwrap();
+    let law = Damped::new(TensionCutoff(elastic), KuwabaraKono::new(a_time).unwrap());
+    let b = Body::sphere(R, steel).unwrap();
+    let mu = dem_core::reduced_mass(b.mass, b.mass);
+    let k = elastic.pair_params(&b, &b).unwrap().k;
+    let mut last = 1.0;
+    for v in [0.1, 0.5, 2.0, 5.0] {
+        let expected = kuwabara_kono_restitution_for(n, a_time, k, mu, v);
+        let c = collide(law, VelocityVerlet::new(), (steel, steel), v, 1.0, 0.01);
+        assert!(
+            (c.restitution - expected).abs() < 2e-4,
+            "v {v}: {} vs {expected}",
+            c.restitution
+        );
+        assert!(expected < last, "e(v) must fall with v");
+        last = expected;
+    }
+}
+
+/// The elastic power law's collision: `e = 1`, the peak overlap and the contact time of
+/// [`PowerLaw::impact`] (energy balance; the law's scaled collision) come out of a run at
+/// `t_c/500`, to 1e-5 and 5e-3 (the contact time is counted in whole steps), for n = 1.8, 2.5.
+#[test]
+fn power_law_collision_scales() {
+    let steel = common::steel();
+    for n in [1.8, 2.5] {
+        let elastic = PowerLaw::from_modulus(4.0 / 3.0, n).unwrap();
+        let law = Damped::new(TensionCutoff(elastic), Tsuji::from_restitution(1.0).unwrap());
+        let c = collide(law, VelocityVerlet::new(), (steel, steel), 0.73, 0.0, 0.002);
+        let b = Body::sphere(R, steel).unwrap();
+        let k = elastic.pair_params(&b, &b).unwrap().k;
+        let scale = elastic.impact(k, b.mass / 2.0, 0.73);
+        assert!((c.restitution - 1.0).abs() < 1e-6, "{}", c.restitution);
+        assert!((c.max_overlap / scale.peak_overlap - 1.0).abs() < 1e-5);
+        assert!((c.contact_time / scale.contact_time - 1.0).abs() < 5e-3);
     }
 }
 
