@@ -59,10 +59,14 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         })?,
     };
     let accuracy = a.step_accuracy.value()?;
+    let damping = a.damping.resolve()?;
+    let contacts = crate::model::accuracy_rule::Contacts::of(damping.is_some());
     let integrator = match a.integrator.as_str() {
         "auto" => IntegratorKind::parse(
             "--integrator",
-            accuracy.map_or("verlet", crate::model::accuracy_rule::cheapest),
+            accuracy.map_or("verlet", |t| {
+                crate::model::accuracy_rule::cheapest(t, contacts)
+            }),
         )?,
         name => IntegratorKind::parse("--integrator", name)?,
     };
@@ -76,7 +80,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         dt: a.dt.map(|d| positive("--dt", d, "s")).transpose()?,
         accuracy,
         precision: crate::model::precision::Precision::parse("--precision", &a.precision)?,
-        damping: a.damping.resolve()?,
+        damping,
     };
     spec.validate()?;
     let r = run_and_write_chain(&spec, &a.out, progress_bar(quiet, None))?;

@@ -30,6 +30,31 @@
 //! Yoshida4's three evaluations per step then always cost more: `auto` picks Verlet at every
 //! accuracy with these models (kept so that a better arrival estimate, or an integrator with a
 //! cheaper step, changes the choice where it should).
+//!
+//! **With damping** (Tsuji or Kuwabara–Kono contacts) the errors change order: the dashpot's
+//! force rises as `t^{(n−1)/2}` from each contact's onset, so every scheme's peak error is about
+//! first order, and the energy balance (kinetic + potential + dissipated, the dissipated power
+//! summed by the trapezoidal rule at the step's ends) is second order for Verlet and Yoshida4
+//! and about first for RK4. Measured (`crystal --damping tsuji --restitution 0.8`, the four
+//! crystals and the 60-sphere steel chain, steps 0.125–4 × the automatic one, against RK4 at
+//! 1/16 of it; docs/dissipation.md, "The step with damping") as `c · r^p` on peaks and
+//! `c_E · r^{p_E}` on the energy balance, worst scene:
+//!
+//! | integrator | `c` | `p` | `c_E` | `p_E` | stability, `t_c,min` |
+//! |---|---|---|---|---|---|
+//! | Verlet | 4.6e-4 | 1.25 | 2.5e-4 | 2 | 0.191 (elastic) |
+//! | RK4 | 1.05e-4 | 1.3 | 8.4e-4 | 1.25 | 0.117 (elastic) |
+//! | Yoshida4 | 2.4e-4 | 1 | 6.6e-4 | 2 | 0.02 (r = 2: 1.05e-3, 6 × r = 1; r = 4 unstable) |
+//!
+//! The errors grow with the damping (α): measured at `e = 0.8`, the strongest damping of the
+//! `dissipation` study, and applied at every `e` (conservative above 0.8; below it the model
+//! is extrapolated, which [`damped_note`] says). The damped rule also keeps the energy balance
+//! within the accuracy asked (or [`crate::model::timestep::ENERGY_TARGET`], the run's own check,
+//! if larger). **Without an accuracy** a damped run's step is the damped rule's at the
+//! standing accuracy [`STANDING_ACCURACY`] (never above the automatic step): at the automatic
+//! step, Verlet's damped peaks were off by up to 4.4e-4 at `e = 0.8` (steel–PTFE), above the
+//! standing 3e-4; the damped rule gives Verlet 0.682 of the automatic step.
+//! Elastic runs keep the automatic step, bit for bit.
 use crate::model::error::{AppError, AppResult, num};
 
 /// The rule aims at this fraction of the accuracy asked for (the model's constants are fits).
@@ -42,6 +67,40 @@ pub const ARRIVAL_C: f64 = 5.1e-5;
 /// The largest accuracy accepted (10 %: beyond it the leading pulse is not resolved).
 pub const MAX_ACCURACY: f64 = 0.1;
 
+/// The accuracy the automatic step keeps on the ideal crystals' peaks (the project's standing
+/// accuracy); the damped rule's step without `--accuracy`.
+pub const STANDING_ACCURACY: f64 = 3e-4;
+
+/// The restitution coefficient the damped models were measured at (Tsuji).
+pub const DAMPED_MEASURED_AT: f64 = 0.8;
+
+/// What the contacts of a run do to the step's error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contacts {
+    /// Elastic contacts (the paper's model): the measured elastic models.
+    Elastic,
+    /// Damped contacts (Tsuji or Kuwabara–Kono): the measured damped models.
+    Damped,
+}
+
+impl Contacts {
+    /// [`Contacts::Damped`] when `damped`.
+    pub fn of(damped: bool) -> Self {
+        if damped {
+            Contacts::Damped
+        } else {
+            Contacts::Elastic
+        }
+    }
+    /// `"elastic"` or `"damped"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Contacts::Elastic => "elastic",
+            Contacts::Damped => "damped",
+        }
+    }
+}
+
 /// One integrator's measured peak-error model `c · r^p` and its stability limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ErrorModel {
@@ -53,6 +112,8 @@ pub struct ErrorModel {
     pub stability_tc: f64,
     /// Force evaluations per step.
     pub evaluations: u32,
+    /// The energy balance's error `c_E · r^{p_E}` where it binds (damped contacts), else `None`.
+    pub energy: Option<(f64, f64)>,
 }
 
 /// The integrators the rule knows, by name (those of `crate::model::scene::IntegratorKind`, in
@@ -68,47 +129,131 @@ pub fn error_model(name: &str) -> ErrorModel {
             p: 3.0,
             stability_tc: 0.117,
             evaluations: 4,
+            energy: None,
         },
         "yoshida4" => ErrorModel {
             c: 3.0e-6,
             p: 3.5,
             stability_tc: 0.222,
             evaluations: 3,
+            energy: None,
         },
         _ => ErrorModel {
             c: 2.25e-4,
             p: 2.0,
             stability_tc: 0.191,
             evaluations: 1,
+            energy: None,
         },
     }
 }
 
-/// The step, as a multiple of the automatic one, that the model gives integrator `name` for
-/// accuracy `tol`.
+/// The measured model of integrator `name` with damped contacts (see the module docs); an
+/// unknown name gets Verlet's.
+pub fn damped_error_model(name: &str) -> ErrorModel {
+    let elastic = error_model(name);
+    match name {
+        "rk4" => ErrorModel {
+            c: 1.05e-4,
+            p: 1.3,
+            energy: Some((8.4e-4, 1.25)),
+            ..elastic
+        },
+        "yoshida4" => ErrorModel {
+            c: 2.4e-4,
+            p: 1.0,
+            stability_tc: 0.02,
+            energy: Some((6.6e-4, 2.0)),
+            ..elastic
+        },
+        _ => ErrorModel {
+            c: 4.6e-4,
+            p: 1.25,
+            energy: Some((2.5e-4, 2.0)),
+            ..error_model("verlet")
+        },
+    }
+}
+
+/// The model of integrator `name` for `contacts`.
+pub fn model_for(name: &str, contacts: Contacts) -> ErrorModel {
+    match contacts {
+        Contacts::Elastic => error_model(name),
+        Contacts::Damped => damped_error_model(name),
+    }
+}
+
+/// The step, as a multiple of the automatic one, that the elastic model gives integrator
+/// `name` for accuracy `tol`.
 pub fn step_ratio(name: &str, tol: f64) -> f64 {
-    let m = error_model(name);
+    step_ratio_for(name, tol, Contacts::Elastic)
+}
+
+/// The step, as a multiple of the automatic one, that the model of `contacts` gives integrator
+/// `name` for accuracy `tol` (damped: with the energy balance kept within
+/// `max(tol, ENERGY_TARGET)` too).
+pub fn step_ratio_for(name: &str, tol: f64, contacts: Contacts) -> f64 {
+    let m = model_for(name, contacts);
     let cap = STABILITY_FRACTION * m.stability_tc * dem_core::StepRule::DEFAULT.n_contact;
     let peaks = (ACCURACY_MARGIN * tol / m.c).powf(1.0 / m.p);
     let arrivals = (ACCURACY_MARGIN * tol / ARRIVAL_C).sqrt();
-    peaks.min(arrivals).min(cap)
+    let energy = m.energy.map_or(f64::INFINITY, |(c, p)| {
+        let target = tol.max(crate::model::timestep::ENERGY_TARGET);
+        (ACCURACY_MARGIN * target / c).powf(1.0 / p)
+    });
+    peaks.min(arrivals).min(energy).min(cap)
 }
 
-/// Force evaluations per automatic step's worth of simulated time, by the model.
-pub fn evaluations_per_auto_step(name: &str, tol: f64) -> f64 {
-    error_model(name).evaluations as f64 / step_ratio(name, tol)
+/// Force evaluations per automatic step's worth of simulated time, by the model of `contacts`.
+pub fn evaluations_per_auto_step(name: &str, tol: f64, contacts: Contacts) -> f64 {
+    error_model(name).evaluations as f64 / step_ratio_for(name, tol, contacts)
 }
 
-/// The name of the integrator with the fewest force evaluations for accuracy `tol` (ties: the
-/// earlier in [`INTEGRATORS`]).
-pub fn cheapest(tol: f64) -> &'static str {
+/// The name of the integrator with the fewest force evaluations for accuracy `tol` by the
+/// models of `contacts` (ties: the earlier in [`INTEGRATORS`]).
+pub fn cheapest(tol: f64, contacts: Contacts) -> &'static str {
+    let cost = |k| evaluations_per_auto_step(k, tol, contacts);
     let mut best = INTEGRATORS[0];
     for k in INTEGRATORS {
-        if evaluations_per_auto_step(k, tol) < evaluations_per_auto_step(best, tol) {
+        if cost(k) < cost(best) {
             best = k;
         }
     }
     best
+}
+
+/// The errors the model of `contacts` predicts for integrator `name` at `r` automatic steps:
+/// peaks, arrival times and (damped) the energy balance, for a summary's `time_step`.
+pub fn predicted_errors(name: &str, r: f64, contacts: Contacts) -> serde_json::Value {
+    let m = model_for(name, contacts);
+    serde_json::json!({
+        "contacts": contacts.name(),
+        "peaks": m.c * r.powf(m.p),
+        "arrival_times": ARRIVAL_C * r * r,
+        "energy_balance": m.energy.map(|(c, p)| c * r.powf(p)),
+        "model": match contacts {
+            Contacts::Elastic => "measured, worst of the five scenes (docs/accuracy.md)",
+            Contacts::Damped => "measured with Tsuji at e = 0.8, worst of the five scenes (docs/dissipation.md)",
+        },
+    })
+}
+
+/// The one-line note on a damped run whose damping is stronger than the damped models were
+/// measured at (Tsuji with `e < 0.8`), or of a law they were not measured with (Kuwabara–Kono,
+/// `restitution` `None`); `None` otherwise.
+pub fn damped_note(restitution: Option<f64>) -> Option<String> {
+    match restitution {
+        Some(e) if e >= DAMPED_MEASURED_AT => None,
+        Some(e) => Some(format!(
+            "restitution {e} is below {DAMPED_MEASURED_AT}, where the damped step's error model \
+             was measured: the step's predicted errors are extrapolated (check with a smaller --dt)"
+        )),
+        None => Some(
+            "the damped step's error model was measured with Tsuji's dashpot, not with \
+             Kuwabara-Kono: the step's predicted errors are not measured (check with a smaller --dt)"
+                .to_string(),
+        ),
+    }
 }
 
 /// Checks an accuracy: a number in (0, [`MAX_ACCURACY`]].
@@ -136,10 +281,15 @@ pub fn parse_accuracy(field: &str, s: &str) -> AppResult<f64> {
     check_accuracy(field, v)
 }
 
-/// The step factor of a run of integrator `name`: 1 (the automatic step, bit for bit) without
-/// an accuracy.
-pub fn factor(name: &str, accuracy: Option<f64>) -> f64 {
-    accuracy.map_or(1.0, |t| step_ratio(name, t))
+/// The step factor of a run of integrator `name` with `contacts`: without an accuracy, 1 for
+/// elastic contacts (the automatic step, bit for bit) and the damped rule's at
+/// [`STANDING_ACCURACY`], never above 1, for damped ones.
+pub fn factor(name: &str, accuracy: Option<f64>, contacts: Contacts) -> f64 {
+    match (accuracy, contacts) {
+        (Some(t), _) => step_ratio_for(name, t, contacts),
+        (None, Contacts::Elastic) => 1.0,
+        (None, Contacts::Damped) => step_ratio_for(name, STANDING_ACCURACY, contacts).min(1.0),
+    }
 }
 
 #[cfg(test)]
@@ -153,9 +303,40 @@ mod tests {
         let arrivals = (0.95e-3f64 / ARRIVAL_C).sqrt();
         assert_eq!(step_ratio("yoshida4", 1e-3), arrivals);
         for tol in [1e-5, 1e-4, 1e-3, 1e-2] {
-            assert_eq!(cheapest(tol), "verlet", "{tol}");
+            assert_eq!(cheapest(tol, Contacts::Elastic), "verlet", "{tol}");
+            assert_eq!(cheapest(tol, Contacts::Damped), "verlet", "{tol}");
         }
         // Capped by the stability limit: Verlet never beyond 9.55 automatic steps.
         assert!((step_ratio("verlet", 0.1) - 9.55).abs() < 1e-12);
+    }
+
+    /// Damped contacts: without an accuracy the elastic factor is exactly 1 and the damped one
+    /// Verlet's peaks at the standing accuracy, `(0.95 · 3e-4 / 4.6e-4)^{1/1.25} = 0.682`; with
+    /// one, the energy balance binds RK4 (`(0.95 · 3e-4 / 8.4e-4)^{1/1.25} = 0.421` at 3e-4).
+    #[test]
+    fn damped_contacts_take_their_own_models() {
+        assert_eq!(factor("verlet", None, Contacts::Elastic), 1.0);
+        let verlet = factor("verlet", None, Contacts::Damped);
+        assert!(
+            (verlet - (0.95f64 * 3e-4 / 4.6e-4).powf(0.8)).abs() < 1e-12,
+            "{verlet}"
+        );
+        let rk4 = step_ratio_for("rk4", 3e-4, Contacts::Damped);
+        assert!(
+            (rk4 - (0.95f64 * 3e-4 / 8.4e-4).powf(0.8)).abs() < 1e-12,
+            "{rk4}"
+        );
+        // Tighter than elastic at every accuracy up to 1e-3, for every integrator (at 1e-2 the
+        // stability caps bind).
+        for tol in [1e-5, 1e-4, 1e-3] {
+            for k in INTEGRATORS {
+                assert!(
+                    step_ratio_for(k, tol, Contacts::Damped) < step_ratio(k, tol),
+                    "{k} {tol}"
+                );
+            }
+        }
+        assert!(damped_note(Some(0.9)).is_none());
+        assert!(damped_note(Some(0.5)).is_some() && damped_note(None).is_some());
     }
 }

@@ -32,6 +32,17 @@ pub enum Damping {
     KuwabaraKono(KuwabaraKono),
 }
 
+impl Damping {
+    /// The restitution coefficient a Tsuji dashpot was made for; `None` for Kuwabara–Kono,
+    /// whose restitution depends on the impact speed.
+    pub fn restitution(&self) -> Option<f64> {
+        match self {
+            Damping::Tsuji(t) => Some(t.restitution()),
+            Damping::KuwabaraKono(_) => None,
+        }
+    }
+}
+
 impl DampingSpec {
     /// Validates the spec (`prefix` names its fields in messages: `damping.` in a scene file,
     /// `--` on the command line). `None` for model `none`.

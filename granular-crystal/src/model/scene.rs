@@ -559,8 +559,15 @@ impl Scene {
             .accuracy
             .map(|t| crate::model::accuracy_rule::check_accuracy("run.accuracy", t))
             .transpose()?;
+        let damping = match &self.damping {
+            Some(d) => d.resolve(false)?,
+            None => None,
+        };
+        let contacts = crate::model::accuracy_rule::Contacts::of(damping.is_some());
         let integrator = if r.integrator == "auto" {
-            let name = accuracy.map_or("verlet", crate::model::accuracy_rule::cheapest);
+            let name = accuracy.map_or("verlet", |t| {
+                crate::model::accuracy_rule::cheapest(t, contacts)
+            });
             IntegratorKind::parse("run.integrator", name)?
         } else {
             IntegratorKind::parse("run.integrator", &r.integrator)?
@@ -652,10 +659,6 @@ impl Scene {
             .map(|d| d.resolve(&sphere_name))
             .transpose()?;
         let settling = self.settling.clone().unwrap_or_default().resolve()?;
-        let damping = match &self.damping {
-            Some(d) => d.resolve(false)?,
-            None => None,
-        };
         if damping.is_some() && precision != Precision::F64 {
             return Err(AppError::invalid(
                 "run.precision",

@@ -198,7 +198,12 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
         spec.velocity,
     );
     let dt = spec.dt.unwrap_or_else(|| {
-        scales.dt * crate::model::accuracy_rule::factor(spec.integrator.name(), spec.accuracy)
+        scales.dt
+            * crate::model::accuracy_rule::factor(
+                spec.integrator.name(),
+                spec.accuracy,
+                crate::model::accuracy_rule::Contacts::of(spec.damping.is_some()),
+            )
     });
     // The stopping check comes every 200 automatic steps' worth of time, whatever the step (200
     // steps exactly at the automatic one, as before), so that the end time does not depend on

@@ -214,7 +214,12 @@ pub fn run_assembled(
 ) -> AppResult<(CrystalRun, Assembled)> {
     let scales = time_scales(&a, scene.striker_velocity);
     let dt = scene.dt.unwrap_or_else(|| {
-        scales.dt * crate::model::accuracy_rule::factor(scene.integrator.name(), scene.accuracy)
+        scales.dt
+            * crate::model::accuracy_rule::factor(
+                scene.integrator.name(),
+                scene.accuracy,
+                crate::model::accuracy_rule::Contacts::of(scene.damping.is_some()),
+            )
     });
     check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;
     let n = a.state.len();

@@ -233,9 +233,14 @@ pub struct ExtendedRun {
 pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun> {
     let mut sys = assemble_extended(s)?;
     // The extended crystal runs velocity Verlet.
-    let dt = s
-        .dt
-        .unwrap_or_else(|| sys.auto_dt * crate::model::accuracy_rule::factor("verlet", s.accuracy));
+    let dt = s.dt.unwrap_or_else(|| {
+        sys.auto_dt
+            * crate::model::accuracy_rule::factor(
+                "verlet",
+                s.accuracy,
+                crate::model::accuracy_rule::Contacts::of(s.damping.is_some()),
+            )
+    });
     check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;
     let positions = sys.state.pos().to_vec();
     let radii = sys.state.radius().to_vec();

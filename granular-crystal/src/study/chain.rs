@@ -29,6 +29,12 @@ pub fn run_and_write_chain(
     ) {
         eprintln!("warning: chain: {w}");
     }
+    if let Some(n) = spec
+        .damping
+        .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution()))
+    {
+        eprintln!("note: chain: {n}");
+    }
     dir.write(
         "summary.json",
         serde_json::to_string_pretty(&chain_summary(&r))

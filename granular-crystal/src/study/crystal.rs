@@ -47,6 +47,12 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
     ) {
         eprintln!("warning: {}: {w}", s.name);
     }
+    if let Some(n) = s
+        .damping
+        .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution()))
+    {
+        eprintln!("note: {}: {n}", s.name);
+    }
     let summary = crystal_summary(&r);
     dir.write(
         "summary.json",
