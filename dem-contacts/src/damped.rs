@@ -79,7 +79,12 @@ macro_rules! hertz_scaling {
     )*};
 }
 
-hertz_scaling!(Hertz, HertzSphereSphere, HertzSphereCylinder, HertzSphereWall);
+hertz_scaling!(
+    Hertz,
+    HertzSphereSphere,
+    HertzSphereCylinder,
+    HertzSphereWall
+);
 
 impl PowerLawScaling for LinearSpring {
     #[inline(always)]
@@ -348,16 +353,17 @@ where
         check_exponent(n)?;
         if self.dashpot.exponent() != n {
             return Err(DemError::invalid(
-                format!("{} dashpot's exponent (the wrapped law's n = {n})", self.dashpot.name()),
+                format!(
+                    "{} dashpot's exponent (the wrapped law's n = {n})",
+                    self.dashpot.name()
+                ),
                 self.dashpot.exponent(),
                 "must be the wrapped law's (make it with Damped::new)",
             ));
         }
         let elastic = self.law.pair_params(a, b)?;
         let mu = dem_core::reduced_mass(a.mass, b.mass);
-        let c = self
-            .dashpot
-            .coefficient(self.law.power_law_k(&elastic), mu);
+        let c = self.dashpot.coefficient(self.law.power_law_k(&elastic), mu);
         if !(c.is_finite() && c >= 0.0) {
             return Err(DemError::invalid(
                 format!("{} damping constant of a pair", self.dashpot.name()),
@@ -708,8 +714,14 @@ mod tests {
             let tau = theta / wd;
             let e = -(-zeta * tau).exp() * (theta.cos() - zeta / wd * theta.sin());
             let got = scaled_power_collision(1.0, alpha, 0.0, SCALED_STEP);
-            assert!((got.restitution - e).abs() < 1e-11, "α {alpha}: {got:?} vs e {e}");
-            assert!((got.duration - tau).abs() < 1e-9, "α {alpha}: {got:?} vs τ {tau}");
+            assert!(
+                (got.restitution - e).abs() < 1e-11,
+                "α {alpha}: {got:?} vs e {e}"
+            );
+            assert!(
+                (got.duration - tau).abs() < 1e-9,
+                "α {alpha}: {got:?} vs τ {tau}"
+            );
         }
     }
 
@@ -723,7 +735,11 @@ mod tests {
             (0.9, 0.076619325689),
             (0.95, 0.036891165846),
         ] {
-            assert!((tsuji_alpha(e) - alpha).abs() < 6e-13, "e {e}: {}", tsuji_alpha(e));
+            assert!(
+                (tsuji_alpha(e) - alpha).abs() < 6e-13,
+                "e {e}: {}",
+                tsuji_alpha(e)
+            );
             assert_eq!(tsuji_alpha(e), tsuji_alpha_for(e, HERTZ_EXPONENT));
         }
     }
@@ -735,7 +751,10 @@ mod tests {
         for n in [1.0, 1.8, 2.5] {
             for e in [0.95, 0.8, 0.5] {
                 let a = tsuji_alpha_for(e, n);
-                assert!((tsuji_restitution_for(a, n) - e).abs() < 1e-12, "n {n}, e {e}");
+                assert!(
+                    (tsuji_restitution_for(a, n) - e).abs() < 1e-12,
+                    "n {n}, e {e}"
+                );
                 assert!((a - tsuji_alpha(e)).abs() > 1e-3 * a, "n {n}, e {e}: {a}");
             }
         }

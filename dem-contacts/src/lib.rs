@@ -44,9 +44,9 @@ pub use damped::{
     kuwabara_kono_restitution_for, scaled_collision, scaled_power_collision, tsuji_alpha,
     tsuji_alpha_for, tsuji_restitution, tsuji_restitution_for, tsuji_shape_exponent,
 };
-pub use power_law::{PowerLaw, PowerLawParams};
 pub use displacement::DisplacementContacts;
 pub use kernel::{FloatLaw, Real};
+pub use power_law::{PowerLaw, PowerLawParams};
 
 pub use hertz::{
     HERTZ_CONTACT_TIME, Hertz, HertzParams, HertzSphereCylinder, HertzSphereSphere,

@@ -160,7 +160,12 @@ impl Contact for PowerLaw {
         self.exponent * p.k * overlap.abs().powf(self.n_minus_1)
     }
 
-    fn impact_scale(&self, p: &PowerLawParams, reduced_mass: f64, speed: f64) -> Option<ImpactScale> {
+    fn impact_scale(
+        &self,
+        p: &PowerLawParams,
+        reduced_mass: f64,
+        speed: f64,
+    ) -> Option<ImpactScale> {
         Some(self.impact(p.k, reduced_mass, speed))
     }
 }

@@ -35,7 +35,12 @@ fn chain() -> Result<(dem_core::State, dem_core::ForceModel, f64)> {
     let mut b = SystemBuilder::new();
     for i in 0..=N {
         let v = if i == 0 { SPEED } else { 0.0 };
-        b.add_particle(sphere, Vec2::new(2.0 * R * i as f64, 0.0), Vec2::new(v, 0.0), 0)?;
+        b.add_particle(
+            sphere,
+            Vec2::new(2.0 * R * i as f64, 0.0),
+            Vec2::new(v, 0.0),
+            0,
+        )?;
     }
     // k = (4/3) E* R_eff^{2−n}: the sphere–sphere Hertz constant's form for n = 1.8.
     let law = Damped::new(
@@ -94,9 +99,15 @@ fn main() -> Result<()> {
         println!("integrator  dt/dt_auto  peak error  energy balance");
         for r in [1.0, 0.5, 0.25, 0.125] {
             let (p, b) = run(VelocityVerlet::new(), r * dt_auto, t_end)?;
-            println!("verlet      {r:<10}  {:.2e}    {b:.2e}", worst_peak_error(&p, &reference));
+            println!(
+                "verlet      {r:<10}  {:.2e}    {b:.2e}",
+                worst_peak_error(&p, &reference)
+            );
             let (p, b) = run(RungeKutta4::new(), r * dt_auto, t_end)?;
-            println!("rk4         {r:<10}  {:.2e}    {b:.2e}", worst_peak_error(&p, &reference));
+            println!(
+                "rk4         {r:<10}  {:.2e}    {b:.2e}",
+                worst_peak_error(&p, &reference)
+            );
         }
         return Ok(());
     }

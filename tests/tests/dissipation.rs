@@ -268,7 +268,10 @@ fn power_law_collision_scales() {
     let steel = common::steel();
     for n in [1.8, 2.5] {
         let elastic = PowerLaw::from_modulus(4.0 / 3.0, n).unwrap();
-        let law = Damped::new(TensionCutoff(elastic), Tsuji::from_restitution(1.0).unwrap());
+        let law = Damped::new(
+            TensionCutoff(elastic),
+            Tsuji::from_restitution(1.0).unwrap(),
+        );
         let c = collide(law, VelocityVerlet::new(), (steel, steel), 0.73, 0.0, 0.002);
         let b = Body::sphere(R, steel).unwrap();
         let k = elastic.pair_params(&b, &b).unwrap().k;

@@ -42,13 +42,15 @@
 //!
 //! | integrator | `c` | `p` | `c_E` | `p_E` | stability, `t_c,min` |
 //! |---|---|---|---|---|---|
-//! | Verlet | 4.6e-4 | 1.25 | 2.5e-4 | 2 | 0.191 (elastic) |
+//! | Verlet | 4.6e-4 | 1.25 | 3.05e-4 | 2 | 0.191 (elastic) |
 //! | RK4 | 1.05e-4 | 1.3 | 8.4e-4 | 1.25 | 0.117 (elastic) |
-//! | Yoshida4 | 2.4e-4 | 1 | 6.6e-4 | 2 | 0.02 (r = 2: 1.05e-3, 6 × r = 1; r = 4 unstable) |
+//! | Yoshida4 | 2.7e-4 | 1 | 8.8e-4 | 2 | 0.02 (r = 2: 1.05e-3, 6 × r = 1; r = 4 unstable) |
 //!
-//! The errors grow with the damping (α): measured at `e = 0.8`, the strongest damping of the
-//! `dissipation` study, and applied at every `e` (conservative above 0.8; below it the model
-//! is extrapolated, which [`damped_note`] says). The damped rule also keeps the energy balance
+//! Worst scenes: steel–PTFE for the peaks (the chain's peak force for Yoshida4) and RK4's
+//! balance, the chain for Verlet's and Yoshida4's balance. The errors grow with the damping:
+//! measured at `e = 0.8`, the strongest damping of the `dissipation` study, and applied at
+//! every `e` (steel–PTFE, Verlet at r = 1: peaks 2.6e-4 at e = 0.95, 4.4e-4 at 0.8, 7.4e-4 at
+//! 0.5; so conservative above 0.8, and below it too small, which [`damped_note`] says). The damped rule also keeps the energy balance
 //! within the accuracy asked (or [`crate::model::timestep::ENERGY_TARGET`], the run's own check,
 //! if larger). **Without an accuracy** a damped run's step is the damped rule's at the
 //! standing accuracy [`STANDING_ACCURACY`] (never above the automatic step): at the automatic
@@ -160,16 +162,16 @@ pub fn damped_error_model(name: &str) -> ErrorModel {
             ..elastic
         },
         "yoshida4" => ErrorModel {
-            c: 2.4e-4,
+            c: 2.7e-4,
             p: 1.0,
             stability_tc: 0.02,
-            energy: Some((6.6e-4, 2.0)),
+            energy: Some((8.8e-4, 2.0)),
             ..elastic
         },
         _ => ErrorModel {
             c: 4.6e-4,
             p: 1.25,
-            energy: Some((2.5e-4, 2.0)),
+            energy: Some((3.05e-4, 2.0)),
             ..error_model("verlet")
         },
     }
