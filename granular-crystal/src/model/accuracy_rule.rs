@@ -51,7 +51,7 @@
 //! measured at `e = 0.8`, the strongest damping of the `dissipation` study, and applied at
 //! every `e` (steel–PTFE, Verlet at r = 1: peaks 2.6e-4 at e = 0.95, 4.4e-4 at 0.8, 7.4e-4 at
 //! 0.5; so conservative above 0.8, and below it too small, which [`damped_note`] says). The damped rule also keeps the energy balance
-//! within the accuracy asked (or [`crate::model::timestep::ENERGY_TARGET`], the run's own check,
+//! within the accuracy asked (or [`ENERGY_TARGET`], the run's own check,
 //! if larger). **Without an accuracy** a damped run's step is the damped rule's at the
 //! standing accuracy [`STANDING_ACCURACY`] (never above the automatic step): at the automatic
 //! step, Verlet's damped peaks were off by up to 4.4e-4 at `e = 0.8` (steel–PTFE), above the
@@ -68,6 +68,12 @@ pub const STABILITY_FRACTION: f64 = 0.5;
 pub const ARRIVAL_C: f64 = 5.1e-5;
 /// The largest accuracy accepted (10 %: beyond it the leading pulse is not resolved).
 pub const MAX_ACCURACY: f64 = 0.1;
+
+/// The energy error a run should stay within: a completed run above it is reported as
+/// inaccurate (a warning on stderr and `accuracy_warning` in `summary.json`). The energy error is a
+/// proxy: in the study, near the target, Verlet's peak error is 2–3 × its energy error, so runs
+/// above 3e-4 are those whose peaks are likely off by about 1e-3 or more (see `crate::study::accuracy`).
+pub const ENERGY_TARGET: f64 = 3e-4;
 
 /// The accuracy the automatic step keeps on the ideal crystals' peaks (the project's standing
 /// accuracy); the damped rule's step without `--accuracy`.
@@ -200,7 +206,7 @@ pub fn step_ratio_for(name: &str, tol: f64, contacts: Contacts) -> f64 {
     let peaks = (ACCURACY_MARGIN * tol / m.c).powf(1.0 / m.p);
     let arrivals = (ACCURACY_MARGIN * tol / ARRIVAL_C).sqrt();
     let energy = m.energy.map_or(f64::INFINITY, |(c, p)| {
-        let target = tol.max(crate::model::timestep::ENERGY_TARGET);
+        let target = tol.max(ENERGY_TARGET);
         (ACCURACY_MARGIN * target / c).powf(1.0 / p)
     });
     peaks.min(arrivals).min(energy).min(cap)

@@ -64,11 +64,8 @@ pub fn auto_dt(contacts: &[ContactScale], v: f64) -> TimeScales {
         })
 }
 
-/// The energy error a run should stay within: a completed run above it is reported as
-/// inaccurate (a warning on stderr and `accuracy_warning` in `summary.json`). The energy error is a
-/// proxy: in the study, near the target, Verlet's peak error is 2–3 × its energy error, so runs
-/// above 3e-4 are those whose peaks are likely off by about 1e-3 or more (see [`crate::study::accuracy`]).
-pub const ENERGY_TARGET: f64 = 3e-4;
+/// The energy error a run should stay within (defined beside the step's error models).
+pub use crate::model::accuracy_rule::ENERGY_TARGET;
 
 /// The warning for a completed run whose relative energy error exceeds [`ENERGY_TARGET`].
 pub fn energy_warning(
