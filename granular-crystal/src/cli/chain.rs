@@ -60,7 +60,8 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
     };
     let accuracy = a.step_accuracy.value()?;
     let damping = a.damping.resolve()?;
-    let contacts = crate::model::accuracy_rule::Contacts::of(damping.is_some());
+    let contacts =
+        crate::model::accuracy_rule::Contacts::of(damping.is_some_and(|d| d.dissipates()));
     let integrator = match a.integrator.as_str() {
         "auto" => IntegratorKind::parse(
             "--integrator",

@@ -254,7 +254,8 @@ pub fn damped_note(restitution: Option<f64>) -> Option<String> {
         Some(e) if e >= DAMPED_MEASURED_AT => None,
         Some(e) => Some(format!(
             "restitution {e} is below {DAMPED_MEASURED_AT}, where the damped step's error model \
-             was measured: the step's predicted errors are extrapolated (check with a smaller --dt)"
+             was measured; stronger damping errs more (Verlet's peaks 1.7 x the model at e = 0.5): \
+             the step's predicted errors are too small (check with a smaller --dt)"
         )),
         None => Some(
             "the damped step's error model was measured with Tsuji's dashpot, not with \

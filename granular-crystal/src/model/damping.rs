@@ -33,6 +33,14 @@ pub enum Damping {
 }
 
 impl Damping {
+    /// False for a dashpot that applies no force (Tsuji with `e = 1`, Kuwabara–Kono with
+    /// `A = 0`: the elastic law's forces to the bit), which the step rule treats as elastic.
+    pub fn dissipates(&self) -> bool {
+        match self {
+            Damping::Tsuji(t) => t.restitution() < 1.0,
+            Damping::KuwabaraKono(k) => k.damping_time() > 0.0,
+        }
+    }
     /// The restitution coefficient a Tsuji dashpot was made for; `None` for Kuwabara–Kono,
     /// whose restitution depends on the impact speed.
     pub fn restitution(&self) -> Option<f64> {

@@ -563,7 +563,8 @@ impl Scene {
             Some(d) => d.resolve(false)?,
             None => None,
         };
-        let contacts = crate::model::accuracy_rule::Contacts::of(damping.is_some());
+        let contacts =
+            crate::model::accuracy_rule::Contacts::of(damping.is_some_and(|d| d.dissipates()));
         let integrator = if r.integrator == "auto" {
             let name = accuracy.map_or("verlet", |t| {
                 crate::model::accuracy_rule::cheapest(t, contacts)

@@ -333,9 +333,10 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "predicted_errors": crate::model::accuracy_rule::predicted_errors(
                 s.integrator.name(),
                 r.dt / r.scales.dt,
-                crate::model::accuracy_rule::Contacts::of(s.damping.is_some()),
+                crate::model::accuracy_rule::Contacts::of(s.damping.is_some_and(|d| d.dissipates())),
             ),
-            "error_model_note": s.damping.and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
+            "error_model_note": s.damping.filter(|d| d.dissipates())
+        .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
         },
         "sensor_interval_steps": s.sensor_interval,
         "sensors": sensors,
@@ -407,9 +408,10 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "predicted_errors": crate::model::accuracy_rule::predicted_errors(
             r.spec.integrator.name(),
             r.dt / r.scales.dt,
-            crate::model::accuracy_rule::Contacts::of(r.spec.damping.is_some()),
+            crate::model::accuracy_rule::Contacts::of(r.spec.damping.is_some_and(|d| d.dissipates())),
         ),
-        "error_model_note": r.spec.damping.and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
+        "error_model_note": r.spec.damping.filter(|d| d.dissipates())
+        .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
         "wave_speed_m_s": r.wave_speed,
         "peak_force_n": r.peak_force,
         "peak_force_spread_rel": r.peak_force_spread,

@@ -202,7 +202,9 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
             * crate::model::accuracy_rule::factor(
                 spec.integrator.name(),
                 spec.accuracy,
-                crate::model::accuracy_rule::Contacts::of(spec.damping.is_some()),
+                crate::model::accuracy_rule::Contacts::of(
+                    spec.damping.is_some_and(|d| d.dissipates()),
+                ),
             )
     });
     // The stopping check comes every 200 automatic steps' worth of time, whatever the step (200

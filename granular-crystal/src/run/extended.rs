@@ -238,7 +238,9 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
             * crate::model::accuracy_rule::factor(
                 "verlet",
                 s.accuracy,
-                crate::model::accuracy_rule::Contacts::of(s.damping.is_some()),
+                crate::model::accuracy_rule::Contacts::of(
+                    s.damping.is_some_and(|d| d.dissipates()),
+                ),
             )
     });
     check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;

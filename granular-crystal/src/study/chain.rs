@@ -31,6 +31,7 @@ pub fn run_and_write_chain(
     }
     if let Some(n) = spec
         .damping
+        .filter(|d| d.dissipates())
         .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution()))
     {
         eprintln!("note: chain: {n}");
