@@ -312,3 +312,66 @@ fn damped_ensemble_settles_elastic_and_impacts_damped() {
         assert!(s["energy_error"].as_f64().unwrap() < 3e-4);
     }
 }
+
+/// The damped automatic step keeps the standing 3e-4 on peaks: steel–PTFE (the worst scene of
+/// the damped error models) under Tsuji e = 0.8 at the default step (the damped rule's, 0.682 ×
+/// the elastic automatic step) against RK4 at 1/16 of the automatic step (its own error on these
+/// peaks is about 2e-6), on the sensors (those of the error models, elastic and damped).
+/// Measured 2.78e-4; at the elastic
+/// automatic step (the rule before damping was modelled) 4.37e-4, which this test fails.
+/// `time_step.predicted_errors` states the model's 2.85e-4.
+#[test]
+fn damped_automatic_step_keeps_the_standing_accuracy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = [
+        "crystal",
+        "--system",
+        "steel-ptfe",
+        "--no-figures",
+        "--quiet",
+        "--damping",
+        "tsuji",
+        "--restitution",
+        "0.8",
+    ];
+    let run = |extra: &[&str], dir: &str| {
+        let out = tmp.path().join(dir);
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend(extra);
+        a.extend(["--out", out.to_str().unwrap()]);
+        run_ok(&a, tmp.path());
+        read_json(&out.join("summary.json"))
+    };
+    let run_default = run(&[], "default");
+    let auto = run_default["time_step"]["auto_dt_s"].as_f64().unwrap();
+    let ratio = run_default["time_step"]["dt_over_auto"].as_f64().unwrap();
+    assert!((ratio - 0.6818).abs() < 1e-3, "dt / dt_auto = {ratio}");
+    let predicted = run_default["time_step"]["predicted_errors"]["peaks"]
+        .as_f64()
+        .unwrap();
+    assert!((predicted - 2.85e-4).abs() < 1e-9, "{predicted}");
+    let dt = format!("{:e}", auto / 16.0);
+    let reference = run(&["--integrator", "rk4", "--dt", &dt], "reference");
+    let pulses = |s: &serde_json::Value| {
+        let v: Vec<_> = s["sensors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p["peak_accel_m_s2"].as_f64(), p["peak_time_s"].as_f64()))
+            .collect();
+        v
+    };
+    let (got, want) = (pulses(&run_default), pulses(&reference));
+    assert_eq!(got.len(), want.len());
+    let mut worst = 0.0f64;
+    for ((g, gt), (w, wt)) in got.iter().zip(&want) {
+        let (Some(g), Some(w)) = (g, w) else { continue };
+        if let (Some(gt), Some(wt)) = (gt, wt) {
+            // The same pulse (the leading-pulse rule did not pick a different one).
+            assert!((gt - wt).abs() < 5e-6, "peak times {gt} vs {wt}");
+        }
+        worst = worst.max((g / w - 1.0).abs());
+    }
+    println!("largest peak error at the damped automatic step: {worst:.3e}");
+    assert!(worst < 3e-4, "largest peak error {worst:e}");
+}
