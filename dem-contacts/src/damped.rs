@@ -305,6 +305,26 @@ pub struct DampedParams<P> {
 /// assert!(law.dashpot().alpha() != Tsuji::from_restitution(0.9)?.alpha());
 /// # Ok::<(), dem_core::DemError>(())
 /// ```
+///
+/// A law without the power-law scaling cannot be wrapped: it does not compile.
+///
+/// ```compile_fail
+/// use dem_contacts::{Damped, Tsuji};
+/// use dem_core::{Body, Contact, Result};
+///
+/// /// `F = k δ^{1.8}`, the user's own law of issue 27, without `PowerLawScaling`.
+/// #[derive(Debug, Clone, Copy)]
+/// struct Mine;
+/// impl Contact for Mine {
+///     type Params = f64;
+///     fn name(&self) -> &'static str { "mine" }
+///     fn pair_params(&self, _: &Body, _: &Body) -> Result<f64> { Ok(1e9) }
+///     fn force(&self, k: &f64, d: f64) -> f64 { k * d.max(0.0).powf(1.8) }
+///     fn energy(&self, k: &f64, d: f64) -> f64 { k * d.max(0.0).powf(2.8) / 2.8 }
+///     fn stiffness(&self, k: &f64, d: f64) -> f64 { 1.8 * k * d.max(0.0).powf(0.8) }
+/// }
+/// let law = Damped::new(Mine, Tsuji::from_restitution(0.9).unwrap());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Damped<C, D> {
     law: C,
