@@ -65,10 +65,15 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         })?,
     };
     let accuracy = a.step_accuracy.value()?;
+    let damping = a.damping.resolve()?;
+    let contacts =
+        crate::model::accuracy_rule::Contacts::of(damping.is_some_and(|d| d.dissipates()));
     let integrator = match a.integrator.as_str() {
         "auto" => IntegratorKind::parse(
             "--integrator",
-            accuracy.map_or("verlet", crate::model::accuracy_rule::cheapest),
+            accuracy.map_or("verlet", |t| {
+                crate::model::accuracy_rule::cheapest(t, contacts)
+            }),
         )?,
         name => IntegratorKind::parse("--integrator", name)?,
     };
@@ -82,7 +87,7 @@ pub fn run(a: &ChainArgs, quiet: bool) -> AppResult<()> {
         dt: a.dt.map(|d| positive("--dt", d, "s")).transpose()?,
         accuracy,
         precision: crate::model::precision::Precision::parse("--precision", &a.precision)?,
-        damping: a.damping.resolve()?,
+        damping,
         lead: a.lead.choice()?.unwrap_or_default(),
     };
     spec.validate()?;

@@ -4,8 +4,8 @@
 //! `--damping` with `--restitution` / `--damping-time` on the command line; one law for every
 //! contact of the scene (striker, lattice and walls alike).
 use crate::model::error::{AppError, AppResult, num};
-use dem_contacts::{Damped, HertzStiffness, KuwabaraKono, Tsuji};
-use dem_core::{Contact, SystemBuilder, Wall};
+use dem_contacts::{Damped, KuwabaraKono, PowerLawScaling, Tsuji};
+use dem_core::{SystemBuilder, Wall};
 use serde::{Deserialize, Serialize};
 
 /// The damping models by name, for messages.
@@ -30,6 +30,25 @@ pub enum Damping {
     Tsuji(Tsuji),
     /// Kuwabara–Kono.
     KuwabaraKono(KuwabaraKono),
+}
+
+impl Damping {
+    /// False for a dashpot that applies no force (Tsuji with `e = 1`, Kuwabara–Kono with
+    /// `A = 0`: the elastic law's forces to the bit), which the step rule treats as elastic.
+    pub fn dissipates(&self) -> bool {
+        match self {
+            Damping::Tsuji(t) => t.restitution() < 1.0,
+            Damping::KuwabaraKono(k) => k.damping_time() > 0.0,
+        }
+    }
+    /// The restitution coefficient a Tsuji dashpot was made for; `None` for Kuwabara–Kono,
+    /// whose restitution depends on the impact speed.
+    pub fn restitution(&self) -> Option<f64> {
+        match self {
+            Damping::Tsuji(t) => Some(t.restitution()),
+            Damping::KuwabaraKono(_) => None,
+        }
+    }
 }
 
 impl DampingSpec {
@@ -154,8 +173,7 @@ pub fn add_contacts<L>(
     pairs: &[[usize; 2]],
 ) -> AppResult<()>
 where
-    L: Contact,
-    L::Params: HertzStiffness,
+    L: PowerLawScaling,
 {
     match damping {
         None => b.add_contacts(law, pairs),
@@ -175,8 +193,7 @@ pub fn add_walls<L>(
     particles: &[usize],
 ) -> AppResult<()>
 where
-    L: Contact,
-    L::Params: HertzStiffness,
+    L: PowerLawScaling,
 {
     match damping {
         None => b.add_walls(law, walls, material, particles),
@@ -197,8 +214,7 @@ pub fn add_lattice_contacts<L, T>(
     offset: usize,
 ) -> AppResult<()>
 where
-    L: Contact,
-    L::Params: HertzStiffness,
+    L: PowerLawScaling,
     T: dem_core::Lattice + ?Sized,
 {
     match damping {

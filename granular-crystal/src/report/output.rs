@@ -413,6 +413,13 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "omega_max_rad_s": r.scales.omega_max, "t_contact_min_s": r.scales.t_contact_min,
             "auto_dt_s": r.scales.dt, "dt_given": s.dt.is_some(),
             "accuracy": s.accuracy, "dt_over_auto": r.dt / r.scales.dt,
+            "predicted_errors": crate::model::accuracy_rule::predicted_errors(
+                s.integrator.name(),
+                r.dt / r.scales.dt,
+                crate::model::accuracy_rule::Contacts::of(s.damping.is_some_and(|d| d.dissipates())),
+            ),
+            "error_model_note": s.damping.filter(|d| d.dissipates())
+        .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
         },
         "sensor_interval_steps": s.sensor_interval,
         "lead_pulse": s.lead.to_json(),
@@ -488,6 +495,13 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "energy_error": r.energy_error,
         "energy_target": crate::model::timestep::ENERGY_TARGET,
         "accuracy_warning": crate::model::timestep::energy_warning(r.spec.integrator.name(), r.dt, r.scales.dt, r.energy_error),
+        "predicted_errors": crate::model::accuracy_rule::predicted_errors(
+            r.spec.integrator.name(),
+            r.dt / r.scales.dt,
+            crate::model::accuracy_rule::Contacts::of(r.spec.damping.is_some_and(|d| d.dissipates())),
+        ),
+        "error_model_note": r.spec.damping.filter(|d| d.dissipates())
+        .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
         "wave_speed_m_s": r.wave_speed,
         "peak_force_n": r.peak_force,
         "peak_force_spread_rel": r.peak_force_spread,
