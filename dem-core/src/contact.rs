@@ -33,8 +33,33 @@ pub trait Contact: Clone + Send + Sync + Debug + 'static {
     /// Potential energy at overlap `overlap`, J, with `force = d(energy)/d(overlap)`.
     fn energy(&self, params: &Self::Params, overlap: f64) -> f64;
 
-    /// Tangent stiffness `dF/dδ` at `overlap`, N/m (for choosing time steps).
+    /// Tangent stiffness `dF/dδ` at `overlap`, N/m (for choosing time steps, and the normal
+    /// part of [`Contact::pair_stiffness`]).
     fn stiffness(&self, params: &Self::Params, overlap: f64) -> f64;
+
+    /// The contact's 2×2 stiffness `∂²U/∂r∂r` at `overlap` (m), centre distance `dist` (m) and
+    /// unit normal `n`: `K_n n nᵀ − (F/d)(I − n nᵀ)` with `K_n` = [`Contact::stiffness`] and
+    /// `F` = [`Contact::force`] ([`crate::linear::pair_block`]; the geometric term as
+    /// `geometric` says), N/m. Zero for an open contact of a law that only pushes, since its
+    /// force and stiffness are. Provided from `force` and `stiffness`; a law whose energy is not
+    /// a function of the overlap alone would override it.
+    #[inline]
+    fn pair_stiffness(
+        &self,
+        params: &Self::Params,
+        overlap: f64,
+        dist: f64,
+        n: Vec2,
+        geometric: crate::Geometric,
+    ) -> crate::Mat2 {
+        crate::linear::pair_block(
+            self.stiffness(params, overlap),
+            self.force(params, overlap),
+            dist,
+            n,
+            geometric,
+        )
+    }
 
     /// True when [`Contact::force`] and [`Contact::energy`] are exactly zero for every
     /// `overlap ≤ 0` (a law that only pushes, e.g. behind a tension cut-off).
@@ -451,6 +476,27 @@ impl<C: Contact> ForceTerm for ContactList<C> {
             .collect()
     }
 
+    fn add_hessian(
+        &self,
+        pos: &[Vec2],
+        geometric: crate::Geometric,
+        out: &mut crate::Hessian,
+    ) -> Result<()> {
+        for ((&[a, b], &dc), p) in self
+            .pairs
+            .iter()
+            .zip(&self.contact_distance)
+            .zip(&self.params)
+        {
+            let (a, b) = (a as usize, b as usize);
+            let k = crate::linear::contact_block(&self.law, p, dc, pos[b] - pos[a], geometric);
+            if k != crate::Mat2::zeros() {
+                out.add_pair(a, b, k);
+            }
+        }
+        Ok(())
+    }
+
     fn impact_scales(
         &self,
         masses: &[f64],
@@ -649,6 +695,23 @@ impl<C: Contact> ForceTerm for WallList<C> {
 
     fn accumulate_force_squares(&self, pos: &[Vec2], out: &mut [f64]) {
         self.for_each_force(pos, |p, f| out[p] += f.norm_squared());
+    }
+
+    /// `K_n n nᵀ` per touching (particle, wall) pair: a flat wall's normal does not turn, so it
+    /// has no geometric term.
+    fn add_hessian(
+        &self,
+        pos: &[Vec2],
+        _geometric: crate::Geometric,
+        out: &mut crate::Hessian,
+    ) -> Result<()> {
+        self.for_each_wall(pos, |p, prm, wall, overlap| {
+            let kn = self.law.stiffness(prm, overlap);
+            if kn != 0.0 {
+                out.add_diagonal(p, wall.normal * wall.normal.transpose() * kn);
+            }
+        });
+        Ok(())
     }
 
     /// Each (particle, wall) contact with the particle's own mass (a wall does not move).

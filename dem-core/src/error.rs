@@ -128,6 +128,15 @@ pub enum DemError {
         /// The law's or the force term's name.
         term: String,
     },
+    /// A Hessian was asked of a model with a term that couples particles but cannot linearise
+    /// itself ([`crate::ForceTerm::add_hessian`] not implemented).
+    #[error(
+        "cannot linearise the force term {term}: it gives no Hessian (implement ForceTerm::add_hessian)"
+    )]
+    NoLinearisation {
+        /// The force term's name.
+        term: String,
+    },
 }
 
 impl DemError {

@@ -112,6 +112,27 @@ pub trait ForceTerm: Send + Sync + Debug {
         }
     }
 
+    /// Adds this term's Hessian `∂²U/∂x∂x` at `pos` to `out` ([`crate::ForceModel::hessian`]).
+    ///
+    /// The default: nothing for a term without contact pairs (a uniform field's potential is
+    /// linear, a damping has none), and [`crate::DemError::NoLinearisation`] for one with pairs,
+    /// so that a Hessian never silently leaves contacts out. [`crate::ContactList`],
+    /// [`crate::WallList`] and [`crate::GridContacts`] implement it.
+    fn add_hessian(
+        &self,
+        _pos: &[Vec2],
+        _geometric: crate::Geometric,
+        _out: &mut crate::Hessian,
+    ) -> crate::Result<()> {
+        if self.contact_pairs().is_empty() {
+            Ok(())
+        } else {
+            Err(crate::DemError::NoLinearisation {
+                term: self.name().to_string(),
+            })
+        }
+    }
+
     /// Clones into a box (a model must be cheap to clone for parallel sweeps).
     fn clone_box(&self) -> Box<dyn ForceTerm>;
 

@@ -1212,6 +1212,33 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         self.structure.contacts()
     }
 
+    fn add_hessian(
+        &self,
+        pos: &[Vec2],
+        geometric: crate::Geometric,
+        out: &mut crate::Hessian,
+    ) -> Result<()> {
+        for fam in &self.families {
+            for i in fam.cols.clone() {
+                let col = fam.column(pos, i);
+                for (k, (a, b)) in col.a.iter().zip(col.b).enumerate() {
+                    let c = if fam.uniform { 0 } else { k };
+                    let blk = crate::linear::contact_block(
+                        &self.law,
+                        &col.params[c],
+                        col.dc[c],
+                        b - a,
+                        geometric,
+                    );
+                    if blk != crate::Mat2::zeros() {
+                        out.add_pair(col.a0 + k, col.b0 + k, blk);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn impact_scales(
         &self,
         masses: &[f64],

@@ -19,6 +19,8 @@
 //!   [`SystemBuilder::time_scales`]): `t_c`, `ω_max` and `dt` from every contact's binary
 //!   collision at an impact speed. ([`suggested_dt`] is something else: the smaller step an
 //!   [`DemError::Unstable`] error proposes after a run failed.)
+//! * Linearisation ([`linear`]): each contact's 2×2 stiffness ([`Contact::pair_stiffness`]),
+//!   the sparse [`Hessian`] of a [`ForceModel`] and its dynamical matrix.
 //! * Leading-pulse analysis of any non-negative series (speed, `|a|`, force): [`leading_pulse`],
 //!   [`leading_pulse_in_box`] (module [`pulse`]).
 //!
@@ -38,6 +40,7 @@ mod force;
 mod grid;
 mod integrator;
 mod lattice;
+pub mod linear;
 mod observe;
 pub mod pulse;
 mod sim;
@@ -60,6 +63,7 @@ pub use grid::{
 };
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
+pub use linear::{Geometric, Hessian, Mat2, pair_block};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
 pub use pulse::{Pulse, leading_pulse, leading_pulse_in_box};
 pub use sim::{Checks, RunEnd, RunStats, Simulation, StopReason, suggested_dt};
