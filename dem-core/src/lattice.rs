@@ -37,6 +37,13 @@ pub trait Lattice {
         None
     }
 
+    /// The lattice's repeating unit with its lattice vectors, at the lattice's own (touching)
+    /// spacing, for band structures ([`crate::bloch`]); `None` (the default) for a lattice that
+    /// has none (a finite cluster, a disordered packing).
+    fn unit_cell(&self) -> Option<crate::bloch::UnitCell> {
+        None
+    }
+
     /// Candidate contacts grouped by the (sorted) species pair of their ends, e.g. to give
     /// sphere–sphere and sphere–cylinder contacts different laws.
     fn contacts_by_species(&self) -> ContactGroups {

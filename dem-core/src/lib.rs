@@ -20,7 +20,8 @@
 //!   collision at an impact speed. ([`suggested_dt`] is something else: the smaller step an
 //!   [`DemError::Unstable`] error proposes after a run failed.)
 //! * Linearisation ([`linear`]): each contact's 2×2 stiffness ([`Contact::pair_stiffness`]),
-//!   the sparse [`Hessian`] of a [`ForceModel`] and its dynamical matrix.
+//!   the sparse [`Hessian`] of a [`ForceModel`] and its dynamical matrix; band structures of
+//!   periodic lattices ([`bloch`]: [`UnitCell`], [`PeriodicModel`], [`bands`]).
 //! * Leading-pulse analysis of any non-negative series (speed, `|a|`, force): [`leading_pulse`],
 //!   [`leading_pulse_in_box`] (module [`pulse`]).
 //!
@@ -32,6 +33,7 @@
 //! `docs/library.md` in the repository.
 #![warn(missing_docs)]
 
+pub mod bloch;
 mod body;
 mod builder;
 mod contact;
@@ -47,6 +49,7 @@ mod sim;
 mod state;
 mod timestep;
 
+pub use bloch::{BandPath, Bands, CellBond, Gap, PeriodicModel, UnitCell, bands};
 pub use body::{Body, Material, Shape};
 pub use builder::SystemBuilder;
 pub use contact::{Contact, ContactList, Wall, WallList};

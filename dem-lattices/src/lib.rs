@@ -9,10 +9,17 @@
 //! * [`Hexagonal`]: the triangular packing of touching discs (the close packing of equal discs in
 //!   the plane; each disc has six neighbours on a hexagon), coordination 6.
 //!
+//! * [`PeriodicChain`]: a chain repeating a pattern of radii (the diatomic chain).
+//!
+//! Each of them gives its unit cell ([`dem_core::Lattice::unit_cell`]) for band structures.
+//!
 //! All sites of the ideal lattices touch their neighbours exactly (zero initial overlap).
 #![warn(missing_docs)]
 
-use dem_core::{BondFamily, GridBlock, GridStructure, Lattice, Site, Vec2};
+use dem_core::{BondFamily, GridBlock, GridStructure, Lattice, Site, UnitCell, Vec2};
+
+mod cells;
+pub use cells::PeriodicChain;
 use serde::{Deserialize, Serialize};
 
 /// Species id of a sphere in [`CenteredSquare`] and [`Chain`].
@@ -88,6 +95,10 @@ impl CenteredSquare {
 }
 
 impl Lattice for CenteredSquare {
+    /// The periodic lattice's cell (`cells.rs`).
+    fn unit_cell(&self) -> Option<UnitCell> {
+        Some(cells::centered_square(self))
+    }
     fn species_names(&self) -> Vec<String> {
         vec!["sphere".into(), "cylinder".into()]
     }
@@ -186,6 +197,10 @@ pub struct Chain {
 }
 
 impl Lattice for Chain {
+    /// The periodic lattice's cell (`cells.rs`).
+    fn unit_cell(&self) -> Option<UnitCell> {
+        Some(cells::chain(self))
+    }
     fn species_names(&self) -> Vec<String> {
         vec!["sphere".into()]
     }
@@ -271,6 +286,10 @@ impl Hexagonal {
 }
 
 impl Lattice for Hexagonal {
+    /// The periodic lattice's cell (`cells.rs`).
+    fn unit_cell(&self) -> Option<UnitCell> {
+        Some(cells::hexagonal(self))
+    }
     fn species_names(&self) -> Vec<String> {
         vec!["sphere".into()]
     }
