@@ -4,6 +4,7 @@
 
 pub mod accuracy;
 pub mod bootstrap;
+pub mod dispersion;
 pub mod dissipation;
 pub mod ensemble;
 pub mod pulse;

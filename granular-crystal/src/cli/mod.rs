@@ -6,6 +6,7 @@ mod collision;
 mod crystal;
 pub mod damping;
 mod disorder_sweep;
+mod dispersion;
 mod dissipation;
 mod dt_check;
 mod ensemble;
@@ -98,6 +99,9 @@ pub enum Command {
     /// sweep.json (X1 figures with 95 % intervals, the paper's six findings per scale) and
     /// figures/sweep.svg|png.
     DisorderSweep(DisorderSweepArgs),
+    /// The band structure of a precompressed periodic lattice (chains, the centered square,
+    /// the hexagonal packing): bands along the standard path, gaps, JSON, CSV and figures.
+    Dispersion(dispersion::DispersionArgs),
 }
 
 /// Runs the tool on `args` (program name first) and returns the exit code.
@@ -170,5 +174,6 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Ensemble(a)) => ensemble::run(&a, quiet),
         Some(Command::Scaling(a)) => scaling::run(&a, quiet),
         Some(Command::DisorderSweep(a)) => disorder_sweep::run(&a, quiet),
+        Some(Command::Dispersion(a)) => dispersion::run(&a, quiet),
     }
 }

@@ -13,6 +13,7 @@ pub mod fire;
 pub mod interrupt;
 pub mod materials;
 pub mod precision;
+pub mod precompression;
 pub mod ratios;
 pub mod realization;
 pub mod regime_map;

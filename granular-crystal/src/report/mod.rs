@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod damping;
+pub mod dispersion;
 pub mod dissipation;
 pub mod ensemble_ci;
 pub mod ensemble_figures;

@@ -6,6 +6,7 @@ pub mod chain;
 pub mod collision;
 pub mod crystal;
 pub mod disorder_sweep;
+pub mod dispersion;
 pub mod dissipation;
 pub mod dt_check;
 pub mod ensemble;
