@@ -468,13 +468,17 @@ impl Bands {
     /// `j` lies below the bottom of band `j + 1` (a gap of the path; a full 2D gap also needs
     /// the zone's interior, which the standard path bounds for these lattices' bands in
     /// practice but not in principle).
+    ///
+    /// Bands that touch (a degeneracy at a zone corner) differ by rounding only; a gap narrower
+    /// than 1e-9 of the highest `|ω|` is taken for such a touch, not listed.
     pub fn gaps(&self) -> Vec<Gap> {
         let n = self.omega.first().map_or(0, Vec::len);
+        let scale = (self.omega.iter().flatten()).fold(0.0f64, |m, w| m.max(w.abs()));
         let mut out = Vec::new();
         for j in 0..n.saturating_sub(1) {
             let top = self.omega.iter().map(|w| w[j]).fold(f64::MIN, f64::max);
             let bottom = self.omega.iter().map(|w| w[j + 1]).fold(f64::MAX, f64::min);
-            if bottom > top {
+            if bottom - top > 1e-9 * scale {
                 out.push(Gap {
                     below: j,
                     lower: top,

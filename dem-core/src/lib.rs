@@ -66,7 +66,7 @@ pub use grid::{
 };
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
-pub use linear::{Geometric, Hessian, Mat2, pair_block};
+pub use linear::{Geometric, Hessian, Mat2, Modes, pair_block};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
 pub use pulse::{Pulse, leading_pulse, leading_pulse_in_box};
 pub use sim::{Checks, RunEnd, RunStats, Simulation, StopReason, suggested_dt};

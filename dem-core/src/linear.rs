@@ -221,3 +221,45 @@ pub(crate) fn contact_block<C: crate::Contact>(
     }
     law.pair_stiffness(params, dc - dist, dist, r / dist, geometric)
 }
+
+/// Normal modes: angular frequencies ascending (rad/s; negative `−√|ω²|` where `ω² < 0`) and
+/// their mass-weighted shapes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Modes {
+    /// Angular frequencies, rad/s, ascending.
+    pub omega: Vec<f64>,
+    /// Per mode, its unit eigenvector of the dynamical matrix (x and y of particle `i` at `2i`,
+    /// `2i + 1`); the displacement is this times `m_i^{-1/2}`.
+    pub shapes: Vec<Vec<f64>>,
+}
+
+impl Hessian {
+    /// The lowest `count` modes of this matrix taken as a dynamical matrix
+    /// ([`Hessian::mass_weighted`]), by a dense symmetric eigen-decomposition (nalgebra's
+    /// `SymmetricEigen`: `O(n³)`, for systems of up to a few thousand degrees of freedom).
+    /// Fails when `count` is 0 or above the degrees of freedom.
+    pub fn lowest_modes_dense(&self, count: usize) -> Result<Modes> {
+        if count == 0 || count > self.dim() {
+            return Err(DemError::invalid(
+                "mode count",
+                count as f64,
+                "must be in 1..=the degrees of freedom (2 per particle)",
+            ));
+        }
+        let eig = self.to_dense().symmetric_eigen();
+        let mut order: Vec<usize> = (0..self.dim()).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        order.truncate(count);
+        Ok(Modes {
+            omega: (order.iter())
+                .map(|&i| {
+                    let w2 = eig.eigenvalues[i];
+                    w2.signum() * w2.abs().sqrt()
+                })
+                .collect(),
+            shapes: (order.iter())
+                .map(|&i| eig.eigenvectors.column(i).iter().copied().collect())
+                .collect(),
+        })
+    }
+}

@@ -221,3 +221,120 @@ fn terms_without_a_hessian_are_refused() {
     let err = model.hessian(&state, Geometric::Included).unwrap_err();
     assert!(err.to_string().contains("cannot linearise"), "{err}");
 }
+
+/// Eigenvalues of a symmetric matrix by cyclic Jacobi rotations (independent of nalgebra's
+/// eigen-decomposition), ascending.
+fn jacobi_eigenvalues(mut a: Vec<Vec<f64>>) -> Vec<f64> {
+    let n = a.len();
+    for _sweep in 0..100 {
+        let off: f64 = (0..n)
+            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j] * a[i][j])
+            .sum();
+        let scale: f64 = (0..n).map(|i| a[i][i] * a[i][i]).sum();
+        if off <= 1e-30 * scale {
+            break;
+        }
+        for p in 0..n {
+            for q in p + 1..n {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    let mut w: Vec<f64> = (0..n).map(|i| a[i][i]).collect();
+    w.sort_by(f64::total_cmp);
+    w
+}
+
+/// A steel chain of 12 spheres between two steel walls pressing with F, placed at its
+/// equilibrium (every contact carries F: sphere–sphere overlap (F/k_ss)^{2/3}, sphere–wall
+/// (F/k_sw)^{2/3}): the library's modes (Hessian → dynamical matrix → dense eigen) against the
+/// tridiagonal matrices of the axial (K_ss, K_sw at the ends) and transverse (−F/d per contact,
+/// nothing from the walls) motions written here, diagonalised by Jacobi rotations.
+#[test]
+fn finite_chain_between_walls_modes() {
+    use dem_contacts::{HertzSphereWall, k_sphere_flat, k_sphere_sphere};
+    let (n, r, f) = (12usize, 9.525e-3, 10.0);
+    let s = Body::sphere(r, steel()).unwrap();
+    let e = steel().effective_modulus(&steel());
+    let (kss, ksw) = (k_sphere_sphere(e, r, r), k_sphere_flat(e, r));
+    let (dss, dsw) = ((f / kss).powf(2.0 / 3.0), (f / ksw).powf(2.0 / 3.0));
+    let d = 2.0 * r - dss;
+    let mut b = SystemBuilder::new();
+    for i in 0..n {
+        let x = r - dsw + i as f64 * d;
+        b.add_particle(s, Vec2::new(x, 0.0), Vec2::zeros(), 0)
+            .unwrap();
+    }
+    let right = 2.0 * (r - dsw) + (n - 1) as f64 * d;
+    let pairs: Vec<[usize; 2]> = (1..n).map(|i| [i - 1, i]).collect();
+    b.add_contacts(TensionCutoff(HertzSphereSphere), &pairs)
+        .unwrap();
+    let walls = vec![
+        Wall::new(Vec2::zeros(), Vec2::new(1.0, 0.0)).unwrap(),
+        Wall::new(Vec2::new(right, 0.0), Vec2::new(-1.0, 0.0)).unwrap(),
+    ];
+    b.add_walls(TensionCutoff(HertzSphereWall), walls, steel(), &[0, n - 1])
+        .unwrap();
+    let (state, model) = b.build();
+    // The placement is an equilibrium (to rounding of the forces, F ≈ 10 N).
+    let fs = forces(&model, state.pos());
+    assert!(fs.iter().all(|v| v.norm() < 1e-9 * f), "{fs:?}");
+    let dm = model.dynamical_matrix(&state, Geometric::Included).unwrap();
+    let modes = dm.lowest_modes_dense(2 * n).unwrap();
+    let (kn, kw) = (1.5 * kss * dss.sqrt(), 1.5 * ksw * dsw.sqrt());
+    let m = s.mass;
+    let tri = |diag: &dyn Fn(usize) -> f64, off: f64| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        if i == j {
+                            diag(i) / m
+                        } else if i.abs_diff(j) == 1 {
+                            -off / m
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let ends = |i: usize| usize::from(i == 0) + usize::from(i == n - 1);
+    let axial = tri(&|i| 2.0 * kn - ends(i) as f64 * (kn - kw), kn);
+    let g = -f / d;
+    let transverse = tri(&|i| (2 - ends(i)) as f64 * g, g);
+    let mut w2 = jacobi_eigenvalues(axial);
+    w2.extend(jacobi_eigenvalues(transverse));
+    w2.sort_by(f64::total_cmp);
+    let top = w2.last().unwrap().sqrt();
+    // Compared as ω² (a zero mode's ω is the square root of rounding).
+    for (j, (w, e2)) in modes.omega.iter().zip(&w2).enumerate() {
+        let lib = w.signum() * w * w;
+        assert!(
+            (lib - e2).abs() <= 1e-10 * top * top,
+            "mode {j}: ω² {lib} vs {e2}"
+        );
+    }
+    // The lowest axial mode is positive, and the transverse ones are not (nothing holds them).
+    assert!(modes.omega.iter().filter(|w| **w > 1e-6 * top).count() == n);
+    assert!(dm.lowest_modes_dense(2 * n + 1).is_err());
+}
