@@ -322,7 +322,7 @@ impl PeriodicModel {
     /// motion of a compressed lattice with nothing resisting shear). Fails when `q` lies
     /// outside the first Brillouin zone.
     pub fn frequencies(&self, q: Vec2) -> Result<Vec<f64>> {
-        if !(q.x.is_finite() && q.y.is_finite()) || !self.cell.in_first_zone(q) {
+        if !(q.x.is_finite() && q.y.is_finite() && self.cell.in_first_zone(q)) {
             return Err(DemError::invalid(
                 format!("wave vector ({:e}, {:e}) rad/m", q.x, q.y),
                 q.norm(),

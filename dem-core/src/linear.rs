@@ -216,7 +216,7 @@ pub(crate) fn contact_block<C: crate::Contact>(
     geometric: Geometric,
 ) -> Mat2 {
     let dist = r.norm();
-    if !(dist > 0.0) {
+    if dist.is_nan() || dist <= 0.0 {
         return Mat2::zeros();
     }
     law.pair_stiffness(params, dc - dist, dist, r / dist, geometric)

@@ -192,9 +192,9 @@ impl DispersionSpec {
                 .unit_cell()
                 .expect("a non-empty pattern has a cell");
                 let mut x = 0.0;
-                for i in 0..n {
-                    cell.sites[i].position = Vec2::new(x, 0.0);
-                    x += 2.0 * r - overlaps[i];
+                for (site, d) in cell.sites.iter_mut().zip(&overlaps) {
+                    site.position = Vec2::new(x, 0.0);
+                    x += 2.0 * r - d;
                 }
                 cell.lattice[0] = Vec2::new(x, 0.0);
                 Ok(SqueezedCell {
