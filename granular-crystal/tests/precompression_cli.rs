@@ -225,3 +225,29 @@ fn dispersion_bad_input() {
         assert!(!out.exists(), "{args:?} wrote output");
     }
 }
+
+/// A scene's crystal gives the same bands as the system it describes.
+#[test]
+fn dispersion_scene_matches_system() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let scene = scene_path("steel-ptfe");
+    let args = ["--precompression", "5", "--points", "8"];
+    let o1 = dispersion(
+        &[&["--system", "steel-ptfe"][..], &args].concat(),
+        &a,
+        tmp.path(),
+    );
+    let o2 = dispersion(
+        &[&["--scene", scene.to_str().unwrap()][..], &args].concat(),
+        &b,
+        tmp.path(),
+    );
+    assert!(o1.status.success() && o2.status.success());
+    let (s1, s2) = (
+        read_json(&a.join("summary.json")),
+        read_json(&b.join("summary.json")),
+    );
+    assert_eq!(s1["frequency_hz"], s2["frequency_hz"]);
+    assert_eq!(s1["lattice_constant_m"], s2["lattice_constant_m"]);
+}
