@@ -22,6 +22,9 @@
 //!   [`SystemBuilder::time_scales`]): `t_c`, `ω_max` and `dt` from every contact's binary
 //!   collision at an impact speed. ([`suggested_dt`] is something else: the smaller step an
 //!   [`DemError::Unstable`] error proposes after a run failed.)
+//! * Linearisation ([`linear`]): each contact's 2×2 stiffness ([`Contact::pair_stiffness`]),
+//!   the sparse [`Hessian`] of a [`ForceModel`] and its dynamical matrix; band structures of
+//!   periodic lattices ([`bloch`]: [`UnitCell`], [`PeriodicModel`], [`bands`]).
 //! * Leading-pulse analysis of any non-negative series (speed, `|a|`, force): [`leading_pulse`],
 //!   [`leading_pulse_in_box`]; the rule as a choice with what it passed over ([`Leading`],
 //!   [`LeadRule`]) and the same physical pulse in two records ([`match_by_time`]) (module
@@ -35,6 +38,7 @@
 //! `docs/library.md` in the repository.
 #![warn(missing_docs)]
 
+pub mod bloch;
 mod body;
 mod builder;
 mod contact;
@@ -43,6 +47,7 @@ mod force;
 mod grid;
 mod integrator;
 mod lattice;
+pub mod linear;
 mod observe;
 pub mod pulse;
 mod sim;
@@ -56,6 +61,7 @@ mod timestep;
 /// "serde-serialize"]`: no `macros` feature (its proc-macro crates need not be fetched).
 pub use nalgebra;
 
+pub use bloch::{BandPath, Bands, CellBond, Gap, PeriodicModel, UnitCell, bands};
 pub use body::{Body, Material, Shape};
 pub use builder::SystemBuilder;
 pub use contact::{Contact, ContactList, Wall, WallList};
@@ -72,6 +78,7 @@ pub use grid::{
 };
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
+pub use linear::{Geometric, Hessian, Mat2, Modes, pair_block};
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
 pub use pulse::{
     LeadRule, Leading, Pulse, PulseRecord, Taken, TimeMatch, distinct_pulses, leading_pulse,

@@ -14,6 +14,7 @@ pub mod interrupt;
 pub mod lead;
 pub mod materials;
 pub mod precision;
+pub mod precompression;
 pub mod ratios;
 pub mod realization;
 pub mod regime_map;
