@@ -8,8 +8,13 @@ use plotters::prelude::*;
 
 use crate::scale::{AxisCoord, Scale, draw_minor_ticks};
 use crate::style::{
-    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, series_color, title_strip,
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_axis_labels,
+    draw_rich, series_color, title_strip,
 };
+use plotters::style::text_anchor::HPos;
+
+/// Distance (base pixels) of the y label's centre left of the plot.
+const Y_LABEL_GAP: u32 = 96;
 use crate::{Axes, VizError};
 
 /// One grid cell: centre `(x, y)` in axis units and its category (an index into the names).
@@ -92,6 +97,13 @@ pub fn category_map(
             allowed: format!("an index below {} (the number of names)", names.len()),
         });
     }
+    // A pair named twice (a scene file also given as a mark) is drawn and labelled once.
+    let mut unique: Vec<Marker> = Vec::with_capacity(markers.len());
+    for m in markers {
+        if !unique.contains(m) {
+            unique.push(m.clone());
+        }
+    }
     crate::style::render(
         stem,
         &CategoryFigure {
@@ -99,7 +111,7 @@ pub fn category_map(
             names,
             cells,
             half,
-            markers,
+            markers: &unique,
         },
     )
 }
@@ -148,6 +160,7 @@ impl Figure for CategoryFigure<'_> {
             .map(|s| crate::style::text_width(s, LEGEND_PX))
             .max()
             .unwrap_or(0)
+            .max(crate::style::text_width("sampled point", LEGEND_PX))
             + 70;
         let mut chart = ChartBuilder::on(&area)
             .margin_top(sc.px(16))
@@ -155,7 +168,7 @@ impl Figure for CategoryFigure<'_> {
             .margin_bottom(sc.px(10))
             .margin_right(sc.px(legend_w))
             .x_label_area_size(sc.px(LABEL_PX + TICK_PX + 36))
-            .y_label_area_size(sc.px(LABEL_PX + TICK_PX + 60))
+            .y_label_area_size(sc.px(LABEL_PX + TICK_PX + 64))
             .build_cartesian_2d(xc, yc)
             .map_err(de)?;
         let f = |v: &f64| format!("{v:.1}");
@@ -173,13 +186,20 @@ impl Figure for CategoryFigure<'_> {
             .x_label_formatter(&fx)
             .y_label_formatter(&fy)
             .label_style(sc.text(TICK_PX))
-            .axis_desc_style(sc.text(LABEL_PX))
-            .x_desc(self.axes.x_label.as_str())
-            .y_desc(self.axes.y_label.as_str())
             .axis_style(BLACK.stroke_width(sc.px(2)))
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        let plot = chart.plotting_area().get_pixel_range();
+        crate::audit::plot_area((plot.0.start, plot.1.start, plot.0.end, plot.1.end));
+        draw_axis_labels(
+            root,
+            plot,
+            &self.axes.x_label,
+            &self.axes.y_label,
+            Y_LABEL_GAP,
+            sc,
+        )?;
         draw_minor_ticks(root, &chart, sc)?;
         let (hx, hy) = self.half;
         let span = |s: Scale, v: f64, h: f64| (s.inv(s.fwd(v) - h), s.inv(s.fwd(v) + h));
@@ -189,6 +209,18 @@ impl Figure for CategoryFigure<'_> {
                 Rectangle::new([(x0, y0), (x1, y1)], series_color(c.category).filled())
             }))
             .map_err(de)?;
+        // The sampled points: a dot at each cell's centre, so that blocks of one colour read
+        // as what they are (a few samples), not as boundaries found.
+        chart
+            .draw_series(self.cells.iter().map(|c| {
+                EmptyElement::at((c.x, c.y))
+                    + Circle::new((0, 0), sc.px(3), RGBColor(30, 30, 30).filled())
+            }))
+            .map_err(de)?;
+        if crate::audit::active() {
+            crate::audit::points(self.cells.iter().map(|c| chart.backend_coord(&(c.x, c.y))));
+            crate::audit::points(self.markers.iter().map(|m| chart.backend_coord(&(m.x, m.y))));
+        }
         let r = sc.i(11);
         for m in self.markers {
             let d = [(0, -r), (r, 0), (0, r), (-r, 0)];
@@ -218,40 +250,74 @@ impl Figure for CategoryFigure<'_> {
             .markers
             .iter()
             .map(|m| {
-                let w = crate::style::text_width(&m.label, LEGEND_PX) as i32;
+                let w = crate::style::text_width(&crate::style::plain_text(&m.label), LEGEND_PX) as i32;
                 (sc.i(w), sc.i(LEGEND_PX as i32 + 4))
             })
             .collect();
         let area = (px.start, px.end, py.start, py.end);
+        let sizes_h = sc.i(LEGEND_PX as i32 + 4);
         for ((m, p), off) in
             self.markers
                 .iter()
                 .zip(&at)
                 .zip(place_labels(&at, &sizes, r + sc.i(4), area))
         {
-            root.draw(&Text::new(
-                m.label.clone(),
-                (p.0 + off.0, p.1 + off.1),
-                sc.text(LEGEND_PX),
-            ))
-            .map_err(de)?;
+            draw_rich(
+                root,
+                &m.label,
+                (p.0 + off.0, p.1 + off.1 + sizes_h / 2),
+                LEGEND_PX,
+                HPos::Left,
+                false,
+                BLACK,
+                sc,
+            )?;
         }
-        // Legend: one swatch per category, right of the plot.
+        // Legend right of the plot: one swatch per category, then the sample dot.
+        let x0 = px.end + sc.i(20);
+        let row = |k: usize| py.start + sc.i(10 + 38 * k as i32);
         for (k, name) in self.names.iter().enumerate() {
-            let x0 = px.end + sc.i(20);
-            let y0 = py.start + sc.i(10 + 36 * k as i32);
+            let y0 = row(k);
             root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + sc.i(24), y0 + sc.i(24))],
+                [(x0, y0), (x0 + sc.i(26), y0 + sc.i(26))],
                 series_color(k).filled(),
             ))
             .map_err(de)?;
-            root.draw(&Text::new(
-                name.clone(),
-                (x0 + sc.i(32), y0 + sc.i(2)),
-                sc.text(LEGEND_PX),
-            ))
-            .map_err(de)?;
+            draw_rich(
+                root,
+                name,
+                (x0 + sc.i(36), y0 + sc.i(13)),
+                LEGEND_PX,
+                HPos::Left,
+                false,
+                BLACK,
+                sc,
+            )?;
         }
+        let y0 = row(self.names.len()) + sc.i(13);
+        root.draw(&Circle::new(
+            (x0 + sc.i(13), y0),
+            sc.px(3),
+            RGBColor(30, 30, 30).filled(),
+        ))
+        .map_err(de)?;
+        draw_rich(
+            root,
+            "sampled point",
+            (x0 + sc.i(36), y0),
+            LEGEND_PX,
+            HPos::Left,
+            false,
+            BLACK,
+            sc,
+        )?;
+        let (bx, by) = root.get_base_pixel();
+        crate::audit::legend((
+            x0 + bx,
+            row(0) + by,
+            x0 + bx + sc.i(legend_w as i32 - 34),
+            y0 + by + sc.i(13),
+        ));
         Ok(())
     }
 }

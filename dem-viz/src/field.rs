@@ -209,8 +209,10 @@ struct Layout {
     bar_labels: u32,
 }
 
-/// Most panels in one row; more wrap onto further rows (as evenly filled as possible).
-const MAX_COLS: usize = 4;
+/// Most panels in one row; more wrap onto further rows (as evenly filled as possible). Two,
+/// so that four snapshots make a 2 × 2 block that stays legible at a page's width, not a
+/// strip whose panels shrink to nothing in a column.
+const MAX_COLS: usize = 2;
 
 const BAR_TICKS: usize = 8;
 const BAR_W: u32 = 40;
@@ -297,14 +299,11 @@ impl FieldFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
-        draw_exponents(
-            &area,
-            chart.plotting_area().get_pixel_range(),
-            Some(&xt),
-            Some(&yt),
-            false,
-            sc,
-        )?;
+        crate::audit::axis_label("x (mm)");
+        crate::audit::axis_label("y (mm)");
+        let plot = chart.plotting_area().get_pixel_range();
+        crate::audit::plot_area((plot.0.start, plot.1.start, plot.0.end, plot.1.end));
+        draw_exponents(&area, plot, Some(&xt), Some(&yt), false, sc)?;
 
         let (vlo, vhi) = self.vrange;
         let outline =
@@ -375,6 +374,7 @@ impl FieldFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        crate::audit::axis_label(self.value_label);
         draw_exponents(
             area,
             chart.plotting_area().get_pixel_range(),

@@ -59,6 +59,7 @@
 use std::path::PathBuf;
 
 pub mod atomic;
+pub mod audit;
 mod category;
 mod field;
 mod marks;
@@ -70,9 +71,11 @@ pub mod trajectory;
 pub use category::{Cell, Marker, category_map};
 pub use field::{ParticleField, particle_field, particle_field_panels};
 pub use plots::{
-    ErrorBand, ErrorStyle, line_plot, offset_traces, profile_plot, profile_plot_with_errors,
+    ErrorBand, ErrorStyle, Panel, line_plot, offset_ensemble_traces, offset_traces, profile_panels, profile_plot,
+    profile_plot_with_errors,
 };
 pub use scale::Scale;
+pub use style::plain_text;
 pub use style::{TickFormat, viridis};
 
 /// One named curve: `y[i]` against `x[i]`.
@@ -84,21 +87,46 @@ pub struct Series {
     pub x: Vec<f64>,
     /// Ordinates, same length as `x`.
     pub y: Vec<f64>,
+    /// Draw markers at the points and no line between them: for points that are not a
+    /// profile (sensors on non-adjacent rows, a sweep's sampled values), where a line would
+    /// suggest values never sampled. Such a series gets markers even in a chart without them.
+    pub markers_only: bool,
 }
 
 impl Series {
-    /// Convenience constructor.
+    /// Convenience constructor (a line through the points).
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Self {
             label: label.into(),
             x,
             y,
+            markers_only: false,
+        }
+    }
+
+    /// Points drawn as markers, without a line ([`markers_only`](Self::markers_only)).
+    pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self {
+            markers_only: true,
+            ..Self::new(label, x, y)
         }
     }
 }
 
+/// A vertical reference line at `x` with a short label: a value of the axis worth marking
+/// (the paper's tolerances, a threshold), drawn thin, grey and dotted, never as data and never
+/// in the legend.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RefLine {
+    /// Position on the x axis (axis units; > 0 on a log axis).
+    pub x: f64,
+    /// Label written at the top of the line (may use `_` subscripts).
+    pub label: String,
+}
+
 /// Title, axis labels and axis scales of a 2-D chart. Put the units in the labels, e.g.
-/// `"time (µs)"`.
+/// `"time (µs)"`; `_` sets a subscript in titles, labels and legend entries (`m_c/m_s`,
+/// `E_{max}`; `\_` for an underscore), and [`audit::faults`] flags a label without a unit.
 ///
 /// Both axes are linear unless set otherwise; a quantity spanning decades gets a log axis
 /// with [`log_x`](Self::log_x) / [`log_y`](Self::log_y) (or [`with_scales`](Self::with_scales)),
@@ -124,6 +152,8 @@ pub struct Axes {
     pub x_scale: Scale,
     /// Scale of the vertical axis (default [`Scale::Linear`]).
     pub y_scale: Scale,
+    /// Vertical reference lines (annotations, not data), see [`RefLine`].
+    pub x_refs: Vec<RefLine>,
 }
 
 impl Axes {
@@ -157,6 +187,15 @@ impl Axes {
     /// The same axes with a logarithmic y axis.
     pub fn log_y(mut self) -> Self {
         self.y_scale = Scale::Log;
+        self
+    }
+
+    /// The same axes with a reference line at `x` labelled `label` ([`RefLine`]).
+    pub fn with_x_ref(mut self, x: f64, label: impl Into<String>) -> Self {
+        self.x_refs.push(RefLine {
+            x,
+            label: label.into(),
+        });
         self
     }
 }

@@ -277,7 +277,8 @@ pub(crate) fn dashes(path: &[(i32, i32)], dash: f64, gap: f64) -> Vec<Vec<(i32, 
 }
 
 /// The legend sample of `look` with its left end at `(x, y)`: its line (solid, or dashes
-/// over a hairline) across the sample slot, with its marker in the middle when `markers`.
+/// over a hairline) across the sample slot when `line`, with its marker in the middle when
+/// `markers`.
 ///
 /// One element type for every look (plotters' legend wants a single type, and a boxed
 /// element cannot be nested here): the parts a look does not use are transparent, which
@@ -285,17 +286,30 @@ pub(crate) fn dashes(path: &[(i32, i32)], dash: f64, gap: f64) -> Vec<Vec<(i32, 
 pub(crate) fn legend_sample<'a, DB: DrawingBackend + 'a>(
     look: Look,
     markers: bool,
+    line: bool,
     sc: Sc,
     (x, y): (i32, i32),
 ) -> impl IntoDynElement<'a, DB, (i32, i32)> {
-    let c = look.color;
+    // No line: both of its parts transparent (and so skipped).
+    let c = if line {
+        look.color
+    } else {
+        RGBColor(0, 0, 0)
+    };
+    let line_style = |w: u32| -> ShapeStyle {
+        if line {
+            c.stroke_width(w)
+        } else {
+            TRANSPARENT.stroke_width(w)
+        }
+    };
     let slot = sc.i(SAMPLE_SLOT);
     // Points below are offsets from (x, y).
     let full = vec![(0, 0), (slot, 0)];
     let mid = (slot / 2, 0);
     let (base, dashed) = match look.dash {
         None => (
-            PathElement::new(full, c.stroke_width(sc.px(LINE_W))),
+            PathElement::new(full, line_style(sc.px(LINE_W))),
             DashedPathElement::new(Vec::new(), 1, 1, TRANSPARENT),
         ),
         Some((d, g)) => {
@@ -306,12 +320,12 @@ pub(crate) fn legend_sample<'a, DB: DrawingBackend + 'a>(
             let len = n * d + (n - 1) * g;
             let x0 = (slot - len) / 2;
             (
-                PathElement::new(full, c.stroke_width(sc.px(HAIRLINE_W))),
+                PathElement::new(full, line_style(sc.px(HAIRLINE_W))),
                 DashedPathElement::new(
                     vec![(x0, 0), (x0 + len, 0)],
                     d,
                     g,
-                    c.stroke_width(sc.px(LINE_W)),
+                    line_style(sc.px(LINE_W)),
                 ),
             )
         }

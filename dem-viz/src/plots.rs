@@ -5,13 +5,16 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::text_anchor::HPos;
 
-use crate::marks::{SAMPLE_SLOT, draw_hairline, draw_line, draw_markers, legend_sample, look};
+use crate::marks::{
+    SAMPLE_SLOT, dashes, draw_hairline, draw_line, draw_markers, legend_sample, look,
+};
 use crate::scale::{AxisCoord, Scale, draw_minor_ticks};
 use crate::style::{
-    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_exponents, render,
-    series_color, text_width, title_strip,
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_axis_labels,
+    draw_exponents, draw_rich, plain_text, render, rich_width, series_color, text_width,
+    title_strip,
 };
 use crate::{Axes, Series, VizError, check_finite, check_len, check_series_on};
 
@@ -47,14 +50,7 @@ pub enum ErrorStyle {
 /// ([`VizError::NonPositiveOnLogAxis`] otherwise).
 pub fn line_plot(stem: &Path, axes: &Axes, series: &[Series]) -> Result<Vec<PathBuf>, VizError> {
     check_series_on(series, axes)?;
-    render(
-        stem,
-        &LineFigure {
-            axes,
-            series,
-            kind: Kind::Lines,
-        },
-    )
+    render(stem, &LineFigure::new(axes, series, Kind::Lines))
 }
 
 /// Line plot with markers and optional error bars/bands (for peak acceleration vs position
@@ -72,15 +68,15 @@ pub fn profile_plot(
     check_series_on(series, axes)?;
     render(
         stem,
-        &LineFigure {
+        &LineFigure::new(
             axes,
             series,
-            kind: Kind::Profile {
+            Kind::Profile {
                 markers,
                 errors: &[],
                 style: ErrorStyle::Bars,
             },
-        },
+        ),
     )
 }
 
@@ -96,6 +92,28 @@ pub fn profile_plot_with_errors(
     markers: bool,
 ) -> Result<Vec<PathBuf>, VizError> {
     check_series_on(series, axes)?;
+    check_errors(axes, series, errors)?;
+    render(
+        stem,
+        &LineFigure::new(
+            axes,
+            series,
+            Kind::Profile {
+                markers,
+                errors,
+                style,
+            },
+        ),
+    )
+}
+
+/// Checks that `errors` fit `series`: at most one per series, parallel to it, finite,
+/// `lower <= upper`, and > 0 on a log y axis.
+fn check_errors(
+    axes: &Axes,
+    series: &[Series],
+    errors: &[Option<ErrorBand>],
+) -> Result<(), VizError> {
     if errors.len() > series.len() {
         return Err(VizError::InvalidArgument {
             what: "errors.len()".into(),
@@ -134,18 +152,7 @@ pub fn profile_plot_with_errors(
             });
         }
     }
-    render(
-        stem,
-        &LineFigure {
-            axes,
-            series,
-            kind: Kind::Profile {
-                markers,
-                errors,
-                style,
-            },
-        },
-    )
+    Ok(())
 }
 
 /// Stacked traces, each shifted by k*offset (Fig. 7a style of the paper: acceleration–time
@@ -174,11 +181,50 @@ pub fn offset_traces(
     check_finite("offset", &[offset])?;
     render(
         stem,
-        &LineFigure {
+        &LineFigure::new(
             axes,
             series,
-            kind: Kind::Offset { offset },
-        },
+            Kind::Offset {
+                offset,
+                members: &[],
+            },
+        ),
+    )
+}
+
+/// [`offset_traces`] of an ensemble, as the paper's Fig. 7 draws one: trace `k` is the mean
+/// over the members, drawn solid in its colour at `k * offset` and labelled at its right, over
+/// `members[k]` (each member's trace at the same sensor) drawn as thin lines in a light tint of
+/// that colour. `members` may be shorter than `means` (a trace without members).
+pub fn offset_ensemble_traces(
+    stem: &Path,
+    axes: &Axes,
+    means: &[Series],
+    members: &[Vec<Series>],
+    offset: f64,
+) -> Result<Vec<PathBuf>, VizError> {
+    if members.len() > means.len() {
+        return Err(VizError::InvalidArgument {
+            what: "members.len()".into(),
+            value: members.len().to_string(),
+            allowed: format!("at most one set of members per mean ({} means)", means.len()),
+        });
+    }
+    if axes.y_scale != Scale::Linear {
+        return Err(VizError::InvalidArgument {
+            what: "axes.y_scale of offset_ensemble_traces".into(),
+            value: format!("{:?}", axes.y_scale),
+            allowed: "Scale::Linear (the traces are shifted by adding k * offset)".into(),
+        });
+    }
+    check_series_on(means, axes)?;
+    for m in members.iter().filter(|m| !m.is_empty()) {
+        check_series_on(m, axes)?;
+    }
+    check_finite("offset", &[offset])?;
+    render(
+        stem,
+        &LineFigure::new(axes, means, Kind::Offset { offset, members }),
     )
 }
 
@@ -260,6 +306,8 @@ enum Kind<'a> {
     },
     Offset {
         offset: f64,
+        /// Thin traces drawn under each offset trace (ensemble members).
+        members: &'a [Vec<Series>],
     },
 }
 
@@ -267,12 +315,26 @@ struct LineFigure<'a> {
     axes: &'a Axes,
     series: &'a [Series],
     kind: Kind<'a>,
+    /// The x range shared by stacked panels (`None`: from this chart's data).
+    x_range: Option<(f64, f64)>,
+    /// Whether the x axis label is drawn (stacked panels label only the bottom one).
+    x_label: bool,
 }
 
-impl LineFigure<'_> {
+impl<'a> LineFigure<'a> {
+    fn new(axes: &'a Axes, series: &'a [Series], kind: Kind<'a>) -> Self {
+        Self {
+            axes,
+            series,
+            kind,
+            x_range: None,
+            x_label: true,
+        }
+    }
+
     fn shift(&self, k: usize) -> f64 {
         match self.kind {
-            Kind::Offset { offset } => k as f64 * offset,
+            Kind::Offset { offset, .. } => k as f64 * offset,
             _ => 0.0,
         }
     }
@@ -282,6 +344,19 @@ impl LineFigure<'_> {
             Kind::Profile { errors, .. } => errors.get(k).and_then(|b| b.as_ref()),
             _ => None,
         }
+    }
+
+    /// The members drawn under series `k` (offset ensemble traces), or none.
+    fn members(&self, k: usize) -> &[Series] {
+        match &self.kind {
+            Kind::Offset { members, .. } => members.get(k).map_or(&[], Vec::as_slice),
+            _ => &[],
+        }
+    }
+
+    /// Whether series `s` gets markers in this chart.
+    fn has_markers(&self, s: &Series) -> bool {
+        s.markers_only || matches!(self.kind, Kind::Profile { markers: true, .. })
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
@@ -305,35 +380,51 @@ impl LineFigure<'_> {
                     yhi = yhi.max(u);
                 }
             }
+            for m in self.members(k) {
+                for (&x, &y) in m.x.iter().zip(&m.y) {
+                    xlo = xlo.min(x);
+                    xhi = xhi.max(x);
+                    ylo = ylo.min(y + d);
+                    yhi = yhi.max(y + d);
+                }
+            }
             if matches!(self.kind, Kind::Offset { .. }) {
                 ylo = ylo.min(d);
                 yhi = yhi.max(d);
             }
         }
-        // Markers and error-bar caps would be cut at the frame: pad x for profiles only.
-        let xpad = if matches!(self.kind, Kind::Profile { .. }) {
+        for r in &self.axes.x_refs {
+            xlo = xlo.min(r.x);
+            xhi = xhi.max(r.x);
+        }
+        // Markers and error-bar caps would be cut at the frame: pad x where there are any.
+        let xpad = if matches!(self.kind, Kind::Profile { .. })
+            || self.series.iter().any(|s| s.markers_only)
+        {
             0.04
         } else {
             0.0
         };
-        (
-            self.axes.x_scale.padded(xlo, xhi, xpad),
-            self.axes.y_scale.padded(ylo, yhi, 0.06),
-        )
+        let x = self
+            .x_range
+            .unwrap_or_else(|| self.axes.x_scale.padded(xlo, xhi, xpad));
+        (x, self.axes.y_scale.padded(ylo, yhi, 0.06))
     }
 
     /// The corner where a legend box of `box_frac` (width, height as fractions of the plot
-    /// area) covers the fewest drawn cells, so the legend hides as little as possible.
+    /// area) covers the fewest drawn cells, and how many it covers (0: it hides nothing).
     ///
-    /// Coverage is the set of cells of a coarse grid that the polylines pass through (not a
-    /// point count, so a dense trace does not outweigh a sparse profile whose straight
-    /// segments cross a corner).
+    /// Coverage is the set of cells of a coarse grid that the drawn data pass through (lines,
+    /// markers with their radius `mark` as fractions of the plot, error bars and bands,
+    /// reference lines), not a point count, so a dense trace does not outweigh a sparse
+    /// profile whose straight segments cross a corner.
     fn legend_corner(
         &self,
         (xlo, xhi): (f64, f64),
         (ylo, yhi): (f64, f64),
         box_frac: (f64, f64),
-    ) -> SeriesLabelPosition {
+        mark_r: (f64, f64),
+    ) -> (SeriesLabelPosition, usize) {
         const G: usize = 48;
         let mut cell = vec![false; G * G];
         let (sx, sy) = (self.axes.x_scale, self.axes.y_scale);
@@ -346,15 +437,11 @@ impl LineFigure<'_> {
                 cell[j * G + i] = true;
             }
         };
-        for (k, s) in self.series.iter().enumerate() {
-            let d = self.shift(k);
-            let pts: Vec<(f64, f64)> =
-                s.x.iter()
-                    .zip(&s.y)
-                    .map(|(&x, &y)| to_uv(x, y + d))
-                    .collect();
-            if let [p] = pts.as_slice() {
-                mark(p.0, p.1);
+        let path = |pts: &[(f64, f64)], r: (f64, f64), mark: &mut dyn FnMut(f64, f64)| {
+            for &(u, v) in pts {
+                for (du, dv) in [(0.0, 0.0), (-r.0, -r.1), (r.0, -r.1), (-r.0, r.1), (r.0, r.1)] {
+                    mark(u + du, v + dv);
+                }
             }
             for w in pts.windows(2) {
                 let ((u0, v0), (u1, v1)) = (w[0], w[1]);
@@ -366,6 +453,41 @@ impl LineFigure<'_> {
                     mark(u0 + f * (u1 - u0), v0 + f * (v1 - v0));
                 }
             }
+        };
+        for (k, s) in self.series.iter().enumerate() {
+            let d = self.shift(k);
+            let pts: Vec<(f64, f64)> =
+                s.x.iter()
+                    .zip(&s.y)
+                    .map(|(&x, &y)| to_uv(x, y + d))
+                    .collect();
+            let r = if self.has_markers(s) {
+                mark_r
+            } else {
+                (0.0, 0.0)
+            };
+            if s.markers_only {
+                for p in &pts {
+                    path(std::slice::from_ref(p), r, &mut mark);
+                }
+            } else {
+                path(&pts, r, &mut mark);
+            }
+            if let Some(b) = self.band(k) {
+                let lo: Vec<(f64, f64)> = s.x.iter().zip(&b.lower).map(|(&x, &y)| to_uv(x, y)).collect();
+                let hi: Vec<(f64, f64)> = s.x.iter().zip(&b.upper).map(|(&x, &y)| to_uv(x, y)).collect();
+                for (l, h) in lo.iter().zip(&hi) {
+                    path(&[*l, *h], (0.0, 0.0), &mut mark);
+                }
+                if !s.markers_only {
+                    path(&lo, (0.0, 0.0), &mut mark);
+                    path(&hi, (0.0, 0.0), &mut mark);
+                }
+            }
+        }
+        for r in &self.axes.x_refs {
+            let (u, _) = to_uv(r.x, yhi);
+            path(&[(u, 0.0), (u, 1.0)], (0.0, 0.0), &mut mark);
         }
         let (bw, bh) = (box_frac.0.clamp(0.05, 1.0), box_frac.1.clamp(0.05, 1.0));
         let count = |right: bool, top: bool| -> usize {
@@ -396,8 +518,27 @@ impl LineFigure<'_> {
                 best = i;
             }
         }
-        options[best].0.clone()
+        options[best].clone()
     }
+}
+
+/// Padding inside a legend box, gap between sample and text, and the box's distance from
+/// the plot's frame (base pixels).
+const LEGEND_PAD: u32 = 10;
+const LEGEND_GAP: u32 = 10;
+const LEGEND_MARGIN: u32 = 12;
+
+/// Where a chart's legend goes and how large it is (pixels at the drawing scale).
+struct LegendPlan {
+    /// Labelled series, in order.
+    entries: Vec<usize>,
+    /// Box width and height.
+    w: i32,
+    h: i32,
+    /// Row height.
+    row: i32,
+    /// `Some(corner)` inside the plot, `None`: right of it (every corner would cover data).
+    inside: Option<SeriesLabelPosition>,
 }
 
 impl Figure for LineFigure<'_> {
@@ -418,10 +559,10 @@ impl Figure for LineFigure<'_> {
         let ((xlo, xhi), (ylo, yhi)) = self.ranges();
         // Log labels (`2×10⁻³`) are wider than plain ones: fewer of them along x.
         let nx = match self.axes.x_scale {
-            Scale::Linear => 10,
-            Scale::Log => 8,
+            Scale::Linear => 8,
+            Scale::Log => 7,
         };
-        let ny = 8;
+        let ny = 7;
         let xc = AxisCoord::new(self.axes.x_scale, xlo, xhi, nx);
         let yc = AxisCoord::new(self.axes.y_scale, ylo, yhi, ny);
         let (xt, yt) = (xc.tick_format(), yc.tick_format());
@@ -436,24 +577,31 @@ impl Figure for LineFigure<'_> {
             .max()
             .unwrap_or(0);
         let y_area = widest + LABEL_PX + 30;
-        let right = match self.kind {
-            Kind::Offset { .. } => {
-                self.series
-                    .iter()
-                    .map(|s| text_width(&s.label, LEGEND_PX))
-                    .max()
-                    .unwrap_or(0)
-                    + 30
-            }
-            _ => 40,
+        let x_area = LABEL_PX + TICK_PX + 36;
+        let offset = matches!(self.kind, Kind::Offset { .. });
+        let mut right = if offset {
+            self.series
+                .iter()
+                .map(|s| text_width(&plain_text(&s.label), LEGEND_PX))
+                .max()
+                .unwrap_or(0)
+                + 30
+        } else {
+            40
         };
+        let legend = self.plan_legend(&area, ((xlo, xhi), (ylo, yhi)), (y_area, x_area, right), sc)?;
+        if let Some(l) = &legend
+            && l.inside.is_none()
+        {
+            right = (l.w / sc.0 as i32) as u32 + 2 * LEGEND_MARGIN;
+        }
 
         let mut chart = ChartBuilder::on(&area)
             .margin_top(sc.px(16))
             .margin_left(sc.px(16))
             .margin_bottom(sc.px(10))
             .margin_right(sc.px(right))
-            .x_label_area_size(sc.px(LABEL_PX + TICK_PX + 36))
+            .x_label_area_size(sc.px(x_area))
             .y_label_area_size(sc.px(y_area))
             .build_cartesian_2d(xc, yc)
             .map_err(de)?;
@@ -465,32 +613,245 @@ impl Figure for LineFigure<'_> {
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
             .label_style(sc.text(TICK_PX))
-            .axis_desc_style(sc.text(LABEL_PX))
-            .x_desc(self.axes.x_label.as_str())
-            .y_desc(self.axes.y_label.as_str())
             .bold_line_style(RGBColor(220, 220, 220))
             .light_line_style(RGBColor(242, 242, 242))
             .axis_style(BLACK.stroke_width(sc.px(2)))
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
-        draw_exponents(
+        let plot = chart.plotting_area().get_pixel_range();
+        crate::audit::plot_area((plot.0.start, plot.1.start, plot.0.end, plot.1.end));
+        draw_axis_labels(
             root,
-            chart.plotting_area().get_pixel_range(),
-            xt.as_ref(),
-            yt.as_ref(),
-            false,
+            plot.clone(),
+            if self.x_label { &self.axes.x_label } else { "" },
+            &self.axes.y_label,
+            widest + LABEL_PX / 2 + 18,
             sc,
         )?;
+        draw_exponents(root, plot.clone(), xt.as_ref(), yt.as_ref(), false, sc)?;
         draw_minor_ticks(root, &chart, sc)?;
+        self.draw_refs(root, &chart, (ylo, yhi), sc)?;
+        self.draw_backgrounds(&mut chart, (xlo, xhi), sc)?;
 
-        let markers = matches!(self.kind, Kind::Profile { markers: true, .. });
-        let mut any_label = false;
-        // Backgrounds first (baselines, error bars/bands), so no band covers another series' line.
+        // Members first, thin and light, so that every mean shows whole over them.
+        for k in 0..self.series.len() {
+            let tint = series_color(k).mix(0.35);
+            let d = self.shift(k);
+            for m in self.members(k) {
+                let pts: Vec<(f64, f64)> =
+                    m.x.iter().zip(&m.y).map(|(&x, &y)| (x, y + d)).collect();
+                if crate::audit::active() {
+                    crate::audit::points(pts.iter().map(|p| chart.backend_coord(p)));
+                }
+                let pieces = drawable_pieces(&pts, |p| chart.backend_coord(p));
+                chart
+                    .draw_series(
+                        pieces
+                            .into_iter()
+                            .map(|p| PathElement::new(p, tint.stroke_width(sc.px(1)))),
+                    )
+                    .map_err(de)?;
+            }
+        }
+        let mut drawn = Vec::with_capacity(self.series.len());
+        for (k, s) in self.series.iter().enumerate() {
+            let d = self.shift(k);
+            let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
+            let pieces = if s.markers_only {
+                Vec::new()
+            } else {
+                drawable_pieces(&pts, |p| chart.backend_coord(p))
+            };
+            if !offset {
+                draw_hairline(&mut chart, &pieces, &look(k), sc)?;
+            }
+            if crate::audit::active() {
+                crate::audit::points(pts.iter().map(|p| chart.backend_coord(p)));
+            }
+            drawn.push((pts, pieces));
+        }
+        for (k, (s, (pts, pieces))) in self.series.iter().zip(&drawn).enumerate() {
+            let lk = look(k);
+            draw_line(&mut chart, pieces, &lk, offset, sc)?;
+            if self.has_markers(s) {
+                draw_markers(&mut chart, pts, &lk, sc)?;
+            }
+            if offset && !s.label.is_empty() {
+                let (bx, by) = root.get_base_pixel();
+                let (px, py) = chart.backend_coord(&(xhi, self.shift(k)));
+                draw_rich(
+                    root,
+                    &s.label,
+                    (px - bx + sc.i(10), py - by),
+                    LEGEND_PX,
+                    HPos::Left,
+                    false,
+                    lk.color,
+                    sc,
+                )?;
+            }
+        }
+        if let Some(l) = legend {
+            self.draw_legend(root, plot, &l, sc)?;
+        }
+        Ok(())
+    }
+}
+
+impl LineFigure<'_> {
+    /// Sizes the legend of the labelled series and picks its place: the corner of the plot
+    /// where it covers no data, else right of the plot. `(y_area, x_area, right)` are the
+    /// label areas and right margin (base pixels) the plot would have with the legend inside.
+    fn plan_legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        ranges: ((f64, f64), (f64, f64)),
+        (y_area, x_area, right): (u32, u32, u32),
+        sc: Sc,
+    ) -> Result<Option<LegendPlan>, String> {
+        if matches!(self.kind, Kind::Offset { .. }) {
+            return Ok(None);
+        }
+        let entries: Vec<usize> = (0..self.series.len())
+            .filter(|&k| !self.series[k].label.is_empty())
+            .collect();
+        if entries.is_empty() {
+            return Ok(None);
+        }
+        let mut text_w = 0;
+        for &k in &entries {
+            text_w = text_w.max(rich_width(area, &self.series[k].label, LEGEND_PX, sc)?);
+        }
+        let row = sc.i((LEGEND_PX + 10) as i32);
+        let w = sc.i((2 * LEGEND_PAD + LEGEND_GAP) as i32 + SAMPLE_SLOT) + text_w;
+        let h = sc.i(2 * LEGEND_PAD as i32) + entries.len() as i32 * row;
+        let (aw, ah) = area.dim_in_pixel();
+        let pw = aw as f64 - sc.f((16 + right + y_area) as f64);
+        let ph = ah as f64 - sc.f((26 + x_area) as f64);
+        let m = sc.f(LEGEND_MARGIN as f64);
+        let frac = ((w as f64 + m) / pw.max(1.0), (h as f64 + m) / ph.max(1.0));
+        let r = sc.f(8.0);
+        let (corner, covered) =
+            self.legend_corner(ranges.0, ranges.1, frac, (r / pw.max(1.0), r / ph.max(1.0)));
+        Ok(Some(LegendPlan {
+            entries,
+            w,
+            h,
+            row,
+            inside: (covered == 0).then_some(corner),
+        }))
+    }
+
+    /// Draws the legend box of `l` in its place beside or inside the plot area `plot`
+    /// (absolute pixels), and notes it for [`crate::audit`].
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        plot: (std::ops::Range<i32>, std::ops::Range<i32>),
+        l: &LegendPlan,
+        sc: Sc,
+    ) -> Result<(), String> {
+        let m = sc.i(LEGEND_MARGIN as i32);
+        let (xr, yr) = plot;
+        let (x0, y0) = match &l.inside {
+            None => (xr.end + m, yr.start),
+            Some(SeriesLabelPosition::UpperLeft) => (xr.start + m, yr.start + m),
+            Some(SeriesLabelPosition::LowerRight) => (xr.end - m - l.w, yr.end - m - l.h),
+            Some(SeriesLabelPosition::LowerLeft) => (xr.start + m, yr.end - m - l.h),
+            Some(_) => (xr.end - m - l.w, yr.start + m),
+        };
+        crate::audit::legend((x0, y0, x0 + l.w, y0 + l.h));
+        let (bx, by) = root.get_base_pixel();
+        let (x0, y0) = (x0 - bx, y0 - by);
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + l.w, y0 + l.h)],
+            WHITE.filled(),
+        ))
+        .map_err(de)?;
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + l.w, y0 + l.h)],
+            RGBColor(120, 120, 120).stroke_width(sc.px(1)),
+        ))
+        .map_err(de)?;
+        let pad = sc.i(LEGEND_PAD as i32);
+        for (i, &k) in l.entries.iter().enumerate() {
+            let s = &self.series[k];
+            let y = y0 + pad + i as i32 * l.row + l.row / 2;
+            let sample = legend_sample(look(k), self.has_markers(s), !s.markers_only, sc, (x0 + pad, y));
+            root.draw(&sample.into_dyn()).map_err(de)?;
+            draw_rich(
+                root,
+                &s.label,
+                (x0 + pad + sc.i(SAMPLE_SLOT + LEGEND_GAP as i32), y),
+                LEGEND_PX,
+                HPos::Left,
+                false,
+                BLACK,
+                sc,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The reference lines of the axes: thin dotted grey verticals with their labels at the
+    /// top, right of the line (left of it near the right edge).
+    fn draw_refs<DB: DrawingBackend, X, Y>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        chart: &ChartContext<'_, DB, Cartesian2d<X, Y>>,
+        (ylo, yhi): (f64, f64),
+        sc: Sc,
+    ) -> Result<(), String>
+    where
+        X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+        Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+    {
+        let (bx, by) = root.get_base_pixel();
+        let grey = RGBColor(110, 110, 110);
+        let (xr, _) = chart.plotting_area().get_pixel_range();
+        for r in &self.axes.x_refs {
+            let (a, b) = (chart.backend_coord(&(r.x, yhi)), chart.backend_coord(&(r.x, ylo)));
+            for d in dashes(&[a, b], sc.f(5.0), sc.f(5.0)) {
+                let rel: Vec<(i32, i32)> = d.iter().map(|p| (p.0 - bx, p.1 - by)).collect();
+                root.draw(&PathElement::new(rel, grey.stroke_width(sc.px(2))))
+                    .map_err(de)?;
+            }
+            let w = rich_width(root, &r.label, TICK_PX, sc)?;
+            let (x, h) = if a.0 + sc.i(8) + w < xr.end {
+                (a.0 + sc.i(8), HPos::Left)
+            } else {
+                (a.0 - sc.i(8), HPos::Right)
+            };
+            draw_rich(
+                root,
+                &r.label,
+                (x - bx, a.1 - by + sc.i(TICK_PX as i32)),
+                TICK_PX,
+                h,
+                false,
+                grey,
+                sc,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Offset baselines and error bars/bands, drawn before any line so that no band covers
+    /// another series' line.
+    fn draw_backgrounds<DB: DrawingBackend, X, Y>(
+        &self,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+        (xlo, xhi): (f64, f64),
+        sc: Sc,
+    ) -> Result<(), String>
+    where
+        X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+        Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+    {
         for (k, s) in self.series.iter().enumerate() {
             let color = series_color(k);
             let d = self.shift(k);
-
             if let Kind::Offset { .. } = self.kind {
                 let grey = RGBColor(170, 170, 170);
                 chart
@@ -500,116 +861,157 @@ impl Figure for LineFigure<'_> {
                     ))
                     .map_err(de)?;
             }
-            if let (Some(b), Kind::Profile { style, .. }) = (self.band(k), &self.kind) {
-                match style {
-                    ErrorStyle::Band => {
-                        let mut poly: Vec<(f64, f64)> =
-                            s.x.iter().copied().zip(b.upper.iter().copied()).collect();
-                        poly.extend(s.x.iter().copied().zip(b.lower.iter().copied()).rev());
-                        chart
-                            .draw_series(std::iter::once(Polygon::new(
-                                poly,
-                                color.mix(0.2).filled(),
-                            )))
-                            .map_err(de)?;
-                    }
-                    ErrorStyle::Bars => {
-                        // Plotters' ErrorBar also draws a ring at the mean; draw the bar and
-                        // its caps only, so that `markers` alone decides about point symbols.
-                        let style = color.stroke_width(sc.px(2));
-                        let cap = sc.i(7);
-                        chart
-                            .draw_series((0..s.x.len()).map(|i| {
-                                PathElement::new(
-                                    vec![(s.x[i], b.lower[i]), (s.x[i], b.upper[i])],
-                                    style,
-                                )
-                            }))
-                            .map_err(de)?;
-                        chart
-                            .draw_series((0..s.x.len()).flat_map(|i| {
-                                [b.lower[i], b.upper[i]].map(|yv| {
-                                    EmptyElement::at((s.x[i], yv))
-                                        + PathElement::new(vec![(-cap, 0), (cap, 0)], style)
-                                })
-                            }))
-                            .map_err(de)?;
-                    }
+            let (Some(b), Kind::Profile { style, .. }) = (self.band(k), &self.kind) else {
+                continue;
+            };
+            if crate::audit::active() {
+                crate::audit::points(
+                    (0..s.x.len())
+                        .flat_map(|i| [(s.x[i], b.lower[i]), (s.x[i], b.upper[i])])
+                        .map(|p| chart.backend_coord(&p)),
+                );
+            }
+            match style {
+                ErrorStyle::Band if !s.markers_only => {
+                    let mut poly: Vec<(f64, f64)> =
+                        s.x.iter().copied().zip(b.upper.iter().copied()).collect();
+                    poly.extend(s.x.iter().copied().zip(b.lower.iter().copied()).rev());
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(
+                            poly,
+                            color.mix(0.2).filled(),
+                        )))
+                        .map_err(de)?;
+                }
+                _ => {
+                    // Plotters' ErrorBar also draws a ring at the mean; draw the bar and
+                    // its caps only, so that the markers alone decide about point symbols.
+                    // Points without a line between them get bars, never a band.
+                    let style = color.stroke_width(sc.px(2));
+                    let cap = sc.i(7);
+                    chart
+                        .draw_series((0..s.x.len()).map(|i| {
+                            PathElement::new(
+                                vec![(s.x[i], b.lower[i]), (s.x[i], b.upper[i])],
+                                style,
+                            )
+                        }))
+                        .map_err(de)?;
+                    chart
+                        .draw_series((0..s.x.len()).flat_map(|i| {
+                            [b.lower[i], b.upper[i]].map(|yv| {
+                                EmptyElement::at((s.x[i], yv))
+                                    + PathElement::new(vec![(-cap, 0), (cap, 0)], style)
+                            })
+                        }))
+                        .map_err(de)?;
                 }
             }
         }
-        let offset = matches!(self.kind, Kind::Offset { .. });
-        let mut drawn = Vec::with_capacity(self.series.len());
-        for (k, s) in self.series.iter().enumerate() {
-            let d = self.shift(k);
-            let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(&x, &y)| (x, y + d)).collect();
-            let pieces = drawable_pieces(&pts, |p| chart.backend_coord(p));
-            if !offset {
-                draw_hairline(&mut chart, &pieces, &look(k), sc)?;
-            }
-            drawn.push((pts, pieces));
-        }
-        for (k, (s, (pts, pieces))) in self.series.iter().zip(&drawn).enumerate() {
-            let lk = look(k);
-            let color = lk.color;
-            let d = self.shift(k);
-            draw_line(&mut chart, pieces, &lk, offset, sc)?;
-            if !s.label.is_empty() && !offset {
-                any_label = true;
-                // An empty series drawn only to carry the legend entry.
-                chart
-                    .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-                    .map_err(de)?
-                    .label(s.label.as_str())
-                    .legend(move |p| legend_sample(lk, markers, sc, p));
-            }
-            if markers {
-                draw_markers(&mut chart, pts, &lk, sc)?;
-            }
-            if let Kind::Offset { .. } = self.kind
-                && !s.label.is_empty()
-            {
-                let (px, py) = chart.backend_coord(&(xhi, d));
-                let style = sc
-                    .text(LEGEND_PX)
-                    .color(&color)
-                    .pos(Pos::new(HPos::Left, VPos::Center));
-                root.draw(&Text::new(s.label.clone(), (px + sc.i(10), py), style))
-                    .map_err(de)?;
-            }
-        }
+        Ok(())
+    }
+}
 
-        if any_label {
-            // Legend box size estimate: sample line + widest label, one row per entry.
-            let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
-            let labelled: Vec<&Series> =
-                self.series.iter().filter(|s| !s.label.is_empty()).collect();
-            let box_w = labelled
-                .iter()
-                .map(|s| text_width(&s.label, LEGEND_PX))
-                .max()
-                .unwrap_or(0)
-                + SAMPLE_SLOT as u32
-                + 52;
-            let box_h = labelled.len() as u32 * (LEGEND_PX + 6) + 40;
-            let frac = (
-                sc.px(box_w) as f64 / plot_w.max(1) as f64,
-                sc.px(box_h) as f64 / plot_h.max(1) as f64,
-            );
-            let corner = self.legend_corner((xlo, xhi), (ylo, yhi), frac);
-            chart
-                .configure_series_labels()
-                .position(corner)
-                .margin(sc.px(14))
-                .legend_area_size(sc.px(SAMPLE_SLOT as u32 + 12))
-                .label_font(sc.text(LEGEND_PX))
-                .background_style(WHITE.mix(0.9))
-                .border_style(RGBColor(120, 120, 120))
-                .draw()
-                .map_err(de)?;
+/// One panel of [`profile_panels`]: its axes (the x label is drawn under the bottom panel
+/// only; the x scale is the first panel's), its series and their uncertainties.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Panel {
+    /// Title (may be empty), axis labels and scales of the panel.
+    pub axes: Axes,
+    /// The series drawn in this panel.
+    pub series: Vec<Series>,
+    /// `errors[k]` belongs to `series[k]` (may be shorter), as in [`profile_plot_with_errors`].
+    pub errors: Vec<Option<ErrorBand>>,
+}
+
+/// Height (base pixels) of one stacked panel.
+const PANEL_H: u32 = 470;
+
+struct PanelsFigure<'a> {
+    title: &'a str,
+    charts: Vec<LineFigure<'a>>,
+}
+
+impl Figure for PanelsFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        let title = if self.title.is_empty() { 0 } else { TITLE_PX * 2 };
+        (LINE_FIG.0, title + PANEL_H * self.charts.len() as u32)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        sc: Sc,
+    ) -> Result<(), String> {
+        let area = if self.title.is_empty() {
+            root.clone()
+        } else {
+            title_strip(root, self.title, TITLE_PX, TITLE_PX * 2, sc)?
+        };
+        let rows = area.split_evenly((self.charts.len(), 1));
+        for (chart, cell) in self.charts.iter().zip(&rows) {
+            chart.draw(cell, sc)?;
         }
         Ok(())
     }
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: panels stacked one above the other, one quantity
+/// each, sharing one x axis (its range spans every panel's data; its label is drawn under
+/// the bottom panel), each with its own y axis and legend. Series and errors as in
+/// [`profile_plot_with_errors`]; a [`Series::points`] series is drawn as markers with error
+/// bars and nothing between the sampled points.
+pub fn profile_panels(
+    stem: &Path,
+    title: &str,
+    panels: &[Panel],
+    style: ErrorStyle,
+    markers: bool,
+) -> Result<Vec<PathBuf>, VizError> {
+    if panels.is_empty() {
+        return Err(VizError::EmptyData {
+            what: "panels".into(),
+        });
+    }
+    let x_scale = panels[0].axes.x_scale;
+    let axes: Vec<Axes> = panels
+        .iter()
+        .map(|p| Axes {
+            x_scale,
+            ..p.axes.clone()
+        })
+        .collect();
+    for (p, a) in panels.iter().zip(&axes) {
+        check_series_on(&p.series, a)?;
+        check_errors(a, &p.series, &p.errors)?;
+    }
+    let mut charts: Vec<LineFigure> = panels
+        .iter()
+        .zip(&axes)
+        .map(|(p, a)| {
+            LineFigure::new(
+                a,
+                &p.series,
+                Kind::Profile {
+                    markers,
+                    errors: &p.errors,
+                    style,
+                },
+            )
+        })
+        .collect();
+    let (lo, hi) = charts
+        .iter()
+        .map(|c| c.ranges().0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+            (a.0.min(b.0), a.1.max(b.1))
+        });
+    let n = charts.len();
+    for (i, c) in charts.iter_mut().enumerate() {
+        c.x_range = Some((lo, hi));
+        c.x_label = i + 1 == n;
+    }
+    render(stem, &PanelsFigure { title, charts })
 }
 
 #[cfg(test)]
@@ -658,19 +1060,11 @@ mod tests {
             },
         ] {
             let alone = [a.clone()];
-            let fig = LineFigure {
-                axes: &axes,
-                series: &alone,
-                kind: kind(),
-            };
+            let fig = LineFigure::new(&axes, &alone, kind());
             let base = pixel_counts(&fig, &[c0, c1]);
             assert!(base[0] > 1000 && base[1] == 0, "{base:?}");
             let pair = [a.clone(), a.clone()];
-            let fig = LineFigure {
-                axes: &axes,
-                series: &pair,
-                kind: kind(),
-            };
+            let fig = LineFigure::new(&axes, &pair, kind());
             let both = pixel_counts(&fig, &[c0, c1]);
             // Both colours keep a good share of what the first one covers alone.
             assert!(
@@ -685,12 +1079,9 @@ mod tests {
 
     fn corner(series: &[Series]) -> SeriesLabelPosition {
         let axes = Axes::default();
-        let fig = LineFigure {
-            axes: &axes,
-            series,
-            kind: Kind::Lines,
-        };
-        fig.legend_corner((0.0, 1.0), (0.0, 1.0), (0.3, 0.2))
+        let fig = LineFigure::new(&axes, series, Kind::Lines);
+        fig.legend_corner((0.0, 1.0), (0.0, 1.0), (0.3, 0.2), (0.0, 0.0))
+            .0
     }
 
     #[test]

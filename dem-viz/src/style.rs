@@ -36,14 +36,16 @@ pub(crate) fn ensure_font() -> Result<(), VizError> {
     }
 }
 
-/// Font sizes (pixels) tuned for a ~1200×800 figure that is shrunk to a column width.
-pub(crate) const TITLE_PX: u32 = 34;
-pub(crate) const LABEL_PX: u32 = 28;
-pub(crate) const TICK_PX: u32 = 22;
-pub(crate) const LEGEND_PX: u32 = 22;
+/// Font sizes (pixels) for a 1000 × 700 figure printed at a journal column's width (8.5 cm,
+/// 118 px/cm): ticks and legend 6.3 pt, axis labels 7.3 pt, title 7.8 pt; at full page width
+/// (17.8 cm) twice that.
+pub(crate) const TITLE_PX: u32 = 32;
+pub(crate) const LABEL_PX: u32 = 30;
+pub(crate) const TICK_PX: u32 = 26;
+pub(crate) const LEGEND_PX: u32 = 26;
 
 /// Default figure size for the line-type charts.
-pub(crate) const LINE_FIG: (u32, u32) = (1200, 800);
+pub(crate) const LINE_FIG: (u32, u32) = (1000, 700);
 
 /// Colour-blind-friendly qualitative palette (Okabe–Ito, with black moved last).
 const PALETTE: [(u8, u8, u8); 8] = [
@@ -271,14 +273,27 @@ pub(crate) fn title_strip<DB: DrawingBackend>(
     let (w, h) = top.dim_in_pixel();
     let avail = w.saturating_sub(sc.px(40));
     let fits = |t: &str, px: u32| -> Result<bool, String> {
-        Ok(top.estimate_text_size(t, &sc.text(px)).map_err(de)?.0 <= avail)
+        Ok(rich_width(&top, t, px, sc)? as u32 <= avail)
+    };
+    // Lines broken by the caller (`\n`) are kept; each is shrunk to fit like a title.
+    let mut lines: Vec<String> = title.split('\n').map(str::to_string).collect();
+    for l in &lines {
+        crate::audit::title(&plain_text(l));
+    }
+    let fits_all = |px: u32| -> Result<bool, String> {
+        for l in &lines {
+            if !fits(l, px)? {
+                return Ok(false);
+            }
+        }
+        Ok(true)
     };
     let mut size = px;
-    while size > MIN_TITLE_PX && !fits(title, size)? {
+    while size > MIN_TITLE_PX && !fits_all(size)? {
         size -= 1;
     }
-    let mut lines = vec![title.to_string()];
-    if !fits(title, size)? {
+    if lines.len() == 1 && !fits(title, size)? {
+        crate::audit::wrapped(&plain_text(title));
         let mid = title.len() / 2;
         let split = title
             .char_indices()
@@ -289,17 +304,20 @@ pub(crate) fn title_strip<DB: DrawingBackend>(
             lines = vec![title[..i].to_string(), title[i + 1..].to_string()];
         }
     }
-    let style = sc.text(size).pos(Pos::new(HPos::Center, VPos::Center));
     let line_h = sc.f(size as f64 * 1.15);
     let n = lines.len() as f64;
     for (k, line) in lines.into_iter().enumerate() {
         let y = h as f64 / 2.0 + sc.f(4.0) + (k as f64 - (n - 1.0) / 2.0) * line_h;
-        top.draw(&Text::new(
-            line,
+        draw_rich(
+            &top,
+            &line,
             ((w / 2) as i32, y.round() as i32),
-            style.clone(),
-        ))
-        .map_err(de)?;
+            size,
+            HPos::Center,
+            false,
+            BLACK,
+            sc,
+        )?;
     }
     Ok(rest)
 }
@@ -352,6 +370,152 @@ pub(crate) fn draw_exponents<DB: DrawingBackend>(
     Ok(())
 }
 
+/// `s` split into runs of normal and subscript text: `m_c` sets `c` as a subscript,
+/// `E_{max}` sets `max`; `\_` is a literal underscore. Runs are `(text, subscript)`.
+pub(crate) fn rich_runs(s: &str) -> Vec<(String, bool)> {
+    let mut runs: Vec<(String, bool)> = Vec::new();
+    let push = |c: char, sub: bool, runs: &mut Vec<(String, bool)>| match runs.last_mut() {
+        Some((t, s)) if *s == sub => t.push(c),
+        _ => runs.push((c.to_string(), sub)),
+    };
+    let mut it = s.chars().peekable();
+    while let Some(c) = it.next() {
+        match c {
+            '\\' if it.peek() == Some(&'_') => {
+                it.next();
+                push('_', false, &mut runs);
+            }
+            '_' => match it.next() {
+                Some('{') => {
+                    for d in it.by_ref() {
+                        if d == '}' {
+                            break;
+                        }
+                        push(d, true, &mut runs);
+                    }
+                }
+                Some(d) => push(d, true, &mut runs),
+                None => push('_', false, &mut runs),
+            },
+            _ => push(c, false, &mut runs),
+        }
+    }
+    runs
+}
+
+/// `s` as displayed: the subscript markers (`m_c`, `E_{max}`) removed, `\_` made `_`.
+pub fn plain_text(s: &str) -> String {
+    rich_runs(s).into_iter().map(|r| r.0).collect()
+}
+
+/// Size of subscripts relative to the text they belong to.
+const SUB_SCALE: f64 = 0.72;
+
+/// The pixel width of `s` (with its subscripts) set at `px` base pixels on `area`.
+pub(crate) fn rich_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &str,
+    px: u32,
+    sc: Sc,
+) -> Result<i32, String> {
+    let mut w = 0;
+    for (t, sub) in rich_runs(s) {
+        let size = if sub { sub_px(px) } else { px };
+        w += area.estimate_text_size(&t, &sc.text(size)).map_err(de)?.0 as i32;
+    }
+    Ok(w)
+}
+
+fn sub_px(px: u32) -> u32 {
+    ((px as f64 * SUB_SCALE).round() as u32).max(8)
+}
+
+/// Draws `s` with its subscripts ([`rich_runs`]) on `area`, its vertical centre at `(x, y)`
+/// (pixels relative to `area`), left-aligned, centred or right-aligned on `x` by `h`;
+/// `rotated` sets it reading upwards (a y-axis label), centred on `(x, y)` along its length
+/// whatever `h`. Returns the width drawn (pixels).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn draw_rich<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &str,
+    (x, y): (i32, i32),
+    px: u32,
+    h: HPos,
+    rotated: bool,
+    color: RGBColor,
+    sc: Sc,
+) -> Result<i32, String> {
+    let total = rich_width(area, s, px, sc)?;
+    let start = match (rotated, h) {
+        (true, _) | (false, HPos::Center) => -total / 2,
+        (false, HPos::Left) => 0,
+        (false, HPos::Right) => -total,
+    };
+    let mut at = start;
+    let drop = (sc.px(px) as f64 * 0.32).round() as i32;
+    for (t, sub) in rich_runs(s) {
+        let size = if sub { sub_px(px) } else { px };
+        let mut style = sc
+            .text(size)
+            .color(&color)
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        let shift = if sub { drop } else { 0 };
+        let w = area.estimate_text_size(&t, &style).map_err(de)?.0 as i32;
+        let p = if rotated {
+            style = style.transform(plotters::style::FontTransform::Rotate270);
+            (x + shift, y - at)
+        } else {
+            (x + at, y + shift)
+        };
+        area.draw(&Text::new(t, p, style)).map_err(de)?;
+        at += w;
+    }
+    Ok(total)
+}
+
+/// Draws the x label centred under the plot area `plot` (absolute backend pixels) and the y
+/// label, reading upwards, `y_gap` base pixels left of it; both with subscripts, both noted
+/// for [`crate::audit`].
+pub(crate) fn draw_axis_labels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    plot: (std::ops::Range<i32>, std::ops::Range<i32>),
+    x_label: &str,
+    y_label: &str,
+    y_gap: u32,
+    sc: Sc,
+) -> Result<(), String> {
+    let (bx, by) = root.get_base_pixel();
+    let (xr, yr) = (
+        (plot.0.start - bx)..(plot.0.end - bx),
+        (plot.1.start - by)..(plot.1.end - by),
+    );
+    crate::audit::axis_label(&plain_text(x_label));
+    crate::audit::axis_label(&plain_text(y_label));
+    let below = yr.end + sc.i((TICK_PX + 14 + LABEL_PX / 2 + 6) as i32);
+    draw_rich(
+        root,
+        x_label,
+        ((xr.start + xr.end) / 2, below),
+        LABEL_PX,
+        HPos::Center,
+        false,
+        BLACK,
+        sc,
+    )?;
+    let left = xr.start - sc.i(y_gap as i32);
+    draw_rich(
+        root,
+        y_label,
+        (left, (yr.start + yr.end) / 2),
+        LABEL_PX,
+        HPos::Center,
+        true,
+        BLACK,
+        sc,
+    )?;
+    Ok(())
+}
+
 /// Converts any displayable error to the string the renderer reports.
 pub(crate) fn de<E: Display>(e: E) -> String {
     e.to_string()
@@ -375,6 +539,8 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Viz
     let size = fig.size();
 
     let mut svg = String::new();
+    // Only the SVG pass is recorded: the PNG is the same picture at twice the pixels.
+    crate::audit::begin(size);
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         let drawn = root
@@ -382,11 +548,15 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Viz
             .map_err(de)
             .and_then(|_| fig.draw(&root, Sc(1)))
             .and_then(|_| root.present().map_err(de));
-        drawn.map_err(|message| VizError::Drawing {
-            path: svg_path.clone(),
-            message,
-        })?;
+        if let Err(message) = drawn {
+            crate::audit::abandon();
+            return Err(VizError::Drawing {
+                path: svg_path.clone(),
+                message,
+            });
+        }
     }
+    crate::audit::end(svg_path.clone());
     crate::atomic::write_atomic(&svg_path, svg.as_bytes())?;
 
     // Draw large into memory, shrink, then hand the pixels to the PNG encoder. The encoder

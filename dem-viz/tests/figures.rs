@@ -63,7 +63,7 @@ fn line_plot_writes_both_files_with_labels() {
     let axes = Axes::new("Sensor accelerations", "time (s)", "acceleration (m/s²)");
     let paths = line_plot(&stem, &axes, &pulses()).unwrap();
     let svg = check_pair(&paths, &stem);
-    assert_eq!(png_size(&paths[1]), (1200, 800));
+    assert_eq!(png_size(&paths[1]), (1000, 700));
     for label in [
         "Sensor accelerations",
         "time (s)",

@@ -5,7 +5,8 @@ use crate::analysis::bootstrap::Interval;
 use crate::analysis::ensemble::{ConvergenceRow, EnsembleStats};
 use crate::model::error::{AppError, AppResult};
 use crate::report::output::OutDir;
-use dem_viz::{Axes, ErrorBand, ErrorStyle, Series};
+use crate::report::figures::pair_title;
+use dem_viz::{Axes, ErrorBand, ErrorStyle, Panel, Series};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -46,7 +47,7 @@ pub fn convergence_csv(rows: &[ConvergenceRow]) -> String {
 type Pick = fn(&ConvergenceRow) -> (Option<f64>, Option<Interval>);
 
 fn with_band(label: String, rows: &[ConvergenceRow], pick: Pick) -> Option<(Series, ErrorBand)> {
-    let mut s = Series::new(label, vec![], vec![]);
+    let mut s = Series::points(label, vec![], vec![]);
     let mut b = ErrorBand::default();
     for r in rows {
         if let (Some(v), Some([lo, hi])) = pick(r) {
@@ -59,8 +60,9 @@ fn with_band(label: String, rows: &[ConvergenceRow], pick: Pick) -> Option<(Seri
     (!s.x.is_empty()).then_some((s, b))
 }
 
-/// The convergence figure of labelled ensembles: X1 mean / ideal and mean relative std against
-/// the members counted, each with its 95 % band.
+/// The convergence figure of labelled ensembles: one panel per quantity (the X1 line's mean
+/// peak over the ideal one, and the mean relative std), each ensemble's value for the first N
+/// members as a marker with its 95 % interval as a bar, at the N computed only.
 pub fn convergence_figure(
     out: &OutDir,
     stem: &str,
@@ -69,34 +71,35 @@ pub fn convergence_figure(
     let Some((_, first)) = ensembles.first() else {
         return Ok(Vec::new());
     };
-    let mut series = Vec::new();
-    let mut errors = Vec::new();
-    for (label, e) in ensembles {
-        let rows = e.convergence();
-        let picks: [(&str, Pick); 2] = [
-            ("X1 line mean / ideal", |r| r.mean_over_ideal),
-            ("mean std / mean", |r| r.mean_relative_std),
-        ];
-        for (what, pick) in picks {
-            if let Some((s, b)) = with_band(format!("{label}: {what}"), rows, pick) {
-                series.push(s);
-                errors.push(Some(b));
+    let picks: [(&str, Pick); 2] = [
+        ("X1 mean peak / ideal peak", |r| r.mean_over_ideal),
+        ("X1 std / mean of the peak", |r| r.mean_relative_std),
+    ];
+    let mut panels = Vec::new();
+    for (what, pick) in picks {
+        let mut panel = Panel {
+            axes: Axes::new("", "members N (the first N, in member order)", what),
+            ..Panel::default()
+        };
+        for (label, e) in ensembles {
+            if let Some((s, b)) = with_band(label.clone(), e.convergence(), pick) {
+                panel.series.push(s);
+                panel.errors.push(Some(b));
             }
         }
+        if !panel.series.is_empty() {
+            panels.push(panel);
+        }
     }
-    if series.is_empty() {
+    if panels.is_empty() {
         return Ok(Vec::new());
     }
-    let axes = Axes::new(
-        format!(
-            "{}: X1 line (column X8) figures of the first N members, 95 % bootstrap bands",
-            first.system
-        ),
-        "members N (in member order)",
-        "ratio",
+    let title = format!(
+        "{}: X1 line over the first N members (95 % bootstrap intervals)",
+        pair_title(&first.system)
     );
     let p = out.staged(stem)?;
-    dem_viz::profile_plot_with_errors(&p, &axes, &series, &errors, ErrorStyle::Band, false)
+    dem_viz::profile_panels(&p, &title, &panels, ErrorStyle::Bars, true)
         .map_err(|e| AppError::Write(e.to_string()))
 }
 
@@ -147,8 +150,8 @@ pub fn peaks_x1_ci95(
     }
     let axes = Axes::new(
         format!(
-            "{}: leading-pulse peak on the X1 line (column X8), means with 95 % bootstrap intervals",
-            first.system
+            "{}: peak on the X1 line (column X8), means with 95 % intervals",
+            pair_title(&first.system)
         ),
         "row Y on the X1 line (column X8)",
         "peak |a| (m/s²)",

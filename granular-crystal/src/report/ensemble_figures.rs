@@ -5,11 +5,13 @@
 //!   free ideal crystal's and the box ideal's, each ensemble's mean with a ± 1 std band;
 //! * `arrival_x1` (Fig. 6): arrival time relative to X8Y10 along X1, same layout;
 //! * `sr_mi_x1` (Fig. 5, when several SR-MI ensembles are given): one band per realization;
-//! * `traces_config1_<set>_{ax,ay}` (Fig. 7 a, c, d): the traces of configuration 1, ideal and
-//!   every member overlaid, offset per sensor.
+//! * `traces_config1_<set>_{ax,ay,abs}` (Fig. 7 a, c, d): the traces of configuration 1 in
+//!   a_x, a_y and |a| (the quantity the statistics use), offset per sensor: the ideal crystal's,
+//!   and each ensemble's members thin with their mean over them, each sensor labelled.
 use crate::analysis::ensemble::{EnsembleStats, PointStats, Stats, Traces};
 use crate::model::disorder::EnsembleMode;
 use crate::model::error::{AppError, AppResult};
+use crate::report::figures::{COMPONENTS, log_if_decades, pair_title};
 use crate::report::output::OutDir;
 use dem_viz::{Axes, ErrorBand, ErrorStyle, Series, VizError};
 use std::path::PathBuf;
@@ -126,78 +128,114 @@ fn profile_figure(
     if series.is_empty() {
         return Ok(Vec::new());
     }
-    let axes = Axes::new(title, line_axis(line), q.label());
+    let mut axes = Axes::new(title, line_axis(line), q.label());
+    if matches!(q, Quantity::Peak) {
+        // Every value and band edge, so that a log axis is only chosen where all are > 0.
+        let all = series.iter().flat_map(|s| s.y.iter().copied()).chain(
+            errors
+                .iter()
+                .flatten()
+                .flat_map(|b| b.lower.iter().chain(&b.upper).copied()),
+        );
+        let all: Vec<f64> = all.collect();
+        if all.iter().all(|&v| v > 0.0) {
+            axes = log_if_decades(axes, all);
+        }
+    }
     let p = out.staged(stem)?;
     dem_viz::profile_plot_with_errors(&p, &axes, &series, &errors, ErrorStyle::Band, true)
         .map_err(viz)
 }
 
-/// Configuration-1 traces of several runs overlaid, each sensor offset by a nice step.
+/// `v` (sampled at times `t`) at time `at`, linearly interpolated; `None` outside `t`.
+fn sample_at(t: &[f64], v: &[f64], at: f64) -> Option<f64> {
+    let j = t.partition_point(|&x| x < at);
+    if j == 0 {
+        return (t.first() == Some(&at)).then(|| v[0]);
+    }
+    if j >= t.len() {
+        return None;
+    }
+    let (t0, t1) = (t[j - 1], t[j]);
+    let f = if t1 > t0 { (at - t0) / (t1 - t0) } else { 0.0 };
+    Some(v[j - 1] + f * (v[j] - v[j - 1]))
+}
+
+/// Configuration-1 traces of several runs in one component (`value` of `(a_x, a_y)`), as the
+/// paper's Fig. 7 draws an ensemble: per sensor, offset by a nice step, every run thin and
+/// their mean over them (on the first run's times, up to the end of the shortest record),
+/// labelled with the sensor's name. One run alone is its own mean.
 fn traces_figure(
     out: &OutDir,
     stem: &str,
     title: &str,
     runs: &[&Traces],
-    comp: usize,
+    (label, value): (&str, fn(f64, f64) -> f64),
 ) -> AppResult<Vec<PathBuf>> {
     let Some(first) = runs.first() else {
         return Ok(Vec::new());
     };
-    let pick = |s: &(String, Vec<f64>, Vec<f64>)| -> Vec<f64> {
-        if comp == 0 { s.1.clone() } else { s.2.clone() }
-    };
-    let amp = runs
-        .iter()
-        .flat_map(|r| r.sensors.iter().flat_map(&pick))
-        .fold(0.0f64, |m, v| m.max(v.abs()));
-    let offset = nice(0.8 * amp);
-    // A common window: up to the end of the shortest record.
     let t_max = runs
         .iter()
         .filter_map(|r| r.t.last().copied())
         .fold(f64::INFINITY, f64::min);
-    // dem-viz colours series by index, cycling through a palette of PALETTE entries: each run
-    // takes one block of PALETTE series, sensor k at index k of its block, so that a sensor keeps
-    // its colour across runs. Unused slots get a single point on a trace's start (hidden there).
-    const PALETTE: usize = 8;
-    let mut series = Vec::new();
-    for r in runs {
-        let n = r.t.iter().take_while(|&&t| t <= t_max).count().max(1);
-        let us: Vec<f64> = r.t[..n].iter().map(|t| t * 1e6).collect();
-        let mut block: Vec<Series> = first
-            .sensors
+    let n = first.t.iter().take_while(|&&t| t <= t_max).count().max(1);
+    let grid = &first.t[..n];
+    let us: Vec<f64> = grid.iter().map(|t| t * 1e6).collect();
+    let mut means = Vec::new();
+    let mut members = Vec::new();
+    for sensor in &first.sensors {
+        let mut sum = vec![0.0; n];
+        let mut count = vec![0usize; n];
+        let mut thin = Vec::new();
+        for r in runs {
+            let Some(s) = r.sensors.iter().find(|s| s.0 == sensor.0) else {
+                continue;
+            };
+            let v: Vec<f64> = s.1.iter().zip(&s.2).map(|(&x, &y)| value(x, y)).collect();
+            for (i, &t) in grid.iter().enumerate() {
+                if let Some(x) = sample_at(&r.t, &v, t) {
+                    sum[i] += x;
+                    count[i] += 1;
+                }
+            }
+            let m = r.t.iter().take_while(|&&t| t <= t_max).count().max(1);
+            thin.push(Series::new(
+                "",
+                r.t[..m].iter().map(|t| t * 1e6).collect(),
+                v[..m].to_vec(),
+            ));
+        }
+        let mean: Vec<f64> = sum
             .iter()
-            .enumerate()
-            .filter_map(|(k, sensor)| {
-                let s = r.sensors.iter().find(|s| s.0 == sensor.0)?;
-                let y = pick(s)[..n].iter().map(|v| v + k as f64 * offset).collect();
-                Some(Series::new("", us.clone(), y))
-            })
+            .zip(&count)
+            .map(|(&s, &c)| if c > 0 { s / c as f64 } else { 0.0 })
             .collect();
-        if block.is_empty() {
-            continue;
-        }
-        let hidden = Series::new("", vec![block[0].x[0]], vec![block[0].y[0]]);
-        while !block.len().is_multiple_of(PALETTE) {
-            block.push(hidden.clone());
-        }
-        series.extend(block);
+        means.push(Series::new(sensor.0.clone(), us.clone(), mean));
+        members.push(if runs.len() > 1 { thin } else { Vec::new() });
     }
-    if series.is_empty() {
+    if means.is_empty() {
         return Ok(Vec::new());
     }
-    let order: Vec<&str> = first.sensors.iter().map(|s| s.0.as_str()).collect();
+    let amp = members
+        .iter()
+        .flatten()
+        .chain(&means)
+        .flat_map(|s| s.y.iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let offset = nice(0.8 * amp);
+    let what = if runs.len() > 1 {
+        format!("{} members (thin) and their mean", runs.len())
+    } else {
+        "the ideal crystal".to_string()
+    };
     let axes = Axes::new(
-        format!(
-            "{title}: a_{} at {} (bottom to top), offset by {offset} m/s²",
-            ["x", "y"][comp],
-            order.join(", ")
-        ),
+        format!("{title}: {label}, {what}, offset {offset} m/s² per sensor"),
         "time since impact (µs)",
-        format!("a_{} (m/s²), offset", ["x", "y"][comp]),
+        format!("{label} + offset (m/s²)"),
     );
     let p = out.staged(stem)?;
-    dem_viz::line_plot(&p, &axes, &series).map_err(viz)
+    dem_viz::offset_ensemble_traces(&p, &axes, &means, &members, offset).map_err(viz)
 }
 
 fn band_label(e: &EnsembleStats) -> String {
@@ -222,7 +260,7 @@ pub fn study_figures(
     let Some(first) = ensembles.first() else {
         return Ok(Vec::new());
     };
-    let sys = &first.system;
+    let sys = pair_title(&first.system);
     let mut files = Vec::new();
     // One band per mode in the profiles: the first ensemble of each mode.
     let mut bands: Vec<(String, &EnsembleStats)> = Vec::new();
@@ -280,25 +318,24 @@ pub fn study_figures(
             &srs,
         )?);
     }
-    for comp in 0..2 {
-        let c = ["ax", "ay"][comp];
+    for (c, label, value) in COMPONENTS {
         if let Some(t) = &first.ideal.traces {
             files.extend(traces_figure(
                 out,
                 &format!("{prefix}traces_config1_ideal_{c}"),
-                &format!("{sys}, ideal crystal"),
+                &sys,
                 &[t],
-                comp,
+                (label, value),
             )?);
         }
-        for (label, e) in &bands {
+        for (_, e) in &bands {
             let runs: Vec<&Traces> = e.members.iter().filter_map(|m| m.traces.as_ref()).collect();
             files.extend(traces_figure(
                 out,
                 &format!("{prefix}traces_config1_{}_{c}", e.spec.mode.name()),
-                &format!("{sys}, {label}"),
+                &format!("{sys}, {}", e.spec.mode.name().to_uppercase()),
                 &runs,
-                comp,
+                (label, value),
             )?);
         }
     }

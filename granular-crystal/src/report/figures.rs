@@ -1,10 +1,13 @@
 //! Figures (through `dem-viz`) and the trajectory writer.
 //!
 //! Per crystal run, in `DIR/figures/`:
-//! * `traces_config{1,2,3}_{ax,ay}`: acceleration–time traces of each sensor configuration of
-//!   Fig. 1, offset as in Fig. 7a;
+//! * `traces_config{1,2,3}_{ax,ay,abs}`: acceleration–time traces (a_x, a_y and |a|, the
+//!   quantity the leading-pulse statistics use) of each sensor configuration of Fig. 1, offset
+//!   as in Fig. 7a; `traces_config2_delrin_steel_*` (configuration 2 as the paper gives it for
+//!   delrin–steel) for the delrin–steel crystal only;
 //! * `peaks_x1`, `peaks_x2`, `peaks_x3`: leading-pulse peak against position along X1 (the X8
-//!   column), X2 (the mid row) and X3 (the 45° line), Fig. 4/8/9 style, with the sensors marked;
+//!   column), X2 (the mid row) and X3 (the 45° line), Fig. 4/8/9 style, with the sensors marked
+//!   (markers only: they need not be adjacent); a log y axis where the peaks span a decade;
 //! * `force_field`: colour maps of the total compressive force (eq. 3) at four times.
 use crate::analysis::pulse::Pulse;
 use crate::model::error::{AppError, AppResult};
@@ -29,6 +32,41 @@ pub const CONFIGS: [(&str, &[&str]); 4] = [
         &["X4Y10", "X8Y10", "X12Y10", "X4Y11"],
     ),
     ("config3", &["X4Y8", "X6Y6", "X8Y4", "X8Y10"]),
+];
+
+/// A pair's name as a figure prints it: the paper's (`steel–PTFE`) for the four systems, the
+/// scene's own otherwise.
+pub fn pair_title(name: &str) -> String {
+    match name {
+        "steel-ptfe" => "steel–PTFE".into(),
+        "delrin-ptfe" => "delrin–PTFE".into(),
+        "steel-steel" => "steel–steel".into(),
+        "delrin-steel" => "delrin–steel".into(),
+        other => other.to_string(),
+    }
+}
+
+/// A y axis for values `ys` (all > 0): logarithmic when they span more than a decade, so that
+/// one large value does not flatten the rest.
+pub fn log_if_decades(axes: Axes, ys: impl IntoIterator<Item = f64>) -> Axes {
+    let (lo, hi) = ys
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > 0.0 && hi / lo > 10.0 {
+        axes.log_y()
+    } else {
+        axes
+    }
+}
+
+/// The trace components drawn: `(file suffix, label, value of (a_x, a_y))`; `|a|` is the
+/// quantity the leading-pulse statistics use.
+pub const COMPONENTS: [(&str, &str, fn(f64, f64) -> f64); 3] = [
+    ("ax", "a_x", |x, _| x),
+    ("ay", "a_y", |_, y| y),
+    ("abs", "|a|", |x, y| x.hypot(y)),
 ];
 
 /// A "nice" offset (1, 2 or 5 × 10ⁿ) close to `x`.
@@ -61,9 +99,13 @@ fn peaks_series(label: &str, pts: &[(f64, Option<Pulse>)]) -> Series {
 /// Writes the figures of one crystal run into `out`'s `figures/`.
 pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> {
     let mut files = Vec::new();
-    let sys = &r.scene.name;
+    let sys = pair_title(&r.scene.name);
     let us: Vec<f64> = r.times.iter().map(|t| t * 1e6).collect();
     for (cfg, names) in CONFIGS {
+        // Configuration 2 as the paper gives it for delrin–steel is that pair's figure only.
+        if cfg == "config2_delrin_steel" && r.scene.name != "delrin-steel" {
+            continue;
+        }
         let ks: Vec<(usize, &str)> = names
             .iter()
             .filter_map(|n| r.sensor(n).map(|k| (k, *n)))
@@ -71,16 +113,14 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
         if ks.len() < 2 {
             continue;
         }
-        for (comp, label) in [(0, "x"), (1, "y")] {
+        let number = &cfg["config".len()..cfg.len().min("config".len() + 1)];
+        for (suffix, label, value) in COMPONENTS {
             let series: Vec<Series> = ks
                 .iter()
                 .map(|&(k, n)| {
-                    let v = if comp == 0 {
-                        &r.traces[k].0
-                    } else {
-                        &r.traces[k].1
-                    };
-                    Series::new(n, us.clone(), v.clone())
+                    let (ax, ay) = (&r.traces[k].0, &r.traces[k].1);
+                    let v = ax.iter().zip(ay).map(|(&x, &y)| value(x, y)).collect();
+                    Series::new(n, us.clone(), v)
                 })
                 .collect();
             let amp = series
@@ -89,11 +129,11 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
                 .fold(0.0f64, |m, v| m.max(v.abs()));
             let offset = nice(0.8 * amp);
             let axes = Axes::new(
-                format!("{sys}: a_{label} at sensors ({cfg}), traces offset by {offset} m/s²"),
+                format!("{sys}: {label} at the sensors of configuration {number}, offset {offset} m/s² each"),
                 "time since impact (µs)",
-                format!("a_{label} (m/s²), offset"),
+                format!("{label} + offset (m/s²)"),
             );
-            let stem = out.staged(&format!("figures/traces_{cfg}_a{label}"))?;
+            let stem = out.staged(&format!("figures/traces_{cfg}_{suffix}"))?;
             files.extend(dem_viz::offset_traces(&stem, &axes, &series, offset).map_err(viz)?);
         }
     }
@@ -156,17 +196,22 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
         let mut sens = sens;
         sens.sort_by(|a, b| a.0.total_cmp(&b.0));
         sens.dedup_by(|a, b| a.0 == b.0);
-        let s = peaks_series("sensor positions", &sens);
+        // The sensors sit on rows that need not be adjacent: markers, no line between them.
+        let mut s = peaks_series("sensors", &sens);
+        s.markers_only = true;
         if !s.x.is_empty() {
             series.push(s);
         }
         if series[0].x.is_empty() {
             continue;
         }
-        let axes = Axes::new(
-            format!("{sys}: leading-pulse peak acceleration along {name}"),
-            xlabel,
-            "peak |a| (m/s²)",
+        let axes = log_if_decades(
+            Axes::new(
+                format!("{sys}: leading-pulse peak along {name}"),
+                xlabel,
+                "peak |a| (m/s²)",
+            ),
+            series.iter().flat_map(|s| s.y.iter().copied()),
         );
         let p = out.staged(&format!("figures/{stem}"))?;
         files.extend(dem_viz::profile_plot(&p, &axes, &series, true).map_err(viz)?);
@@ -194,7 +239,7 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
             dem_viz::particle_field_panels(
                 &p,
                 &titles,
-                "total compressive force, eq. 3 (N)",
+                "compressive force on the particle (N)",
                 &fields,
                 None,
             )
@@ -242,7 +287,7 @@ pub fn comparison_figures(runs: &[CrystalRun], out: &OutDir) -> AppResult<Vec<Pa
                 .filter_map(|(i, p)| p.map(|p| ((i + 1) as f64, p.peak / c.peak)))
                 .unzip();
             Some(Series::new(
-                format!("{} ({})", r.scene.name, r.front.shape.name()),
+                format!("{} ({})", pair_title(&r.scene.name), r.front.shape.name()),
                 x,
                 y,
             ))
@@ -252,7 +297,7 @@ pub fn comparison_figures(runs: &[CrystalRun], out: &OutDir) -> AppResult<Vec<Pa
         return Ok(Vec::new());
     }
     let axes = Axes::new(
-        "Wave fronts on the X1 line (column X8): peaks relative to X8Y10 (ideal crystals)",
+        "Wave fronts of the ideal crystals on the X1 line (column X8)",
         "row Y on the X1 line (column X8)",
         "peak |a| / peak at X8Y10",
     );

@@ -33,8 +33,14 @@ fn field_panels(
         .iter()
         .map(|f| format!("{title}, t = {:.0} µs", f.t * 1e6))
         .collect();
-    dem_viz::particle_field_panels(stem, &titles, "total compressive force (N)", &fields, None)
-        .map_err(viz)
+    dem_viz::particle_field_panels(
+        stem,
+        &titles,
+        "compressive force on the particle (N)",
+        &fields,
+        None,
+    )
+    .map_err(viz)
 }
 
 /// `figures/force_field` (the chosen snapshots) and `figures/analysis_field` (the snapshot the
@@ -44,16 +50,12 @@ pub fn extended_figures(
     frames: &[&FieldFrame],
     dir: &OutDir,
 ) -> AppResult<Vec<PathBuf>> {
-    let mut files = field_panels(
-        r,
-        frames,
-        &dir.staged("figures/force_field")?,
-        &r.scene.name,
-    )?;
+    let name = crate::report::figures::pair_title(&r.scene.name);
+    let mut files = field_panels(r, frames, &dir.staged("figures/force_field")?, &name)?;
     let c = &r.classification;
     let title = format!(
         "{}: {} ({} front)",
-        r.scene.name,
+        name,
         c.regime.name(),
         c.shape.name()
     );
@@ -115,50 +117,52 @@ fn short(v: f64) -> String {
     format!("{v:.digits$}")
 }
 
-/// Panels of several runs' analysis fields (each its own colour scale is not possible with one
-/// shared bar, so each field is scaled to its own maximum: "force / max").
-fn inset_panels(runs: &[ExtendedRun], stem: &std::path::Path) -> AppResult<Vec<PathBuf>> {
+/// Panels of several runs' analysis fields on one colour scale (absolute force, the same for
+/// every panel, so panels compare), each titled with its regime, front and snapshot time over
+/// the pair's ratios (`name` for a named pair) to three digits.
+fn inset_panels(
+    runs: &[ExtendedRun],
+    stem: &std::path::Path,
+    named: bool,
+) -> AppResult<Vec<PathBuf>> {
     let x: Vec<f64> = runs[0].positions.iter().map(|p| p.x).collect();
     let y: Vec<f64> = runs[0].positions.iter().map(|p| p.y).collect();
-    let scaled: Vec<Vec<f64>> = runs
+    let fields: Vec<ParticleField> = runs
         .iter()
-        .map(|r| {
-            let m = r.classification.metrics.max_force_n;
-            r.analysis
-                .force
-                .iter()
-                .map(|f| if m > 0.0 { f / m } else { 0.0 })
-                .collect()
-        })
-        .collect();
-    let fields: Vec<ParticleField> = scaled
-        .iter()
-        .map(|v| ParticleField {
+        .map(|r| ParticleField {
             x: &x,
             y: &y,
             radius: &runs[0].radii,
-            value: v,
+            value: &r.analysis.force,
         })
         .collect();
     let titles: Vec<String> = runs
         .iter()
         .map(|r| {
-            format!(
-                "{} (m {}, E {}): {}, {}",
-                r.scene.name,
+            let ratios = format!(
+                "m_c/m_s = {}, E_c/E_s = {}",
                 short(r.scene.mass_ratio),
-                short(r.scene.stiffness_ratio),
+                short(r.scene.stiffness_ratio)
+            );
+            let head = if named {
+                format!("{}: {ratios}", crate::report::figures::pair_title(&r.scene.name))
+            } else {
+                ratios
+            };
+            format!(
+                "{head}\n{}, {} front, t = {:.0} µs",
                 r.classification.regime.name(),
-                r.classification.shape.name()
+                r.classification.shape.name(),
+                r.analysis.t * 1e6
             )
         })
         .collect();
     dem_viz::particle_field_panels(
         stem,
         &titles,
-        "force / largest force of the field",
+        "compressive force (N), one scale for all panels",
         &fields,
-        Some((0.0, 1.0)),
+        None,
     )
     .map_err(viz)
 }
@@ -202,7 +206,7 @@ pub fn map_figures(
     let markers: Vec<dem_viz::Marker> = system_ratios()
         .into_iter()
         .map(|(n, m, k)| dem_viz::Marker {
-            label: n,
+            label: crate::report::figures::pair_title(&n),
             x: m,
             y: k,
         })
@@ -214,7 +218,7 @@ pub fn map_figures(
         .collect();
     let axes = dem_viz::Axes::new(
         format!(
-            "Regimes of the extended crystal ({0} x {0} {1} spheres)",
+            "Regimes of the extended crystal ({0} × {0} {1} spheres)",
             spec.size, spec.sphere_material
         ),
         "mass ratio m_c/m_s",
@@ -232,8 +236,8 @@ pub fn map_figures(
     )
     .map_err(viz)?;
     if !point_runs.is_empty() {
-        files.extend(inset_panels(point_runs, &fig.join("insets_points"))?);
+        files.extend(inset_panels(point_runs, &fig.join("insets_points"), false)?);
     }
-    files.extend(inset_panels(system_runs, &fig.join("insets_systems"))?);
+    files.extend(inset_panels(system_runs, &fig.join("insets_systems"), true)?);
     Ok(files)
 }

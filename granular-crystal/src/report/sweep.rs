@@ -1,11 +1,12 @@
 //! The tolerance sweep's outputs: `sweep.csv` (one row per scale and mode: the X1 figures with
 //! their 95 % intervals), `sweep.json` (the same, and the six findings per scale) and the figure
-//! (X1 mean / ideal and relative spread against the tolerance scale, the paper's reading marked).
+//! (X1 mean / ideal and relative spread against the tolerance scale, one panel each, the paper's
+//! reading marked).
 use crate::analysis::ensemble::X1_FIGURES;
 use crate::analysis::sweep::{SweepRow, Verdict};
 use crate::model::error::{AppError, AppResult};
 use crate::report::output::OutDir;
-use dem_viz::{Axes, ErrorBand, ErrorStyle, Series};
+use dem_viz::{Axes, ErrorBand, ErrorStyle, Panel, Series};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -74,29 +75,49 @@ pub fn sweep_json(
     })
 }
 
-/// The sweep figure: X1 mean / ideal and the relative spread against the tolerance scale, one
-/// band (95 %) per mode, with the paper's reading (scale 1: σ_d = tol/3) marked.
+/// The sweep figure: one panel per quantity (the X1 line's mean peak over the ideal one, and
+/// the relative spread), each mode's value at each sampled tolerance scale as a marker with its
+/// 95 % bootstrap interval as a bar (nothing between the scales: no trend is drawn that was not
+/// sampled), and the paper's reading (scale 1: σ_d = tol/3) marked as a reference line. The
+/// scale axis is logarithmic when the scales span more than a decade.
 pub fn sweep_figure(
     out: &OutDir,
     stem: &str,
     system: &str,
     rows: &[SweepRow],
 ) -> AppResult<Vec<PathBuf>> {
-    let mut series = Vec::new();
-    let mut errors = Vec::new();
     let mut modes: Vec<&str> = rows.iter().map(|r| r.stats.spec.mode.name()).collect();
-    modes.dedup();
     modes.sort();
     modes.dedup();
-    let mut top = 1.0f64;
-    for mode in modes {
-        for (fig, what) in [
-            ("mean_over_ideal", "X1 line mean / ideal"),
-            ("mean_relative_std", "std / mean"),
-        ] {
+    let scales: Vec<f64> = rows.iter().map(|r| r.scale).collect();
+    let (lo, hi) = scales
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let log_x = lo > 0.0 && hi / lo > 10.0;
+    let mut panels = Vec::new();
+    for (fig, what) in [
+        ("mean_over_ideal", "X1 mean peak / ideal peak"),
+        ("mean_relative_std", "X1 std / mean of the peak"),
+    ] {
+        let mut axes = Axes::new(
+            "",
+            "tolerance scale (× the paper's diameter tolerances)",
+            what,
+        )
+        .with_x_ref(1.0, "paper's tolerances (σ_d = tol/3)");
+        if log_x {
+            axes = axes.log_x();
+        }
+        let mut panel = Panel {
+            axes,
+            ..Panel::default()
+        };
+        for mode in &modes {
             let mut pts: Vec<(f64, f64, [f64; 2])> = rows
                 .iter()
-                .filter(|r| r.stats.spec.mode.name() == mode)
+                .filter(|r| r.stats.spec.mode.name() == *mode)
                 .filter_map(|r| {
                     let k = X1_FIGURES.iter().position(|f| *f == fig)?;
                     let v = r.stats.x1_summary().figures()[k]?;
@@ -107,34 +128,28 @@ pub fn sweep_figure(
             if pts.is_empty() {
                 continue;
             }
-            top = pts.iter().fold(top, |t, p| t.max(p.2[1]));
-            let label = format!("{}: {what}", mode.to_uppercase());
-            series.push(Series::new(
-                label,
+            panel.series.push(Series::points(
+                mode.to_uppercase(),
                 pts.iter().map(|p| p.0).collect(),
                 pts.iter().map(|p| p.1).collect(),
             ));
-            errors.push(Some(ErrorBand {
+            panel.errors.push(Some(ErrorBand {
                 lower: pts.iter().map(|p| p.2[0]).collect(),
                 upper: pts.iter().map(|p| p.2[1]).collect(),
             }));
         }
+        if !panel.series.is_empty() {
+            panels.push(panel);
+        }
     }
-    if series.is_empty() {
+    if panels.is_empty() {
         return Ok(Vec::new());
     }
-    series.push(Series::new(
-        "paper's tolerances (σ_d = tol/3)",
-        vec![1.0, 1.0],
-        vec![0.0, top],
-    ));
-    errors.push(None);
-    let axes = Axes::new(
-        format!("{system}: X1 line (column X8) against the tolerance scale, 95 % bootstrap bands"),
-        "tolerance scale (× the paper's diameter tolerances)",
-        "ratio",
+    let title = format!(
+        "{}: X1 line (column X8) against the tolerance scale, 95 % intervals",
+        crate::report::figures::pair_title(system)
     );
     let p = out.staged(stem)?;
-    dem_viz::profile_plot_with_errors(&p, &axes, &series, &errors, ErrorStyle::Band, true)
+    dem_viz::profile_panels(&p, &title, &panels, ErrorStyle::Bars, true)
         .map_err(|e| AppError::Write(e.to_string()))
 }

@@ -1,0 +1,156 @@
+//! Every figure the tool writes, read as a journal's figure editor would (`dem_viz::audit`):
+//! no title over 90 characters, wrapped, or carrying a long float or an internal key (the old
+//! `m0.14142135623730953-k0.0357…` inset titles); every axis labelled with its unit (the old
+//! convergence axis "ratio"); no legend box over a data point (the old front_shapes and
+//! convergence legends). Small runs of each figure-writing subcommand, in process, so that the
+//! drawing is recorded; every SVG written must have been recorded (none escapes the check).
+use dem_viz::audit::{self, Rules};
+use std::path::{Path, PathBuf};
+
+fn svgs(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            svgs(&p, out);
+        } else if p.extension().is_some_and(|x| x == "svg") {
+            out.push(p);
+        }
+    }
+}
+
+/// Runs the tool in process on `args` with `--out DIR/name`; returns the folder.
+fn run(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut a = vec!["granular-crystal", "--quiet"];
+    a.extend_from_slice(args);
+    a.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let code = granular_crystal::cli::main_with(&a);
+    assert_eq!(code, 0, "{a:?} failed");
+    out
+}
+
+#[test]
+fn every_figure_reads_as_a_journal_figure() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    let (outs, drawn) = audit::record(|| {
+        vec![
+            // Every pair's crystal figures and the fronts compared (the old legend covered
+            // delrin–steel's Y18 peak), then an ensemble's figures (profiles, traces with
+            // members and mean, convergence), a sweep, a map with its insets, an extended run.
+            run(d, "paper", &["paper", "--ideal-only"]),
+            run(
+                d,
+                "ensemble",
+                &[
+                    "ensemble", "--system", "steel-steel", "--mode", "mr-si", "--count", "3",
+                ],
+            ),
+            run(
+                d,
+                "sweep",
+                &[
+                    "disorder-sweep",
+                    "--system",
+                    "steel-steel",
+                    "--tolerance-scales",
+                    "0.5,1",
+                    "--count",
+                    "2",
+                    "--mode",
+                    "mr-si",
+                ],
+            ),
+            run(
+                d,
+                "map",
+                &[
+                    "regime-map",
+                    "--mass-ratios",
+                    "0.05,1",
+                    "--stiffness-ratios",
+                    "0.01,1",
+                    "--size",
+                    "12",
+                    "--mark",
+                    "mine=0.3,0.5",
+                ],
+            ),
+            run(
+                d,
+                "extended",
+                &["extended", "--system", "steel-steel", "--size", "20"],
+            ),
+        ]
+    });
+    let mut written = Vec::new();
+    for o in &outs {
+        svgs(o, &mut written);
+    }
+    let recorded: Vec<&PathBuf> = drawn.iter().map(|d| &d.file).collect();
+    for f in &written {
+        // Figures are staged, then renamed: compare by folder-relative name.
+        let name = f.file_name().unwrap();
+        assert!(
+            recorded.iter().any(|r| r.file_name() == Some(name)),
+            "{} was written but not recorded (drawn on a thread the audit does not see?)",
+            f.display()
+        );
+    }
+    assert!(written.len() >= 30, "only {} figures written", written.len());
+    let faults: Vec<String> = drawn
+        .iter()
+        .flat_map(|d| audit::faults(d, &Rules::default()))
+        .collect();
+    assert!(
+        faults.is_empty(),
+        "{} faults in {} figures:\n{}",
+        faults.len(),
+        drawn.len(),
+        faults.join("\n")
+    );
+    // Typeset, not typed: the map's axes and the insets show no literal underscore.
+    for d in &drawn {
+        for s in d.titles.iter().chain(&d.axis_labels) {
+            assert!(!s.contains('_'), "{}: '{s}'", d.file.display());
+        }
+    }
+}
+
+/// The checker itself: each old fault, planted in a record, is found.
+#[test]
+fn the_audit_finds_each_old_fault() {
+    let good = audit::Drawn {
+        file: "f.svg".into(),
+        size: (1000, 700),
+        titles: vec!["steel–steel: peak along X1".into()],
+        axis_labels: vec!["row Y on the X1 line (column X8)".into(), "peak |a| (m/s²)".into()],
+        legends: vec![(700, 50, 950, 150)],
+        plot_areas: vec![(100, 40, 960, 600)],
+        points: vec![(200, 300), (650, 120)],
+        wrapped: vec![],
+    };
+    let r = Rules::default();
+    assert!(audit::faults(&good, &r).is_empty(), "{:?}", audit::faults(&good, &r));
+    let plant = |f: &dyn Fn(&mut audit::Drawn), expect: &str| {
+        let mut d = good.clone();
+        f(&mut d);
+        let v = audit::faults(&d, &r);
+        assert!(
+            v.iter().any(|x| x.contains(expect)),
+            "planted '{expect}' not found: {v:?}"
+        );
+    };
+    plant(&|d| d.points.push((800, 100)), "covers the data point");
+    plant(&|d| d.points.push((695, 100)), "covers the data point");
+    plant(
+        &|d| d.titles.push("m0.14142135623730953-k0.03567621345008161 (m 0.141, E 0.0357): directional, cross".into()),
+        "long number",
+    );
+    plant(&|d| d.titles.push("m0.141-k0.0357".into()), "internal key");
+    plant(&|d| d.titles.push("x".repeat(91)), "characters");
+    plant(&|d| d.wrapped.push("a long panel title".into()), "wrapped");
+    plant(&|d| d.axis_labels[1] = "ratio".into(), "no unit");
+    plant(&|d| d.axis_labels[1] = String::new(), "no label");
+    plant(&|d| d.axis_labels.clear(), "no axis labels");
+}
