@@ -224,8 +224,17 @@ fn text_faults(what: &str, s: &str, rules: &Rules, out: &mut Vec<String>) {
     }
 }
 
-/// Whether an axis label states its unit: a parenthesised unit at its end (`time (µs)`), or a
-/// quotient of like quantities (`peak |a| / peak at X8Y10`, `m_c/m_s`), which has none.
+/// Words that make a quantity dimensionless by what it is: a count, an index on the lattice,
+/// a relative or normalised value.
+const DIMENSIONLESS: [&str; 13] = [
+    "relative", "error", "number", "count", "evaluations", "index", "fraction", "threads",
+    "particles", "members", "column", "row", "speed-up",
+];
+
+/// Whether an axis label states its unit: a parenthesised unit at its end (`time (µs)`), a
+/// quotient of like quantities (`peak |a| / peak at X8Y10`, `m_c/m_s`), or a quantity
+/// dimensionless by what it is ([`DIMENSIONLESS`]: `force evaluations`, `relative energy
+/// error`). A bare `ratio` (of what?) is none of these.
 fn has_unit(label: &str) -> bool {
     let t = label.trim();
     let parenthesised = t.ends_with(')')
@@ -233,7 +242,12 @@ fn has_unit(label: &str) -> bool {
             let inner = t[i + 1..t.len() - 1].trim();
             !inner.is_empty()
         });
-    parenthesised || t.contains('/')
+    let lower = t.to_lowercase();
+    parenthesised
+        || t.contains('/')
+        || lower
+            .split(|c: char| !(c.is_alphanumeric() || c == '-'))
+            .any(|w| DIMENSIONLESS.contains(&w))
 }
 
 /// The faults of one figure, each a sentence naming the figure and what is wrong; empty when
@@ -307,6 +321,8 @@ mod tests {
     fn units_are_parentheses_or_quotients() {
         assert!(has_unit("time (µs)"));
         assert!(has_unit("peak |a| / peak at X8Y10"));
+        assert!(has_unit("force evaluations"));
+        assert!(has_unit("column X along X2"));
         assert!(!has_unit("ratio"));
         assert!(!has_unit("force ()"));
         assert!(!has_unit(""));

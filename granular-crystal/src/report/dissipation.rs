@@ -94,7 +94,7 @@ pub fn dissipation_figures(
         let axes = Axes::new(
             format!("{name}: arrival delay along X2 against the elastic crystal"),
             "column X along X2",
-            "arrival delay (us)",
+            "arrival delay (µs)",
         );
         dem_viz::profile_plot(
             &out.staged(&format!("figures/{name}_x2_delay"))?,
@@ -110,7 +110,7 @@ pub fn dissipation_figures(
         let axes = Axes::new(
             format!("{name}: leading-pulse peak on the X1 line (column X8)"),
             "row Y on the X1 line (column X8)",
-            "peak |a| (m/s^2)",
+            "peak |a| (m/s²)",
         )
         .log_y();
         dem_viz::profile_plot(
