@@ -227,8 +227,19 @@ fn text_faults(what: &str, s: &str, rules: &Rules, out: &mut Vec<String>) {
 /// Words that make a quantity dimensionless by what it is: a count, an index on the lattice,
 /// a relative or normalised value.
 const DIMENSIONLESS: [&str; 13] = [
-    "relative", "error", "number", "count", "evaluations", "index", "fraction", "threads",
-    "particles", "members", "column", "row", "speed-up",
+    "relative",
+    "error",
+    "number",
+    "count",
+    "evaluations",
+    "index",
+    "fraction",
+    "threads",
+    "particles",
+    "members",
+    "column",
+    "row",
+    "speed-up",
 ];
 
 /// Whether an axis label states its unit: a parenthesised unit at its end (`time (µs)`), a
@@ -306,7 +317,10 @@ mod tests {
     fn numbers_and_their_digits() {
         let n = numbers("m0.14142135623730953-k0.0357 (m 0.141) X8Y10 at 1135 µs");
         let s: Vec<&str> = n.iter().map(|x| x.1.as_str()).collect();
-        assert_eq!(s, ["0.14142135623730953", "0.0357", "0.141", "8", "10", "1135"]);
+        assert_eq!(
+            s,
+            ["0.14142135623730953", "0.0357", "0.141", "8", "10", "1135"]
+        );
         assert_eq!(n[0].0, Some('m'));
         assert_eq!(n[2].0, Some(' '));
         assert_eq!(

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 
 use crate::scale::{AxisCoord, Scale, draw_minor_ticks};
 use crate::style::{
-    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_axis_labels,
-    draw_rich, series_color, title_strip,
+    Figure, LABEL_PX, LEGEND_PX, LINE_FIG, Sc, TICK_PX, TITLE_PX, de, draw_axis_labels, draw_rich,
+    series_color, title_strip,
 };
 use plotters::style::text_anchor::HPos;
 
@@ -195,7 +195,7 @@ impl Figure for CategoryFigure<'_> {
         draw_axis_labels(
             root,
             plot,
-            &self.axes.x_label,
+            Some(&self.axes.x_label),
             &self.axes.y_label,
             Y_LABEL_GAP,
             sc,
@@ -219,7 +219,11 @@ impl Figure for CategoryFigure<'_> {
             .map_err(de)?;
         if crate::audit::active() {
             crate::audit::points(self.cells.iter().map(|c| chart.backend_coord(&(c.x, c.y))));
-            crate::audit::points(self.markers.iter().map(|m| chart.backend_coord(&(m.x, m.y))));
+            crate::audit::points(
+                self.markers
+                    .iter()
+                    .map(|m| chart.backend_coord(&(m.x, m.y))),
+            );
         }
         let r = sc.i(11);
         for m in self.markers {
@@ -246,14 +250,11 @@ impl Figure for CategoryFigure<'_> {
             .iter()
             .map(|m| chart.backend_coord(&(m.x, m.y)))
             .collect();
-        let sizes: Vec<(i32, i32)> = self
-            .markers
-            .iter()
-            .map(|m| {
-                let w = crate::style::text_width(&crate::style::plain_text(&m.label), LEGEND_PX) as i32;
-                (sc.i(w), sc.i(LEGEND_PX as i32 + 4))
-            })
-            .collect();
+        let mut sizes: Vec<(i32, i32)> = Vec::with_capacity(self.markers.len());
+        for m in self.markers {
+            let w = crate::style::rich_width(root, &m.label, LEGEND_PX, sc)?;
+            sizes.push((w, sc.i(LEGEND_PX as i32 + 4)));
+        }
         let area = (px.start, px.end, py.start, py.end);
         let sizes_h = sc.i(LEGEND_PX as i32 + 4);
         for ((m, p), off) in

@@ -92,7 +92,8 @@ impl ParticleField<'_> {
 /// Colour map of a per-particle scalar over particles drawn as circles of their radius in
 /// true aspect ratio (x, y in metres; drawn in mm), with a colour bar labelled
 /// `value_label`, colour scale fixed by `range` (or auto from data); e.g. the total
-/// compressive force field of a crystal. Values outside `range` get the end colours.
+/// compressive force field of a crystal. Values outside `range` get the end colours. Discs
+/// smaller than 0.7 × the largest (intruders) get a white edge, so they show in the gaps.
 pub fn particle_field(
     stem: &Path,
     title: &str,
@@ -215,6 +216,9 @@ struct Layout {
 const MAX_COLS: usize = 2;
 
 const BAR_TICKS: usize = 8;
+
+/// Discs with a radius below this fraction of the largest are drawn with a white edge.
+const SMALL: f64 = 0.7;
 const BAR_W: u32 = 40;
 
 const Y_AREA: u32 = 100;
@@ -308,23 +312,26 @@ impl FieldFigure<'_> {
         let (vlo, vhi) = self.vrange;
         let outline =
             scale * field.radius.iter().copied().fold(f64::INFINITY, f64::min) * 1e3 >= sc.f(4.0);
+        // Discs well below the largest size (intruders among spheres) get a white edge: in the
+        // colour of their neighbours they would vanish into the gaps between them.
+        let largest = field.radius.iter().copied().fold(0.0, f64::max);
+        let small = |r: f64| r < SMALL * largest;
         chart
             .draw_series((0..field.x.len()).map(|i| {
                 let t = (field.value[i] - vlo) / (vhi - vlo);
                 // At least one pixel, so tiny particles in a large system stay visible.
                 let r_px = (field.radius[i] * 1e3 * scale).max(sc.f(1.0));
                 let c = (field.x[i] * 1e3, field.y[i] * 1e3);
+                let edge = if !outline {
+                    TRANSPARENT.stroke_width(sc.px(0))
+                } else if small(field.radius[i]) {
+                    WHITE.stroke_width(sc.px(2))
+                } else {
+                    RGBColor(40, 40, 40).stroke_width(sc.px(1))
+                };
                 EmptyElement::at(c)
                     + Circle::new((0, 0), r_px, viridis_color(t).filled())
-                    + Circle::new(
-                        (0, 0),
-                        r_px,
-                        if outline {
-                            RGBColor(40, 40, 40).stroke_width(sc.px(1))
-                        } else {
-                            TRANSPARENT.stroke_width(sc.px(0))
-                        },
-                    )
+                    + Circle::new((0, 0), r_px, edge)
             }))
             .map_err(de)?;
         Ok(())

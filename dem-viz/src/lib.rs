@@ -71,8 +71,8 @@ pub mod trajectory;
 pub use category::{Cell, Marker, category_map};
 pub use field::{ParticleField, particle_field, particle_field_panels};
 pub use plots::{
-    ErrorBand, ErrorStyle, Panel, line_plot, offset_ensemble_traces, offset_traces, profile_panels, profile_plot,
-    profile_plot_with_errors,
+    ErrorBand, ErrorStyle, Panel, line_plot, offset_ensemble_traces, offset_traces, profile_panels,
+    profile_plot, profile_plot_with_errors,
 };
 pub use scale::Scale;
 pub use style::plain_text;

@@ -291,11 +291,7 @@ pub(crate) fn legend_sample<'a, DB: DrawingBackend + 'a>(
     (x, y): (i32, i32),
 ) -> impl IntoDynElement<'a, DB, (i32, i32)> {
     // No line: both of its parts transparent (and so skipped).
-    let c = if line {
-        look.color
-    } else {
-        RGBColor(0, 0, 0)
-    };
+    let c = if line { look.color } else { RGBColor(0, 0, 0) };
     let line_style = |w: u32| -> ShapeStyle {
         if line {
             c.stroke_width(w)

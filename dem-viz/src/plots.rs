@@ -207,7 +207,10 @@ pub fn offset_ensemble_traces(
         return Err(VizError::InvalidArgument {
             what: "members.len()".into(),
             value: members.len().to_string(),
-            allowed: format!("at most one set of members per mean ({} means)", means.len()),
+            allowed: format!(
+                "at most one set of members per mean ({} means)",
+                means.len()
+            ),
         });
     }
     if axes.y_scale != Scale::Linear {
@@ -439,7 +442,13 @@ impl<'a> LineFigure<'a> {
         };
         let path = |pts: &[(f64, f64)], r: (f64, f64), mark: &mut dyn FnMut(f64, f64)| {
             for &(u, v) in pts {
-                for (du, dv) in [(0.0, 0.0), (-r.0, -r.1), (r.0, -r.1), (-r.0, r.1), (r.0, r.1)] {
+                for (du, dv) in [
+                    (0.0, 0.0),
+                    (-r.0, -r.1),
+                    (r.0, -r.1),
+                    (-r.0, r.1),
+                    (r.0, r.1),
+                ] {
                     mark(u + du, v + dv);
                 }
             }
@@ -474,8 +483,16 @@ impl<'a> LineFigure<'a> {
                 path(&pts, r, &mut mark);
             }
             if let Some(b) = self.band(k) {
-                let lo: Vec<(f64, f64)> = s.x.iter().zip(&b.lower).map(|(&x, &y)| to_uv(x, y)).collect();
-                let hi: Vec<(f64, f64)> = s.x.iter().zip(&b.upper).map(|(&x, &y)| to_uv(x, y)).collect();
+                let lo: Vec<(f64, f64)> =
+                    s.x.iter()
+                        .zip(&b.lower)
+                        .map(|(&x, &y)| to_uv(x, y))
+                        .collect();
+                let hi: Vec<(f64, f64)> =
+                    s.x.iter()
+                        .zip(&b.upper)
+                        .map(|(&x, &y)| to_uv(x, y))
+                        .collect();
                 for (l, h) in lo.iter().zip(&hi) {
                     path(&[*l, *h], (0.0, 0.0), &mut mark);
                 }
@@ -562,7 +579,7 @@ impl Figure for LineFigure<'_> {
             Scale::Linear => 8,
             Scale::Log => 7,
         };
-        let ny = 7;
+        let ny = 8;
         let xc = AxisCoord::new(self.axes.x_scale, xlo, xhi, nx);
         let yc = AxisCoord::new(self.axes.y_scale, ylo, yhi, ny);
         let (xt, yt) = (xc.tick_format(), yc.tick_format());
@@ -589,7 +606,8 @@ impl Figure for LineFigure<'_> {
         } else {
             40
         };
-        let legend = self.plan_legend(&area, ((xlo, xhi), (ylo, yhi)), (y_area, x_area, right), sc)?;
+        let legend =
+            self.plan_legend(&area, ((xlo, xhi), (ylo, yhi)), (y_area, x_area, right), sc)?;
         if let Some(l) = &legend
             && l.inside.is_none()
         {
@@ -624,7 +642,7 @@ impl Figure for LineFigure<'_> {
         draw_axis_labels(
             root,
             plot.clone(),
-            if self.x_label { &self.axes.x_label } else { "" },
+            self.x_label.then_some(self.axes.x_label.as_str()),
             &self.axes.y_label,
             widest + LABEL_PX / 2 + 18,
             sc,
@@ -778,7 +796,13 @@ impl LineFigure<'_> {
         for (i, &k) in l.entries.iter().enumerate() {
             let s = &self.series[k];
             let y = y0 + pad + i as i32 * l.row + l.row / 2;
-            let sample = legend_sample(look(k), self.has_markers(s), !s.markers_only, sc, (x0 + pad, y));
+            let sample = legend_sample(
+                look(k),
+                self.has_markers(s),
+                !s.markers_only,
+                sc,
+                (x0 + pad, y),
+            );
             root.draw(&sample.into_dyn()).map_err(de)?;
             draw_rich(
                 root,
@@ -811,7 +835,10 @@ impl LineFigure<'_> {
         let grey = RGBColor(110, 110, 110);
         let (xr, _) = chart.plotting_area().get_pixel_range();
         for r in &self.axes.x_refs {
-            let (a, b) = (chart.backend_coord(&(r.x, yhi)), chart.backend_coord(&(r.x, ylo)));
+            let (a, b) = (
+                chart.backend_coord(&(r.x, yhi)),
+                chart.backend_coord(&(r.x, ylo)),
+            );
             for d in dashes(&[a, b], sc.f(5.0), sc.f(5.0)) {
                 let rel: Vec<(i32, i32)> = d.iter().map(|p| (p.0 - bx, p.1 - by)).collect();
                 root.draw(&PathElement::new(rel, grey.stroke_width(sc.px(2))))
@@ -877,10 +904,7 @@ impl LineFigure<'_> {
                         s.x.iter().copied().zip(b.upper.iter().copied()).collect();
                     poly.extend(s.x.iter().copied().zip(b.lower.iter().copied()).rev());
                     chart
-                        .draw_series(std::iter::once(Polygon::new(
-                            poly,
-                            color.mix(0.2).filled(),
-                        )))
+                        .draw_series(std::iter::once(Polygon::new(poly, color.mix(0.2).filled())))
                         .map_err(de)?;
                 }
                 _ => {
@@ -934,7 +958,11 @@ struct PanelsFigure<'a> {
 
 impl Figure for PanelsFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        let title = if self.title.is_empty() { 0 } else { TITLE_PX * 2 };
+        let title = if self.title.is_empty() {
+            0
+        } else {
+            TITLE_PX * 2
+        };
         (LINE_FIG.0, title + PANEL_H * self.charts.len() as u32)
     }
 

@@ -475,11 +475,12 @@ pub(crate) fn draw_rich<DB: DrawingBackend>(
 
 /// Draws the x label centred under the plot area `plot` (absolute backend pixels) and the y
 /// label, reading upwards, `y_gap` base pixels left of it; both with subscripts, both noted
-/// for [`crate::audit`].
+/// for [`crate::audit`]. `x_label == None`: an x axis shared with the panel below, labelled
+/// there.
 pub(crate) fn draw_axis_labels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     plot: (std::ops::Range<i32>, std::ops::Range<i32>),
-    x_label: &str,
+    x_label: Option<&str>,
     y_label: &str,
     y_gap: u32,
     sc: Sc,
@@ -489,19 +490,21 @@ pub(crate) fn draw_axis_labels<DB: DrawingBackend>(
         (plot.0.start - bx)..(plot.0.end - bx),
         (plot.1.start - by)..(plot.1.end - by),
     );
-    crate::audit::axis_label(&plain_text(x_label));
     crate::audit::axis_label(&plain_text(y_label));
-    let below = yr.end + sc.i((TICK_PX + 14 + LABEL_PX / 2 + 6) as i32);
-    draw_rich(
-        root,
-        x_label,
-        ((xr.start + xr.end) / 2, below),
-        LABEL_PX,
-        HPos::Center,
-        false,
-        BLACK,
-        sc,
-    )?;
+    if let Some(x_label) = x_label {
+        crate::audit::axis_label(&plain_text(x_label));
+        let below = yr.end + sc.i((TICK_PX + 14 + LABEL_PX / 2 + 6) as i32);
+        draw_rich(
+            root,
+            x_label,
+            ((xr.start + xr.end) / 2, below),
+            LABEL_PX,
+            HPos::Center,
+            false,
+            BLACK,
+            sc,
+        )?;
+    }
     let left = xr.start - sc.i(y_gap as i32);
     draw_rich(
         root,

@@ -178,7 +178,7 @@ fn offset_traces_are_stacked_and_labelled() {
     );
     // Labels sit right of the plot, i.e. right of every tick label.
     let x_label = text_pos(&svg, "sensor 1A").unwrap().0;
-    assert!(x_label > 1000.0, "label x = {x_label}");
+    assert!(x_label > 800.0, "label x = {x_label}");
 }
 
 fn field_circles(svg: &str) -> Vec<(f64, f64, f64, String)> {
@@ -535,17 +535,18 @@ fn many_panels_wrap_into_rows() {
     );
     let c = field_circles(&svg);
     assert_eq!(c.len(), 54);
-    let single = check_pair(
-        &particle_field_panels(&dir.join("one"), &[], "v", &[one; 3], None).unwrap(),
-        &dir.join("one"),
+    let four = check_pair(
+        &particle_field_panels(&dir.join("four"), &[], "v", &[one; 4], None).unwrap(),
+        &dir.join("four"),
     );
     let (w6, h6) = svg_size(&svg);
-    let (w3, h3) = svg_size(&single);
-    // Six panels = two rows of three: same width as three panels, twice the height.
-    assert_eq!((w6, h6), (w3, 2 * h3));
-    // Panel 3 starts the second row: same x as panel 0, shifted down by one panel height.
+    let (w4, h4) = svg_size(&four);
+    // Six panels = three rows of two, four = two rows of two (a block, not a strip that
+    // shrinks to nothing in a column): same width, half as tall again.
+    assert_eq!((w6, 2 * h6), (w4, 3 * h4));
+    // Panel 2 starts the second row: same x as panel 0, shifted down by one panel height.
     for k in 0..9 {
-        assert_eq!(c[27 + k].0, c[k].0);
-        assert!((c[27 + k].1 - c[k].1 - h3 as f64).abs() <= 1.0);
+        assert_eq!(c[18 + k].0, c[k].0);
+        assert!((c[18 + k].1 - c[k].1 - (h4 / 2) as f64).abs() <= 1.0);
     }
 }

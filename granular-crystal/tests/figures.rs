@@ -43,7 +43,13 @@ fn every_figure_reads_as_a_journal_figure() {
                 d,
                 "ensemble",
                 &[
-                    "ensemble", "--system", "steel-steel", "--mode", "mr-si", "--count", "3",
+                    "ensemble",
+                    "--system",
+                    "steel-steel",
+                    "--mode",
+                    "mr-si",
+                    "--count",
+                    "3",
                 ],
             ),
             run(
@@ -97,7 +103,26 @@ fn every_figure_reads_as_a_journal_figure() {
             f.display()
         );
     }
-    assert!(written.len() >= 30, "only {} figures written", written.len());
+    assert!(
+        written.len() >= 30,
+        "only {} figures written",
+        written.len()
+    );
+    // Named for what they show: delrin–steel's configuration 2 on delrin–steel only, and the
+    // traces in the quantity the statistics use (|a|) beside a_x and a_y.
+    for f in &written {
+        let p = f.display().to_string();
+        if p.contains("traces_config2_delrin_steel") {
+            assert!(p.contains("/delrin-steel/"), "{p}: another pair's figure");
+        }
+    }
+    for name in [
+        "paper/steel-ptfe/figures/traces_config1_abs.svg",
+        "ensemble/figures/traces_config1_mr-si_abs.svg",
+        "paper/delrin-steel/figures/traces_config2_delrin_steel_abs.svg",
+    ] {
+        assert!(d.join(name).is_file(), "{name} missing");
+    }
     let faults: Vec<String> = drawn
         .iter()
         .flat_map(|d| audit::faults(d, &Rules::default()))
@@ -124,14 +149,21 @@ fn the_audit_finds_each_old_fault() {
         file: "f.svg".into(),
         size: (1000, 700),
         titles: vec!["steel–steel: peak along X1".into()],
-        axis_labels: vec!["row Y on the X1 line (column X8)".into(), "peak |a| (m/s²)".into()],
+        axis_labels: vec![
+            "row Y on the X1 line (column X8)".into(),
+            "peak |a| (m/s²)".into(),
+        ],
         legends: vec![(700, 50, 950, 150)],
         plot_areas: vec![(100, 40, 960, 600)],
         points: vec![(200, 300), (650, 120)],
         wrapped: vec![],
     };
     let r = Rules::default();
-    assert!(audit::faults(&good, &r).is_empty(), "{:?}", audit::faults(&good, &r));
+    assert!(
+        audit::faults(&good, &r).is_empty(),
+        "{:?}",
+        audit::faults(&good, &r)
+    );
     let plant = |f: &dyn Fn(&mut audit::Drawn), expect: &str| {
         let mut d = good.clone();
         f(&mut d);
@@ -144,7 +176,12 @@ fn the_audit_finds_each_old_fault() {
     plant(&|d| d.points.push((800, 100)), "covers the data point");
     plant(&|d| d.points.push((695, 100)), "covers the data point");
     plant(
-        &|d| d.titles.push("m0.14142135623730953-k0.03567621345008161 (m 0.141, E 0.0357): directional, cross".into()),
+        &|d| {
+            d.titles.push(
+                "m0.14142135623730953-k0.03567621345008161 (m 0.141, E 0.0357): directional, cross"
+                    .into(),
+            )
+        },
         "long number",
     );
     plant(&|d| d.titles.push("m0.141-k0.0357".into()), "internal key");

@@ -4,8 +4,8 @@
 use crate::analysis::bootstrap::Interval;
 use crate::analysis::ensemble::{ConvergenceRow, EnsembleStats};
 use crate::model::error::{AppError, AppResult};
-use crate::report::output::OutDir;
 use crate::report::figures::pair_title;
+use crate::report::output::OutDir;
 use dem_viz::{Axes, ErrorBand, ErrorStyle, Panel, Series};
 use std::fmt::Write as _;
 use std::path::PathBuf;

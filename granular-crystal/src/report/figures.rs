@@ -129,7 +129,9 @@ pub fn crystal_figures(r: &CrystalRun, out: &OutDir) -> AppResult<Vec<PathBuf>> 
                 .fold(0.0f64, |m, v| m.max(v.abs()));
             let offset = nice(0.8 * amp);
             let axes = Axes::new(
-                format!("{sys}: {label} at the sensors of configuration {number}, offset {offset} m/s² each"),
+                format!(
+                    "{sys}: {label} at the sensors of configuration {number}, offset {offset} m/s² each"
+                ),
                 "time since impact (µs)",
                 format!("{label} + offset (m/s²)"),
             );

@@ -53,12 +53,7 @@ pub fn extended_figures(
     let name = crate::report::figures::pair_title(&r.scene.name);
     let mut files = field_panels(r, frames, &dir.staged("figures/force_field")?, &name)?;
     let c = &r.classification;
-    let title = format!(
-        "{}: {} ({} front)",
-        name,
-        c.regime.name(),
-        c.shape.name()
-    );
+    let title = format!("{}: {} ({} front)", name, c.regime.name(), c.shape.name());
     files.extend(field_panels(
         r,
         &[&r.analysis],
@@ -117,9 +112,13 @@ fn short(v: f64) -> String {
     format!("{v:.digits$}")
 }
 
-/// Panels of several runs' analysis fields on one colour scale (absolute force, the same for
-/// every panel, so panels compare), each titled with its regime, front and snapshot time over
-/// the pair's ratios (`name` for a named pair) to three digits.
+/// Panels of several runs' analysis fields, each titled with its regime, front and snapshot
+/// time over the pair's ratios (and name, for the four systems) to three digits.
+///
+/// The map's points (`named == false`) share their spheres, so their forces compare: one
+/// colour scale in newtons for all panels. The four systems' spheres differ (delrin's forces
+/// are a tenth of steel's), so each of their fields is scaled to its own largest force, and the
+/// colour bar says so: their shapes compare, not their magnitudes.
 fn inset_panels(
     runs: &[ExtendedRun],
     stem: &std::path::Path,
@@ -127,13 +126,24 @@ fn inset_panels(
 ) -> AppResult<Vec<PathBuf>> {
     let x: Vec<f64> = runs[0].positions.iter().map(|p| p.x).collect();
     let y: Vec<f64> = runs[0].positions.iter().map(|p| p.y).collect();
-    let fields: Vec<ParticleField> = runs
+    let scaled: Vec<Vec<f64>> = runs
         .iter()
-        .map(|r| ParticleField {
+        .map(|r| {
+            let m = r.classification.metrics.max_force_n;
+            r.analysis
+                .force
+                .iter()
+                .map(|&f| if named && m > 0.0 { f / m } else { f })
+                .collect()
+        })
+        .collect();
+    let fields: Vec<ParticleField> = scaled
+        .iter()
+        .map(|v| ParticleField {
             x: &x,
             y: &y,
             radius: &runs[0].radii,
-            value: &r.analysis.force,
+            value: v,
         })
         .collect();
     let titles: Vec<String> = runs
@@ -145,7 +155,10 @@ fn inset_panels(
                 short(r.scene.stiffness_ratio)
             );
             let head = if named {
-                format!("{}: {ratios}", crate::report::figures::pair_title(&r.scene.name))
+                format!(
+                    "{}: {ratios}",
+                    crate::report::figures::pair_title(&r.scene.name)
+                )
             } else {
                 ratios
             };
@@ -157,14 +170,15 @@ fn inset_panels(
             )
         })
         .collect();
-    dem_viz::particle_field_panels(
-        stem,
-        &titles,
-        "compressive force (N), one scale for all panels",
-        &fields,
-        None,
-    )
-    .map_err(viz)
+    let (label, range) = if named {
+        (
+            "force / the panel's largest force (each its own scale)",
+            Some((0.0, 1.0)),
+        )
+    } else {
+        ("compressive force (N), one scale for all panels", None)
+    };
+    dem_viz::particle_field_panels(stem, &titles, label, &fields, range).map_err(viz)
 }
 
 /// The map (Fig. 3 centre: regimes over log ratios, the four systems and the user's `marks` as
@@ -238,6 +252,10 @@ pub fn map_figures(
     if !point_runs.is_empty() {
         files.extend(inset_panels(point_runs, &fig.join("insets_points"), false)?);
     }
-    files.extend(inset_panels(system_runs, &fig.join("insets_systems"), true)?);
+    files.extend(inset_panels(
+        system_runs,
+        &fig.join("insets_systems"),
+        true,
+    )?);
     Ok(files)
 }
