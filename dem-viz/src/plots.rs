@@ -554,9 +554,15 @@ struct LegendPlan {
     h: i32,
     /// Row height.
     row: i32,
-    /// `Some(corner)` inside the plot, `None`: right of it (every corner would cover data).
+    /// `Some(corner)` inside the plot, `None`: outside it (every corner would cover data).
     inside: Option<SeriesLabelPosition>,
+    /// Outside, one row under the x axis (entries side by side at these x offsets) rather
+    /// than a column right of the plot: when a column would take much of the width.
+    below: Option<Vec<i32>>,
 }
+
+/// Gap (base pixels) between entries of a legend laid out in one row.
+const LEGEND_COL_GAP: i32 = 28;
 
 impl Figure for LineFigure<'_> {
     fn size(&self) -> (u32, u32) {
@@ -608,16 +614,21 @@ impl Figure for LineFigure<'_> {
         };
         let legend =
             self.plan_legend(&area, ((xlo, xhi), (ylo, yhi)), (y_area, x_area, right), sc)?;
+        let mut bottom = 10;
         if let Some(l) = &legend
             && l.inside.is_none()
         {
-            right = (l.w / sc.0 as i32) as u32 + 2 * LEGEND_MARGIN;
+            if l.below.is_some() {
+                bottom += (l.h / sc.0 as i32) as u32 + LEGEND_MARGIN;
+            } else {
+                right = (l.w / sc.0 as i32) as u32 + 2 * LEGEND_MARGIN;
+            }
         }
 
         let mut chart = ChartBuilder::on(&area)
             .margin_top(sc.px(16))
             .margin_left(sc.px(16))
-            .margin_bottom(sc.px(10))
+            .margin_bottom(sc.px(bottom))
             .margin_right(sc.px(right))
             .x_label_area_size(sc.px(x_area))
             .y_label_area_size(sc.px(y_area))
@@ -711,7 +722,7 @@ impl Figure for LineFigure<'_> {
             }
         }
         if let Some(l) = legend {
-            self.draw_legend(root, plot, &l, sc)?;
+            self.draw_legend(root, plot, x_area, &l, sc)?;
         }
         Ok(())
     }
@@ -719,7 +730,8 @@ impl Figure for LineFigure<'_> {
 
 impl LineFigure<'_> {
     /// Sizes the legend of the labelled series and picks its place: the corner of the plot
-    /// where it covers no data, else right of the plot. `(y_area, x_area, right)` are the
+    /// where it covers no data, else outside the plot (a row under it, or a column right of
+    /// it). `(y_area, x_area, right)` are the
     /// label areas and right margin (base pixels) the plot would have with the legend inside.
     fn plan_legend<DB: DrawingBackend>(
         &self,
@@ -737,10 +749,11 @@ impl LineFigure<'_> {
         if entries.is_empty() {
             return Ok(None);
         }
-        let mut text_w = 0;
+        let mut widths = Vec::with_capacity(entries.len());
         for &k in &entries {
-            text_w = text_w.max(rich_width(area, &self.series[k].label, LEGEND_PX, sc)?);
+            widths.push(rich_width(area, &self.series[k].label, LEGEND_PX, sc)?);
         }
+        let text_w = widths.iter().copied().max().unwrap_or(0);
         let row = sc.i((LEGEND_PX + 10) as i32);
         let w = sc.i((2 * LEGEND_PAD + LEGEND_GAP) as i32 + SAMPLE_SLOT) + text_w;
         let h = sc.i(2 * LEGEND_PAD as i32) + entries.len() as i32 * row;
@@ -752,12 +765,46 @@ impl LineFigure<'_> {
         let r = sc.f(8.0);
         let (corner, covered) =
             self.legend_corner(ranges.0, ranges.1, frac, (r / pw.max(1.0), r / ph.max(1.0)));
+        if covered == 0 {
+            return Ok(Some(LegendPlan {
+                entries,
+                w,
+                h,
+                row,
+                inside: Some(corner),
+                below: None,
+            }));
+        }
+        // Outside: a row under the x axis when it fits the width and a column on the right
+        // would take more than a quarter of it, else that column.
+        let entry = sc.i(SAMPLE_SLOT + LEGEND_GAP as i32);
+        let mut cols = Vec::with_capacity(widths.len());
+        let mut x = sc.i(LEGEND_PAD as i32);
+        for (i, tw) in widths.iter().enumerate() {
+            if i > 0 {
+                x += sc.i(LEGEND_COL_GAP);
+            }
+            cols.push(x);
+            x += entry + tw;
+        }
+        let row_w = x + sc.i(LEGEND_PAD as i32);
+        if w as f64 > 0.25 * aw as f64 && (row_w as f64) < aw as f64 - sc.f(40.0) {
+            return Ok(Some(LegendPlan {
+                entries,
+                w: row_w,
+                h: sc.i(2 * LEGEND_PAD as i32) + row,
+                row,
+                inside: None,
+                below: Some(cols),
+            }));
+        }
         Ok(Some(LegendPlan {
             entries,
             w,
             h,
             row,
-            inside: (covered == 0).then_some(corner),
+            inside: None,
+            below: None,
         }))
     }
 
@@ -767,12 +814,17 @@ impl LineFigure<'_> {
         &self,
         root: &DrawingArea<DB, Shift>,
         plot: (std::ops::Range<i32>, std::ops::Range<i32>),
+        x_area: u32,
         l: &LegendPlan,
         sc: Sc,
     ) -> Result<(), String> {
         let m = sc.i(LEGEND_MARGIN as i32);
         let (xr, yr) = plot;
         let (x0, y0) = match &l.inside {
+            None if l.below.is_some() => (
+                ((xr.start + xr.end) / 2 - l.w / 2).max(sc.i(4)),
+                yr.end + sc.i(x_area as i32) + sc.i(4),
+            ),
             None => (xr.end + m, yr.start),
             Some(SeriesLabelPosition::UpperLeft) => (xr.start + m, yr.start + m),
             Some(SeriesLabelPosition::LowerRight) => (xr.end - m - l.w, yr.end - m - l.h),
@@ -795,19 +847,16 @@ impl LineFigure<'_> {
         let pad = sc.i(LEGEND_PAD as i32);
         for (i, &k) in l.entries.iter().enumerate() {
             let s = &self.series[k];
-            let y = y0 + pad + i as i32 * l.row + l.row / 2;
-            let sample = legend_sample(
-                look(k),
-                self.has_markers(s),
-                !s.markers_only,
-                sc,
-                (x0 + pad, y),
-            );
+            let (x, y) = match &l.below {
+                Some(cols) => (x0 + cols[i], y0 + pad + l.row / 2),
+                None => (x0 + pad, y0 + pad + i as i32 * l.row + l.row / 2),
+            };
+            let sample = legend_sample(look(k), self.has_markers(s), !s.markers_only, sc, (x, y));
             root.draw(&sample.into_dyn()).map_err(de)?;
             draw_rich(
                 root,
                 &s.label,
-                (x0 + pad + sc.i(SAMPLE_SLOT + LEGEND_GAP as i32), y),
+                (x + sc.i(SAMPLE_SLOT + LEGEND_GAP as i32), y),
                 LEGEND_PX,
                 HPos::Left,
                 false,

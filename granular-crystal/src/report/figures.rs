@@ -298,10 +298,14 @@ pub fn comparison_figures(runs: &[CrystalRun], out: &OutDir) -> AppResult<Vec<Pa
     if series.is_empty() {
         return Ok(Vec::new());
     }
-    let axes = Axes::new(
-        "Wave fronts of the ideal crystals on the X1 line (column X8)",
-        "row Y on the X1 line (column X8)",
-        "peak |a| / peak at X8Y10",
+    // The fronts span three decades (steel–PTFE's edge at 0.007, delrin–steel's at 7).
+    let axes = log_if_decades(
+        Axes::new(
+            "Wave fronts of the ideal crystals on the X1 line (column X8)",
+            "row Y on the X1 line (column X8)",
+            "peak |a| / peak at X8Y10",
+        ),
+        series.iter().flat_map(|s| s.y.iter().copied()),
     );
     let p = out.staged("front_shapes")?;
     dem_viz::profile_plot(&p, &axes, &series, true).map_err(viz)
