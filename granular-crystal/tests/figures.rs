@@ -93,27 +93,28 @@ fn every_figure_reads_as_a_journal_figure() {
     for o in &outs {
         svgs(o, &mut written);
     }
+    // Every check adds to one list, so that each planted fault shows in one run.
+    let mut problems = Vec::new();
     let recorded: Vec<&PathBuf> = drawn.iter().map(|d| &d.file).collect();
     for f in &written {
-        // Figures are staged, then renamed: compare by folder-relative name.
+        // Figures are staged, then renamed: compare by file name.
         let name = f.file_name().unwrap();
-        assert!(
-            recorded.iter().any(|r| r.file_name() == Some(name)),
-            "{} was written but not recorded (drawn on a thread the audit does not see?)",
-            f.display()
-        );
+        if !recorded.iter().any(|r| r.file_name() == Some(name)) {
+            problems.push(format!(
+                "{} was written but not recorded (drawn where the audit does not see?)",
+                f.display()
+            ));
+        }
     }
-    assert!(
-        written.len() >= 30,
-        "only {} figures written",
-        written.len()
-    );
+    if written.len() < 30 {
+        problems.push(format!("only {} figures written", written.len()));
+    }
     // Named for what they show: delrin–steel's configuration 2 on delrin–steel only, and the
     // traces in the quantity the statistics use (|a|) beside a_x and a_y.
     for f in &written {
         let p = f.display().to_string();
-        if p.contains("traces_config2_delrin_steel") {
-            assert!(p.contains("/delrin-steel/"), "{p}: another pair's figure");
+        if p.contains("traces_config2_delrin_steel") && !p.contains("/delrin-steel/") {
+            problems.push(format!("{p}: another pair's figure"));
         }
     }
     for name in [
@@ -121,25 +122,26 @@ fn every_figure_reads_as_a_journal_figure() {
         "ensemble/figures/traces_config1_mr-si_abs.svg",
         "paper/delrin-steel/figures/traces_config2_delrin_steel_abs.svg",
     ] {
-        assert!(d.join(name).is_file(), "{name} missing");
-    }
-    let faults: Vec<String> = drawn
-        .iter()
-        .flat_map(|d| audit::faults(d, &Rules::default()))
-        .collect();
-    assert!(
-        faults.is_empty(),
-        "{} faults in {} figures:\n{}",
-        faults.len(),
-        drawn.len(),
-        faults.join("\n")
-    );
-    // Typeset, not typed: the map's axes and the insets show no literal underscore.
-    for d in &drawn {
-        for s in d.titles.iter().chain(&d.axis_labels) {
-            assert!(!s.contains('_'), "{}: '{s}'", d.file.display());
+        if !d.join(name).is_file() {
+            problems.push(format!("{name} missing"));
         }
     }
+    for dr in &drawn {
+        problems.extend(audit::faults(dr, &Rules::default()));
+        // Typeset, not typed: no literal underscore in a title or label (E_c/E_s).
+        for s in dr.titles.iter().chain(&dr.axis_labels) {
+            if s.contains('_') {
+                problems.push(format!("{}: '{s}' shows an underscore", dr.file.display()));
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{} problems in {} figures:\n{}",
+        problems.len(),
+        drawn.len(),
+        problems.join("\n")
+    );
 }
 
 /// The checker itself: each old fault, planted in a record, is found.

@@ -176,7 +176,7 @@ fn inset_panels(
             Some((0.0, 1.0)),
         )
     } else {
-        ("compressive force (N), one scale for all panels", None)
+        ("compressive force, one scale for all panels (N)", None)
     };
     dem_viz::particle_field_panels(stem, &titles, label, &fields, range).map_err(viz)
 }
