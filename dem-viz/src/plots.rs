@@ -556,9 +556,9 @@ struct LegendPlan {
     row: i32,
     /// `Some(corner)` inside the plot, `None`: outside it (every corner would cover data).
     inside: Option<SeriesLabelPosition>,
-    /// Outside, one row under the x axis (entries side by side at these x offsets) rather
-    /// than a column right of the plot: when a column would take much of the width.
-    below: Option<Vec<i32>>,
+    /// Outside, under the x axis in columns (each entry at this `(x, y)` offset in the box)
+    /// rather than one column right of the plot: when that column would take much of the width.
+    below: Option<Vec<(i32, i32)>>,
 }
 
 /// Gap (base pixels) between entries of a legend laid out in one row.
@@ -775,27 +775,29 @@ impl LineFigure<'_> {
                 below: None,
             }));
         }
-        // Outside: a row under the x axis when it fits the width and a column on the right
-        // would take more than a quarter of it, else that column.
-        let entry = sc.i(SAMPLE_SLOT + LEGEND_GAP as i32);
-        let mut cols = Vec::with_capacity(widths.len());
-        let mut x = sc.i(LEGEND_PAD as i32);
-        for (i, tw) in widths.iter().enumerate() {
-            if i > 0 {
-                x += sc.i(LEGEND_COL_GAP);
-            }
-            cols.push(x);
-            x += entry + tw;
-        }
-        let row_w = x + sc.i(LEGEND_PAD as i32);
-        if w as f64 > 0.25 * aw as f64 && (row_w as f64) < aw as f64 - sc.f(40.0) {
+        // Outside: under the x axis, in as many columns as fit the width, when a column on the
+        // right would take more than a quarter of the width; else that column.
+        if w as f64 > 0.25 * aw as f64 {
+            let entry = sc.i(SAMPLE_SLOT + LEGEND_GAP as i32) + text_w;
+            let gap = sc.i(LEGEND_COL_GAP);
+            let avail = aw as i32 - sc.i(40) - 2 * sc.i(LEGEND_PAD as i32);
+            let cols = (((avail + gap) / (entry + gap)).max(1) as usize).min(entries.len());
+            let rows = entries.len().div_ceil(cols);
+            let offsets: Vec<(i32, i32)> = (0..entries.len())
+                .map(|i| {
+                    (
+                        sc.i(LEGEND_PAD as i32) + (i % cols) as i32 * (entry + gap),
+                        (i / cols) as i32 * row,
+                    )
+                })
+                .collect();
             return Ok(Some(LegendPlan {
                 entries,
-                w: row_w,
-                h: sc.i(2 * LEGEND_PAD as i32) + row,
+                w: 2 * sc.i(LEGEND_PAD as i32) + cols as i32 * entry + (cols as i32 - 1) * gap,
+                h: sc.i(2 * LEGEND_PAD as i32) + rows as i32 * row,
                 row,
                 inside: None,
-                below: Some(cols),
+                below: Some(offsets),
             }));
         }
         Ok(Some(LegendPlan {
@@ -848,7 +850,7 @@ impl LineFigure<'_> {
         for (i, &k) in l.entries.iter().enumerate() {
             let s = &self.series[k];
             let (x, y) = match &l.below {
-                Some(cols) => (x0 + cols[i], y0 + pad + l.row / 2),
+                Some(at) => (x0 + at[i].0, y0 + pad + at[i].1 + l.row / 2),
                 None => (x0 + pad, y0 + pad + i as i32 * l.row + l.row / 2),
             };
             let sample = legend_sample(look(k), self.has_markers(s), !s.markers_only, sc, (x, y));
