@@ -170,7 +170,7 @@ fn traces_figure(
     stem: &str,
     title: &str,
     runs: &[&Traces],
-    (label, value): (&str, fn(f64, f64) -> f64),
+    (label, value): (&str, crate::report::figures::Component),
 ) -> AppResult<Vec<PathBuf>> {
     let Some(first) = runs.first() else {
         return Ok(Vec::new());

@@ -61,9 +61,12 @@ pub fn log_if_decades(axes: Axes, ys: impl IntoIterator<Item = f64>) -> Axes {
     }
 }
 
+/// One trace component from `(a_x, a_y)`.
+pub type Component = fn(f64, f64) -> f64;
+
 /// The trace components drawn: `(file suffix, label, value of (a_x, a_y))`; `|a|` is the
 /// quantity the leading-pulse statistics use.
-pub const COMPONENTS: [(&str, &str, fn(f64, f64) -> f64); 3] = [
+pub const COMPONENTS: [(&str, &str, Component); 3] = [
     ("ax", "a_x", |x, _| x),
     ("ay", "a_y", |_, y| y),
     ("abs", "|a|", |x, y| x.hypot(y)),
