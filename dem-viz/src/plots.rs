@@ -751,7 +751,9 @@ impl LineFigure<'_> {
         }
         let mut widths = Vec::with_capacity(entries.len());
         for &k in &entries {
-            widths.push(rich_width(area, &self.series[k].label, LEGEND_PX, sc)?);
+            // The font's estimate runs up to a tenth short of the drawn text: room for that.
+            let w = rich_width(area, &self.series[k].label, LEGEND_PX, sc)?;
+            widths.push(w + w / 10);
         }
         let text_w = widths.iter().copied().max().unwrap_or(0);
         let row = sc.i((LEGEND_PX + 10) as i32);
@@ -823,10 +825,13 @@ impl LineFigure<'_> {
         let m = sc.i(LEGEND_MARGIN as i32);
         let (xr, yr) = plot;
         let (x0, y0) = match &l.inside {
-            None if l.below.is_some() => (
-                ((xr.start + xr.end) / 2 - l.w / 2).max(sc.i(4)),
-                yr.end + sc.i(x_area as i32) + sc.i(4),
-            ),
+            None if l.below.is_some() => {
+                // Centred under the plot, but inside the figure.
+                let (bx, _) = root.get_base_pixel();
+                let right = bx + root.dim_in_pixel().0 as i32 - sc.i(4);
+                let x = ((xr.start + xr.end) / 2 - l.w / 2).min(right - l.w);
+                (x.max(bx + sc.i(4)), yr.end + sc.i(x_area as i32) + sc.i(4))
+            }
             None => (xr.end + m, yr.start),
             Some(SeriesLabelPosition::UpperLeft) => (xr.start + m, yr.start + m),
             Some(SeriesLabelPosition::LowerRight) => (xr.end - m - l.w, yr.end - m - l.h),
