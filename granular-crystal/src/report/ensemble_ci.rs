@@ -72,8 +72,8 @@ pub fn convergence_figure(
         return Ok(Vec::new());
     };
     let picks: [(&str, Pick); 2] = [
-        ("X1 mean peak / ideal peak", |r| r.mean_over_ideal),
-        ("X1 std / mean of the peak", |r| r.mean_relative_std),
+        ("X1 mean / ideal peak", |r| r.mean_over_ideal),
+        ("X1 peak std / mean", |r| r.mean_relative_std),
     ];
     let mut panels = Vec::new();
     for (what, pick) in picks {

@@ -98,8 +98,8 @@ pub fn sweep_figure(
     let log_x = lo > 0.0 && hi / lo > 10.0;
     let mut panels = Vec::new();
     for (fig, what) in [
-        ("mean_over_ideal", "X1 mean peak / ideal peak"),
-        ("mean_relative_std", "X1 std / mean of the peak"),
+        ("mean_over_ideal", "X1 mean / ideal peak"),
+        ("mean_relative_std", "X1 peak std / mean"),
     ] {
         let mut axes = Axes::new(
             "",
