@@ -92,7 +92,8 @@ impl ParticleField<'_> {
 /// Colour map of a per-particle scalar over particles drawn as circles of their radius in
 /// true aspect ratio (x, y in metres; drawn in mm), with a colour bar labelled
 /// `value_label`, colour scale fixed by `range` (or auto from data); e.g. the total
-/// compressive force field of a crystal. Values outside `range` get the end colours.
+/// compressive force field of a crystal. Values outside `range` get the end colours. Discs
+/// smaller than 0.7 × the largest (intruders) get a white edge, so they show in the gaps.
 pub fn particle_field(
     stem: &Path,
     title: &str,
@@ -209,10 +210,15 @@ struct Layout {
     bar_labels: u32,
 }
 
-/// Most panels in one row; more wrap onto further rows (as evenly filled as possible).
-const MAX_COLS: usize = 4;
+/// Most panels in one row; more wrap onto further rows (as evenly filled as possible). Two,
+/// so that four snapshots make a 2 × 2 block that stays legible at a page's width, not a
+/// strip whose panels shrink to nothing in a column.
+const MAX_COLS: usize = 2;
 
 const BAR_TICKS: usize = 8;
+
+/// Discs with a radius below this fraction of the largest are drawn with a white edge.
+const SMALL: f64 = 0.7;
 const BAR_W: u32 = 40;
 
 const Y_AREA: u32 = 100;
@@ -297,35 +303,35 @@ impl FieldFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
-        draw_exponents(
-            &area,
-            chart.plotting_area().get_pixel_range(),
-            Some(&xt),
-            Some(&yt),
-            false,
-            sc,
-        )?;
+        crate::audit::axis_label("x (mm)");
+        crate::audit::axis_label("y (mm)");
+        let plot = chart.plotting_area().get_pixel_range();
+        crate::audit::plot_area((plot.0.start, plot.1.start, plot.0.end, plot.1.end));
+        draw_exponents(&area, plot, Some(&xt), Some(&yt), false, sc)?;
 
         let (vlo, vhi) = self.vrange;
         let outline =
             scale * field.radius.iter().copied().fold(f64::INFINITY, f64::min) * 1e3 >= sc.f(4.0);
+        // Discs well below the largest size (intruders among spheres) get a white edge: in the
+        // colour of their neighbours they would vanish into the gaps between them.
+        let largest = field.radius.iter().copied().fold(0.0, f64::max);
+        let small = |r: f64| r < SMALL * largest;
         chart
             .draw_series((0..field.x.len()).map(|i| {
                 let t = (field.value[i] - vlo) / (vhi - vlo);
                 // At least one pixel, so tiny particles in a large system stay visible.
                 let r_px = (field.radius[i] * 1e3 * scale).max(sc.f(1.0));
                 let c = (field.x[i] * 1e3, field.y[i] * 1e3);
+                let edge = if !outline {
+                    TRANSPARENT.stroke_width(sc.px(0))
+                } else if small(field.radius[i]) {
+                    WHITE.stroke_width(sc.px(2))
+                } else {
+                    RGBColor(40, 40, 40).stroke_width(sc.px(1))
+                };
                 EmptyElement::at(c)
                     + Circle::new((0, 0), r_px, viridis_color(t).filled())
-                    + Circle::new(
-                        (0, 0),
-                        r_px,
-                        if outline {
-                            RGBColor(40, 40, 40).stroke_width(sc.px(1))
-                        } else {
-                            TRANSPARENT.stroke_width(sc.px(0))
-                        },
-                    )
+                    + Circle::new((0, 0), r_px, edge)
             }))
             .map_err(de)?;
         Ok(())
@@ -375,6 +381,7 @@ impl FieldFigure<'_> {
             .set_all_tick_mark_size(sc.px(6))
             .draw()
             .map_err(de)?;
+        crate::audit::axis_label(self.value_label);
         draw_exponents(
             area,
             chart.plotting_area().get_pixel_range(),
