@@ -38,6 +38,7 @@ fn member(k: u64) -> MemberData {
         lines: [line(20, 0), line(20, 30), line(10, 60)],
         settled: serde_json::json!({"open_contacts": v(90), "largest_gap_m": v(91) * 1e-7}),
         traces: None,
+        unconfirmed: Vec::new(),
     }
 }
 
