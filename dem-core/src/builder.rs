@@ -1,6 +1,6 @@
 use crate::{
     Body, Contact, ContactList, DemError, ForceModel, ForceTerm, GridContacts, GridStructure,
-    Lattice, Material, Result, Site, State, Vec2, Wall, WallList,
+    Lattice, Material, NeighbourContacts, Result, Site, State, Vec2, Wall, WallList,
 };
 use std::collections::HashSet;
 
@@ -14,6 +14,8 @@ pub struct SystemBuilder {
     species: Vec<u32>,
     model: ForceModel,
     pairs_seen: TakenPairs,
+    /// Species pairs a neighbour search covers (sorted keys), and the particle count it saw.
+    searched: Vec<((u32, u32), usize)>,
 }
 
 fn check_vec(field: &'static str, index: usize, v: Vec2) -> Result<()> {
@@ -122,6 +124,7 @@ impl SystemBuilder {
     /// duplicates, within this list and against every list added before.
     pub fn add_contacts<C: Contact>(&mut self, law: C, pairs: &[[usize; 2]]) -> Result<()> {
         let list = ContactList::new(law, &self.bodies, pairs)?;
+        self.refuse_searched(pairs)?;
         // Recorded only once the list is valid, so that a refused list leaves the builder as it
         // was.
         self.pairs_seen.record(pairs)?;
@@ -138,6 +141,7 @@ impl SystemBuilder {
     ) -> Result<()> {
         let pairs = structure.contacts();
         let term = GridContacts::new(law, &self.bodies, structure)?;
+        self.refuse_searched(&pairs)?;
         self.pairs_seen.record(&pairs)?;
         self.model.push(Box::new(term));
         Ok(())
@@ -166,6 +170,79 @@ impl SystemBuilder {
                 self.add_contacts(law, &pairs)
             }
         }
+    }
+
+    /// Adds a neighbour search ([`NeighbourContacts`]) over every particle added so far: the
+    /// pairs whose species pair is in `species_pairs` (unordered) touch through `law` whenever
+    /// they overlap, found by a cell list with a Verlet skin of `skin` m. Add it after the
+    /// particles; a pair of species already searched, or already listed by a contact list, is
+    /// refused ([`DemError::DuplicateContact`]), so that no pair is counted twice.
+    ///
+    /// ```
+    /// use dem_core::{Body, Contact, Material, Result, SystemBuilder, Vec2};
+    /// # #[derive(Debug, Clone)] struct Cut;
+    /// # impl Contact for Cut {
+    /// #     type Params = ();
+    /// #     fn name(&self) -> &'static str { "cut" }
+    /// #     fn pair_params(&self, _: &Body, _: &Body) -> Result<()> { Ok(()) }
+    /// #     fn force(&self, _: &(), o: f64) -> f64 { 1e9 * o.max(0.0) }
+    /// #     fn energy(&self, _: &(), o: f64) -> f64 { 0.5e9 * o.max(0.0).powi(2) }
+    /// #     fn stiffness(&self, _: &(), o: f64) -> f64 { if o > 0.0 { 1e9 } else { 0.0 } }
+    /// #     fn compressive_only(&self) -> bool { true }
+    /// # }
+    /// let steel = Material::new(8000.0, 193e9, 0.30)?;
+    /// let mut b = SystemBuilder::new();
+    /// let ball = Body::sphere(0.005, steel)?;
+    /// for i in 0..10 {
+    ///     b.add_particle(ball, Vec2::new(0.011 * i as f64, 0.0), Vec2::zeros(), 0)?;
+    /// }
+    /// // Every sphere against every other, a skin of a tenth of a diameter (`Cut` stands for a
+    /// // law of dem-contacts such as `TensionCutoff<HertzSphereSphere>`).
+    /// b.add_neighbour_contacts(Cut, &[(0, 0)], 0.001)?;
+    /// # Ok::<(), dem_core::DemError>(())
+    /// ```
+    pub fn add_neighbour_contacts<C: Contact>(
+        &mut self,
+        law: C,
+        species_pairs: &[(u32, u32)],
+        skin: f64,
+    ) -> Result<()> {
+        let term = NeighbourContacts::new(law, &self.bodies, &self.species, species_pairs, skin)?;
+        for &k in term.species_pairs() {
+            if self.searched.iter().any(|&(s, _)| s == k) {
+                return Err(DemError::invalid(
+                    format!("neighbour search of species pair ({}, {})", k.0, k.1),
+                    f64::from(k.0),
+                    "that species pair is searched already",
+                ));
+            }
+        }
+        let n = self.len();
+        let covered = |a: usize, b: usize| {
+            let k = (self.species[a].min(self.species[b]), self.species[a].max(self.species[b]));
+            term.species_pairs().binary_search(&k).is_ok()
+        };
+        if let Some(&(a, b)) = self.pairs_seen.0.iter().find(|&&(a, b)| covered(a, b)) {
+            return Err(DemError::DuplicateContact { a, b });
+        }
+        self.searched
+            .extend(term.species_pairs().iter().map(|&k| (k, n)));
+        self.model.push(Box::new(term));
+        Ok(())
+    }
+
+    /// Refuses listed pairs that a neighbour search added before covers.
+    fn refuse_searched(&self, pairs: &[[usize; 2]]) -> Result<()> {
+        if self.searched.is_empty() {
+            return Ok(());
+        }
+        for &[a, b] in pairs {
+            let k = (self.species[a].min(self.species[b]), self.species[a].max(self.species[b]));
+            if (self.searched.iter()).any(|&(s, n)| s == k && a < n && b < n) {
+                return Err(DemError::DuplicateContact { a, b });
+            }
+        }
+        Ok(())
     }
 
     /// Adds fixed walls of `wall_material`, each acting on every particle in `particles` through `law`.

@@ -222,6 +222,27 @@ impl<C: Contact> ContactList<C> {
         Ok(out)
     }
 
+    /// A list from pairs, contact distances and parameters already computed and checked (the
+    /// neighbour search's rebuilt list: [`crate::NeighbourContacts`]), with the same exact
+    /// skip of separated pairs as [`ContactList::new`].
+    pub(crate) fn from_parts(
+        law: C,
+        pairs: Vec<[u32; 2]>,
+        contact_distance: Vec<f64>,
+        params: Vec<C::Params>,
+    ) -> Self {
+        let skip_separated =
+            law.compressive_only() && contact_distance.iter().all(|&d| (d * d).is_normal());
+        ContactList {
+            law,
+            pairs,
+            contact_distance,
+            params,
+            skip_separated,
+            power: PowerCell::default(),
+        }
+    }
+
     /// The law.
     pub fn law(&self) -> &C {
         &self.law

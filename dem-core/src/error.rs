@@ -118,6 +118,32 @@ pub enum DemError {
         /// [`crate::suggested_dt`]).
         suggested_dt: f64,
     },
+    /// Two particles overlap although no contact term lists their pair, so nothing pushes them
+    /// apart: found by the overlap guard of [`crate::Simulation`] ([`crate::Checks::overlap_guard`]).
+    #[error(
+        "particles {a} and {b} overlap by {overlap:e} m at t = {time:e} s (step {step}), but no contact term lists their pair, so no force acts between them: list the pair, find contacts with a neighbour search (NeighbourContacts), or turn the overlap guard off (Checks::overlap_guard) if that is meant"
+    )]
+    UnlistedOverlap {
+        /// The smaller particle index.
+        a: usize,
+        /// The larger particle index.
+        b: usize,
+        /// Sum of the radii minus the centre distance, m (> 0).
+        overlap: f64,
+        /// Simulated time, s.
+        time: f64,
+        /// Step at which it was found.
+        step: u64,
+    },
+    /// A neighbour search was given a law that pulls at negative overlaps: a searched pair's
+    /// force would switch on and off at the edge of the search.
+    #[error(
+        "a neighbour search needs a law that only pushes, and {law} does not (Contact::compressive_only is false): wrap it in a tension cut-off"
+    )]
+    NotCompressive {
+        /// The law's name.
+        law: &'static str,
+    },
     /// The automatic time step met contacts whose law gives no binary-collision scale
     /// ([`crate::Contact::impact_scale`] or [`crate::ForceTerm::impact_scales`] not
     /// implemented).

@@ -27,6 +27,28 @@ pub trait ForceTerm: Send + Sync + Debug {
         Vec::new()
     }
 
+    /// True when the term finds its contacts itself as the particles move (a neighbour
+    /// search, [`crate::NeighbourContacts`]) instead of holding a fixed list: the overlap
+    /// guard of [`crate::Simulation`] then asks it [`ForceTerm::finds_pair`] and
+    /// [`ForceTerm::fault`]. The default, `false`.
+    fn searches(&self) -> bool {
+        false
+    }
+
+    /// True when this term would find the contact of particles `a` and `b` whenever they
+    /// overlap, so that the overlap guard leaves the pair to it (only asked of terms that
+    /// [`ForceTerm::searches`]). The default, `false`.
+    fn finds_pair(&self, _a: usize, _b: usize) -> bool {
+        false
+    }
+
+    /// An error the term met inside a force evaluation, which cannot return one (a pair found
+    /// by a search whose constants the law refused); [`crate::Simulation`] stops with it after
+    /// the step. The default, `None`.
+    fn fault(&self) -> Option<crate::DemError> {
+        None
+    }
+
     /// True when the force depends on velocity (damping).
     fn velocity_dependent(&self) -> bool {
         false

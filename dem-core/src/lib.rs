@@ -10,9 +10,12 @@
 //!   with per-contact parameters and contact distances computed once at assembly.
 //! * [`GridContacts`]: the same for a regular lattice ([`GridStructure`]), column by column with
 //!   vector instructions and no index lists, on several threads with identical results.
+//! * [`NeighbourContacts`]: contacts that form and break, found by a cell list with a Verlet
+//!   skin, for scenes nobody can list up front (loose packings, strikers from a distance).
 //! * [`ForceModel`]: the sum of force terms (contact lists, walls, external and velocity-dependent
 //!   forces), with energy and momentum accounting.
-//! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth) and [`Observer`]s
+//! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth, overlaps of
+//!   pairs no term lists: [`Checks::overlap_guard`]) and [`Observer`]s
 //!   such as [`AccelerationSensors`] and [`ParticleRecorder`] (positions and velocities of chosen
 //!   particles); [`Simulation::run_until_condition`] stops a run on a condition of yours.
 //! * The automatic time step ([`StepRule`], [`ForceModel::time_scales`],
@@ -32,12 +35,15 @@
 
 mod body;
 mod builder;
+mod cells;
 mod contact;
 mod error;
 mod force;
 mod grid;
+mod guard;
 mod integrator;
 mod lattice;
+mod neighbour;
 mod observe;
 pub mod pulse;
 mod sim;
@@ -59,7 +65,9 @@ pub use grid::{
     STAGED_MIN_PARTICLES,
 };
 pub use integrator::Integrator;
+pub use guard::OVERLAP_TOLERANCE;
 pub use lattice::{ContactGroups, Lattice, Site};
+pub use neighbour::NeighbourContacts;
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
 pub use pulse::{Pulse, leading_pulse, leading_pulse_in_box};
 pub use sim::{Checks, RunEnd, RunStats, Simulation, StopReason, suggested_dt};

@@ -12,16 +12,25 @@ pub struct Checks {
     /// first value: a conservative model cannot lose energy either, and a scheme past its
     /// stability limit may (RK4 on Hertz contacts loses rather than gains).
     pub energy_tolerance: f64,
+    /// The overlap guard (on by default): stop with [`DemError::UnlistedOverlap`] when two
+    /// particles overlap although no contact term lists their pair or finds it. It sweeps a cell
+    /// grid every so many steps, as many as the smallest unlisted gap and a bound on the speeds
+    /// allow without missing an overlap (the argument: module `guard`, and docs/library.md); in
+    /// a lattice that is hundreds to thousands of steps. Turn it off only for a scene whose
+    /// bodies are meant to pass through each other.
+    pub overlap_guard: bool,
 }
 
 impl Default for Checks {
     /// Finiteness every step; energy every 100 steps with a tolerance of 1 % (a blow-up guard,
-    /// not an accuracy target: accuracy is measured with [`RunStats::max_energy_error`]).
+    /// not an accuracy target: accuracy is measured with [`RunStats::max_energy_error`]); the
+    /// overlap guard on.
     fn default() -> Self {
         Checks {
             finite_every: 1,
             energy_every: 100,
             energy_tolerance: 1e-2,
+            overlap_guard: true,
         }
     }
 }
@@ -77,6 +86,8 @@ pub struct Simulation<I: Integrator> {
     power: Option<f64>,
     /// [`ForceModel::dissipative`], once (the model does not change).
     dissipative: bool,
+    /// The overlap guard ([`Checks::overlap_guard`]), made at the first step.
+    guard: Option<Box<crate::guard::OverlapGuard>>,
 }
 
 fn validate_dt(dt: f64) -> Result<f64> {
@@ -149,6 +160,7 @@ impl<I: Integrator> Simulation<I> {
             stats: RunStats::default(),
             power: None,
             dissipative: false,
+            guard: None,
         };
         sim.dissipative = sim.model.dissipative();
         sim.integrator.invalidate();
@@ -165,6 +177,9 @@ impl<I: Integrator> Simulation<I> {
             ));
         }
         self.checks = checks;
+        if !checks.overlap_guard {
+            self.guard = None;
+        }
         Ok(self)
     }
 
@@ -225,6 +240,9 @@ impl<I: Integrator> Simulation<I> {
             });
         }
         self.state.vel[index] = velocity;
+        if let Some(guard) = &mut self.guard {
+            guard.reset();
+        }
         self.integrator.invalidate();
         self.stats.initial_energy = None;
         self.power = None;
@@ -247,8 +265,16 @@ impl<I: Integrator> Simulation<I> {
         self.integrator.current_forces(&self.model, &self.state)
     }
 
+    /// Sweeps made by the overlap guard so far ([`Checks::overlap_guard`]; 0 when it is off).
+    pub fn overlap_sweeps(&self) -> u64 {
+        self.guard.as_ref().map_or(0, |g| g.sweeps())
+    }
+
     /// One step, then the checks that are due.
     pub fn step(&mut self) -> Result<()> {
+        if self.checks.overlap_guard && self.guard.is_none() {
+            self.start_guard()?;
+        }
         let dissipative = self.dissipative;
         let before = match (dissipative, self.power) {
             (false, _) => 0.0,
@@ -274,6 +300,14 @@ impl<I: Integrator> Simulation<I> {
         self.check()
     }
 
+    /// The overlap guard of this model, with its first sweep at the state before the first step.
+    fn start_guard(&mut self) -> Result<()> {
+        let mut guard = crate::guard::OverlapGuard::new(&self.model, self.state.len());
+        guard.check(&self.state, &self.model, 0.0, self.steps)?;
+        self.guard = Some(Box::new(guard));
+        Ok(())
+    }
+
     fn check(&mut self) -> Result<()> {
         let s = self.steps;
         if self.checks.finite_every > 0
@@ -287,6 +321,9 @@ impl<I: Integrator> Simulation<I> {
                 particle,
                 quantity,
             });
+        }
+        if let Some(guard) = &mut self.guard {
+            guard.check(&self.state, &self.model, self.dt, s)?;
         }
         if self.checks.energy_every > 0
             && s.is_multiple_of(self.checks.energy_every)

@@ -43,6 +43,7 @@ fn run<I: Integrator>(integ: I, z: f64, tolerance: f64) -> (Result<u64, DemError
             finite_every: 1,
             energy_every: 1,
             energy_tolerance: tolerance,
+            ..Checks::default()
         })
         .unwrap();
     let r = sim.run(2000, &mut ()).map(|s| s.steps);
@@ -85,6 +86,7 @@ fn check_limit<I: Integrator>(make: impl Fn() -> I, limit: f64) {
                     finite_every: 1,
                     energy_every: 1,
                     energy_tolerance: 1.0,
+                    ..Checks::default()
                 })
                 .unwrap();
             sim.run(2000, &mut ())

@@ -280,6 +280,7 @@ fn exploding(energy_every: u64) -> (State, ForceModel, Checks) {
         finite_every: 1,
         energy_every,
         energy_tolerance: 1e-2,
+        ..Checks::default()
     };
     (state, model, checks)
 }
@@ -365,6 +366,7 @@ fn blow_up_sweep_never_shows_observers_non_finite_values() {
                 finite_every: 1,
                 energy_every: 0,
                 energy_tolerance: 1e-2,
+                ..Checks::default()
             };
             let mut watch = Watchdog::default();
             let err = if rk4 {

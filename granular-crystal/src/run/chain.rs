@@ -222,6 +222,7 @@ pub fn run_chain(spec: &ChainSpec, progress: Option<&ProgressBar>) -> AppResult<
                 finite_every: 1,
                 energy_every: 10,
                 energy_tolerance: 1e-2,
+                ..Checks::default()
             })
         })
         .map_err(AppError::Model)?;

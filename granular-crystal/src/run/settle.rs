@@ -374,6 +374,7 @@ fn settle(
                 finite_every: CHECK_EVERY,
                 energy_every: 0,
                 energy_tolerance: 1.0,
+                ..Checks::default()
             })
         })
         .map_err(AppError::Model)?;

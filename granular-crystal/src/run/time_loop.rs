@@ -53,6 +53,7 @@ pub fn extended_checks() -> Checks {
         finite_every: 100,
         energy_every: 0,
         energy_tolerance: 1e-2,
+        ..Checks::default()
     }
 }
 
