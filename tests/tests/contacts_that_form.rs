@@ -433,3 +433,41 @@ fn the_search_is_the_same_on_any_thread_count() {
     };
     assert_eq!(bits(&one), bits(&three));
 }
+
+/// Through the pour, every 50 steps, the searched contacts give the forces of a contact list of
+/// all 46,665 pairs (to 1e-12 of the largest force: the sums differ only in their order), so
+/// no contact is missed however the particles move between rebuilds.
+#[test]
+fn the_search_finds_every_contact_of_the_pour() {
+    let (bodies, pos, vel) = pour_start();
+    let (state, model) = packing(&bodies, &pos, &vel, true);
+    let n = bodies.len();
+    let all: Vec<[usize; 2]> = (0..n)
+        .flat_map(|a| (a + 1..n).map(move |b| [a, b]))
+        .collect();
+    let everything =
+        dem_core::ContactList::new(TensionCutoff(HertzSphereSphere), &bodies, &all).unwrap();
+    let mut sim = Simulation::new(state, model, VelocityVerlet::new(), 2e-6).unwrap();
+    let mut compared = 0;
+    for _ in 0..800 {
+        sim.run(50, &mut ()).unwrap();
+        let s = sim.state();
+        let search = (sim.model())
+            .find::<dem_core::NeighbourContacts<TensionCutoff<HertzSphereSphere>>>()
+            .unwrap();
+        let (mut f1, mut f2) = (vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]);
+        dem_core::ForceTerm::accumulate(search, 0.0, s.pos(), s.vel(), &mut f1);
+        dem_core::ForceTerm::accumulate(&everything, 0.0, s.pos(), s.vel(), &mut f2);
+        let scale = f2.iter().map(|f| f.norm()).fold(0.0, f64::max);
+        let worst = (f1.iter().zip(&f2))
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1e-12 * scale,
+            "t = {}: force differs by {worst:e} N of {scale:e} N",
+            s.time()
+        );
+        compared += usize::from(scale > 0.0);
+    }
+    assert!(compared > 700, "{compared} states with contacts");
+}
