@@ -219,7 +219,10 @@ impl SystemBuilder {
         }
         let n = self.len();
         let covered = |a: usize, b: usize| {
-            let k = (self.species[a].min(self.species[b]), self.species[a].max(self.species[b]));
+            let k = (
+                self.species[a].min(self.species[b]),
+                self.species[a].max(self.species[b]),
+            );
             term.species_pairs().binary_search(&k).is_ok()
         };
         if let Some(&(a, b)) = self.pairs_seen.0.iter().find(|&&(a, b)| covered(a, b)) {
@@ -237,7 +240,10 @@ impl SystemBuilder {
             return Ok(());
         }
         for &[a, b] in pairs {
-            let k = (self.species[a].min(self.species[b]), self.species[a].max(self.species[b]));
+            let k = (
+                self.species[a].min(self.species[b]),
+                self.species[a].max(self.species[b]),
+            );
             if (self.searched.iter()).any(|&(s, n)| s == k && a < n && b < n) {
                 return Err(DemError::DuplicateContact { a, b });
             }

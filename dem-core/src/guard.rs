@@ -219,7 +219,7 @@ fn energy_speed_bound(state: &State, model: &ForceModel) -> Option<f64> {
     let mut energy = state.kinetic_energy();
     for term in model.terms() {
         let u = term.potential_energy(state.pos());
-        if !(u >= 0.0) {
+        if u.is_nan() || u < 0.0 {
             return None;
         }
         energy += u;
@@ -228,4 +228,3 @@ fn energy_speed_bound(state: &State, model: &ForceModel) -> Option<f64> {
     let v = (2.0 * ENERGY_MARGIN * energy * inv_mass_max).sqrt();
     v.is_finite().then_some(v)
 }
-

@@ -64,8 +64,8 @@ pub use grid::{
     BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES,
     STAGED_MIN_PARTICLES,
 };
-pub use integrator::Integrator;
 pub use guard::OVERLAP_TOLERANCE;
+pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use neighbour::NeighbourContacts;
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};

@@ -212,8 +212,9 @@ impl<C: Contact> NeighbourContacts<C> {
         let moved = (self.members.iter())
             .map(|&i| (pos[i as usize] - inner.reference[i as usize]).norm_squared())
             .fold(0.0, f64::max);
-        // A NaN displacement is stale too (the rebuild then keeps the old list).
-        !(moved <= limit)
+        // `f64::max` passes over a NaN displacement: a non-finite position is for the
+        // simulation's finiteness check to report, not for a rebuild.
+        moved.is_nan() || moved > limit
     }
 
     fn rebuild(&self, inner: &mut Inner<C>, pos: &[Vec2]) {

@@ -48,7 +48,9 @@ fn striker_scene(
     let law = TensionCutoff(HertzSphereSphere);
     let ball = Body::sphere(R, steel()).unwrap();
     let mut b = SystemBuilder::new();
-    let offset = b.add_lattice(&lattice, Vec2::zeros(), |_, _| Ok(ball)).unwrap();
+    let offset = b
+        .add_lattice(&lattice, Vec2::zeros(), |_, _| Ok(ball))
+        .unwrap();
     let s = b.add_particle(ball, start, velocity, STRIKER).unwrap();
     match striker {
         Striker::AllSearched => b
@@ -110,7 +112,10 @@ fn expect_unlisted(result: Result<State, DemError>, pair: (usize, usize), what: 
             assert_eq!((a, b), pair, "{what}: the pair named");
             assert!(overlap > 0.0 && time > 0.0, "{what}: {overlap} at {time}");
             // Seen within a step or two of forming (the striker moves 0.46 µm a step).
-            assert!(overlap < 2e-6, "{what}: found late, at an overlap of {overlap:e} m");
+            assert!(
+                overlap < 2e-6,
+                "{what}: found late, at an overlap of {overlap:e} m"
+            );
             let msg = DemError::UnlistedOverlap {
                 a,
                 b,
@@ -119,7 +124,10 @@ fn expect_unlisted(result: Result<State, DemError>, pair: (usize, usize), what: 
                 step: 1,
             }
             .to_string();
-            assert!(msg.contains(&format!("particles {a} and {b}")) && msg.contains("NeighbourContacts"));
+            assert!(
+                msg.contains(&format!("particles {a} and {b}"))
+                    && msg.contains("NeighbourContacts")
+            );
             overlap
         }
         other => panic!("{what}: expected an unlisted overlap of {pair:?}, got {other:?}"),
@@ -134,7 +142,11 @@ fn unlisted_head_on_striker_is_an_error() {
     for grid in [false, true] {
         let (state, model, s) = striker_scene(grid, start, v, Striker::Listed, &[]);
         let what = if grid { "grid" } else { "list" };
-        expect_unlisted(run(state, model, Checks::default()), (sphere(1, ROW), s), what);
+        expect_unlisted(
+            run(state, model, Checks::default()),
+            (sphere(1, ROW), s),
+            what,
+        );
     }
     // Without the guard the run "succeeds": the striker passes into the crystal untouched.
     let (state, model, s) = striker_scene(false, start, v, Striker::Listed, &[]);
@@ -143,7 +155,10 @@ fn unlisted_head_on_striker_is_an_error() {
         ..Checks::default()
     };
     let end = run(state, model, off).unwrap();
-    assert!((end.vel()[s].x - SPEED).abs() < 1e-12, "nothing pushed back");
+    assert!(
+        (end.vel()[s].x - SPEED).abs() < 1e-12,
+        "nothing pushed back"
+    );
 }
 
 /// The oblique striker with only its pair with X1Y3 listed overlaps X1Y4, which nobody listed.
@@ -178,13 +193,20 @@ fn max_difference(a: &State, b: &State) -> (f64, f64) {
 fn searched_strikes_match_the_listed_ones() {
     for (name, (start, v), touched) in [
         ("head-on", head_on(), vec![sphere(1, ROW)]),
-        ("oblique", oblique(), vec![sphere(1, ROW), sphere(1, ROW + 1)]),
+        (
+            "oblique",
+            oblique(),
+            vec![sphere(1, ROW), sphere(1, ROW + 1)],
+        ),
     ] {
         for grid in [false, true] {
             let (state, model, s) = striker_scene(grid, start, v, Striker::Listed, &touched);
             let reference = run(state, model, Checks::default()).unwrap();
             let vs = reference.vel()[s];
-            assert!((vs - v).norm() > 0.3 * SPEED, "{name}: the striker struck, {vs:?}");
+            assert!(
+                (vs - v).norm() > 0.3 * SPEED,
+                "{name}: the striker struck, {vs:?}"
+            );
             for striker in [Striker::Searched, Striker::AllSearched] {
                 let (state, model, _) = striker_scene(grid, start, v, striker, &[]);
                 let searched = run(state, model, Checks::default()).unwrap();
@@ -219,12 +241,17 @@ fn a_fast_pass_through_is_not_missed_between_sweeps() {
     let mut b = SystemBuilder::new();
     let big = Body::sphere(0.01, steel()).unwrap();
     let bead = Body::sphere(0.001, steel()).unwrap();
-    b.add_particle(big, Vec2::zeros(), Vec2::zeros(), 0).unwrap();
-    let p = b.add_particle(bead, Vec2::new(-0.061, 0.002), Vec2::new(10.0, 0.0), 0).unwrap();
+    b.add_particle(big, Vec2::zeros(), Vec2::zeros(), 0)
+        .unwrap();
+    let p = b
+        .add_particle(bead, Vec2::new(-0.061, 0.002), Vec2::new(10.0, 0.0), 0)
+        .unwrap();
     let (state, model) = b.build();
     let mut sim = Simulation::new(state, model, VelocityVerlet::new(), 1e-6).unwrap();
     match sim.run(20_000, &mut ()) {
-        Err(DemError::UnlistedOverlap { a: 0, b, overlap, .. }) => {
+        Err(DemError::UnlistedOverlap {
+            a: 0, b, overlap, ..
+        }) => {
             assert_eq!(b, p);
             assert!(overlap < 2e-5, "found late: {overlap:e} m");
         }
@@ -232,8 +259,10 @@ fn a_fast_pass_through_is_not_missed_between_sweeps() {
     }
     // Speed bound (no energy bound under a field): the same with gravity switched on.
     let mut b = SystemBuilder::new();
-    b.add_particle(big, Vec2::zeros(), Vec2::zeros(), 0).unwrap();
-    b.add_particle(bead, Vec2::new(-0.061, 0.002), Vec2::new(10.0, 0.0), 0).unwrap();
+    b.add_particle(big, Vec2::zeros(), Vec2::zeros(), 0)
+        .unwrap();
+    b.add_particle(bead, Vec2::new(-0.061, 0.002), Vec2::new(10.0, 0.0), 0)
+        .unwrap();
     let g = UniformAcceleration {
         acceleration: Vec2::new(0.0, -9.81),
         mass: b.masses(),
@@ -258,22 +287,32 @@ fn searched_pairs_are_not_listed_twice() {
     let ball = Body::sphere(R, steel()).unwrap();
     let mut b = SystemBuilder::new();
     for (i, p) in state.pos().iter().enumerate() {
-        b.add_particle(ball, *p, Vec2::zeros(), state.species()[i]).unwrap();
+        b.add_particle(ball, *p, Vec2::zeros(), state.species()[i])
+            .unwrap();
     }
     let law = TensionCutoff(HertzSphereSphere);
     b.add_contacts(law, &[[0, 1]]).unwrap();
     let err = b.add_neighbour_contacts(law, &[(0, 0)], 1e-3).unwrap_err();
     assert_eq!(err, DemError::DuplicateContact { a: 0, b: 1 });
-    b.add_neighbour_contacts(law, &[(0, STRIKER)], 1e-3).unwrap();
+    b.add_neighbour_contacts(law, &[(0, STRIKER)], 1e-3)
+        .unwrap();
     let s = state.len() - 1;
     let err = b.add_contacts(law, &[[2, s]]).unwrap_err();
     assert_eq!(err, DemError::DuplicateContact { a: 2, b: s });
-    assert!(b.add_neighbour_contacts(law, &[(STRIKER, 0)], 1e-3).is_err());
-    let err = b.add_neighbour_contacts(HertzSphereSphere, &[(1, 1)], 1e-3).unwrap_err();
+    assert!(
+        b.add_neighbour_contacts(law, &[(STRIKER, 0)], 1e-3)
+            .is_err()
+    );
+    let err = b
+        .add_neighbour_contacts(HertzSphereSphere, &[(1, 1)], 1e-3)
+        .unwrap_err();
     assert!(matches!(err, DemError::NotCompressive { .. }), "{err:?}");
     // The automatic step sees the searched pairs (their extreme bodies).
     let scales = b.time_scales(SPEED).unwrap();
-    assert!((scales.t_contact_min - 63.6e-6).abs() < 0.5e-6, "{scales:?}");
+    assert!(
+        (scales.t_contact_min - 63.6e-6).abs() < 0.5e-6,
+        "{scales:?}"
+    );
 }
 
 /// A rubber-like material, so that a pour takes thousands of steps, not millions.
@@ -368,9 +407,10 @@ fn poured() -> (Vec<Body>, State) {
     // Still agitated (a mean speed of 0.1 m/s at the end): a loose packing whose contacts
     // keep forming and breaking, which is what the free run below needs.
     assert!(touching > 60, "only {touching} contacts in the packing");
-    let inside = state.pos().iter().zip(&bodies).all(|(p, b)| {
-        p.y > 0.5 * b.radius && p.x > 0.5 * b.radius && p.x < WIDTH - 0.5 * b.radius
-    });
+    let inside =
+        state.pos().iter().zip(&bodies).all(|(p, b)| {
+            p.y > 0.5 * b.radius && p.x > 0.5 * b.radius && p.x < WIDTH - 0.5 * b.radius
+        });
     assert!(inside, "every disk stays in the box");
     (bodies, state)
 }
@@ -401,7 +441,10 @@ fn a_poured_packing_conserves_momentum_and_energy() {
     let (bodies, state) = poured();
     let (e_coarse, dp_coarse) = free_packing(&bodies, &state, 2e-6);
     let (e_fine, dp_fine) = free_packing(&bodies, &state, 1e-6);
-    assert!(dp_coarse < 1e-13 && dp_fine < 1e-13, "momentum {dp_coarse:e} {dp_fine:e}");
+    assert!(
+        dp_coarse < 1e-13 && dp_fine < 1e-13,
+        "momentum {dp_coarse:e} {dp_fine:e}"
+    );
     let ratio = e_coarse / e_fine;
     assert!(
         e_coarse < 1e-4 && (3.0..5.0).contains(&ratio),
