@@ -42,14 +42,20 @@ impl CellGrid {
             lo = Vec2::zeros();
             hi = Vec2::zeros();
         }
+        let span = hi - lo;
+        // Finite positions 1e308 apart have an infinite span: no grid (a blown-up state).
+        if !(span.x.is_finite() && span.y.is_finite()) {
+            return None;
+        }
         let mut h = min_h;
+        // Counted in floating point, so that a huge span cannot overflow the integer product.
         let (nx, ny) = loop {
-            let nx = ((hi.x - lo.x) / h).floor() as usize + 1;
-            let ny = ((hi.y - lo.y) / h).floor() as usize + 1;
-            match nx.checked_mul(ny) {
-                Some(cells) if cells <= max_cells.max(1) => break (nx, ny),
-                _ => h *= 2.0,
+            let nx = (span.x / h).floor() + 1.0;
+            let ny = (span.y / h).floor() + 1.0;
+            if nx * ny <= max_cells.max(1) as f64 {
+                break (nx as usize, ny as usize);
             }
+            h *= 2.0;
         };
         let mut grid = CellGrid {
             origin: lo,
@@ -175,6 +181,13 @@ mod tests {
         }
         let mut bad = pos.clone();
         bad[3].y = f64::NAN;
+        assert!(CellGrid::new(&bad, &members, 0.05, 100).is_none());
+        // A blown-up state: spans far beyond any cell count, or beyond the largest float.
+        bad[3].y = 1e300;
+        let grid = CellGrid::new(&bad, &members, 0.05, 100).unwrap();
+        assert!(grid.nx * grid.ny <= 100);
+        bad[4].y = -1e308;
+        bad[3].y = 1e308;
         assert!(CellGrid::new(&bad, &members, 0.05, 100).is_none());
     }
 }

@@ -36,7 +36,7 @@ mod common;
 use common::{R, body_for, materials, proptest_config};
 use dem_contacts::{Hertz, k_sphere_flat};
 use dem_core::{
-    EnergyTrace, ForceModel, Integrator, Lattice, Simulation, State, SystemBuilder, Vec2,
+    Checks, EnergyTrace, ForceModel, Integrator, Lattice, Simulation, State, SystemBuilder, Vec2,
 };
 use dem_integrators::{RungeKutta4, VelocityVerlet};
 use dem_lattices::{CenteredSquare, Chain, Hexagonal};
@@ -106,7 +106,18 @@ fn build(case: &Case) -> (State, ForceModel, f64) {
 /// Relative energy errors `|E − E₀|/E₀` every 5 steps over `steps` of `dt`.
 fn errors<I: Integrator>(case: &Case, integ: I, dt: f64, steps: u64) -> Vec<f64> {
     let (state, model, _) = build(case);
-    let mut sim = Simulation::new(state, model, integ, dt).unwrap();
+    // Bonded Hertz on a lattice's own pairs only, with random velocities: a network of central
+    // bonds has floppy (shear) modes, so over 10^5 steps it can fold until two unbonded
+    // particles meet (the overlap guard found such a pair 2 nm deep at step 172,183 of one
+    // case). This test measures the integrator's energy error on the bonds it has, so the
+    // guard is off here.
+    let checks = Checks {
+        overlap_guard: false,
+        ..Checks::default()
+    };
+    let mut sim = Simulation::new(state, model, integ, dt)
+        .and_then(|s| s.with_checks(checks))
+        .unwrap();
     let mut trace = EnergyTrace::new(5);
     sim.run(steps, &mut trace).unwrap();
     let e0 = trace.kinetic[0] + trace.potential[0];
