@@ -11,9 +11,12 @@
 //!   with per-contact parameters and contact distances computed once at assembly.
 //! * [`GridContacts`]: the same for a regular lattice ([`GridStructure`]), column by column with
 //!   vector instructions and no index lists, on several threads with identical results.
+//! * [`NeighbourContacts`]: contacts that form and break, found by a cell list with a Verlet
+//!   skin, for scenes nobody can list up front (loose packings, strikers from a distance).
 //! * [`ForceModel`]: the sum of force terms (contact lists, walls, external and velocity-dependent
 //!   forces), with energy and momentum accounting.
-//! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth) and [`Observer`]s
+//! * [`Simulation`]: the time loop, with checks (non-finite state, energy growth, overlaps of
+//!   pairs no term lists: [`Checks::overlap_guard`]) and [`Observer`]s
 //!   such as [`AccelerationSensors`] and [`ParticleRecorder`] (positions and velocities of chosen
 //!   particles); [`Simulation::run_until_condition`] stops a run on a condition of yours,
 //!   [`Simulation::run_until_stop`] on a [`StopCondition`] (one that sees the force model, or
@@ -41,13 +44,16 @@
 pub mod bloch;
 mod body;
 mod builder;
+mod cells;
 mod contact;
 mod error;
 mod force;
 mod grid;
+mod guard;
 mod integrator;
 mod lattice;
 pub mod linear;
+mod neighbour;
 mod observe;
 pub mod pulse;
 mod sim;
@@ -76,9 +82,11 @@ pub use grid::{
     BondFamily, GridBlock, GridContacts, GridStructure, PARALLEL_MIN_PARTICLES,
     STAGED_MIN_PARTICLES,
 };
+pub use guard::OVERLAP_TOLERANCE;
 pub use integrator::Integrator;
 pub use lattice::{ContactGroups, Lattice, Site};
 pub use linear::{Geometric, Hessian, Mat2, Modes, pair_block};
+pub use neighbour::NeighbourContacts;
 pub use observe::{AccelerationSensors, EnergyTrace, Observer, ParticleRecorder};
 pub use pulse::{
     LeadRule, Leading, Pulse, PulseRecord, Taken, TimeMatch, distinct_pulses, leading_pulse,
