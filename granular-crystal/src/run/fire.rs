@@ -38,6 +38,9 @@ pub struct Rest {
     pub force_tolerance: f64,
     /// Give up at this time, s.
     pub max_time: f64,
+    /// Give up after this many steps (see [`step_cap`]): a relaxation whose step collapses
+    /// never reaches `max_time`, and must still end.
+    pub max_steps: u64,
     /// Steps between checks.
     pub check_every: u64,
 }
@@ -55,9 +58,29 @@ pub struct Relaxed {
     pub kinetic: f64,
 }
 
+/// A step below this fraction of the largest one has collapsed (about 40 restarts in a row
+/// without the step growing back): the relaxation is making no progress and ends with an error
+/// at the next check rather than crawling on to the step cap.
+pub const COLLAPSED: f64 = 1e-12;
+
+/// The step cap of a relaxation from time `t0` with step `dt0` to `max_time`: the steps that
+/// reach `max_time` at `dt0` (FIRE's step is never below `dt0` for long, since it grows by
+/// `f_inc` after `n_min` steps downhill; a run at rest takes far fewer). A FIRE that restarts at
+/// every step (its step halving each time) reaches it in about `(max_time − t0)/dt0` steps
+/// rather than looping for ever below `max_time`.
+pub fn step_cap(t0: f64, dt0: f64, max_time: f64) -> u64 {
+    let steps = ((max_time - t0) / dt0).ceil();
+    if steps.is_finite() && steps > 1.0 {
+        steps.min(u64::MAX as f64) as u64
+    } else {
+        1
+    }
+}
+
 /// Relaxes `state` under `model` (conservative forces only) until at rest by `rest`, starting
 /// with step `dt0`; `dt_bound(pos)` is the stability bound `2/ω̂` at `pos`. Fails with
-/// [`AppError::NotSettled`] (naming `realization`) when not at rest by `rest.max_time`.
+/// [`AppError::NotSettled`] (naming `realization`) when not at rest by `rest.max_time` or
+/// after `rest.max_steps` steps.
 pub fn relax<F: ForceEval + ?Sized>(
     model: &F,
     state: &mut State,
@@ -145,6 +168,27 @@ pub fn relax<F: ForceEval + ?Sized>(
                 residual,
                 kinetic,
             });
+        }
+        let collapsed = dt < COLLAPSED * dt_max;
+        if collapsed || steps >= rest.max_steps {
+            let why = if collapsed {
+                format!(
+                    "its step collapsed to {} s, below {COLLAPSED:e} of the largest",
+                    num(dt)
+                )
+            } else {
+                format!(
+                    "the step cap {}: settling.max_time at the handover step",
+                    rest.max_steps
+                )
+            };
+            return Err(AppError::NotSettled(format!(
+                "realization {realization} not at rest after {steps} FIRE steps ({why}; t = {} \
+                 s, kinetic energy {kinetic:.3e}, residual force {residual:.3e} of the \
+                 striker's); use settling.method = \"damped\" or other [settling.fire] \
+                 parameters",
+                num(state.time())
+            )));
         }
         if state.time() >= rest.max_time {
             return Err(AppError::NotSettled(format!(

@@ -41,7 +41,7 @@ use crate::model::realization::{Realization, realize};
 use crate::model::scene::Resolved;
 use crate::model::timestep::peak_overlap;
 use crate::run::crystal::{CrystalRun, run_assembled};
-use crate::run::fire::{Rest, relax};
+use crate::run::fire::{Rest, relax, step_cap};
 use dem_contacts::{Hertz, HertzParams, TensionCutoff};
 use dem_core::{Checks, ContactList, Ramp, Simulation, UniformAcceleration, Vec2, ViscousDamping};
 use dem_integrators::VelocityVerlet;
@@ -432,6 +432,7 @@ fn settle(
                 kinetic_tolerance: st.kinetic_tolerance,
                 force_tolerance: st.force_tolerance,
                 max_time: st.max_time,
+                max_steps: step_cap(state.time(), dt_handover, st.max_time),
                 check_every: CHECK_EVERY,
             };
             // Without damping or gravity the only limit is the contacts' stability bound.
