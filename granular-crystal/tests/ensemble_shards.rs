@@ -91,6 +91,8 @@ fn merged_shards_equal_the_unsharded_run() {
     };
     refused(d, &m(&["s1", "s2", "s2", "s3"]), &["s2", "2/3", "repeated"]);
     refused(d, &m(&["s1", "s3"]), &["shard 2/3 missing"]);
+    refused(d, &m(&["s2", "s3"]), &["shard 1/3 missing"]);
+    refused(d, &m(&["s1", "s2"]), &["shard 3/3 missing"]);
     refused(d, &m(&["s1", "s2", "full"]), &["full", "not a shard"]);
     shard(d, 3, "s3seed", &["--seed", "4"]);
     refused(d, &m(&["s1", "s2", "s3seed"]), &["s3seed", "disorder.seed"]);
