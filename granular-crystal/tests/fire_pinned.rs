@@ -5,6 +5,8 @@
 //! is known (the origin); the steps to the tolerance pinned; a small Hertz chain in a box relaxed
 //! to its equilibrium found by bisection; and a relaxation that cannot end ends with an error
 //! within its step cap (fail fast, not hang).
+// The reference is written index by index, as the rules are stated.
+#![allow(clippy::needless_range_loop)]
 use dem_contacts::{HertzSphereSphere, HertzSphereWall, TensionCutoff};
 use dem_core::{Body, Contact, ForceEval, Material, State, SystemBuilder, Vec2, Wall};
 use granular_crystal::AppError;
@@ -40,8 +42,8 @@ fn well_state() -> State {
 }
 
 const WELL: Well = Well { kx: 4.0, ky: 1.0 };
-/// Velocity Verlet's bound 2/ω for the stiffer particle (ω² = 4 / 0.5): 0.707 s.
-const BOUND: f64 = 0.7071;
+/// Velocity Verlet's bound 2/ω for the stiffer particle (ω² = 4 / 0.5): 1/√2 s.
+const BOUND: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 fn rest(max_steps: u64, kinetic_tolerance: f64, force_tolerance: f64) -> Rest {
     Rest {

@@ -5,7 +5,7 @@
 //! finding of the disorder sweep on both sides of its threshold, with the arguments' roles; the
 //! front-shape ratios and the regime margin on small hand-made fields.
 use granular_crystal::analysis::bootstrap::{
-    Interval, LEVEL, RESAMPLES, SEED_MIX, bootstrap, percentile_interval,
+    Derived, Interval, LEVEL, RESAMPLES, SEED_MIX, bootstrap, percentile_interval,
 };
 use granular_crystal::analysis::ensemble::{
     CONVERGENCE_RESAMPLES, ConvergenceRow, EnsembleStats, LinePoint, MemberData, X1_FIGURES,
@@ -70,8 +70,8 @@ fn normal_sample(seed: u64, n: usize, mean: f64, sd: f64) -> Vec<Option<f64>> {
         .collect()
 }
 
-const NONE: &(dyn Fn(&[Option<f64>], &[Option<f64>]) -> Vec<Option<f64>> + Sync) =
-    &|_: &[Option<f64>], _: &[Option<f64>]| vec![];
+/// No derived figures.
+const NONE: &Derived = &|_: &[Option<f64>], _: &[Option<f64>]| vec![];
 
 // ---------------------------------------------------------------------------------------------
 // 1. The bootstrap and the convergence table.
@@ -158,9 +158,9 @@ fn bootstrap_intervals_equal_a_direct_recomputation() {
             derived[1].push(x / y);
         }
     }
-    for c in 0..2 {
-        let want_m = percentiles(per[c][0].clone());
-        let want_s = percentiles(per[c][1].clone());
+    for (c, [means, stds]) in per.iter().enumerate() {
+        let want_m = percentiles(means.clone());
+        let want_s = percentiles(stds.clone());
         assert!(
             close_interval(ci.mean[c], want_m, 1e-9),
             "mean {c}: {:?} against {want_m:?}",
@@ -172,8 +172,8 @@ fn bootstrap_intervals_equal_a_direct_recomputation() {
             ci.std[c]
         );
     }
-    for d in 0..2 {
-        let want = percentiles(derived[d].clone());
+    for (d, values) in derived.iter().enumerate() {
+        let want = percentiles(values.clone());
         assert!(
             close_interval(ci.derived[d], want, 1e-9),
             "derived {d}: {:?} against {want:?}",
