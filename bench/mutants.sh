@@ -11,18 +11,22 @@
 # unviable.txt). `--list` as an extra option prints the shard's mutants without running them.
 #
 #   integrators  dem-integrators/src/lib.rs         energy_order, stability, exact_constants,
-#                                                   conservation (dem-tests; rebuilds the app)
+#                                                   conservation, grid_contacts (the staged
+#                                                   Verlet path; dem-tests, rebuilds the app)
 #   contacts     dem-contacts/src/*.rs              contact_laws, hertz_collision, dissipation,
 #                                                   conservation, grid_contacts
 #   pulse        dem-core/src/pulse.rs              dem-core's own tests
 #   conclusions  the app's statistics, findings,    granular-crystal: statistics, fire_pinned,
 #                margins, merge, FIRE, step rule    merge_refusals, accuracy_margin, --lib
 #
-# Measured here (2 cores shared with other builds, nice 10): integrators about 4 min a mutant
-# (each rebuilds granular-crystal, a dev-dependency of dem-tests); conclusions about 3 min.
-# Runs in a copy of the tree (cargo-mutants' default, safe while you work; the first build of
-# the copy is a full one) unless you pass --in-place (faster, reuses target/, but mutates your
-# working tree until it ends: do not edit or commit meanwhile).
+# The test targets are passed to every cargo invocation (`-C --test=NAME`), so the build of a
+# mutant is narrowed too (with them after `--` only, the build is the whole workspace's tests and
+# examples: 20 minutes a mutant on a loaded machine). Measured here (2 cores shared with seven
+# other builds, nice 10): the first build of the copy about 20 min (the copied target's
+# fingerprints do not survive the move), then 14-30 s of build and 6-8 s of tests a mutant.
+# Runs in a copy of the tree with its target (safe while you work, but start it when no other
+# build of yours writes to target/) unless you pass --in-place (mutates your working tree until
+# it ends: do not edit or commit meanwhile).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -40,7 +44,8 @@ scope=(--test-workspace true)
 case "$target" in
   integrators)
     files=(dem-integrators/src/lib.rs)
-    tests=(--test energy_order --test stability --test exact_constants --test conservation) ;;
+    tests=(--test energy_order --test stability --test exact_constants --test conservation
+           --test grid_contacts) ;;
   contacts)
     for f in dem-contacts/src/*.rs; do [ "$f" = dem-contacts/src/lib.rs ] || files+=("$f"); done
     tests=(--test contact_laws --test hertz_collision --test dissipation --test conservation
@@ -65,7 +70,15 @@ out="results/mutants/$target-${shard/\//-of-}"
 mkdir -p "$out"
 fargs=()
 for f in "${files[@]}"; do fargs+=(-f "$f"); done
+cargs=()
+for t in ${tests[@]+"${tests[@]}"}; do
+  case "$t" in
+    --test) ;;
+    --lib) cargs+=(-C --lib) ;;
+    *) cargs+=(-C "--test=$t") ;;
+  esac
+done
 export PROPTEST_RNG_SEED=2012
 set -x
 nice -n 10 cargo mutants "${fargs[@]}" "${scope[@]}" --shard "$shard" -o "$out" \
-  --timeout 600 --build-timeout 1200 "$@" ${tests[@]:+-- "${tests[@]}"}
+  --copy-target true --timeout 600 --build-timeout 2400 ${cargs[@]+"${cargs[@]}"} "$@"
