@@ -24,7 +24,8 @@
 # examples: 20 minutes a mutant on a loaded machine). Measured here (2 cores shared with seven
 # other builds, nice 10): the first build of the copy about 20 min (the copied target's
 # fingerprints do not survive the move), then 14-30 s of build and 6-8 s of tests a mutant.
-# Runs in a copy of the tree with its target (safe while you work, but start it when no other
+# The baseline is skipped (hence the fixed timeouts): v27.1 builds it for the mutated package
+# only, where dem-tests' targets do not exist. Runs in a copy of the tree with its target (safe while you work, but start it when no other
 # build of yours writes to target/) unless you pass --in-place (mutates your working tree until
 # it ends: do not edit or commit meanwhile).
 set -euo pipefail
@@ -81,4 +82,5 @@ done
 export PROPTEST_RNG_SEED=2012
 set -x
 nice -n 10 cargo mutants "${fargs[@]}" "${scope[@]}" --shard "$shard" -o "$out" \
-  --copy-target true --timeout 600 --build-timeout 2400 ${cargs[@]+"${cargs[@]}"} "$@"
+  --copy-target true --baseline skip --timeout 600 --build-timeout 2400 \
+  ${cargs[@]+"${cargs[@]}"} "$@"
