@@ -210,6 +210,7 @@ fn member(peaks: &[f64]) -> MemberData {
         lines: [line(peaks), vec![], vec![]],
         settled: serde_json::Value::Null,
         traces: None,
+        unconfirmed: Vec::new(),
     }
 }
 
