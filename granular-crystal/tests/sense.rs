@@ -348,6 +348,7 @@ fn sections_a_subcommand_cannot_run_are_refused() {
         "s.toml",
         &format!("{base}[sensors]\nextra = [\"X10Y10\"]\n"),
     );
+    let lead = write(d, "l.toml", &format!("{base}[pulse]\nlead = \"first\"\n"));
     let p = |f: &PathBuf| f.to_str().unwrap().to_string();
     let map = |flag: &str, f: &PathBuf| {
         vec![
@@ -384,6 +385,11 @@ fn sections_a_subcommand_cannot_run_are_refused() {
             "`regime`",
         ),
         (map("--scene", &sensors), "sensors", "`regime-map`"),
+        (
+            vec!["extended".into(), "--scene".into(), p(&lead)],
+            "pulse",
+            "`extended`",
+        ),
         (
             map("--mark-scene", &traj),
             "output.trajectory",

@@ -551,6 +551,13 @@ impl Scene {
                     "has no acceleration sensors",
                 );
             }
+            if let Some(p) = &self.pulse {
+                return refuse(
+                    "pulse",
+                    &format!("lead = \"{}\"", p.lead),
+                    "has no acceleration sensors and so no leading pulse to choose",
+                );
+            }
         }
         Ok(())
     }
