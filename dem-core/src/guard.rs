@@ -24,7 +24,9 @@
 //!   `√(2E/m_min)`; the guard takes twice that energy (a margin far beyond the energy error a
 //!   stable run makes: the energy check stops a run at 1 %), and needs no pass over the
 //!   particles between sweeps;
-//! * otherwise (gravity, viscous damping, a driving field), twice the largest speed at the ends
+//! * otherwise (gravity, viscous damping, a driving field), or when the energy bound would
+//!   spend the budget within [`ENERGY_BOUND_MIN_STEPS`] steps (many moving particles), twice
+//!   the largest speed at the ends
 //!   of the step (one pass over the velocities per step; the factor two covers the speed
 //!   inside a step, which differs from its ends by `O(dt·|a|)`).
 //!
@@ -44,6 +46,14 @@ pub const OVERLAP_TOLERANCE: f64 = 1e-9;
 const ENERGY_MARGIN: f64 = 2.0;
 /// Margin on the largest speed at the step's ends, for the speed inside the step.
 const SPEED_MARGIN: f64 = 2.0;
+/// The energy bound is kept only while its budget lasts at least this many steps; below, the
+/// per-step largest speed is used instead. The energy bound assumes all the energy could
+/// gather in the lightest particle, so with many moving particles (a settled packing, the
+/// `scaling` benchmark's random velocities) it grows as `√N` and would sweep every few steps,
+/// while a sweep costs tens of steps' worth of work and the pass over the velocities a small
+/// fraction of one step: the pass then wins by far. Lattices struck by one striker keep the
+/// energy bound (thousands of steps a sweep on `in.perf`).
+const ENERGY_BOUND_MIN_STEPS: f64 = 200.0;
 
 /// The guard's state: the listed pairs, the searching terms and the path budget.
 #[derive(Debug, Clone)]
@@ -60,13 +70,15 @@ pub(crate) struct OverlapGuard {
     speed_bound: Option<f64>,
     /// The largest speed at the end of the previous step (for the per-step bound).
     last_speed: f64,
+    /// The last step's `dt`, s (0 before the first step).
+    last_dt: f64,
     sweeps: u64,
 }
 
 impl OverlapGuard {
-    /// The guard of `model` over `n` particles: the listed pairs once (the model's terms do not
-    /// change during a simulation), and a sweep due at once.
-    pub(crate) fn new(model: &ForceModel, n: usize) -> Self {
+    /// The guard of `model` over `n` particles stepped by `dt`: the listed pairs once (the
+    /// model's terms do not change during a simulation), and a sweep due at once.
+    pub(crate) fn new(model: &ForceModel, n: usize, dt: f64) -> Self {
         let mut degree = vec![0u32; n + 1];
         let mut pairs = Vec::new();
         let mut searching = Vec::new();
@@ -102,6 +114,7 @@ impl OverlapGuard {
             budget: -1.0,
             speed_bound: None,
             last_speed: 0.0,
+            last_dt: dt,
             sweeps: 0,
         }
     }
@@ -137,6 +150,9 @@ impl OverlapGuard {
             if let Some(e) = model.terms()[t].fault() {
                 return Err(e);
             }
+        }
+        if dt > 0.0 {
+            self.last_dt = dt;
         }
         let speed = match self.speed_bound {
             Some(v) => v,
@@ -195,20 +211,34 @@ impl OverlapGuard {
             });
         }
         self.budget = 0.5 * gap_min;
-        self.speed_bound = energy_speed_bound(state, model);
+        let (budget, dt) = (self.budget, self.last_dt);
+        self.speed_bound = energy_speed_bound(state, model)
+            .filter(|&v| dt <= 0.0 || budget >= ENERGY_BOUND_MIN_STEPS * v * dt);
         self.last_speed = max_speed(state);
         Ok(())
     }
 }
 
-/// The largest speed, m/s (a NaN velocity is left to the finiteness check).
+/// The largest speed, m/s (a NaN velocity is left to the finiteness check). Large states are
+/// split over the threads: a maximum is exact, so the result is the same bits for any thread
+/// count, and the per-step bound's pass over the velocities stays off the serial path.
 fn max_speed(state: &State) -> f64 {
+    use rayon::prelude::*;
     // `f64::max` without a branch vectorises.
-    (state.vel().iter())
-        .map(|v| v.norm_squared())
-        .fold(0.0, f64::max)
-        .sqrt()
+    let chunk_max = |c: &[crate::Vec2]| c.iter().map(|v| v.norm_squared()).fold(0.0, f64::max);
+    let v = state.vel();
+    let m = if v.len() >= MAX_SPEED_CHUNK * 4 && rayon::current_num_threads() > 1 {
+        v.par_chunks(MAX_SPEED_CHUNK)
+            .map(chunk_max)
+            .reduce(|| 0.0, f64::max)
+    } else {
+        chunk_max(v)
+    };
+    m.sqrt()
 }
+
+/// Velocities per task of the parallel largest speed (a few hundred kB: a fork pays off).
+const MAX_SPEED_CHUNK: usize = 1 << 15;
 
 /// `√(2·margin·E/m_min)`, a bound on every speed until the next sweep, when the model's energy
 /// is conserved or accounted and no term's energy is negative; `None` otherwise.

@@ -379,9 +379,20 @@ impl<I: Integrator> Simulation<I> {
         self.check()
     }
 
+    /// Starts the overlap guard now, with its first sweep at the current state, instead of at
+    /// the first step (nothing when it is off or running). For a prepared simulation that is
+    /// cloned and run many times (a benchmark's timed blocks): each clone then carries the
+    /// guard as a running simulation has it, instead of building it again inside the timing.
+    pub fn start_overlap_guard(&mut self) -> Result<()> {
+        if self.checks.overlap_guard && self.guard.is_none() {
+            self.start_guard()?;
+        }
+        Ok(())
+    }
+
     /// The overlap guard of this model, with its first sweep at the state before the first step.
     fn start_guard(&mut self) -> Result<()> {
-        let mut guard = crate::guard::OverlapGuard::new(&self.model, self.state.len());
+        let mut guard = crate::guard::OverlapGuard::new(&self.model, self.state.len(), self.dt);
         guard.check(&self.state, &self.model, 0.0, self.steps)?;
         self.guard = Some(Box::new(guard));
         Ok(())

@@ -514,3 +514,37 @@ fn the_search_finds_every_contact_of_the_pour() {
     }
     assert!(compared > 700, "{compared} states with contacts");
 }
+
+/// A lattice whose every particle moves (a hot packing, the `scaling` benchmark): the energy
+/// bound assumes all the energy could gather in one particle, so it grows as `√N` and would
+/// sweep every ~100 steps here; the guard then bounds the speeds step by step instead and
+/// sweeps a few times in 1,000 steps. (With the energy bound kept whatever its budget, this run
+/// sweeps 7 times.)
+#[test]
+fn every_particle_moving_takes_the_per_step_speed_bound() {
+    let lattice = CenteredSquare::square(30, 30, R);
+    let law = TensionCutoff(HertzSphereSphere);
+    let ball = Body::sphere(R, steel()).unwrap();
+    let mut b = SystemBuilder::new();
+    let offset = b
+        .add_lattice(&lattice, Vec2::zeros(), |_, _| Ok(ball))
+        .unwrap();
+    b.add_lattice_contacts(law, &lattice, offset).unwrap();
+    // Deterministic velocities, each component in [-1, 1] m/s.
+    for k in 0..lattice.sites().len() {
+        let x = k as f64;
+        let v = Vec2::new((1.7 * x).sin(), (2.3 * x + 0.5).cos());
+        b.set_velocity(offset + k, v).unwrap();
+    }
+    let dt = b.time_scales(1.0).unwrap().dt;
+    let (state, model) = b.build();
+    let mut sim = Simulation::new(state, model, VelocityVerlet::new(), dt).unwrap();
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    assert!(
+        sim.overlap_sweeps() <= 3,
+        "{} sweeps in 1,000 steps",
+        sim.overlap_sweeps()
+    );
+}

@@ -240,6 +240,9 @@ fn memory_per_particle(n: usize) -> AppResult<Option<f64>> {
 fn time_steps(sys: &ExtendedSystem, steps: u64) -> AppResult<(f64, f64)> {
     let mut prepared = extended_simulation(sys, DT)?;
     prepared.current_forces();
+    // The guard's set-up (its listed pairs, the first sweep) happens once in a run: not in
+    // every timed block.
+    prepared.start_overlap_guard().map_err(AppError::Run)?;
     let per_block = steps.div_ceil(BLOCKS).max(1);
     let mut block_ns = Vec::new();
     let mut last = prepared.clone();
