@@ -412,8 +412,15 @@ impl<I: Integrator> Simulation<I> {
                 quantity,
             });
         }
-        if let Some(guard) = &mut self.guard {
-            guard.check(&self.state, &self.model, self.dt, s)?;
+        if let Some(guard) = &mut self.guard
+            && let Err(overlap) = guard.check(&self.state, &self.model, self.dt, s)
+        {
+            // An unstable step drives particles through each other too: report the cause (the
+            // energy check, out of its turn), not the symptom.
+            if self.checks.energy_every > 0 && self.model.energy_accounted() {
+                self.check_energy()?;
+            }
+            return Err(overlap);
         }
         if self.checks.energy_every > 0
             && s.is_multiple_of(self.checks.energy_every)
