@@ -155,6 +155,18 @@ fn check_errors(
     Ok(())
 }
 
+/// Offset traces are shifted by adding `k * offset`, which only a linear y axis shows as a shift.
+fn linear_y_for_offsets(axes: &Axes, function: &str) -> Result<(), VizError> {
+    if axes.y_scale == Scale::Linear {
+        return Ok(());
+    }
+    Err(VizError::InvalidArgument {
+        what: format!("axes.y_scale of {function}"),
+        value: format!("{:?}", axes.y_scale),
+        allowed: "Scale::Linear (the traces are shifted by adding k * offset)".into(),
+    })
+}
+
 /// Stacked traces, each shifted by k*offset (Fig. 7a style of the paper: acceleration–time
 /// at several sensors), labelled at the right of each trace with its series label.
 ///
@@ -170,13 +182,7 @@ pub fn offset_traces(
     series: &[Series],
     offset: f64,
 ) -> Result<Vec<PathBuf>, VizError> {
-    if axes.y_scale != Scale::Linear {
-        return Err(VizError::InvalidArgument {
-            what: "axes.y_scale of offset_traces".into(),
-            value: format!("{:?}", axes.y_scale),
-            allowed: "Scale::Linear (the traces are shifted by adding k * offset)".into(),
-        });
-    }
+    linear_y_for_offsets(axes, "offset_traces")?;
     check_series_on(series, axes)?;
     check_finite("offset", &[offset])?;
     render(
@@ -213,13 +219,7 @@ pub fn offset_ensemble_traces(
             ),
         });
     }
-    if axes.y_scale != Scale::Linear {
-        return Err(VizError::InvalidArgument {
-            what: "axes.y_scale of offset_ensemble_traces".into(),
-            value: format!("{:?}", axes.y_scale),
-            allowed: "Scale::Linear (the traces are shifted by adding k * offset)".into(),
-        });
-    }
+    linear_y_for_offsets(axes, "offset_ensemble_traces")?;
     check_series_on(means, axes)?;
     for m in members.iter().filter(|m| !m.is_empty()) {
         check_series_on(m, axes)?;

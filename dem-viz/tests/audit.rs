@@ -10,6 +10,14 @@ use dem_viz::{
     profile_panels, profile_plot,
 };
 
+/// The tests of this file one at a time: a record collects the figures of every thread, so a
+/// figure another test draws meanwhile (even outside its own record) would join it.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn clean(d: &Drawn) {
     let f = audit::faults(d, &Rules::default());
     assert!(f.is_empty(), "{f:#?}");
@@ -24,6 +32,7 @@ fn inside(b: (i32, i32, i32, i32), a: (i32, i32, i32, i32)) -> bool {
 /// right of the plot and covers nothing.
 #[test]
 fn a_legend_with_no_free_corner_goes_outside() {
+    let _serial = serial();
     let dir = fresh_dir("audit-outside");
     let x: Vec<f64> = (1..=20).map(f64::from).collect();
     let rising: Vec<f64> = x.iter().map(|v| v / 20.0).collect();
@@ -51,6 +60,7 @@ fn a_legend_with_no_free_corner_goes_outside() {
 /// With a free corner the legend stays inside, in that corner, and still covers nothing.
 #[test]
 fn a_free_corner_keeps_the_legend_inside() {
+    let _serial = serial();
     let dir = fresh_dir("audit-inside");
     let x: Vec<f64> = (0..=20).map(f64::from).collect();
     let y: Vec<f64> = x.iter().map(|v| (-v / 4.0).exp()).collect();
@@ -67,6 +77,7 @@ fn a_free_corner_keeps_the_legend_inside() {
 /// points and the ends of their bars only.
 #[test]
 fn panels_and_reference_lines() {
+    let _serial = serial();
     let dir = fresh_dir("audit-panels");
     let panel = |label: &str, y: Vec<f64>| Panel {
         axes: Axes::new("", "tolerance scale (× the paper's)", label)
@@ -106,6 +117,7 @@ fn panels_and_reference_lines() {
 /// Ensemble traces: every member and every mean recorded; the sensor labels are no legend.
 #[test]
 fn ensemble_traces_record_members_and_means() {
+    let _serial = serial();
     let dir = fresh_dir("audit-traces");
     let t: Vec<f64> = (0..50).map(f64::from).collect();
     let member = |k: f64| {
@@ -142,6 +154,7 @@ fn ensemble_traces_record_members_and_means() {
 /// The regime map: typeset axes, a pair given twice drawn once, a dot per point run.
 #[test]
 fn category_map_typesets_and_draws_each_pair_once() {
+    let _serial = serial();
     let dir = fresh_dir("audit-map");
     let cells: Vec<Cell> = [0.1, 1.0]
         .iter()
@@ -185,6 +198,7 @@ fn category_map_typesets_and_draws_each_pair_once() {
 /// Nothing is recorded outside `record`, and a failed figure leaves no record.
 #[test]
 fn recording_only_inside_record() {
+    let _serial = serial();
     let dir = fresh_dir("audit-off");
     let s = [Series::new("a", vec![0.0, 1.0], vec![1.0, 2.0])];
     let axes = Axes::new("t", "x (m)", "y (m)");
