@@ -11,4 +11,5 @@ pub mod pulse;
 pub mod regime;
 pub mod regime_margin;
 pub mod scaling;
+pub mod signal;
 pub mod sweep;
