@@ -4,6 +4,7 @@
 
 pub mod accuracy;
 pub mod bootstrap;
+pub mod compare;
 pub mod dispersion;
 pub mod dissipation;
 pub mod ensemble;

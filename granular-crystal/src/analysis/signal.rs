@@ -104,7 +104,10 @@ impl Butterworth {
             let a0 = k * k - 2.0 * re * k + m2;
             sections.push(Section {
                 b: [m2 / a0, 2.0 * m2 / a0, m2 / a0],
-                a: [(2.0 * m2 - 2.0 * k * k) / a0, (k * k + 2.0 * re * k + m2) / a0],
+                a: [
+                    (2.0 * m2 - 2.0 * k * k) / a0,
+                    (k * k + 2.0 * re * k + m2) / a0,
+                ],
             });
         }
         if order % 2 == 1 {
@@ -124,7 +127,8 @@ impl Butterworth {
 
     /// The design's gain of one pass at `f` Hz (the formula of the module doc).
     pub fn design_gain(&self, f: f64) -> f64 {
-        let r = (PI * f / self.sample_rate_hz).tan() / (PI * self.cutoff_hz / self.sample_rate_hz).tan();
+        let r = (PI * f / self.sample_rate_hz).tan()
+            / (PI * self.cutoff_hz / self.sample_rate_hz).tan();
         1.0 / (1.0 + r.powi(2 * self.order as i32)).sqrt()
     }
 
@@ -132,7 +136,8 @@ impl Butterworth {
     /// `Π 1 / (s/ω_a − p_k)` at `s = i ω_a tan(π f / f_s) / tan(π f_c / f_s)` (the frequency the
     /// bilinear transform maps `f` to), with the prototype's poles `p_k` on the unit circle.
     pub fn design_phase(&self, f: f64) -> f64 {
-        let w = (PI * f / self.sample_rate_hz).tan() / (PI * self.cutoff_hz / self.sample_rate_hz).tan();
+        let w = (PI * f / self.sample_rate_hz).tan()
+            / (PI * self.cutoff_hz / self.sample_rate_hz).tan();
         let n = self.order;
         -(0..n)
             .map(|k| {
@@ -261,7 +266,9 @@ impl Acquisition {
     pub fn describe(&self) -> String {
         let rate = self
             .sample_rate_hz
-            .map_or("the record's own samples".to_string(), |r| format!("sampled at {r:e} Hz"));
+            .map_or("the record's own samples".to_string(), |r| {
+                format!("sampled at {r:e} Hz")
+            });
         match self.lowpass {
             None => format!("{rate}, unfiltered"),
             Some(l) => format!(
@@ -282,7 +289,11 @@ impl Acquisition {
         if let Some(r) = self.sample_rate_hz
             && !(r.is_finite() && r > 0.0)
         {
-            return Err(AppError::invalid("--sample-rate (Hz)", r, "a finite rate > 0"));
+            return Err(AppError::invalid(
+                "--sample-rate (Hz)",
+                r,
+                "a finite rate > 0",
+            ));
         }
         if let (Some(l), Some(r)) = (self.lowpass, self.sample_rate_hz) {
             Butterworth::design(l.order, l.cutoff_hz, r, "--lowpass")?;
@@ -290,7 +301,11 @@ impl Acquisition {
         if let Some(l) = self.lowpass
             && !(l.cutoff_hz.is_finite() && l.cutoff_hz > 0.0)
         {
-            return Err(AppError::invalid("--lowpass (Hz)", l.cutoff_hz, "a finite cut-off > 0"));
+            return Err(AppError::invalid(
+                "--lowpass (Hz)",
+                l.cutoff_hz,
+                "a finite cut-off > 0",
+            ));
         }
         Ok(())
     }
@@ -375,7 +390,11 @@ mod tests {
                 // frequency (what the bilinear transform maps it to).
                 let (_, ph) = measured(&bw.filter(&x), f, fs, n / 2);
                 let dphi = (ph - bw.design_phase(f) + PI).rem_euclid(2.0 * PI) - PI;
-                assert!(dphi.abs() < 2e-3, "order {order} at {f} Hz: phase {ph}, design {}", bw.design_phase(f));
+                assert!(
+                    dphi.abs() < 2e-3,
+                    "order {order} at {f} Hz: phase {ph}, design {}",
+                    bw.design_phase(f)
+                );
                 // Zero phase: the gain squared and no phase, away from both ends.
                 let y = bw.filtfilt(&x);
                 let (gm, phm) = measured(&y[..3 * n / 4], f, fs, n / 4);
@@ -405,7 +424,9 @@ mod tests {
         assert!(Butterworth::design(2, 1e3, -1.0, "--lowpass").is_err());
         assert!(Butterworth::design(0, 1e3, 1e6, "--lowpass").is_err());
         assert!(Butterworth::design(9, 1e3, 1e6, "--lowpass").is_err());
-        let e = Butterworth::design(2, 5e5, 1e6, "--lowpass").unwrap_err().to_string();
+        let e = Butterworth::design(2, 5e5, 1e6, "--lowpass")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("--lowpass") && e.contains("Nyquist"), "{e}");
     }
 
@@ -430,7 +451,11 @@ mod tests {
         for phase in [Phase::Causal, Phase::ZeroPhase] {
             let chain = Acquisition {
                 sample_rate_hz: Some(1e6),
-                lowpass: Some(LowPass { cutoff_hz: 50e3, order: 4, phase }),
+                lowpass: Some(LowPass {
+                    cutoff_hz: 50e3,
+                    order: 4,
+                    phase,
+                }),
             };
             chain.validate().unwrap();
             let (ts, ys) = chain.apply(&t, &x, "test").unwrap();
@@ -443,7 +468,11 @@ mod tests {
             };
             // Whole periods (50 samples each) between samples 1000 and 3000.
             let (g, ph) = measured(&ys[..3000], f, 1e6, 1000);
-            assert!((g / 2.5 - want_g).abs() < 2e-3, "{phase:?}: gain {} vs {want_g}", g / 2.5);
+            assert!(
+                (g / 2.5 - want_g).abs() < 2e-3,
+                "{phase:?}: gain {} vs {want_g}",
+                g / 2.5
+            );
             let d = (ph - want_ph + PI).rem_euclid(2.0 * PI) - PI;
             assert!(d.abs() < 2e-3, "{phase:?}: phase {ph} vs {want_ph}");
         }
@@ -453,12 +482,24 @@ mod tests {
     fn a_lowpass_without_a_rate_needs_uniform_times() {
         let chain = Acquisition {
             sample_rate_hz: None,
-            lowpass: Some(LowPass { cutoff_hz: 1e3, order: 2, phase: Phase::Causal }),
+            lowpass: Some(LowPass {
+                cutoff_hz: 1e3,
+                order: 2,
+                phase: Phase::Causal,
+            }),
         };
         let t = [0.0, 1e-6, 3e-6, 4e-6];
         let e = chain.apply(&t, &[0.0; 4], "RUN").unwrap_err().to_string();
         assert!(e.contains("RUN times") && e.contains("uniform"), "{e}");
-        let bad = Acquisition { sample_rate_hz: Some(0.0), lowpass: None };
-        assert!(bad.validate().unwrap_err().to_string().contains("--sample-rate"));
+        let bad = Acquisition {
+            sample_rate_hz: Some(0.0),
+            lowpass: None,
+        };
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("--sample-rate")
+        );
     }
 }

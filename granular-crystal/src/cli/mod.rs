@@ -3,6 +3,7 @@
 mod accuracy;
 mod chain;
 mod collision;
+mod compare;
 mod crystal;
 pub mod damping;
 mod disorder_sweep;
@@ -104,6 +105,10 @@ pub enum Command {
     /// The band structure of a precompressed periodic lattice (chains, the centered square,
     /// the hexagonal packing): bands along the standard path, gaps, JSON, CSV and figures.
     Dispersion(dispersion::DispersionArgs),
+    /// Runs side by side, or against measured traces (docs/experiments.md): per sensor peak
+    /// ratio, Δarrival, Δpeak time, cross-correlation, RMS difference; a measured ensemble
+    /// against simulated ensembles' ranges; DIR/compare.csv, compare.json, figures/.
+    Compare(compare::CompareArgs),
 }
 
 /// Runs the tool on `args` (program name first) and returns the exit code.
@@ -177,5 +182,6 @@ fn dispatch(cli: Cli) -> AppResult<()> {
         Some(Command::Scaling(a)) => scaling::run(&a, quiet),
         Some(Command::DisorderSweep(a)) => disorder_sweep::run(&a, quiet),
         Some(Command::Dispersion(a)) => dispersion::run(&a, quiet),
+        Some(Command::Compare(a)) => compare::run(&a, quiet),
     }
 }

@@ -2,6 +2,8 @@
 //! and their atomic writes, JSON summaries and CSV files. Presents records; runs nothing.
 
 pub mod accuracy;
+pub mod compare;
+pub mod compare_csv;
 pub mod damping;
 pub mod dispersion;
 pub mod dissipation;

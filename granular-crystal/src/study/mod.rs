@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod chain;
 pub mod collision;
+pub mod compare;
 pub mod crystal;
 pub mod disorder_sweep;
 pub mod dispersion;

@@ -1,0 +1,185 @@
+//! The files of `compare`: `compare.csv` (one row per compared pair of sets and sensor),
+//! `compare.json` (the chain, the time zero, the definitions, the rows, the interval checks) and
+//! `figures/overlay_<config>_<quantity>` (Fig. 7 style: A's traces solid, B's light, offset per
+//! sensor, one figure per sensor configuration of Fig. 1).
+use crate::analysis::compare::{
+    Acquired, GRID, IntervalCheck, Quantity, SensorComparison, TimeZero, WINDOW_AFTER,
+    WINDOW_BEFORE,
+};
+use crate::analysis::signal::Acquisition;
+use crate::model::error::{AppError, AppResult};
+use crate::report::figures::CONFIGS;
+use crate::report::output::OutDir;
+use dem_viz::{Axes, Series};
+use serde_json::{Value, json};
+use std::fmt::Write;
+use std::path::PathBuf;
+
+/// One compared row: A's label, B's label, the sensor's comparison.
+pub type Row = (String, String, SensorComparison);
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x:e}"))
+}
+
+/// `compare.csv`.
+pub fn compare_csv(rows: &[Row], q: Quantity) -> String {
+    let u = q.unit();
+    let mut s = format!(
+        "a,b,sensor,quantity,peak_a_{u},peak_b_{u},peak_ratio,arrival_a_s,arrival_b_s,d_arrival_s,\
+         peak_time_a_s,peak_time_b_s,d_peak_time_s,xcorr,xcorr_lag_s,rms_diff_{u},rms_diff_rel,\
+         window_start_s,window_end_s\n"
+    )
+    .replace("m/s^2", "m_s2");
+    for (a, b, c) in rows {
+        let _ = writeln!(
+            s,
+            "{a},{b},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            c.sensor,
+            q.name(),
+            cell(c.peak_a),
+            cell(c.peak_b),
+            cell(c.peak_ratio),
+            cell(c.arrival_a_s),
+            cell(c.arrival_b_s),
+            cell(c.d_arrival_s),
+            cell(c.peak_time_a_s),
+            cell(c.peak_time_b_s),
+            cell(c.d_peak_time_s),
+            cell(c.xcorr),
+            cell(c.xcorr_lag_s),
+            cell(c.rms_diff),
+            cell(c.rms_diff_rel),
+            cell(c.window_s.map(|w| w[0])),
+            cell(c.window_s.map(|w| w[1])),
+        );
+    }
+    s
+}
+
+/// `compare.json`.
+pub fn compare_json(
+    rows: &[Row],
+    intervals: &[IntervalCheck],
+    q: Quantity,
+    chain: &Acquisition,
+    zero: &TimeZero,
+    warnings: &[String],
+) -> Value {
+    json!({
+        "quantity": q.name(),
+        "unit": q.unit(),
+        "acquisition": {
+            "sample_rate_hz": chain.sample_rate_hz,
+            "lowpass": chain.lowpass,
+            "description": chain.describe(),
+        },
+        "time_zero": zero.describe(),
+        "rows": rows.iter().map(|(a, b, c)| json!({"a": a, "b": b, "comparison": c})).collect::<Vec<_>>(),
+        "intervals": intervals.iter().map(|i| json!({
+            "sensor": i.sensor, "n": i.n, "measured_peak_mean": i.mean, "measured_peak_std": i.std,
+            "against": i.against.iter().map(|(r, inside, overlap)| json!({
+                "ensemble": r.label, "mean": r.mean, "std": r.std, "min": r.min, "max": r.max,
+                "mean_inside_range": inside, "mean_pm_std_overlaps_range": overlap,
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "warnings": warnings,
+        "definitions": {
+            "leading_pulse": "dem_core::pulse::leading_pulse of |y| after the acquisition chain: the first local maximum reaching half the record's largest value; arrival where the rising edge crosses 10 % of the peak",
+            "peak_ratio": "peak_b / peak_a",
+            "d_arrival_s": "arrival_b - arrival_a, each from its own set's time zero",
+            "d_peak_time_s": "peak_time_b - peak_time_a",
+            "window": format!("A's leading pulse: [arrival - {WINDOW_BEFORE} r, peak_time + {WINDOW_AFTER} r], r = peak_time - arrival (unless --window)"),
+            "xcorr": format!("largest over lags up to half the window of sum a(t) b(t+lag) / sqrt(sum a^2 sum b(t+lag)^2), signed traces on {GRID} + 1 points of the window; xcorr_lag_s > 0: B later"),
+            "rms_diff": "sqrt(mean (b - a)^2) over the window at zero lag; rms_diff_rel = rms_diff / peak_a",
+            "intervals": "the measured impacts' mean peak (and sample std) per sensor against each simulated ensemble's [min, max] of member peaks (ensemble.json, unfiltered |a|)",
+        },
+    })
+}
+
+fn nice(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    let m = x / p;
+    let f = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .find(|f| m <= *f * 1.5)
+        .unwrap_or(10.0);
+    f * p
+}
+
+/// The overlay figures of A against the sets `bs` (one figure per sensor configuration with at
+/// least two sensors in both, else one of every common sensor).
+pub fn overlay_figures(
+    a: &Acquired,
+    bs: &[Acquired],
+    q: Quantity,
+    stem_prefix: &str,
+    out: &OutDir,
+) -> AppResult<Vec<PathBuf>> {
+    let common: Vec<&str> = a
+        .traces
+        .iter()
+        .map(|t| t.0.as_str())
+        .filter(|s| bs.iter().all(|b| b.traces.iter().any(|t| t.0 == *s)))
+        .collect();
+    let mut groups: Vec<(String, Vec<&str>)> = CONFIGS
+        .iter()
+        .map(|(cfg, names)| {
+            (
+                cfg.to_string(),
+                names
+                    .iter()
+                    .copied()
+                    .filter(|n| common.contains(n))
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .filter(|(_, v)| v.len() >= 2)
+        .collect();
+    if groups.is_empty() && !common.is_empty() {
+        groups.push(("sensors".into(), common.iter().take(8).copied().collect()));
+    }
+    let b_name = if bs.len() == 1 {
+        bs[0].label.clone()
+    } else {
+        format!("{} sets", bs.len())
+    };
+    let mut files = Vec::new();
+    for (cfg, names) in groups {
+        let series = |acq: &Acquired, n: &str, label: &str| -> Series {
+            let t = acq.traces.iter().find(|t| t.0 == n).expect("common sensor");
+            Series::new(label, t.1.iter().map(|s| s * 1e6).collect(), t.2.clone())
+        };
+        let means: Vec<Series> = names.iter().map(|n| series(a, n, n)).collect();
+        let members: Vec<Vec<Series>> = names
+            .iter()
+            .map(|n| bs.iter().map(|b| series(b, n, &b.label)).collect())
+            .collect();
+        let amp = means
+            .iter()
+            .chain(members.iter().flatten())
+            .flat_map(|s| s.y.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let offset = nice(0.8 * amp);
+        let unit = if q == Quantity::Force { "N" } else { "m/s²" };
+        let axes = Axes::new(
+            format!(
+                "{}: solid {}, light {}, offset {offset} {unit}",
+                q.label(),
+                a.label,
+                b_name
+            ),
+            "time from the time zero (µs)",
+            format!("{} + offset ({unit})", q.label()),
+        );
+        let stem = out.staged(&format!("figures/{stem_prefix}{cfg}_{}", q.name()))?;
+        files.extend(
+            dem_viz::offset_ensemble_traces(&stem, &axes, &means, &members, offset)
+                .map_err(|e| AppError::Write(e.to_string()))?,
+        );
+    }
+    Ok(files)
+}
