@@ -13,7 +13,8 @@
 //!   `[t_arr − r, t_peak + 2 r]` ([`WINDOW_BEFORE`], [`WINDOW_AFTER`]), unless given.
 //! * **Cross-correlation**: on [`GRID`] + 1 points over the window, `ρ(τ) = Σ a(t) b(t+τ) /
 //!   √(Σ a(t)² · Σ b(t+τ)²)` of the signed traces, largest over lags `|τ| ≤` half the window (in
-//!   grid steps, refined by a parabola); 1 for identical shapes whatever their gains.
+//!   grid steps, lag and value refined by a parabola through the best and its neighbours,
+//!   capped at 1); 1 for identical shapes whatever their gains.
 //! * **RMS difference**: `√(mean (b − a)²)` over the window on the same grid at zero lag, in the
 //!   quantity's unit, and over A's peak.
 use crate::analysis::signal::{Acquisition, sample_at, shift_times};
@@ -315,15 +316,20 @@ fn xcorr(ta: &[f64], a: &[f64], tb: &[f64], b: &[f64], w: [f64; 2]) -> Option<(f
     let rs: Vec<f64> = (-half..=half).map(rho).collect();
     let (k, &best) = rs.iter().enumerate().max_by(|x, y| x.1.total_cmp(y.1))?;
     // Parabola through the best lag and its neighbours (not at the ends).
-    let frac = if k > 0 && k + 1 < rs.len() {
+    // and its vertex's value, so a lag between grid points does not read as a poorer match.
+    let (frac, top) = if k > 0 && k + 1 < rs.len() {
         let (l, c, r) = (rs[k - 1], rs[k], rs[k + 1]);
         let d = l - 2.0 * c + r;
-        if d < 0.0 { 0.5 * (l - r) / d } else { 0.0 }
+        if d < 0.0 {
+            (0.5 * (l - r) / d, c - (l - r) * (l - r) / (8.0 * d))
+        } else {
+            (0.0, c)
+        }
     } else {
-        0.0
+        (0.0, best)
     };
     let lag = (k as f64 - half as f64 + frac) * h;
-    Some((best.min(1.0), lag))
+    Some((top.max(best).min(1.0), lag))
 }
 
 fn rms_diff(ta: &[f64], a: &[f64], tb: &[f64], b: &[f64], w: [f64; 2]) -> f64 {

@@ -1,0 +1,214 @@
+//! `compare`: a run against itself, against its own traces written as a measured file (other
+//! units, a time shift and a gain planted), through the acquisition chain, and the refusals of
+//! bad input (exit 2, one line naming the field, nothing written).
+mod common;
+use common::{gc, read_json};
+use serde_json::Value;
+use std::fmt::Write;
+use std::path::Path;
+use std::sync::OnceLock;
+
+fn ok(o: &std::process::Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// One steel–steel crystal, run once for every test of this file.
+fn run_dir() -> &'static Path {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let d = tempfile::tempdir().unwrap();
+        let o = gc(
+            &["crystal", "--quiet", "--system", "steel-steel", "--no-figures", "--out", "run"],
+            d.path(),
+        );
+        ok(&o);
+        d
+    })
+    .path()
+}
+
+/// The run's `sensors.csv` as a measured file: times in µs from `shift` s, values × `gain`, the
+/// first sensor's a_x in g; `impacts` copies in the long format.
+fn as_experiment(shift: f64, gain: f64, impacts: usize) -> String {
+    let text = std::fs::read_to_string(run_dir().join("run/sensors.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let mut s = String::from("# the run's own traces\nimpact,t [us]");
+    for (i, h) in head[1..].iter().enumerate() {
+        let (name, q) = h.rsplit_once('_').unwrap();
+        let unit = if i == 0 { "g" } else { "m/s^2" };
+        let _ = write!(s, ",{name} {q} [{unit}]");
+    }
+    s.push('\n');
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    for k in 0..impacts {
+        for r in &rows {
+            let _ = write!(s, "{},{:e}", k + 1, (r[0] + shift) * 1e6);
+            for (i, v) in r[1..].iter().enumerate() {
+                let v = if i == 0 { v * gain / 9.80665 } else { v * gain };
+                let _ = write!(s, ",{v:e}");
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+fn compare(args: &[&str]) -> (Value, tempfile::TempDir) {
+    let d = tempfile::tempdir().unwrap();
+    let run = run_dir().join("run");
+    let mut v = vec!["compare", "--quiet", "--out"];
+    let out = d.path().join("out");
+    v.push(out.to_str().unwrap());
+    v.push(run.to_str().unwrap());
+    v.extend_from_slice(args);
+    let o = gc(&v, d.path());
+    ok(&o);
+    (read_json(&out.join("compare.json")), d)
+}
+
+fn rows(j: &Value) -> Vec<&Value> {
+    j["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| &r["comparison"])
+        .collect()
+}
+
+fn num(c: &Value, k: &str) -> f64 {
+    c[k].as_f64().unwrap_or_else(|| panic!("{k}: {c}"))
+}
+
+/// Every sensor: ratio `gain` (rel. `tol_r`), Δarrival and Δpeak time `shift` (`tol_t` s),
+/// correlation 1 (`tol_c`).
+fn check(j: &Value, gain: f64, shift: f64, tol_r: f64, tol_t: f64, tol_c: f64) {
+    let rs = rows(j);
+    assert!(rs.len() >= 11, "{} rows", rs.len());
+    for c in rs {
+        let who = c["sensor"].as_str().unwrap();
+        assert!((num(c, "peak_ratio") / gain - 1.0).abs() <= tol_r, "{who}: {c}");
+        assert!((num(c, "d_arrival_s") - shift).abs() <= tol_t, "{who}: {c}");
+        assert!((num(c, "d_peak_time_s") - shift).abs() <= tol_t, "{who}: {c}");
+        assert!((num(c, "xcorr") - 1.0).abs() <= tol_c, "{who}: {c}");
+    }
+}
+
+#[test]
+fn a_run_against_itself_is_ratio_one_no_delay_correlation_one() {
+    let run = run_dir().join("run");
+    let (j, _d) = compare(&[run.to_str().unwrap()]);
+    check(&j, 1.0, 0.0, 0.0, 0.0, 1e-12);
+    for c in rows(&j) {
+        assert_eq!(num(c, "rms_diff"), 0.0);
+        // The parabola through ρ at the best lag and its neighbours: ρ(±1) differ (the window
+        // is one-sided), so the lag is a small fraction of a grid step (window / 400) off zero.
+        assert!(num(c, "xcorr_lag_s").abs() < 1e-9, "{c}");
+    }
+}
+
+#[test]
+fn a_run_against_its_own_traces_as_a_measured_file() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("lab.csv");
+    std::fs::write(&f, as_experiment(0.0, 1.0, 1)).unwrap();
+    let (j, _o) = compare(&["--experiment", f.to_str().unwrap()]);
+    // The g conversion and the text round trip (%e, 17 digits) cost a few ulps.
+    check(&j, 1.0, 0.0, 1e-12, 1e-15, 1e-12);
+}
+
+#[test]
+fn a_planted_shift_and_gain_are_recovered() {
+    let (shift, gain) = (7.3e-6, 0.8);
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("lab.csv");
+    std::fs::write(&f, as_experiment(shift, gain, 1)).unwrap();
+    let fs = f.to_str().unwrap();
+    // The record's own samples: the same samples, shifted, so exact to rounding.
+    // The correlation's lag falls between grid points (window / 400): 1e-4 on ρ.
+    let (j, _o) = compare(&["--experiment", fs]);
+    check(&j, gain, shift, 1e-12, 1e-12, 1e-4);
+    for c in rows(&j) {
+        assert!((num(c, "xcorr_lag_s") - shift).abs() < 0.02 * shift, "{c}");
+    }
+    // Aligned at X8Y10's arrival, the common shift is gone.
+    let (j, _o) = compare(&["--experiment", fs, "--time-zero", "X8Y10"]);
+    check(&j, gain, 0.0, 1e-12, 1e-12, 1e-12);
+    // Through a 1 MHz scope and a 100 kHz 4th-order low-pass: the shift is not a whole sample,
+    // so peaks and times move by a fraction of one (1 µs): 1 % and 0.2 µs.
+    let (j, _o) = compare(&[
+        "--experiment",
+        fs,
+        "--sample-rate",
+        "1e6",
+        "--lowpass",
+        "100e3",
+        "--phase",
+        "zero-phase",
+    ]);
+    check(&j, gain, shift, 1e-2, 0.2e-6, 1e-3);
+    assert!(j["acquisition"]["description"].as_str().unwrap().contains("zero-phase"));
+}
+
+#[test]
+fn several_impacts_in_the_long_format_give_one_row_each() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("lab.csv");
+    std::fs::write(&f, as_experiment(0.0, 1.0, 3)).unwrap();
+    let (j, _o) = compare(&["--experiment", f.to_str().unwrap(), "--no-figures"]);
+    let bs: std::collections::BTreeSet<&str> = j["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["b"].as_str().unwrap())
+        .collect();
+    assert_eq!(bs.len(), 3, "{bs:?}");
+    assert!(bs.contains("lab.csv#2"));
+}
+
+/// Bad input: exit 2, one line naming the field, the value and what is allowed; nothing written.
+#[test]
+fn bad_input_is_refused_and_nothing_is_written() {
+    let d = tempfile::tempdir().unwrap();
+    let good = "t [us],X8Y10 ax [m/s^2]\n0,0\n1,1\n2,0\n";
+    let files = [
+        ("missing.csv", "t [us],X8Y10 ax [m/s^2]\n0,0\n1,1\n2,0\n", "--quantity force", "X8Y10 force"),
+        ("nocol.csv", "X8Y10 ax [m/s^2]\n0\n1\n2\n", "", "missing column"),
+        ("units.csv", "t [us],X8Y10 ax [km/h]\n0,0\n1,1\n2,0\n", "", "km/h"),
+        ("lengths.csv", "t [us],X8Y10 ax [m/s^2]\n0,0\n1\n2,0\n", "", "unequal lengths"),
+        ("times.csv", "t [us],X8Y10 ax [m/s^2]\n0,0\n2,1\n1,0\n", "", "strictly increasing"),
+        ("sensor.csv", "t [us],X99Y1 ax [m/s^2]\n0,0\n1,1\n2,0\n", "", "X99Y1"),
+        ("good.csv", good, "--sample-rate 0", "--sample-rate"),
+        ("good.csv", good, "--sample-rate -5", "--sample-rate"),
+        ("good.csv", good, "--sample-rate 1e6 --lowpass 5e5", "Nyquist"),
+        ("good.csv", good, "--sample-rate 1e6 --lowpass 6e5", "Nyquist"),
+    ];
+    let run = run_dir().join("run");
+    for (name, text, flags, want) in files {
+        let f = d.path().join(name);
+        std::fs::write(&f, text).unwrap();
+        let out = d.path().join(format!("out-{name}"));
+        let mut v = vec![
+            "compare",
+            "--out",
+            out.to_str().unwrap(),
+            run.to_str().unwrap(),
+            "--experiment",
+            f.to_str().unwrap(),
+        ];
+        v.extend(flags.split_whitespace());
+        let o = gc(&v, d.path());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name} {flags}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{name} {flags}: {err}");
+        assert!(err.contains(want) && err.contains("allowed"), "{name} {flags}: {err}");
+        assert!(!out.exists(), "{name} {flags}: wrote {}", out.display());
+    }
+}
