@@ -23,7 +23,15 @@ fn run_dir() -> &'static Path {
     DIR.get_or_init(|| {
         let d = tempfile::tempdir().unwrap();
         let o = gc(
-            &["crystal", "--quiet", "--system", "steel-steel", "--no-figures", "--out", "run"],
+            &[
+                "crystal",
+                "--quiet",
+                "--system",
+                "steel-steel",
+                "--no-figures",
+                "--out",
+                "run",
+            ],
             d.path(),
         );
         ok(&o);
@@ -94,9 +102,15 @@ fn check(j: &Value, gain: f64, shift: f64, tol_r: f64, tol_t: f64, tol_c: f64) {
     assert!(rs.len() >= 11, "{} rows", rs.len());
     for c in rs {
         let who = c["sensor"].as_str().unwrap();
-        assert!((num(c, "peak_ratio") / gain - 1.0).abs() <= tol_r, "{who}: {c}");
+        assert!(
+            (num(c, "peak_ratio") / gain - 1.0).abs() <= tol_r,
+            "{who}: {c}"
+        );
         assert!((num(c, "d_arrival_s") - shift).abs() <= tol_t, "{who}: {c}");
-        assert!((num(c, "d_peak_time_s") - shift).abs() <= tol_t, "{who}: {c}");
+        assert!(
+            (num(c, "d_peak_time_s") - shift).abs() <= tol_t,
+            "{who}: {c}"
+        );
         assert!((num(c, "xcorr") - 1.0).abs() <= tol_c, "{who}: {c}");
     }
 }
@@ -154,7 +168,12 @@ fn a_planted_shift_and_gain_are_recovered() {
         "zero-phase",
     ]);
     check(&j, gain, shift, 1e-2, 0.2e-6, 1e-3);
-    assert!(j["acquisition"]["description"].as_str().unwrap().contains("zero-phase"));
+    assert!(
+        j["acquisition"]["description"]
+            .as_str()
+            .unwrap()
+            .contains("zero-phase")
+    );
 }
 
 #[test]
@@ -179,16 +198,56 @@ fn bad_input_is_refused_and_nothing_is_written() {
     let d = tempfile::tempdir().unwrap();
     let good = "t [us],X8Y10 ax [m/s^2]\n0,0\n1,1\n2,0\n";
     let files = [
-        ("missing.csv", "t [us],X8Y10 ax [m/s^2]\n0,0\n1,1\n2,0\n", "--quantity force", "X8Y10 force"),
-        ("nocol.csv", "X8Y10 ax [m/s^2]\n0\n1\n2\n", "", "missing column"),
-        ("units.csv", "t [us],X8Y10 ax [km/h]\n0,0\n1,1\n2,0\n", "", "km/h"),
-        ("lengths.csv", "t [us],X8Y10 ax [m/s^2]\n0,0\n1\n2,0\n", "", "unequal lengths"),
-        ("times.csv", "t [us],X8Y10 ax [m/s^2]\n0,0\n2,1\n1,0\n", "", "strictly increasing"),
-        ("sensor.csv", "t [us],X99Y1 ax [m/s^2]\n0,0\n1,1\n2,0\n", "", "X99Y1"),
+        (
+            "missing.csv",
+            "t [us],X8Y10 ax [m/s^2]\n0,0\n1,1\n2,0\n",
+            "--quantity force",
+            "X8Y10 force",
+        ),
+        (
+            "nocol.csv",
+            "X8Y10 ax [m/s^2]\n0\n1\n2\n",
+            "",
+            "missing column",
+        ),
+        (
+            "units.csv",
+            "t [us],X8Y10 ax [km/h]\n0,0\n1,1\n2,0\n",
+            "",
+            "km/h",
+        ),
+        (
+            "lengths.csv",
+            "t [us],X8Y10 ax [m/s^2]\n0,0\n1\n2,0\n",
+            "",
+            "unequal lengths",
+        ),
+        (
+            "times.csv",
+            "t [us],X8Y10 ax [m/s^2]\n0,0\n2,1\n1,0\n",
+            "",
+            "strictly increasing",
+        ),
+        (
+            "sensor.csv",
+            "t [us],X99Y1 ax [m/s^2]\n0,0\n1,1\n2,0\n",
+            "",
+            "X99Y1",
+        ),
         ("good.csv", good, "--sample-rate 0", "--sample-rate"),
         ("good.csv", good, "--sample-rate -5", "--sample-rate"),
-        ("good.csv", good, "--sample-rate 1e6 --lowpass 5e5", "Nyquist"),
-        ("good.csv", good, "--sample-rate 1e6 --lowpass 6e5", "Nyquist"),
+        (
+            "good.csv",
+            good,
+            "--sample-rate 1e6 --lowpass 5e5",
+            "Nyquist",
+        ),
+        (
+            "good.csv",
+            good,
+            "--sample-rate 1e6 --lowpass 6e5",
+            "Nyquist",
+        ),
     ];
     let run = run_dir().join("run");
     for (name, text, flags, want) in files {
@@ -208,7 +267,110 @@ fn bad_input_is_refused_and_nothing_is_written() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{name} {flags}: {err}");
         assert_eq!(err.trim().lines().count(), 1, "{name} {flags}: {err}");
-        assert!(err.contains(want) && err.contains("allowed"), "{name} {flags}: {err}");
+        assert!(
+            err.contains(want) && err.contains("allowed"),
+            "{name} {flags}: {err}"
+        );
         assert!(!out.exists(), "{name} {flags}: wrote {}", out.display());
     }
+}
+
+/// The members' own `traces_config1.csv` of an MR-SI ensemble as measured impacts (long format,
+/// a_x and a_y, so |a| is formed on reading), values × `gain`.
+fn members_as_experiment(ens: &Path, count: usize, gain: f64) -> String {
+    let mut s = String::new();
+    for k in 0..count {
+        let text = std::fs::read_to_string(ens.join(format!("members/{k:03}/traces_config1.csv")))
+            .unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        if k == 0 {
+            s.push_str("impact,t [s]");
+            for h in &head[1..] {
+                let (name, q) = h.rsplit_once('_').unwrap();
+                let _ = write!(s, ",{name} {q} [m/s^2]");
+            }
+            s.push('\n');
+        }
+        for l in lines {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            let _ = write!(s, "{k},{:e}", v[0]);
+            for x in &v[1..] {
+                let _ = write!(s, ",{:e}", x * gain);
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// A measured ensemble against a simulated one's ranges: its own members read as measurements
+/// fall inside every sensor's [min, max]; the same × 3 fall outside. An ensemble folder takes
+/// only |a| (its statistics' quantity).
+#[test]
+fn a_measured_ensemble_against_the_simulated_ranges() {
+    let d = tempfile::tempdir().unwrap();
+    let ens = d.path().join("mr");
+    ok(&gc(
+        &[
+            "ensemble",
+            "--quiet",
+            "--no-figures",
+            "--out",
+            "mr",
+            "--system",
+            "steel-steel",
+            "--mode",
+            "mr-si",
+            "--count",
+            "3",
+            "--seed",
+            "7",
+        ],
+        d.path(),
+    ));
+    for (gain, inside) in [(1.0, true), (3.0, false)] {
+        let f = d.path().join(format!("lab{gain}.csv"));
+        std::fs::write(&f, members_as_experiment(&ens, 3, gain)).unwrap();
+        let out = d.path().join(format!("out{gain}"));
+        let o = gc(
+            &[
+                "compare",
+                "--quiet",
+                "--no-figures",
+                "--out",
+                out.to_str().unwrap(),
+                ens.to_str().unwrap(),
+                "--experiment",
+                f.to_str().unwrap(),
+            ],
+            d.path(),
+        );
+        ok(&o);
+        let j = read_json(&out.join("compare.json"));
+        let iv = j["intervals"].as_array().unwrap();
+        assert_eq!(iv.len(), 4, "config 1's four sensors: {iv:?}");
+        for i in iv {
+            assert_eq!(i["n"], 3, "{i}");
+            let a = &i["against"][0];
+            assert_eq!(a["mean_inside_range"], inside, "gain {gain}: {i}");
+        }
+    }
+    let f = d.path().join("lab1.csv");
+    let o = gc(
+        &[
+            "compare",
+            "--out",
+            "x",
+            ens.to_str().unwrap(),
+            "--experiment",
+            f.to_str().unwrap(),
+            "--quantity",
+            "ax",
+        ],
+        d.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--quantity"));
+    assert!(!d.path().join("x").exists());
 }

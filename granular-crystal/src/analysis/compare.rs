@@ -6,9 +6,13 @@
 //! Definitions (docs/experiments.md states them for users):
 //! * Each trace goes through the [`Acquisition`] chain first (the same for both sets), then its
 //!   times are shifted to the set's time zero ([`TimeZero`]).
-//! * The **leading pulse** of a trace is [`leading_pulse`] (the free-crystal rule of
-//!   `dem_core::pulse`: first local maximum reaching half the record's largest value; arrival at
-//!   10 % of the peak on its rising edge) of its magnitude `|y|`.
+//! * The **leading pulse** of a trace is `dem_core::pulse::leading_pulse_in_box` of its
+//!   magnitude `|y|` against a floor of [`FLOOR_FRACTION`] × the record's largest `|y|`: the
+//!   first local maximum above the floor that reaches half of everything up to 1.25 × its time
+//!   (from the record's first sample) and falls to half before anything exceeds it; arrival at
+//!   10 % of the peak on its rising edge. A box's reflections (a lab's crystal is in a frame)
+//!   can exceed the leading pulse, so the free-crystal rule (half the record's largest value)
+//!   would take a reflection there.
 //! * The **window** of a sensor is set by A's leading pulse: with the rise `r = t_peak − t_arr`,
 //!   `[t_arr − r, t_peak + 2 r]` ([`WINDOW_BEFORE`], [`WINDOW_AFTER`]), unless given.
 //! * **Cross-correlation**: on [`GRID`] + 1 points over the window, `ρ(τ) = Σ a(t) b(t+τ) /
@@ -19,13 +23,16 @@
 //!   quantity's unit, and over A's peak.
 use crate::analysis::signal::{Acquisition, sample_at, shift_times};
 use crate::model::error::{AppError, AppResult};
-use dem_core::pulse::{Pulse, leading_pulse};
+use dem_core::pulse::{Pulse, leading_pulse_in_box};
 use serde::Serialize;
 
 /// The window starts this many rise times before A's arrival.
 pub const WINDOW_BEFORE: f64 = 1.0;
 /// The window ends this many rise times after A's peak.
 pub const WINDOW_AFTER: f64 = 2.0;
+/// The floor of the leading-pulse rule, as a fraction of the record's largest `|y|` (a measured
+/// record has no striker scale to set it; noise and faint precursors stay below it).
+pub const FLOOR_FRACTION: f64 = 0.05;
 /// Grid intervals over the window for the correlation and the RMS difference.
 pub const GRID: usize = 400;
 
@@ -153,7 +160,8 @@ pub fn acquire(set: &TraceSet, chain: &Acquisition, zero: &TimeZero) -> AppResul
     for tr in &set.traces {
         let (t, y) = chain.apply(&tr.t, &tr.y, &set.label)?;
         let m: Vec<f64> = y.iter().map(|v| v.abs()).collect();
-        let p = leading_pulse(&t, &m);
+        let top = m.iter().cloned().fold(0.0, f64::max);
+        let p = leading_pulse_in_box(&t, &m, FLOOR_FRACTION * top);
         traces.push((tr.sensor.clone(), t, y, p));
     }
     let zero_s = match zero {

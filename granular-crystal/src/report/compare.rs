@@ -3,8 +3,8 @@
 //! `figures/overlay_<config>_<quantity>` (Fig. 7 style: A's traces solid, B's light, offset per
 //! sensor, one figure per sensor configuration of Fig. 1).
 use crate::analysis::compare::{
-    Acquired, GRID, IntervalCheck, Quantity, SensorComparison, TimeZero, WINDOW_AFTER,
-    WINDOW_BEFORE,
+    Acquired, FLOOR_FRACTION, GRID, IntervalCheck, Quantity, SensorComparison, TimeZero,
+    WINDOW_AFTER, WINDOW_BEFORE,
 };
 use crate::analysis::signal::Acquisition;
 use crate::model::error::{AppError, AppResult};
@@ -85,7 +85,7 @@ pub fn compare_json(
         })).collect::<Vec<_>>(),
         "warnings": warnings,
         "definitions": {
-            "leading_pulse": "dem_core::pulse::leading_pulse of |y| after the acquisition chain: the first local maximum reaching half the record's largest value; arrival where the rising edge crosses 10 % of the peak",
+            "leading_pulse": format!("dem_core::pulse::leading_pulse_in_box of |y| after the acquisition chain, floor {FLOOR_FRACTION} x the record's largest |y|: the first local maximum above the floor reaching half of every sample up to 1.25 x its time from the record's start and falling to half before anything exceeds it; arrival where the rising edge crosses 10 % of the peak"),
             "peak_ratio": "peak_b / peak_a",
             "d_arrival_s": "arrival_b - arrival_a, each from its own set's time zero",
             "d_peak_time_s": "peak_time_b - peak_time_a",
