@@ -263,6 +263,17 @@ impl<C: FloatLaw<f32>> ForceTerm for DisplacementContacts<C> {
         });
     }
 
+    fn accumulate_axial_forces(&self, pos: &[Vec2], axis: Vec2, out: &mut [f64]) {
+        self.with_forces(pos, |s| {
+            for ((&a, &b), (&fx, &fy)) in self.a.iter().zip(&self.b).zip(s.du_x.iter().zip(&s.du_y))
+            {
+                let v = (f64::from(fx) * axis.x + f64::from(fy) * axis.y).abs();
+                out[a as usize] += v;
+                out[b as usize] += v;
+            }
+        });
+    }
+
     fn contact_pairs(&self) -> Vec<[usize; 2]> {
         self.a
             .iter()

@@ -490,6 +490,14 @@ impl<C: Contact> ForceTerm for ContactList<C> {
         });
     }
 
+    fn accumulate_axial_forces(&self, pos: &[Vec2], axis: Vec2, out: &mut [f64]) {
+        self.for_each_force(pos, |a, b, f| {
+            let s = f.dot(&axis).abs();
+            out[a] += s;
+            out[b] += s;
+        });
+    }
+
     fn contact_pairs(&self) -> Vec<[usize; 2]> {
         self.pairs
             .iter()
@@ -718,6 +726,10 @@ impl<C: Contact> ForceTerm for WallList<C> {
         self.for_each_force(pos, |p, f| out[p] += f.norm_squared());
     }
 
+    fn accumulate_axial_forces(&self, pos: &[Vec2], axis: Vec2, out: &mut [f64]) {
+        self.for_each_force(pos, |p, f| out[p] += f.dot(&axis).abs());
+    }
+
     /// `K_n n nᵀ` per touching (particle, wall) pair: a flat wall's normal does not turn, so it
     /// has no geometric term.
     fn add_hessian(
@@ -871,5 +883,34 @@ mod tests {
                 (b.x.to_bits(), b.y.to_bits())
             );
         }
+    }
+
+    /// The sensor force by hand on a 2-contact state: a sensor sphere touched head-on from the
+    /// left (overlap δ₁ along x) and obliquely at 30° (δ₂): `F_s = ½ (k δ₁^{3/2} + k δ₂^{3/2}
+    /// cos 30°)` along x, and `½ k δ₂^{3/2} sin 30°` along y; each neighbour reads half its own
+    /// contact's component.
+    #[test]
+    fn sensor_force_by_hand_on_two_contacts() {
+        let m = Material::new(8000.0, 193e9, 0.3).unwrap();
+        let r = 0.01;
+        let (d1, d2) = (2e-5, 5e-6);
+        let th = std::f64::consts::PI / 6.0;
+        let mut b = crate::SystemBuilder::new();
+        let ball = Body::sphere(r, m).unwrap();
+        b.add_particle(ball, Vec2::zeros(), Vec2::zeros(), 0).unwrap();
+        b.add_particle(ball, Vec2::new(-(2.0 * r - d1), 0.0), Vec2::zeros(), 0).unwrap();
+        let c = 2.0 * r - d2;
+        b.add_particle(ball, Vec2::new(c * th.cos(), c * th.sin()), Vec2::zeros(), 0).unwrap();
+        b.add_contacts(CutHertz { skip: true }, &[[0, 1], [0, 2]]).unwrap();
+        let (state, model) = b.build();
+        let (f1, f2) = (1e10 * d1 * d1.sqrt(), 1e10 * d2 * d2.sqrt());
+        let sx = model.sensor_force(&state, Vec2::new(1.0, 0.0));
+        let want = [0.5 * (f1 + f2 * th.cos()), 0.5 * f1, 0.5 * f2 * th.cos()];
+        for (got, want) in sx.iter().zip(want) {
+            assert!((got - want).abs() <= 1e-6 * want, "{got} vs {want}");
+        }
+        let sy = model.sensor_force(&state, Vec2::new(0.0, 1.0));
+        assert!((sy[0] - 0.5 * f2 * th.sin()).abs() <= 1e-6 * f2);
+        assert_eq!(sy[1], 0.0);
     }
 }

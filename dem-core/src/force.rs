@@ -22,6 +22,12 @@ pub trait ForceTerm: Send + Sync + Debug {
     /// Body forces add nothing.
     fn accumulate_force_squares(&self, _pos: &[Vec2], _out: &mut [f64]) {}
 
+    /// Adds, per particle, the sum over this term's individual contact forces of `|F · axis|`
+    /// (their components along the unit vector `axis`, as magnitudes; the elastic forces at
+    /// `pos`, as [`ForceTerm::accumulate_force_squares`]); half the total is the force an
+    /// embedded sensor reads ([`ForceModel::sensor_force`]). Body forces add nothing.
+    fn accumulate_axial_forces(&self, _pos: &[Vec2], _axis: Vec2, _out: &mut [f64]) {}
+
     /// The particle pairs this term couples (empty for one-body terms).
     fn contact_pairs(&self) -> Vec<[usize; 2]> {
         Vec::new()
@@ -261,6 +267,20 @@ impl ForceModel {
         }
         sq.iter_mut().for_each(|s| *s = s.sqrt());
         sq
+    }
+
+    /// The force an embedded sensor reads along the unit vector `axis`, per particle:
+    /// `F_s = ½ Σ_c |F_c · axis|` over the particle's contacts (elastic forces at the state's
+    /// positions), N. For a particle at rest under compressive contacts this is the force carried
+    /// across its mid-plane normal to `axis` (what a sensor cut in two halves along it measures);
+    /// in a chain, the mean of its two contact forces.
+    pub fn sensor_force(&self, state: &State, axis: Vec2) -> Vec<f64> {
+        let mut s = vec![0.0; state.len()];
+        for t in &self.terms {
+            t.accumulate_axial_forces(state.pos(), axis, &mut s);
+        }
+        s.iter_mut().for_each(|v| *v *= 0.5);
+        s
     }
 
     /// True when some term depends on velocity.

@@ -1208,6 +1208,14 @@ impl<C: Contact> ForceTerm for GridContacts<C> {
         });
     }
 
+    fn accumulate_axial_forces(&self, pos: &[Vec2], axis: Vec2, out: &mut [f64]) {
+        self.for_each_force(pos, |a, b, f| {
+            let s = f.dot(&axis).abs();
+            out[a] += s;
+            out[b] += s;
+        });
+    }
+
     fn contact_pairs(&self) -> Vec<[usize; 2]> {
         self.structure.contacts()
     }

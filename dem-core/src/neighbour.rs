@@ -383,6 +383,10 @@ impl<C: Contact> ForceTerm for NeighbourContacts<C> {
         self.current(pos).list.accumulate_force_squares(pos, out);
     }
 
+    fn accumulate_axial_forces(&self, pos: &[Vec2], axis: Vec2, out: &mut [f64]) {
+        self.current(pos).list.accumulate_axial_forces(pos, axis, out);
+    }
+
     /// The current candidate pairs.
     fn contact_pairs(&self) -> Vec<[usize; 2]> {
         self.candidates()
