@@ -897,11 +897,20 @@ mod tests {
         let th = std::f64::consts::PI / 6.0;
         let mut b = crate::SystemBuilder::new();
         let ball = Body::sphere(r, m).unwrap();
-        b.add_particle(ball, Vec2::zeros(), Vec2::zeros(), 0).unwrap();
-        b.add_particle(ball, Vec2::new(-(2.0 * r - d1), 0.0), Vec2::zeros(), 0).unwrap();
+        b.add_particle(ball, Vec2::zeros(), Vec2::zeros(), 0)
+            .unwrap();
+        b.add_particle(ball, Vec2::new(-(2.0 * r - d1), 0.0), Vec2::zeros(), 0)
+            .unwrap();
         let c = 2.0 * r - d2;
-        b.add_particle(ball, Vec2::new(c * th.cos(), c * th.sin()), Vec2::zeros(), 0).unwrap();
-        b.add_contacts(CutHertz { skip: true }, &[[0, 1], [0, 2]]).unwrap();
+        b.add_particle(
+            ball,
+            Vec2::new(c * th.cos(), c * th.sin()),
+            Vec2::zeros(),
+            0,
+        )
+        .unwrap();
+        b.add_contacts(CutHertz { skip: true }, &[[0, 1], [0, 2]])
+            .unwrap();
         let (state, model) = b.build();
         let (f1, f2) = (1e10 * d1 * d1.sqrt(), 1e10 * d2 * d2.sqrt());
         let sx = model.sensor_force(&state, Vec2::new(1.0, 0.0));

@@ -384,7 +384,9 @@ impl<C: Contact> ForceTerm for NeighbourContacts<C> {
     }
 
     fn accumulate_axial_forces(&self, pos: &[Vec2], axis: Vec2, out: &mut [f64]) {
-        self.current(pos).list.accumulate_axial_forces(pos, axis, out);
+        self.current(pos)
+            .list
+            .accumulate_axial_forces(pos, axis, out);
     }
 
     /// The current candidate pairs.

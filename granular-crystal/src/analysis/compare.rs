@@ -154,14 +154,20 @@ impl Acquired {
     }
 }
 
+/// The leading pulse of a record `m(t) ≥ 0` by the rule of this module (the box rule against
+/// [`FLOOR_FRACTION`] × its largest value).
+pub fn leading_of(t: &[f64], m: &[f64]) -> Option<Pulse> {
+    let top = m.iter().cloned().fold(0.0, f64::max);
+    leading_pulse_in_box(t, m, FLOOR_FRACTION * top)
+}
+
 /// Runs the chain over a set and shifts it to its time zero.
 pub fn acquire(set: &TraceSet, chain: &Acquisition, zero: &TimeZero) -> AppResult<Acquired> {
     let mut traces = Vec::with_capacity(set.traces.len());
     for tr in &set.traces {
         let (t, y) = chain.apply(&tr.t, &tr.y, &set.label)?;
         let m: Vec<f64> = y.iter().map(|v| v.abs()).collect();
-        let top = m.iter().cloned().fold(0.0, f64::max);
-        let p = leading_pulse_in_box(&t, &m, FLOOR_FRACTION * top);
+        let p = leading_of(&t, &m);
         traces.push((tr.sensor.clone(), t, y, p));
     }
     let zero_s = match zero {

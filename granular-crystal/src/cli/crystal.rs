@@ -67,6 +67,10 @@ pub struct CrystalArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Record each sensor's force beside its acceleration (sensors.csv `<name>_force`,
+    /// summary.json `sensor_force`; docs/experiments.md).
+    #[arg(long)]
+    pub sensor_force: bool,
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
@@ -187,6 +191,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
         });
     }
     s.output.figures = !a.no_figures;
+    s.output.sensor_force = a.sensor_force;
     s.damping = a.damping.spec()?;
     a.lead.apply(&mut s)?;
     Ok(s)

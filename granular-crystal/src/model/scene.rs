@@ -238,6 +238,11 @@ pub struct OutputSpec {
     pub force_field_every_s: f64,
     /// An OVITO-readable trajectory.
     pub trajectory: Option<TrajectorySpec>,
+    /// Record each sensor's force beside its acceleration (`sensors.csv`'s `<name>_force`,
+    /// `summary.json`'s `sensor_force`; docs/experiments.md): `½ Σ_c |F_c · x̂|` over the
+    /// sensor particle's contacts, x̂ the striker's direction.
+    #[serde(default)]
+    pub sensor_force: bool,
 }
 
 impl Default for OutputSpec {
@@ -247,6 +252,7 @@ impl Default for OutputSpec {
             force_field_times: None,
             force_field_every_s: default_field_every(),
             trajectory: None,
+            sensor_force: false,
         }
     }
 }
@@ -407,6 +413,8 @@ pub struct Resolved {
     pub field_every_s: f64,
     /// Trajectory format and interval.
     pub trajectory: Option<(TrajectoryFormat, u64)>,
+    /// Record the sensor force (`[output] sensor_force`).
+    pub sensor_force: bool,
     /// Weak disorder, if the scene has a `[disorder]` section.
     pub disorder: Option<Disorder>,
     /// How members are settled (defaults when the scene has no `[settling]` section).
@@ -527,6 +535,9 @@ impl Scene {
                 "writes no force field"
             };
             return refuse("output.force_field_times", &format!("{ts:?}"), instead);
+        }
+        if o.sensor_force {
+            return refuse("output.sensor_force", "true", "writes no sensor forces");
         }
         if o.force_field_every_s != default_field_every() {
             return refuse(
@@ -767,6 +778,7 @@ impl Scene {
             field_times,
             field_every_s,
             trajectory,
+            sensor_force: o.sensor_force,
             disorder,
             settling,
             damping,

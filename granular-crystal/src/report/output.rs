@@ -438,24 +438,63 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "stop_rule": "farthest (largest X) sensors: |a| fell below 0.2 x its running max after exceeding 1e-4 x the striker's peak acceleration, at t_pass; t_end = 2 t_pass (cap 0.05 s)",
         },
     });
+    if let Some(f) = &r.sensor_forces {
+        v["sensor_force"] = sensor_force_summary(r, f);
+    }
     crate::report::damping::annotate(&mut v, r.scene.damping, r.dissipated_energy_j);
     let walls = crate::model::assemble::scene_walls(s);
     crate::report::provenance::annotate_crystal(&mut v, s, walls.as_ref());
     v
 }
 
-/// `sensors.csv`: `t_s,<name>_ax,<name>_ay,…`, one row per recorded step.
+/// `summary.json`'s `sensor_force`: the definition and, per sensor, the leading pulse of the
+/// force history.
+fn sensor_force_summary(r: &CrystalRun, forces: &[Vec<f64>]) -> serde_json::Value {
+    let sensors: Vec<serde_json::Value> = r
+        .scene
+        .sensors
+        .iter()
+        .zip(forces)
+        .map(|(s, f)| {
+            let p = crate::analysis::compare::leading_of(&r.times, f);
+            serde_json::json!({
+                "name": s.name,
+                "peak_force_n": p.map(|p| p.peak),
+                "peak_time_s": p.map(|p| p.peak_time),
+                "arrival_time_s": p.map(|p| p.arrival_time),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "definition": "F_s = 1/2 sum over the sensor particle's contacts of |F_c . x|, x the striker's direction (the propagation axis); elastic contact forces at the recorded step (damping forces not included): the force carried across the particle's mid-plane normal to x when it is at rest under compressive contacts, what a sensor embedded between two halves reads; in a chain, the mean of its two contact forces",
+        "axis": [1.0, 0.0],
+        "pulse_rule": format!("the box rule against {} x the record's largest force (analysis::compare)", crate::analysis::compare::FLOOR_FRACTION),
+        "sensors": sensors,
+    })
+}
+
+/// `sensors.csv`: `t_s,<name>_ax,<name>_ay,…`, one row per recorded step; with
+/// `[output] sensor_force`, then `<name>_force,…` (N).
 pub fn sensors_csv(r: &CrystalRun) -> String {
     let mut s = String::with_capacity(r.times.len() * 24 * (1 + 2 * r.traces.len()));
     s.push_str("t_s");
     for p in &r.scene.sensors {
         let _ = write!(s, ",{0}_ax,{0}_ay", p.name);
     }
+    // The sensor forces, when recorded, after every acceleration column (so readers of the
+    // acceleration columns by position see no change).
+    let forces = r.sensor_forces.as_deref().unwrap_or(&[]);
+    for (p, _) in r.scene.sensors.iter().zip(forces) {
+        let _ = write!(s, ",{}_force", p.name);
+    }
     s.push('\n');
     for (i, t) in r.times.iter().enumerate() {
         let _ = write!(s, "{t:e}");
         for (ax, ay) in &r.traces {
             let _ = write!(s, ",{:e},{:e}", ax[i], ay[i]);
+        }
+        for f in forces {
+            let _ = write!(s, ",{:e}", f[i]);
         }
         s.push('\n');
     }

@@ -75,6 +75,10 @@ pub struct CrystalRun {
     pub times: Vec<f64>,
     /// Per sensor: `(ax, ay)` histories, m/s².
     pub traces: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Per sensor: the sensor force history, N, when the scene asks for it
+    /// ([`Resolved::sensor_force`]; [`dem_core::ForceModel::sensor_force`] along x, the
+    /// striker's direction), at the times of [`CrystalRun::times`].
+    pub sensor_forces: Option<Vec<Vec<f64>>>,
     /// Per sensor: the leading pulse (by the scene's rule, [`Resolved::lead`]).
     pub pulses: Vec<Option<Pulse>>,
     /// Every pulse record (sensors and profile lines): the taken pulse, what it passed over,
@@ -153,6 +157,27 @@ impl Observer for PulseWatch {
             if self.passed_at[k].is_none() && m > self.floor && a < PASS_FRACTION * m {
                 self.passed_at[k] = Some(state.time());
             }
+        }
+    }
+}
+
+/// Records the sensor force ([`dem_core::ForceModel::sensor_force`] along x) of the sensor
+/// particles at the acceleration sensors' steps; off (wants nothing) unless asked.
+struct ForceSensors {
+    on: bool,
+    interval: u64,
+    particles: Vec<usize>,
+    values: Vec<Vec<f64>>,
+}
+
+impl Observer for ForceSensors {
+    fn wants(&self, step: u64) -> bool {
+        self.on && step.is_multiple_of(self.interval)
+    }
+    fn observe(&mut self, _step: u64, state: &State, _f: &[Vec2], model: &ForceModel) {
+        let f = model.sensor_force(state, Vec2::new(1.0, 0.0));
+        for (v, &p) in self.values.iter_mut().zip(&self.particles) {
+            v.push(f[p]);
         }
     }
 }
@@ -328,7 +353,16 @@ pub fn run_assembled(
             })
         })
         .map_err(AppError::Model)?;
-    let mut obs = ((sensors, profile), ((watch, fields), SinkObserver { sink }));
+    let forces = ForceSensors {
+        on: scene.sensor_force,
+        interval: scene.sensor_interval,
+        values: vec![Vec::new(); sensor_particles.len()],
+        particles: sensor_particles.clone(),
+    };
+    let mut obs = (
+        (sensors, profile),
+        ((watch, fields), (SinkObserver { sink }, forces)),
+    );
 
     let chunk = 200u64;
     let start = Instant::now();
@@ -385,7 +419,7 @@ pub fn run_assembled(
     };
     let t_end = sim.state().time();
     let steps = sim.steps();
-    let ((sensors, profile), ((_, fields), _)) = obs;
+    let ((sensors, profile), ((_, fields), (_, forces))) = obs;
     let model;
     (a.state, model, _) = sim.into_parts();
     // An f32 run hands back the f64 model it was built from (a further impact re-derives the
@@ -444,6 +478,7 @@ pub fn run_assembled(
         stop_reason,
         times,
         traces,
+        sensor_forces: scene.sensor_force.then_some(forces.values),
         pulses,
         records,
         leading,
