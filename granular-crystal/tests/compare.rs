@@ -374,3 +374,68 @@ fn a_measured_ensemble_against_the_simulated_ranges() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--quantity"));
     assert!(!d.path().join("x").exists());
 }
+
+/// `--sensor-force` adds `<name>_force` columns after the unchanged acceleration columns, and
+/// `compare --quantity force` reads them: a run with itself, ratio 1.
+#[test]
+fn the_sensor_force_is_recorded_and_compared() {
+    let d = tempfile::tempdir().unwrap();
+    ok(&gc(
+        &[
+            "crystal",
+            "--quiet",
+            "--system",
+            "steel-steel",
+            "--no-figures",
+            "--sensor-force",
+            "--out",
+            "f",
+        ],
+        d.path(),
+    ));
+    let with = std::fs::read_to_string(d.path().join("f/sensors.csv")).unwrap();
+    let without = std::fs::read_to_string(run_dir().join("run/sensors.csv")).unwrap();
+    let n = without.lines().next().unwrap().split(',').count();
+    for (a, b) in with.lines().zip(without.lines()) {
+        let cells: Vec<&str> = a.split(',').collect();
+        assert_eq!(cells[..n].join(","), b);
+        assert_eq!(cells.len(), n + (n - 1) / 2);
+    }
+    let s = read_json(&d.path().join("f/summary.json"));
+    let sf = &s["sensor_force"]["sensors"][0];
+    assert_eq!(sf["name"], "X8Y10");
+    assert!(sf["peak_force_n"].as_f64().unwrap() > 0.0);
+    let f = d.path().join("f");
+    let out = d.path().join("c");
+    ok(&gc(
+        &[
+            "compare",
+            "--quiet",
+            "--quantity",
+            "force",
+            "--out",
+            out.to_str().unwrap(),
+            f.to_str().unwrap(),
+            f.to_str().unwrap(),
+        ],
+        d.path(),
+    ));
+    let j = read_json(&out.join("compare.json"));
+    assert_eq!(j["unit"], "N");
+    check(&j, 1.0, 0.0, 0.0, 0.0, 1e-12);
+    // The run without forces cannot give them.
+    let o = gc(
+        &[
+            "compare",
+            "--quantity",
+            "force",
+            "--out",
+            "x",
+            run_dir().join("run").to_str().unwrap(),
+            f.to_str().unwrap(),
+        ],
+        d.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("X8Y10 force"));
+}
