@@ -124,6 +124,14 @@ pub enum TimeZero {
 }
 
 impl TimeZero {
+    /// In a few words, for an axis label.
+    pub fn short(&self) -> String {
+        match self {
+            TimeZero::Record => "each record's t = 0".into(),
+            TimeZero::Arrival(s) => format!("{s}'s arrival"),
+        }
+    }
+
     /// In words.
     pub fn describe(&self) -> String {
         match self {

@@ -262,6 +262,25 @@ impl Acquisition {
         self.sample_rate_hz.is_none() && self.lowpass.is_none()
     }
 
+    /// The chain in a few words, for an axis label.
+    pub fn short(&self) -> String {
+        let rate = self
+            .sample_rate_hz
+            .map_or("as recorded".to_string(), |r| format!("{} MHz", r / 1e6));
+        match self.lowpass {
+            None => rate,
+            Some(l) => format!(
+                "{rate}, Butterworth {} at {} kHz {}",
+                l.order,
+                l.cutoff_hz / 1e3,
+                match l.phase {
+                    Phase::Causal => "causal",
+                    Phase::ZeroPhase => "zero-phase",
+                }
+            ),
+        }
+    }
+
     /// The chain in words, for captions and summaries.
     pub fn describe(&self) -> String {
         let rate = self

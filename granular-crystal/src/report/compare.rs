@@ -116,6 +116,7 @@ pub fn overlay_figures(
     a: &Acquired,
     bs: &[Acquired],
     q: Quantity,
+    (chain, zero): (&Acquisition, &TimeZero),
     stem_prefix: &str,
     out: &OutDir,
 ) -> AppResult<Vec<PathBuf>> {
@@ -142,10 +143,19 @@ pub fn overlay_figures(
     if groups.is_empty() && !common.is_empty() {
         groups.push(("sensors".into(), common.iter().take(8).copied().collect()));
     }
-    let b_name = if bs.len() == 1 {
-        bs[0].label.clone()
-    } else {
-        format!("{} sets", bs.len())
+    // Configuration 2 as the paper gives it for delrin–steel only where configuration 2 itself
+    // cannot be drawn.
+    if groups.iter().any(|g| g.0 == "config2") {
+        groups.retain(|g| g.0 != "config2_delrin_steel");
+    }
+    let files_of: Vec<&str> = bs
+        .iter()
+        .map(|b| b.label.split('#').next().unwrap_or(&b.label))
+        .collect();
+    let b_name = match bs.len() {
+        1 => bs[0].label.clone(),
+        n if files_of.iter().all(|f| *f == files_of[0]) => format!("{} ({n} impacts)", files_of[0]),
+        n => format!("{n} sets"),
     };
     let mut files = Vec::new();
     for (cfg, names) in groups {
@@ -172,7 +182,7 @@ pub fn overlay_figures(
                 a.label,
                 b_name
             ),
-            "time from the time zero (µs)",
+            format!("time from {} (µs); {}", zero.short(), chain.short()),
             format!("{} + offset ({unit})", q.label()),
         );
         let stem = out.staged(&format!("figures/{stem_prefix}{cfg}_{}", q.name()))?;

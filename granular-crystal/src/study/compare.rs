@@ -242,7 +242,7 @@ pub fn run_compare(spec: &CompareSpec) -> AppResult<CompareOutcome> {
             } else {
                 format!("overlay_a{}_", i + 1)
             };
-            overlay_figures(a, bs, q, &prefix, &out)?;
+            overlay_figures(a, bs, q, (&spec.chain, &spec.zero), &prefix, &out)?;
         }
     }
     let files = out.commit()?;
