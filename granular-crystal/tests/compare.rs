@@ -439,3 +439,74 @@ fn the_sensor_force_is_recorded_and_compared() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("X8Y10 force"));
 }
+
+/// The overlay figures read as a journal's figures (`dem_viz::audit`: titles, units, legends
+/// over data), one per configuration of Fig. 1, the chain and the time zero in the x label.
+#[test]
+fn the_overlay_figures_pass_the_audit() {
+    use dem_viz::audit::{self, Rules};
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("lab.csv");
+    std::fs::write(&f, as_experiment(2e-6, 1.1, 2)).unwrap();
+    let out = d.path().join("fig");
+    let run = run_dir().join("run");
+    let args = [
+        "granular-crystal",
+        "--quiet",
+        "compare",
+        "--out",
+        out.to_str().unwrap(),
+        run.to_str().unwrap(),
+        "--experiment",
+        f.to_str().unwrap(),
+        "--quantity",
+        "ax",
+        "--sample-rate",
+        "2e6",
+        "--lowpass",
+        "1e5",
+        "--time-zero",
+        "X8Y10",
+    ];
+    let (code, drawn) = audit::record(|| granular_crystal::cli::main_with(args));
+    assert_eq!(code, 0);
+    let ours: Vec<_> = drawn
+        .iter()
+        .filter(|dr| {
+            dr.file
+                .file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("overlay_"))
+        })
+        .collect();
+    let names: Vec<String> = ours
+        .iter()
+        .map(|dr| dr.file.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for want in [
+        "overlay_config1_ax.svg",
+        "overlay_config2_ax.svg",
+        "overlay_config3_ax.svg",
+    ] {
+        assert!(
+            names.iter().any(|n| n == want),
+            "{want} not drawn: {names:?}"
+        );
+        assert!(out.join("figures").join(want).is_file());
+    }
+    assert!(
+        !names.iter().any(|n| n.contains("delrin_steel")),
+        "{names:?}"
+    );
+    for dr in ours {
+        let faults = audit::faults(dr, &Rules::default());
+        assert!(faults.is_empty(), "{}: {faults:?}", dr.file.display());
+        assert!(
+            dr.axis_labels
+                .iter()
+                .any(|l| l.contains("X8Y10's arrival")
+                    && l.contains("Butterworth 4 at 100 kHz causal")),
+            "{:?}",
+            dr.axis_labels
+        );
+    }
+}

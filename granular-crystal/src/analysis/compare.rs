@@ -145,19 +145,23 @@ impl TimeZero {
     }
 }
 
+/// One acquired trace: sensor name, times (s, from the time zero), values, leading pulse of
+/// `|y|` (times from the time zero).
+pub type AcquiredTrace = (String, Vec<f64>, Vec<f64>, Option<Pulse>);
+
 /// A set after the chain and the time zero: per sensor the acquired trace and its pulse.
 #[derive(Debug, Clone)]
 pub struct Acquired {
     /// The set's label.
     pub label: String,
     /// Per sensor: name, times (s, from the time zero), values, leading pulse of `|y|`.
-    pub traces: Vec<(String, Vec<f64>, Vec<f64>, Option<Pulse>)>,
+    pub traces: Vec<AcquiredTrace>,
     /// The time zero, on the record's clock, s.
     pub zero_s: f64,
 }
 
 impl Acquired {
-    fn get(&self, s: &str) -> Option<&(String, Vec<f64>, Vec<f64>, Option<Pulse>)> {
+    fn get(&self, s: &str) -> Option<&AcquiredTrace> {
         self.traces.iter().find(|t| t.0 == s)
     }
 }
@@ -267,7 +271,7 @@ pub fn compare_sets(a: &Acquired, b: &Acquired, window: Option<[f64; 2]>) -> Vec
         .collect()
 }
 
-type Acq = (String, Vec<f64>, Vec<f64>, Option<Pulse>);
+type Acq = AcquiredTrace;
 
 fn compare_one(ta: &Acq, tb: &Acq, window: Option<[f64; 2]>) -> SensorComparison {
     let (pa, pb) = (ta.3, tb.3);

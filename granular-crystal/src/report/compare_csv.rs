@@ -184,7 +184,7 @@ pub fn parse_experiment(label: &str, text: &str) -> AppResult<Vec<Record>> {
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, head) = lines.next().ok_or_else(|| {
         AppError::invalid(
-            format!("{label}"),
+            label.to_string(),
             "an empty file",
             "a header line, then rows of numbers",
         )
@@ -312,7 +312,7 @@ pub fn parse_experiment(label: &str, text: &str) -> AppResult<Vec<Record>> {
     }
     if records.is_empty() {
         return Err(AppError::invalid(
-            format!("{label}"),
+            label.to_string(),
             "no rows",
             "rows of samples under the header",
         ));

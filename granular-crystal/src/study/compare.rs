@@ -47,9 +47,12 @@ pub struct CompareOutcome {
     pub files: Vec<PathBuf>,
 }
 
+/// Per sensor, its ranges (one per ensemble).
+type Ranges = Vec<(String, Vec<EnsembleRange>)>;
+
 enum Source {
     Run(Record),
-    Ensemble(String, Vec<(String, Vec<EnsembleRange>)>),
+    Ensemble(String, Ranges),
 }
 
 fn short(p: &Path) -> String {
@@ -94,7 +97,7 @@ fn load_source(p: &Path) -> AppResult<Source> {
     ))
 }
 
-fn ranges_of(label: &str, v: &Value) -> Vec<(String, Vec<EnsembleRange>)> {
+fn ranges_of(label: &str, v: &Value) -> Ranges {
     let f = |s: &Value, k: &str| s.get(k).and_then(Value::as_f64);
     v.get("sensors")
         .and_then(Value::as_array)
@@ -139,7 +142,7 @@ pub fn run_compare(spec: &CompareSpec) -> AppResult<CompareOutcome> {
             }
         })
         .collect();
-    let ensembles: Vec<(String, Vec<(String, Vec<EnsembleRange>)>)> = sources
+    let ensembles: Vec<(String, Ranges)> = sources
         .iter()
         .filter_map(|s| {
             if let Source::Ensemble(l, r) = s {
@@ -222,8 +225,7 @@ pub fn run_compare(spec: &CompareSpec) -> AppResult<CompareOutcome> {
                 }
             }
         }
-        let all: Vec<(String, Vec<EnsembleRange>)> =
-            ensembles.iter().flat_map(|(_, r)| r.clone()).collect();
+        let all: Ranges = ensembles.iter().flat_map(|(_, r)| r.clone()).collect();
         interval_checks(&peaks, &all)
     };
     let out = OutDir::prepare(&spec.out)?;
