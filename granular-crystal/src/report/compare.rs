@@ -182,7 +182,7 @@ pub fn overlay_figures(
                 a.label,
                 b_name
             ),
-            format!("time from {} (µs); {}", zero.short(), chain.short()),
+            format!("time from {}, {} (µs)", zero.short(), chain.short()),
             format!("{} + offset ({unit})", q.label()),
         );
         let stem = out.staged(&format!("figures/{stem_prefix}{cfg}_{}", q.name()))?;
