@@ -32,6 +32,7 @@
 
 mod damped;
 mod displacement;
+mod fit;
 mod hertz;
 pub mod kernel;
 mod linear;
@@ -45,6 +46,10 @@ pub use damped::{
     tsuji_alpha_for, tsuji_restitution, tsuji_restitution_for, tsuji_shape_exponent,
 };
 pub use displacement::DisplacementContacts;
+pub use fit::{
+    FIT_TOLERANCE, MAX_SCALED_CONSTANT, kuwabara_kono_damping_time, scaled_constant_for,
+    tsuji_alpha_fit,
+};
 pub use kernel::{FloatLaw, Real};
 pub use power_law::{PowerLaw, PowerLawParams};
 
