@@ -103,7 +103,10 @@ mod tests {
         for e in [0.99, 0.93, 0.8, 0.65, 0.3] {
             let fit = tsuji_alpha_fit(e, HERTZ_EXPONENT).unwrap();
             let closed = tsuji_alpha(e);
-            assert!((fit / closed - 1.0).abs() < 1e-8, "e {e}: {fit} vs {closed}");
+            assert!(
+                (fit / closed - 1.0).abs() < 1e-8,
+                "e {e}: {fit} vs {closed}"
+            );
         }
         assert_eq!(tsuji_alpha_fit(1.0, 1.5), Some(0.0));
     }
@@ -150,6 +153,9 @@ mod tests {
         }
         assert_eq!(scaled_constant_for(1e-9, 1.5, 0.5), None);
         assert_eq!(kuwabara_kono_damping_time(0.9, 1.5, 1e9, 0.01, 0.0), None);
-        assert_eq!(kuwabara_kono_damping_time(0.9, 1.5, f64::NAN, 0.01, 1.0), None);
+        assert_eq!(
+            kuwabara_kono_damping_time(0.9, 1.5, f64::NAN, 0.01, 1.0),
+            None
+        );
     }
 }

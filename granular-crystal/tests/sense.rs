@@ -297,6 +297,7 @@ fn collision_refuses_a_pass_through_and_keeps_restitution_in_range() {
             table.get("a", "delrin").unwrap(),
             table.get("b", "ptfe").unwrap(),
         ],
+        geometry: granular_crystal::model::collision::Geometry::SphereSphere,
         radius: 19.05e-3 / 2.0,
         speed,
         damping: None,

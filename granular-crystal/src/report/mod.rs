@@ -2,6 +2,7 @@
 //! and their atomic writes, JSON summaries and CSV files. Presents records; runs nothing.
 
 pub mod accuracy;
+pub mod collision;
 pub mod damping;
 pub mod dispersion;
 pub mod dissipation;

@@ -1,10 +1,11 @@
 //! Runs a binary collision ([`CollisionSpec`]) to the moment the contact force is off for good:
 //! measured restitution, contact time, peak overlap and the energy balance.
-use crate::model::collision::{CollisionSpec, STEPS_PER_CONTACT};
+use crate::model::collision::{CollisionSpec, Geometry, STEPS_PER_CONTACT};
+use crate::model::damping::Damping;
 use crate::model::error::{AppError, AppResult};
 use crate::model::sense::{Quantity, check};
-use dem_contacts::{HertzSphereSphere, TensionCutoff, hertz_impact, k_sphere_sphere};
-use dem_core::{Body, Simulation, SystemBuilder, Vec2};
+use dem_contacts::{Hertz, HertzSphereWall, TensionCutoff, hertz_impact};
+use dem_core::{Contact, Simulation, SystemBuilder, Vec2, Wall};
 use dem_integrators::VelocityVerlet;
 
 /// The outcome of a collision.
@@ -20,6 +21,11 @@ pub struct CollisionRun {
     pub restitution: f64,
     /// The measured ratio itself (above 1 by the integration error for an elastic contact).
     pub restitution_measured: f64,
+    /// The restitution of the law's own scaled collision (RK4, converged to 1e-12) for this
+    /// pair, damping and speed: an independent value for the measured one (1 when elastic).
+    pub restitution_law: f64,
+    /// The pair's Hertz constant, N/m^{3/2}, and reduced mass, kg.
+    pub pair: (f64, f64),
     /// Time the contact force was on, s (to a step).
     pub contact_time_s: f64,
     /// Largest overlap, m.
@@ -38,53 +44,86 @@ pub struct CollisionRun {
     pub energy_error: f64,
 }
 
+/// The collisions of one pair: a run per speed, and the fit that gave their damping, if any.
+#[derive(Debug, Clone)]
+pub struct CollisionTable {
+    /// One run per speed, in the order given.
+    pub runs: Vec<CollisionRun>,
+    /// The fitted damping constants (`--fit-restitution`), if the damping was fitted.
+    pub fit: Option<crate::model::collision::RestitutionFit>,
+}
+
 /// Largest excess of a measured restitution over 1 taken for the integrator's error (the elastic
 /// collision at `t_c/2000` measures 1 + 5.4e-10); beyond it the run is a failure.
 pub const RESTITUTION_SLACK: f64 = 1e-6;
 
 /// Runs the collision with velocity Verlet at `t_c / 2000` of the elastic collision, in the
-/// centre-of-mass frame, until the force is off and the bodies no longer overlap.
+/// centre-of-mass frame (a wall stays put: its mass is infinite), until the force is off and the
+/// bodies no longer overlap.
 pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
     spec.validate()?;
+    let [a, b] = spec.bodies()?;
     let r = spec.radius;
-    let a = Body::sphere(r, spec.materials[0]).map_err(AppError::Model)?;
-    let b = Body::sphere(r, spec.materials[1]).map_err(AppError::Model)?;
     let mu = dem_core::reduced_mass(a.mass, b.mass);
     let v = spec.speed;
+    // Centre distance at first touch; the other body's centre (or the wall) sits there.
+    let touch = a.radius + b.radius;
     let mut builder = SystemBuilder::new();
     builder
         .add_particle(a, Vec2::zeros(), Vec2::new(v * mu / a.mass, 0.0), 0)
         .map_err(AppError::Model)?;
-    builder
-        .add_particle(
-            b,
-            Vec2::new(2.0 * r, 0.0),
-            Vec2::new(-v * mu / b.mass, 0.0),
-            0,
-        )
-        .map_err(AppError::Model)?;
-    let law = TensionCutoff(HertzSphereSphere);
-    crate::model::damping::add_contacts(&mut builder, law, spec.damping, &[[0, 1]])?;
+    let k = if spec.geometry == Geometry::SphereWall {
+        let wall =
+            Wall::new(Vec2::new(touch, 0.0), Vec2::new(-1.0, 0.0)).map_err(AppError::Model)?;
+        let law = TensionCutoff(HertzSphereWall);
+        let k = law.pair_params(&a, &b).map_err(AppError::Model)?.k;
+        crate::model::damping::add_walls(
+            &mut builder,
+            law,
+            spec.damping,
+            vec![wall],
+            b.material,
+            &[0],
+        )?;
+        k
+    } else {
+        builder
+            .add_particle(
+                b,
+                Vec2::new(touch, 0.0),
+                Vec2::new(-v * mu / b.mass, 0.0),
+                0,
+            )
+            .map_err(AppError::Model)?;
+        // The crystal's law, which picks sphere-sphere or the elliptic sphere-cylinder Hertz
+        // law by the shapes.
+        let law = TensionCutoff(Hertz);
+        let k = law.pair_params(&a, &b).map_err(AppError::Model)?.k;
+        crate::model::damping::add_contacts(&mut builder, law, spec.damping, &[[0, 1]])?;
+        k
+    };
     let (state, model) = builder.build();
-    let k = k_sphere_sphere(a.material.effective_modulus(&b.material), r, r);
     let scale = hertz_impact(k, mu, v);
     let dt = scale.contact_time / STEPS_PER_CONTACT;
     let mut sim =
         Simulation::new(state, model, VelocityVerlet::new(), dt).map_err(AppError::Model)?;
     let e0 = sim.energy();
+    // Position of b (the wall stays at `touch`) and the relative velocity along x.
+    let other = |s: &dem_core::State| s.pos().get(1).map_or(touch, |p| p.x);
+    let relative = |s: &dem_core::State| s.vel().get(1).map_or(0.0, |u| u.x) - s.vel()[0].x;
     let (mut on, mut max_overlap, mut started) = (0u64, 0.0f64, false);
     let cap = (20.0 * STEPS_PER_CONTACT) as u64;
     while sim.steps() < cap {
         sim.step().map_err(AppError::Run)?;
-        let p = sim.state().pos();
-        let overlap = 2.0 * r - (p[1] - p[0]).norm();
-        if p[1].x <= p[0].x {
+        let (xa, xb) = (sim.state().pos()[0].x, other(sim.state()));
+        let overlap = touch - (xb - xa);
+        if xb <= xa {
             // The centres crossed: the pair passed through each other, and any "restitution"
             // measured after this (negative) means nothing.
             return Err(pass_through(spec, sim.state().time()));
         }
         max_overlap = max_overlap.max(overlap);
-        if sim.current_forces()[1].norm() > 0.0 {
+        if sim.current_forces()[0].norm() > 0.0 {
             (started, on) = (true, sim.steps());
         } else if started && overlap <= 0.0 {
             // Once the clamped force is zero the pair flies apart freely (the rebound speed is
@@ -93,9 +132,8 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
             break;
         }
     }
-    let s = sim.state();
     let dissipated = sim.stats().dissipated_energy;
-    let measured = (s.vel()[1].x - s.vel()[0].x) / v;
+    let measured = relative(sim.state()) / v;
     if !(0.0..=1.0 + RESTITUTION_SLACK).contains(&measured) {
         return Err(AppError::invalid(
             "--speed",
@@ -110,6 +148,8 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
         spec: spec.clone(),
         restitution: measured.min(1.0),
         restitution_measured: measured,
+        restitution_law: law_restitution(spec.damping, k, mu, v),
+        pair: (k, mu),
         warnings: [
             check("--radius", Quantity::Radius, r),
             check("--speed", Quantity::Speed, v),
@@ -128,6 +168,17 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
     })
 }
 
+/// The restitution of the damped Hertz law's scaled collision for a pair `k`, `m*` at `v`.
+fn law_restitution(damping: Option<Damping>, k: f64, mu: f64, v: f64) -> f64 {
+    match damping {
+        None => 1.0,
+        Some(Damping::Tsuji(t)) => dem_contacts::tsuji_restitution(t.alpha()),
+        Some(Damping::KuwabaraKono(kk)) => {
+            dem_contacts::kuwabara_kono_restitution(kk.damping_time(), k, mu, v)
+        }
+    }
+}
+
 /// The failure of a collision whose spheres passed through each other at `t`.
 fn pass_through(spec: &CollisionSpec, t: f64) -> AppError {
     AppError::invalid(
@@ -135,7 +186,7 @@ fn pass_through(spec: &CollisionSpec, t: f64) -> AppError {
         format!("{} m/s", spec.speed),
         format!(
             "a speed at which the spheres rebound: at {t:.3e} s their centres crossed (the \
-             spheres passed through each other), no restitution can be measured"
+             bodies passed through each other), no restitution can be measured"
         ),
     )
 }
