@@ -86,6 +86,9 @@ pub fn run(a: &CollisionArgs, quiet: bool) -> AppResult<()> {
             "no damping flags with --fit-restitution, which sets the damping",
         ));
     }
+    if let Some(v) = a.at_speed {
+        crate::model::error::positive("--at-speed", v, "m/s")?;
+    }
     let speeds: Vec<f64> = match (a.speed, &a.speeds[..], a.at_speed) {
         (Some(v), _, _) => vec![v],
         (None, [], Some(v)) => vec![v],
