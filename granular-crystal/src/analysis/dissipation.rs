@@ -84,8 +84,11 @@ pub fn decay_rate(peaks: &[f64]) -> f64 {
 pub struct DampedSystem {
     /// System name.
     pub system: String,
-    /// Restitution.
+    /// Restitution (Kuwabara–Kono: of the striker's sphere–sphere contact at the striker
+    /// speed, from the law's scaled collision).
     pub restitution: f64,
+    /// Kuwabara–Kono's damping time `A`, s (none for Tsuji or elastic).
+    pub damping_time_s: Option<f64>,
     /// X1, X2, X3 against the elastic crystal.
     pub lines: [Vec<Compared>; 3],
     /// The paper's sensors against the elastic crystal.
@@ -99,8 +102,10 @@ pub struct DampedSystem {
 /// The chain at one restitution.
 #[derive(Debug, Clone)]
 pub struct ChainDecay {
-    /// Restitution.
+    /// Restitution (Kuwabara–Kono: of the chain's steel pair at its striker speed).
     pub restitution: f64,
+    /// Kuwabara–Kono's damping time `A`, s (none for Tsuji or elastic).
+    pub damping_time_s: Option<f64>,
     /// Leading-pulse peak of the (elastic part of the) contact force at every contact, N.
     pub peaks: Vec<f64>,
     /// Fitted decay rate per contact over the middle third (where the wave has formed).

@@ -12,9 +12,16 @@ use std::path::PathBuf;
 /// Options of `disorder-sweep`.
 #[derive(Debug, Args)]
 pub struct DisorderSweepArgs {
-    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel.
+    /// steel-ptfe, delrin-ptfe, steel-steel or delrin-steel (or --scene).
     #[arg(long)]
-    pub system: String,
+    pub system: Option<String>,
+    /// A crystal's scene file instead of --system (its materials, lattice, damping; no
+    /// [disorder]: the sweep sets it).
+    #[command(flatten)]
+    pub scene: crate::cli::scene_arg::SceneArg,
+    /// Contact damping of every member (replaces the scene's).
+    #[command(flatten)]
+    pub damping: crate::cli::damping::DampingArgs,
     /// Tolerance scales, comma-separated (1 = the paper's tolerances), e.g. 0.25,0.5,1.
     #[arg(long, allow_hyphen_values = true)]
     pub tolerance_scales: String,
@@ -53,8 +60,27 @@ pub fn run(a: &DisorderSweepArgs, quiet: bool) -> AppResult<()> {
                 .map_err(|_| AppError::invalid("--mode", &a.mode, "mr-si, sr-mi or both"))?,
         ],
     };
+    let scene = a.scene.load()?;
+    let system = match (&a.system, &scene) {
+        (Some(_), Some(_)) => {
+            return Err(AppError::invalid(
+                "--system",
+                "given",
+                "--system or --scene, not both",
+            ));
+        }
+        (Some(s), None) => s.clone(),
+        (None, Some(s)) => s.name.clone(),
+        (None, None) => {
+            return Err(AppError::invalid(
+                "--system",
+                "(missing)",
+                format!("{} (or --scene FILE)", crate::model::scene::system_names()),
+            ));
+        }
+    };
     let o = SweepOptions {
-        system: a.system.clone(),
+        system: system.clone(),
         scales: parse_scales("--tolerance-scales", &a.tolerance_scales)?,
         count: parse_count("--count", &a.count)?,
         modes,
@@ -69,12 +95,14 @@ pub fn run(a: &DisorderSweepArgs, quiet: bool) -> AppResult<()> {
         out: a
             .out
             .clone()
-            .unwrap_or_else(|| format!("results/disorder-sweep-{}", a.system).into()),
+            .unwrap_or_else(|| format!("results/disorder-sweep-{system}").into()),
         figures: !a.no_figures,
         pulse: a.lead.spec()?,
+        scene,
+        damping: a.damping.spec()?,
     };
     let start = std::time::Instant::now();
-    let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(a.system.clone()));
+    let pb = members_bar(quiet, None).inspect(|b| b.set_prefix(system.clone()));
     let rows = run_sweep(&o, pb)?;
     if !quiet {
         if rows.is_empty() {

@@ -1,6 +1,7 @@
 //! `granular-crystal dissipation`: what contact damping does to the paper's waves.
+use crate::model::error::AppError;
 use crate::model::error::AppResult;
-use crate::study::dissipation::run_dissipation_with;
+use crate::study::dissipation::{DissipationPlan, PlanModel, run_dissipation_plan};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -14,6 +15,32 @@ pub struct DissipationArgs {
     /// no `[damping]` or `[disorder]`: the study sets them); repeatable.
     #[arg(long, value_name = "FILE")]
     pub scene: Vec<PathBuf>,
+    /// The damped crystals' model: tsuji (default) or kuwabara-kono (with --damping-times, or
+    /// fitted to --restitutions at --at-speed).
+    #[arg(long, value_name = "MODEL")]
+    pub damping: Option<String>,
+    /// Restitutions of the damped crystals, comma-separated, in (0, 1] (default 0.95,0.9,0.8;
+    /// the elastic crystal always runs, as the reference). With kuwabara-kono: each fitted to
+    /// the striker's sphere-sphere contact at --at-speed.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub restitutions: Vec<f64>,
+    /// Kuwabara-Kono damping times A of the damped crystals, s, comma-separated.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub damping_times: Vec<f64>,
+    /// The speed of kuwabara-kono's fit to --restitutions, m/s (default: each scene's striker
+    /// speed; the chain's 0.73 m/s).
+    #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
+    pub at_speed: Option<f64>,
     /// Warnings as errors.
     #[command(flatten)]
     pub sense: crate::cli::sense::SenseArgs,
@@ -21,6 +48,68 @@ pub struct DissipationArgs {
     /// it by time).
     #[command(flatten)]
     pub lead: crate::cli::lead_pulse::LeadPulseArgs,
+}
+
+/// The study's damping from the flags.
+fn plan(a: &DissipationArgs) -> AppResult<DissipationPlan> {
+    let only = |given: bool, flag: &str, with: &str| {
+        if given {
+            Err(AppError::invalid(
+                flag,
+                "given",
+                format!("only with {with}"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let model = match a.damping.as_deref().unwrap_or("tsuji") {
+        "tsuji" => {
+            only(
+                !a.damping_times.is_empty(),
+                "--damping-times",
+                "--damping kuwabara-kono",
+            )?;
+            only(
+                a.at_speed.is_some(),
+                "--at-speed",
+                "--damping kuwabara-kono and --restitutions",
+            )?;
+            PlanModel::Tsuji
+        }
+        "kuwabara-kono" if !a.damping_times.is_empty() => {
+            only(
+                !a.restitutions.is_empty(),
+                "--restitutions",
+                "tsuji, or kuwabara-kono without --damping-times (give one list)",
+            )?;
+            only(
+                a.at_speed.is_some(),
+                "--at-speed",
+                "--restitutions (a fit), not --damping-times",
+            )?;
+            PlanModel::KuwabaraKono
+        }
+        "kuwabara-kono" => PlanModel::KuwabaraKonoFitted,
+        other => {
+            return Err(AppError::invalid(
+                "--damping",
+                other,
+                "tsuji, kuwabara-kono",
+            ));
+        }
+    };
+    let (values, field) = match model {
+        PlanModel::KuwabaraKono => (a.damping_times.clone(), "--damping-times"),
+        _ if a.restitutions.is_empty() => (DissipationPlan::default().values, "--restitutions"),
+        _ => (a.restitutions.clone(), "--restitutions"),
+    };
+    DissipationPlan {
+        model,
+        values,
+        at_speed: a.at_speed,
+    }
+    .validated(field)
 }
 
 /// Runs the study and prints one line per system and restitution.
@@ -42,7 +131,8 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         let r = s.resolve()?;
         a.sense.review(&r.name, &r.warnings)?;
     }
-    let (systems, chains) = run_dissipation_with(&a.out, quiet, &scenes, a.lead.spec()?)?;
+    let plan = plan(a)?;
+    let (systems, chains) = run_dissipation_plan(&a.out, quiet, &scenes, a.lead.spec()?, &plan)?;
     if !quiet {
         println!(
             "system         e     far X2 peak ratio  far X2 delay (us)  peak delay (us)  dissipated"

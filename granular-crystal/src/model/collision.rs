@@ -293,3 +293,22 @@ impl PairChoice<'_> {
         })
     }
 }
+
+/// The restitution of bodies `a` and `b` meeting at `v` under `damping`: none 1, Tsuji the
+/// restitution it was made for (at every speed), Kuwabara–Kono from the damped Hertz law's
+/// scaled collision ([`dem_contacts::kuwabara_kono_restitution`]): what "e at v" of a damping
+/// time is.
+pub fn law_restitution(a: &Body, b: &Body, damping: Option<Damping>, v: f64) -> AppResult<f64> {
+    let k = dem_contacts::Hertz
+        .pair_params(a, b)
+        .map_err(AppError::Model)?
+        .k;
+    let mu = dem_core::reduced_mass(a.mass, b.mass);
+    Ok(match damping {
+        None => 1.0,
+        Some(Damping::Tsuji(t)) => t.restitution(),
+        Some(Damping::KuwabaraKono(kk)) => {
+            dem_contacts::kuwabara_kono_restitution(kk.damping_time(), k, mu, v)
+        }
+    })
+}

@@ -8,10 +8,14 @@ use crate::run::crystal::CrystalRun;
 use dem_viz::{Axes, Series};
 
 /// The study's records as JSON.
-pub fn dissipation_json(systems: &[DampedSystem], chains: &[ChainDecay]) -> serde_json::Value {
+pub fn dissipation_json(
+    systems: &[DampedSystem],
+    chains: &[ChainDecay],
+    damping: &str,
+) -> serde_json::Value {
     let line = |v: &[Compared]| serde_json::to_value(v).expect("serialisable");
-    serde_json::json!({
-        "damping": "tsuji on every contact (striker, spheres, intruders), restitution e; e = 1 is the elastic crystal",
+    let mut json = serde_json::json!({
+        "damping": damping,
         "systems": systems.iter().map(|s| serde_json::json!({
             "system": s.system,
             "restitution": s.restitution,
@@ -37,7 +41,31 @@ pub fn dissipation_json(systems: &[DampedSystem], chains: &[ChainDecay]) -> serd
             "chain_peak": "leading-pulse peak of k d^1.5 (the elastic part of the contact force) at each contact of a 60-sphere steel chain struck at 0.73 m/s",
             "decay_per_contact": "least-squares slope of -ln(peak) against the contact index over the middle third",
         },
-    })
+    });
+    // A damping time only where there is one, so that a Tsuji study's file stays as it was.
+    let times = systems.iter().map(|s| s.damping_time_s);
+    let chain_times = chains.iter().map(|c| c.damping_time_s);
+    for (key, ts) in [
+        ("systems", times.collect::<Vec<_>>()),
+        ("chain", chain_times.collect()),
+    ] {
+        if let Some(list) = json[key].as_array_mut() {
+            for (entry, t) in list.iter_mut().zip(ts) {
+                if let (Some(t), Some(map)) = (t, entry.as_object_mut()) {
+                    map.insert("damping_time_s".into(), t.into());
+                }
+            }
+        }
+    }
+    json
+}
+
+/// A curve's label: `e = …`, and the damping time where there is one.
+fn level_label(e: f64, damping_time_s: Option<f64>) -> String {
+    match damping_time_s {
+        Some(a) => format!("e = {e:.3} (A = {a:.2e} s)"),
+        None => format!("e = {e}"),
+    }
 }
 
 fn viz(e: dem_viz::VizError) -> AppError {
@@ -67,7 +95,7 @@ pub fn dissipation_figures(
     names.dedup();
     for name in names {
         let of: Vec<&DampedSystem> = systems.iter().filter(|s| s.system == name).collect();
-        let label = |s: &DampedSystem| format!("e = {}", s.restitution);
+        let label = |s: &DampedSystem| level_label(s.restitution, s.damping_time_s);
         let ratio: Vec<Series> = of
             .iter()
             .map(|s| series(label(s), &s.lines[1], |c| c.x as f64, |c| c.peak_ratio))
@@ -137,8 +165,9 @@ pub fn dissipation_figures(
                 .unzip();
             Series::new(
                 format!(
-                    "e = {} (decay {:.4}/contact)",
-                    c.restitution, c.decay_per_contact
+                    "{} (decay {:.4}/contact)",
+                    level_label(c.restitution, c.damping_time_s),
+                    c.decay_per_contact
                 ),
                 x,
                 y,

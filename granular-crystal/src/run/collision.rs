@@ -1,7 +1,6 @@
 //! Runs a binary collision ([`CollisionSpec`]) to the moment the contact force is off for good:
 //! measured restitution, contact time, peak overlap and the energy balance.
 use crate::model::collision::{CollisionSpec, Geometry, STEPS_PER_CONTACT};
-use crate::model::damping::Damping;
 use crate::model::error::{AppError, AppResult};
 use crate::model::sense::{Quantity, check};
 use dem_contacts::{Hertz, HertzSphereWall, TensionCutoff, hertz_impact};
@@ -148,7 +147,7 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
         spec: spec.clone(),
         restitution: measured.min(1.0),
         restitution_measured: measured,
-        restitution_law: law_restitution(spec.damping, k, mu, v),
+        restitution_law: crate::model::collision::law_restitution(&a, &b, spec.damping, v)?,
         pair: (k, mu),
         warnings: [
             check("--radius", Quantity::Radius, r),
@@ -166,17 +165,6 @@ pub fn run_collision(spec: &CollisionSpec) -> AppResult<CollisionRun> {
         dissipated_energy_j: dissipated,
         energy_error: ((sim.energy() + dissipated - e0) / e0).abs(),
     })
-}
-
-/// The restitution of the damped Hertz law's scaled collision for a pair `k`, `m*` at `v`.
-fn law_restitution(damping: Option<Damping>, k: f64, mu: f64, v: f64) -> f64 {
-    match damping {
-        None => 1.0,
-        Some(Damping::Tsuji(t)) => dem_contacts::tsuji_restitution(t.alpha()),
-        Some(Damping::KuwabaraKono(kk)) => {
-            dem_contacts::kuwabara_kono_restitution(kk.damping_time(), k, mu, v)
-        }
-    }
 }
 
 /// The failure of a collision whose spheres passed through each other at `t`.

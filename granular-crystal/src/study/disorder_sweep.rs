@@ -68,14 +68,33 @@ pub struct SweepOptions {
     pub figures: bool,
     /// Which pulse is the leading one (none: the paper's rule).
     pub pulse: Option<crate::model::lead::PulseSpec>,
+    /// The crystal's scene (`--scene`; none: the paper's `system`), without `[disorder]` (the
+    /// sweep sets it); its `[damping]` is kept unless `damping` replaces it.
+    pub scene: Option<Scene>,
+    /// The contact damping of every member (none: the scene's, by default elastic).
+    pub damping: Option<crate::model::damping::DampingSpec>,
 }
 
 /// The sweep's ensembles (validated; nothing written).
 pub fn plan(o: &SweepOptions) -> AppResult<Vec<Ensemble>> {
+    let mut base = match &o.scene {
+        Some(s) if s.disorder.is_some() => {
+            return Err(AppError::invalid(
+                "disorder",
+                "[disorder]",
+                "no [disorder] section in the scene (the sweep sets the tolerances, mode and count)",
+            ));
+        }
+        Some(s) => s.clone(),
+        None => Scene::for_system(&o.system)?,
+    };
+    if o.damping.is_some() {
+        base.damping = o.damping.clone();
+    }
     let mut list = Vec::new();
     for (i, &scale) in o.scales.iter().enumerate() {
         for &mode in &o.modes {
-            let mut scene = Scene::for_system(&o.system)?;
+            let mut scene = base.clone();
             scene.output.figures = o.figures;
             scene.pulse = o.pulse.clone();
             scene.disorder = Some(DisorderSpec {
