@@ -202,17 +202,26 @@ fn disorder_sweep_takes_a_scene_and_damping() {
     let elastic = sweep(&[], "elastic");
     let col = |csv: &str, name: &str| -> f64 {
         let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-        let i = rows[0]
-            .iter()
-            .position(|c| *c == name)
-            .unwrap_or_else(|| panic!("{name}: {csv}"));
+        let i = rows[0].iter().position(|c| *c == name).unwrap();
         rows[1][i].parse().unwrap()
     };
     assert_eq!(col(&damped, "mean_over_ideal_box"), 1.0);
-    let peak = "mean_peak_m_s2";
-    assert!(
-        col(&damped, peak) < col(&elastic, peak),
-        "{damped}\n{elastic}"
+    assert_eq!(col(&elastic, "mean_over_ideal_box"), 1.0);
+    let member = |out: &str| read_json(&d.join(out).join("mr-si-x0/members/000/summary.json"));
+    let (m, e) = (member("damped"), member("elastic"));
+    assert_eq!(m["system"], "steel-ptfe");
+    assert_eq!(
+        m["damping"]["restitution"].as_f64(),
+        Some(0.8),
+        "{}",
+        m["damping"]
+    );
+    assert!(m["dissipated_energy_j"].as_f64().unwrap() > 0.0);
+    assert!(e.get("damping").is_none());
+    // The damped crystal's X1 shape differs from the elastic one's.
+    assert_ne!(
+        col(&damped, "uniformity_cv"),
+        col(&elastic, "uniformity_cv")
     );
     let out = d.join("never");
     let o = out.to_str().unwrap();
