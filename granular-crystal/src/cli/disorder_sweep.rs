@@ -16,7 +16,7 @@ pub struct DisorderSweepArgs {
     #[arg(long)]
     pub system: Option<String>,
     /// A crystal's scene file instead of --system (its materials, lattice, damping; no
-    /// [disorder]: the sweep sets it).
+    /// `[disorder]`: the sweep sets it).
     #[command(flatten)]
     pub scene: crate::cli::scene_arg::SceneArg,
     /// Contact damping of every member (replaces the scene's).

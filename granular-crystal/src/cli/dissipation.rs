@@ -143,7 +143,11 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
             println!(
                 "{:<14} {:<5} {:>18} {:>18} {:>16} {:>10.3}",
                 s.system,
-                s.restitution,
+                match s.damping_time_s {
+                    // Kuwabara-Kono's e comes from the law: to 1e-11, not the list's digits.
+                    Some(_) => format!("{:.4}", s.restitution),
+                    None => s.restitution.to_string(),
+                },
                 far.and_then(|c| c.peak_ratio)
                     .map_or("-".into(), |v| format!("{v:.3}")),
                 us(far.and_then(|c| c.arrival_delay_s)),
@@ -158,7 +162,12 @@ pub fn run(a: &DissipationArgs, quiet: bool) -> AppResult<()> {
         for c in &chains {
             println!(
                 "chain e = {}: decay {:.4} per contact",
-                c.restitution, c.decay_per_contact
+                c.damping_time_s
+                    .map_or(c.restitution.to_string(), |a| format!(
+                        "{:.4} (A = {a:.3e} s)",
+                        c.restitution
+                    )),
+                c.decay_per_contact
             );
         }
         println!("results written to {}/", a.out.display());
