@@ -245,11 +245,16 @@ fn bad_collision_input_names_the_field() {
     let out = tmp.path().join("never");
     let o = out.to_str().unwrap();
     let base = ["collision", "--material", "steel", "--out", o];
-    let cases: [(&[&str], &str); 11] = [
+    let cases: [(&[&str], &str); 12] = [
         (&["--geometry", "sphere-cone", "--speed", "1"], "--geometry"),
         (&["--speeds", "0.5,0,1"], "--speeds"),
         (&["--speeds", "0.5,NaN"], "--speeds"),
         (&["--speeds", "-1"], "--speeds"),
+        // Beyond the small-strain bound (5 % overlap of the intruder's radius).
+        (
+            &["--geometry", "sphere-cylinder", "--speeds", "1,400"],
+            "--speeds",
+        ),
         (&["--speed", "inf"], "--speed"),
         (
             &["--fit-restitution", "0", "--at-speed", "1"],

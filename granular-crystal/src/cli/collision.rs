@@ -121,7 +121,7 @@ pub fn run(a: &CollisionArgs, quiet: bool) -> AppResult<()> {
         "--speeds"
     };
     crate::study::collision::check_speeds(field, &speeds)?;
-    let warnings = crate::study::collision::review_collisions(&spec, &speeds)?;
+    let warnings = crate::study::collision::review_collisions(&spec, &speeds, field)?;
     a.sense.review("collision", &warnings)?;
     let t = run_and_write_collisions(&spec, &speeds, fit, a.out.as_deref())?;
     if quiet {

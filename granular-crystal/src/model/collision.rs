@@ -92,6 +92,11 @@ impl CollisionSpec {
     /// speed, or the refusal of a speed at which the pair would overlap beyond Hertz's
     /// small-strain range (the bodies would pass through each other long before).
     pub fn review(&self) -> AppResult<Vec<String>> {
+        self.review_as("--speed")
+    }
+
+    /// [`CollisionSpec::review`] naming the speed `speed_field` (`--speeds` for a list).
+    pub fn review_as(&self, speed_field: &str) -> AppResult<Vec<String>> {
         use crate::model::sense::{ContactKind, review};
         let [a, b] = self.bodies()?;
         let kinds = [ContactKind {
@@ -100,7 +105,7 @@ impl CollisionSpec {
             b,
         }];
         review(
-            ["--radius", "--speed"],
+            ["--radius", speed_field],
             self.radius,
             self.speed,
             &[],

@@ -30,15 +30,20 @@ pub fn check_speeds(field: &str, speeds: &[f64]) -> AppResult<()> {
 }
 
 /// The physical sense of `spec`'s pair at every speed ([`CollisionSpec::review`]): each
-/// distinct warning once, or the refusal of a speed the contact law cannot model.
-pub fn review_collisions(spec: &CollisionSpec, speeds: &[f64]) -> AppResult<Vec<String>> {
+/// distinct warning once, or the refusal of a speed the contact law cannot model (`field`
+/// names the speeds: `--speed`, `--speeds`).
+pub fn review_collisions(
+    spec: &CollisionSpec,
+    speeds: &[f64],
+    field: &str,
+) -> AppResult<Vec<String>> {
     let mut warnings = Vec::new();
     for &speed in speeds {
         let at = CollisionSpec {
             speed,
             ..spec.clone()
         };
-        for w in at.review()? {
+        for w in at.review_as(field)? {
             if !warnings.contains(&w) {
                 warnings.push(w);
             }
@@ -80,7 +85,7 @@ pub fn run_and_write_collisions(
         speed: v,
         ..spec.clone()
     };
-    review_collisions(&spec, speeds)?;
+    review_collisions(&spec, speeds, "--speeds")?;
     let dir = out.map(OutDir::prepare).transpose()?;
     let runs = speeds
         .iter()
