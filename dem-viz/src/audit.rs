@@ -242,10 +242,14 @@ const DIMENSIONLESS: [&str; 13] = [
     "speed-up",
 ];
 
+/// Counts: a one-word label of these says what it counts (`threads`, `particles`).
+const COUNTS: [&str; 5] = ["threads", "particles", "members", "evaluations", "count"];
+
 /// Whether an axis label states its unit: a parenthesised unit at its end (`time (µs)`), a
 /// quotient of like quantities (`peak |a| / peak at X8Y10`, `m_c/m_s`), or a quantity
 /// dimensionless by what it is ([`DIMENSIONLESS`]: `force evaluations`, `relative energy
-/// error`). A bare `ratio` (of what?) is none of these.
+/// error`), named: a lone `error` or `fraction` (of what?) is not, a lone count ([`COUNTS`])
+/// is. A bare `ratio` (of what?) is none of these.
 fn has_unit(label: &str) -> bool {
     let t = label.trim();
     let parenthesised = t.ends_with(')')
@@ -254,11 +258,12 @@ fn has_unit(label: &str) -> bool {
             !inner.is_empty()
         });
     let lower = t.to_lowercase();
-    parenthesised
-        || t.contains('/')
-        || lower
-            .split(|c: char| !(c.is_alphanumeric() || c == '-'))
-            .any(|w| DIMENSIONLESS.contains(&w))
+    let words: Vec<&str> = lower
+        .split(|c: char| !(c.is_alphanumeric() || c == '-'))
+        .filter(|w| !w.is_empty())
+        .collect();
+    let named = words.len() > 1 || words.first().is_some_and(|w| COUNTS.contains(w));
+    parenthesised || t.contains('/') || (named && words.iter().any(|w| DIMENSIONLESS.contains(w)))
 }
 
 /// The faults of one figure, each a sentence naming the figure and what is wrong; empty when
@@ -337,7 +342,10 @@ mod tests {
         assert!(has_unit("peak |a| / peak at X8Y10"));
         assert!(has_unit("force evaluations"));
         assert!(has_unit("column X along X2"));
+        assert!(has_unit("threads"));
         assert!(!has_unit("ratio"));
+        assert!(!has_unit("error"));
+        assert!(!has_unit("fraction"));
         assert!(!has_unit("force ()"));
         assert!(!has_unit(""));
     }

@@ -256,13 +256,18 @@ impl Figure for CategoryFigure<'_> {
             sizes.push((w, sc.i(LEGEND_PX as i32 + 4)));
         }
         let area = (px.start, px.end, py.start, py.end);
+        // The sampled dots too: a dot through a label's letters makes it hard to read.
+        let dots: Vec<(i32, i32)> = (self.cells.iter())
+            .map(|c| chart.backend_coord(&(c.x, c.y)))
+            .collect();
         let sizes_h = sc.i(LEGEND_PX as i32 + 4);
-        for ((m, p), off) in
-            self.markers
-                .iter()
-                .zip(&at)
-                .zip(place_labels(&at, &sizes, r + sc.i(4), area))
-        {
+        for ((m, p), off) in self.markers.iter().zip(&at).zip(place_labels(
+            &at,
+            &sizes,
+            r + sc.i(4),
+            area,
+            (&dots, sc.i(4)),
+        )) {
             draw_rich(
                 root,
                 &m.label,
@@ -333,19 +338,25 @@ fn overlap(a: PxBox, b: PxBox) -> i64 {
 }
 
 /// Top-left offsets of the labels of markers at pixel positions `at` with label sizes `sizes`
-/// (`(w, h)`): for each marker in turn, the first of eight places around it (right, left,
-/// above, below and the four corners, `gap` from its centre) that lies inside `area`
-/// (`(x0, x1, y0, y1)`) and covers no marker and no label already placed; if none does, the
-/// place with the least covered area (outside `area` counting as covered).
+/// (`(w, h)`): for each marker in turn, the first of twelve places around it (right, left,
+/// above, below, the four corners, `gap` from its centre, then right and left half a label
+/// higher and lower) that lies inside `area` (`(x0, x1, y0, y1)`) and covers no marker, no
+/// label already placed and no dot (`dots`: the sampled points, boxes of half-width `dot`);
+/// if none does, the place with the least covered area (outside `area` counting as covered).
 pub(crate) fn place_labels(
     at: &[(i32, i32)],
     sizes: &[(i32, i32)],
     gap: i32,
     area: (i32, i32, i32, i32),
+    (dots, dot): (&[(i32, i32)], i32),
 ) -> Vec<(i32, i32)> {
     let markers: Vec<PxBox> = at
         .iter()
         .map(|&(x, y)| (x - gap, y - gap, x + gap, y + gap))
+        .chain(
+            dots.iter()
+                .map(|&(x, y)| (x - dot, y - dot, x + dot, y + dot)),
+        )
         .collect();
     let mut placed: Vec<PxBox> = Vec::new();
     let mut out = Vec::with_capacity(at.len());
@@ -359,6 +370,10 @@ pub(crate) fn place_labels(
             (gap, gap),
             (-gap - w, -gap - h),
             (-gap - w, gap),
+            (gap, -h),
+            (gap, 0),
+            (-gap - w, -h),
+            (-gap - w, 0),
         ];
         let cost = |&(dx, dy): &(i32, i32)| -> i64 {
             let b = (x + dx, y + dy, x + dx + w, y + dy + h);
@@ -378,7 +393,7 @@ pub(crate) fn place_labels(
             .iter()
             .min_by_key(|c| cost(c))
             .copied()
-            .expect("eight candidates");
+            .expect("twelve candidates");
         placed.push((x + best.0, y + best.1, x + best.0 + w, y + best.1 + h));
         out.push(best);
     }
@@ -397,7 +412,7 @@ mod tests {
         let area = (0, 1000, 0, 600);
         let at = [(990, 300), (500, 300), (500, 320), (20, 20)];
         let sizes = [(120, 20), (120, 20), (120, 20), (120, 20)];
-        let off = place_labels(&at, &sizes, 15, area);
+        let off = place_labels(&at, &sizes, 15, area, (&[], 0));
         let boxes: Vec<PxBox> = at
             .iter()
             .zip(&sizes)
@@ -420,5 +435,34 @@ mod tests {
             }
         }
         assert!(off[0].0 < 0, "the right-edge label goes left: {:?}", off[0]);
+    }
+
+    /// A sampled dot right of a marker sends its label elsewhere, clear of the dot (the old
+    /// map's dots ran through "delrin–PTFE" and "steel–PTFE").
+    #[test]
+    fn labels_avoid_the_sampled_dots() {
+        let area = (0, 1000, 0, 600);
+        let (at, size) = ([(500, 300)], (120, 20));
+        let free = place_labels(&at, &[size], 15, area, (&[], 0));
+        assert_eq!(
+            free[0],
+            (15, -10),
+            "right of the marker when nothing is in the way"
+        );
+        let dots = [(560, 300), (560, 260), (560, 340)];
+        let off = place_labels(&at, &[size], 15, area, (&dots, 4))[0];
+        let b = (
+            500 + off.0,
+            300 + off.1,
+            500 + off.0 + size.0,
+            300 + off.1 + size.1,
+        );
+        for d in dots {
+            assert_eq!(
+                overlap(b, (d.0 - 4, d.1 - 4, d.0 + 4, d.1 + 4)),
+                0,
+                "{off:?}, {d:?}"
+            );
+        }
     }
 }

@@ -113,13 +113,13 @@ impl Series {
     }
 }
 
-/// A vertical reference line at `x` with a short label: a value of the axis worth marking
-/// (the paper's tolerances, a threshold), drawn thin, grey and dotted, never as data and never
-/// in the legend.
+/// A reference line with a short label: a value of an axis worth marking (the paper's
+/// tolerances, a threshold), drawn thin, grey and dotted, never as data and never in the
+/// legend; vertical in [`Axes::x_refs`], horizontal in [`Axes::y_refs`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RefLine {
-    /// Position on the x axis (axis units; > 0 on a log axis).
-    pub x: f64,
+    /// Position on its axis (axis units; > 0 on a log axis).
+    pub at: f64,
     /// Label written at the top of the line (may use `_` subscripts).
     pub label: String,
 }
@@ -154,6 +154,8 @@ pub struct Axes {
     pub y_scale: Scale,
     /// Vertical reference lines (annotations, not data), see [`RefLine`].
     pub x_refs: Vec<RefLine>,
+    /// Horizontal reference lines (a threshold on the y axis), see [`RefLine`].
+    pub y_refs: Vec<RefLine>,
 }
 
 impl Axes {
@@ -193,7 +195,16 @@ impl Axes {
     /// The same axes with a reference line at `x` labelled `label` ([`RefLine`]).
     pub fn with_x_ref(mut self, x: f64, label: impl Into<String>) -> Self {
         self.x_refs.push(RefLine {
-            x,
+            at: x,
+            label: label.into(),
+        });
+        self
+    }
+
+    /// The same axes with a horizontal reference line at `y` labelled `label` ([`RefLine`]).
+    pub fn with_y_ref(mut self, y: f64, label: impl Into<String>) -> Self {
+        self.y_refs.push(RefLine {
+            at: y,
             label: label.into(),
         });
         self

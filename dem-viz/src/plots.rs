@@ -397,8 +397,12 @@ impl<'a> LineFigure<'a> {
             }
         }
         for r in &self.axes.x_refs {
-            xlo = xlo.min(r.x);
-            xhi = xhi.max(r.x);
+            xlo = xlo.min(r.at);
+            xhi = xhi.max(r.at);
+        }
+        for r in &self.axes.y_refs {
+            ylo = ylo.min(r.at);
+            yhi = yhi.max(r.at);
         }
         // Markers and error-bar caps would be cut at the frame: pad x where there are any.
         let xpad = if matches!(self.kind, Kind::Profile { .. })
@@ -503,8 +507,12 @@ impl<'a> LineFigure<'a> {
             }
         }
         for r in &self.axes.x_refs {
-            let (u, _) = to_uv(r.x, yhi);
+            let (u, _) = to_uv(r.at, yhi);
             path(&[(u, 0.0), (u, 1.0)], (0.0, 0.0), &mut mark);
+        }
+        for r in &self.axes.y_refs {
+            let (_, v) = to_uv(xhi, r.at);
+            path(&[(0.0, v), (1.0, v)], (0.0, 0.0), &mut mark);
         }
         let (bw, bh) = (box_frac.0.clamp(0.05, 1.0), box_frac.1.clamp(0.05, 1.0));
         let count = |right: bool, top: bool| -> usize {
@@ -660,7 +668,7 @@ impl Figure for LineFigure<'_> {
         )?;
         draw_exponents(root, plot.clone(), xt.as_ref(), yt.as_ref(), false, sc)?;
         draw_minor_ticks(root, &chart, sc)?;
-        self.draw_refs(root, &chart, (ylo, yhi), sc)?;
+        self.draw_refs(root, &chart, (xlo, (ylo, yhi)), sc)?;
         self.draw_backgrounds(&mut chart, (xlo, xhi), sc)?;
 
         // Members first, thin and light, so that every mean shows whole over them.
@@ -875,12 +883,13 @@ impl LineFigure<'_> {
     }
 
     /// The reference lines of the axes: thin dotted grey verticals with their labels at the
-    /// top, right of the line (left of it near the right edge).
+    /// top, right of the line (left of it near the right edge), and horizontals with theirs at
+    /// the right end, above the line.
     fn draw_refs<DB: DrawingBackend, X, Y>(
         &self,
         root: &DrawingArea<DB, Shift>,
         chart: &ChartContext<'_, DB, Cartesian2d<X, Y>>,
-        (ylo, yhi): (f64, f64),
+        (x_any, (ylo, yhi)): (f64, (f64, f64)),
         sc: Sc,
     ) -> Result<(), String>
     where
@@ -889,11 +898,38 @@ impl LineFigure<'_> {
     {
         let (bx, by) = root.get_base_pixel();
         let grey = RGBColor(110, 110, 110);
-        let (xr, _) = chart.plotting_area().get_pixel_range();
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        for r in &self.axes.y_refs {
+            // Any x gives the line's pixel row; it spans the whole plot area.
+            let y = chart.backend_coord(&(x_any, r.at)).1;
+            let (a, b) = ((xr.start, y), (xr.end, y));
+            for d in dashes(&[a, b], sc.f(5.0), sc.f(5.0)) {
+                let rel: Vec<(i32, i32)> = d.iter().map(|p| (p.0 - bx, p.1 - by)).collect();
+                root.draw(&PathElement::new(rel, grey.stroke_width(sc.px(2))))
+                    .map_err(de)?;
+            }
+            // The label above the line at the right end, below it when the line is at the top.
+            let above = y - sc.i(TICK_PX as i32) > yr.start;
+            let ly = if above {
+                y - sc.i(TICK_PX as i32 / 2 + 4)
+            } else {
+                y + sc.i(TICK_PX as i32 / 2 + 4)
+            };
+            draw_rich(
+                root,
+                &r.label,
+                (xr.end - sc.i(8) - bx, ly - by),
+                TICK_PX,
+                HPos::Right,
+                false,
+                grey,
+                sc,
+            )?;
+        }
         for r in &self.axes.x_refs {
             let (a, b) = (
-                chart.backend_coord(&(r.x, yhi)),
-                chart.backend_coord(&(r.x, ylo)),
+                chart.backend_coord(&(r.at, yhi)),
+                chart.backend_coord(&(r.at, ylo)),
             );
             for d in dashes(&[a, b], sc.f(5.0), sc.f(5.0)) {
                 let rel: Vec<(i32, i32)> = d.iter().map(|p| (p.0 - bx, p.1 - by)).collect();

@@ -1,8 +1,10 @@
 //! Every figure the tool writes, read as a journal's figure editor would (`dem_viz::audit`):
 //! no title over 90 characters, wrapped, or carrying a long float or an internal key (the old
 //! `m0.14142135623730953-k0.0357…` inset titles); every axis labelled with its unit (the old
-//! convergence axis "ratio"); no legend box over a data point (the old front_shapes and
-//! convergence legends). Small runs of each figure-writing subcommand, in process, so that the
+//! convergence axis "ratio", the order charts' bare "error"); no legend box over a data point
+//! (the old front_shapes and convergence legends). Small runs of each figure-writing
+//! subcommand (crystal and ensemble through `paper`, disorder-sweep, regime-map, extended,
+//! accuracy, scaling, dissipation, dispersion), in process, so that the
 //! drawing is recorded; every SVG written must have been recorded (none escapes the check).
 use dem_viz::audit::{self, Rules};
 use std::path::{Path, PathBuf};
@@ -16,6 +18,11 @@ fn svgs(dir: &Path, out: &mut Vec<PathBuf>) {
             out.push(p);
         }
     }
+}
+
+/// The path of one of the crate's scene files.
+fn scene(name: &str) -> String {
+    format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"))
 }
 
 /// Runs the tool in process on `args` with `--out DIR/name`; returns the folder.
@@ -87,6 +94,55 @@ fn every_figure_reads_as_a_journal_figure() {
                 "extended",
                 &["extended", "--system", "steel-steel", "--size", "20"],
             ),
+            // The accuracy study's charts (work–precision, stability with its threshold line,
+            // the two order charts), scaling and speed-up (34: the smallest even size run on
+            // more than one thread), the damped crystals and chain, two band structures (the
+            // diatomic chain has a gap: its edges are reference lines).
+            run(
+                d,
+                "accuracy",
+                &["accuracy", "--system", "chain", "--sweep", "1,2"],
+            ),
+            run(
+                d,
+                "scaling",
+                &[
+                    "scaling",
+                    "--sizes",
+                    "4,34",
+                    "--threads",
+                    "1,2",
+                    "--steps",
+                    "20",
+                ],
+            ),
+            run(
+                d,
+                "dissipation",
+                &["dissipation", "--scene", &scene("steel-steel")],
+            ),
+            run(
+                d,
+                "bands",
+                &[
+                    "dispersion",
+                    "--system",
+                    "steel-ptfe",
+                    "--precompression",
+                    "10",
+                ],
+            ),
+            run(
+                d,
+                "bands-chain",
+                &[
+                    "dispersion",
+                    "--chain",
+                    "steel,delrin",
+                    "--precompression",
+                    "10",
+                ],
+            ),
         ]
     });
     let mut written = Vec::new();
@@ -118,6 +174,14 @@ fn every_figure_reads_as_a_journal_figure() {
         }
     }
     for name in [
+        "accuracy/figures/chain_stability.svg",
+        "accuracy/figures/orders_hertz.svg",
+        "scaling/figures/scaling.svg",
+        "scaling/figures/speedup.svg",
+        "dissipation/figures/chain_peak_decay.svg",
+        "dissipation/figures/steel-steel_x1_peaks.svg",
+        "bands/figures/bands.svg",
+        "bands-chain/figures/bands.svg",
         "paper/steel-ptfe/figures/traces_config1_abs.svg",
         "ensemble/figures/traces_config1_mr-si_abs.svg",
         "paper/delrin-steel/figures/traces_config2_delrin_steel_abs.svg",
@@ -190,6 +254,7 @@ fn the_audit_finds_each_old_fault() {
     plant(&|d| d.titles.push("x".repeat(91)), "characters");
     plant(&|d| d.wrapped.push("a long panel title".into()), "wrapped");
     plant(&|d| d.axis_labels[1] = "ratio".into(), "no unit");
+    plant(&|d| d.axis_labels[1] = "error".into(), "no unit");
     plant(&|d| d.axis_labels[1] = String::new(), "no label");
     plant(&|d| d.axis_labels.clear(), "no axis labels");
 }

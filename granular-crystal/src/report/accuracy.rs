@@ -2,6 +2,7 @@
 //! `orders.csv`, `dt_check.csv`, the work–precision, stability and order charts, the tables.
 use crate::analysis::accuracy::*;
 use crate::model::error::{AppError, AppResult};
+use crate::report::figures::pair_title;
 use crate::report::output::OutDir;
 use dem_viz::{Axes, Series, VizError, profile_plot};
 use std::fmt::Write as _;
@@ -84,6 +85,7 @@ fn series_by_integrator<T>(
 /// error against dt (the stability cliff). Written into `dir/figures/`.
 pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
     let sys = &st.system;
+    let name = pair_title(sys);
     let charts: [Chart; 3] = [
         (
             "work_precision_peaks",
@@ -110,8 +112,8 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
             |r| r.integrator,
             |r| Some((r.force_evals as f64, floored(err(r)))),
         );
-        // The steps `--accuracy` gives, one short series per integrator through its points
-        // for each accuracy of RULE_ACCURACIES (they lie on the integrator's line).
+        // The steps `--accuracy` gives, one series per integrator with its points for each
+        // accuracy of RULE_ACCURACIES (10⁻³, 10⁻⁴; they lie on the integrator's line).
         for k in line_names() {
             let pts: Vec<&RulePoint> = st
                 .rule_points
@@ -121,14 +123,15 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
             if pts.is_empty() {
                 continue;
             }
-            s.push(Series::new(
-                format!("{k} at --accuracy 1e-3, 1e-4"),
+            // Markers only: the two steps are samples on the integrator's line, not a line.
+            s.push(Series::points(
+                format!("{k}, --accuracy steps"),
                 pts.iter().map(|p| p.row.force_evals as f64).collect(),
                 pts.iter().map(|p| floored(err(&p.row))).collect(),
             ));
         }
         let axes = Axes::new(
-            format!("{sys}: {what} error against cost (target 1e-3; zeros drawn at 1e-16)"),
+            format!("{name}: {what} error against cost (target 10⁻³; zeros drawn at 10⁻¹⁶)"),
             "force evaluations",
             label,
         )
@@ -148,7 +151,7 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
         |r| Some((r.wall_time_s, floored(r.errors.peak_error))),
     );
     let axes = Axes::new(
-        format!("{sys}: peak error against wall time"),
+        format!("{name}: peak error against wall time"),
         "wall time (s)",
         "max relative peak error",
     )
@@ -161,7 +164,7 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
         true,
     )
     .map_err(viz_err)?;
-    let mut s = series_by_integrator(
+    let s = series_by_integrator(
         &st.stability,
         |r| r.integrator,
         |r| {
@@ -169,25 +172,15 @@ pub fn study_figures(st: &SystemStudy, dir: &OutDir) -> AppResult<()> {
                 .map(|e| (r.dt_over_auto, floored(e.min(1.0))))
         },
     );
-    let xs = || s.iter().flat_map(|s| s.x.iter().copied());
-    let (x_min, x_max) = (
-        xs().fold(f64::INFINITY, f64::min),
-        xs().fold(f64::NEG_INFINITY, f64::max),
-    );
-    if x_min <= x_max {
-        s.push(Series::new(
-            "run stopped (1 %)",
-            vec![x_min, x_max],
-            vec![STABILITY_ENERGY; 2],
-        ));
-    }
+    // The threshold at which a run is stopped is a line to read against, not data.
     let axes = Axes::new(
-        format!("{sys}: energy error against dt (errors above 1 drawn at 1)"),
+        format!("{name}: energy error against dt (errors above 1 drawn at 1)"),
         "dt / automatic dt",
         "relative energy error",
     )
     .log_x()
-    .log_y();
+    .log_y()
+    .with_y_ref(STABILITY_ENERGY, "run stopped (1 %)");
     profile_plot(
         &dir.staged(&format!("figures/{sys}_stability"))?,
         &axes,
@@ -210,9 +203,20 @@ pub fn write_orders(points: &[OrderPoint], dir: &OutDir) -> AppResult<()> {
         );
     }
     dir.write("orders.csv", s.as_bytes())?;
-    for (problem, stem) in [
-        ("linear spring", "orders_spring"),
-        ("hertz collision", "orders_hertz"),
+    // Each problem's error as `spring_error` and `collision_error` define it.
+    for (problem, stem, title, error) in [
+        (
+            "linear spring",
+            "orders_spring",
+            "Linear spring, 12 periods",
+            "phase-space error / amplitude",
+        ),
+        (
+            "hertz collision",
+            "orders_hertz",
+            "Hertz collision of two steel spheres",
+            "position error / peak overlap",
+        ),
     ] {
         let sub: Vec<&OrderPoint> = points.iter().filter(|p| p.problem == problem).collect();
         let series =
@@ -225,7 +229,7 @@ pub fn write_orders(points: &[OrderPoint], dir: &OutDir) -> AppResult<()> {
                     s
                 })
                 .collect::<Vec<_>>();
-        let axes = Axes::new(format!("{problem}: error against dt"), "dt (s)", "error")
+        let axes = Axes::new(format!("{title}: error against dt"), "dt (s)", error)
             .log_x()
             .log_y();
         profile_plot(

@@ -37,47 +37,22 @@ fn viz(e: dem_viz::VizError) -> AppError {
     AppError::Write(e.to_string())
 }
 
-/// The bands against the distance along the path (π/a), in kHz; each gap's two edges as
-/// horizontal lines across the path; the corners as vertical lines, named in the axis label.
+/// The bands against the distance along the path (π/a), in kHz, one legend entry each; each
+/// gap's two edges and the path's corners as reference lines (the corners named on them), not
+/// as data.
 pub fn bands_figure(r: &DispersionRecord, dir: &OutDir) -> AppResult<()> {
     let n = r.frequency_hz.first().map_or(0, Vec::len);
     let khz = |v: f64| v / 1e3;
-    let mut series: Vec<Series> = (0..n)
+    let series: Vec<Series> = (0..n)
         .map(|j| {
             Series::new(
-                if j == 0 { "bands" } else { "" },
+                format!("band {}", j + 1),
                 r.distance.clone(),
                 r.frequency_hz.iter().map(|f| khz(f[j])).collect(),
             )
         })
         .collect();
-    let end = r.distance.last().copied().unwrap_or(1.0);
-    for (k, g) in r.gaps.iter().enumerate() {
-        for (edge, v) in [("lower", g.lower_hz), ("upper", g.upper_hz)] {
-            let label = if edge == "lower" {
-                format!(
-                    "gap {} ({:.3}–{:.3} kHz)",
-                    k + 1,
-                    khz(g.lower_hz),
-                    khz(g.upper_hz)
-                )
-            } else {
-                String::new()
-            };
-            series.push(Series::new(label, vec![0.0, end], vec![khz(v), khz(v)]));
-        }
-    }
-    let (lo, hi) = (r.frequency_hz.iter().flatten()).fold((0.0f64, 0.0f64), |(a, b), &v| {
-        (a.min(khz(v)), b.max(khz(v)))
-    });
-    for (_, s) in r.ticks.iter().skip(1).take(r.ticks.len().saturating_sub(2)) {
-        series.push(Series::new("", vec![*s, *s], vec![lo, hi]));
-    }
-    let corners = (r.ticks.iter())
-        .map(|(l, s)| format!("{l} {s:.2}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let axes = Axes::new(
+    let mut axes = Axes::new(
         format!(
             "{}: bands at {} N per sphere contact{}",
             r.system,
@@ -88,9 +63,24 @@ pub fn bands_figure(r: &DispersionRecord, dir: &OutDir) -> AppResult<()> {
                 " (no geometric stiffness)"
             }
         ),
-        format!("wave vector along {} (π/a; {corners})", r.path),
+        format!("distance along {} (π/a)", r.path),
         "frequency (kHz; negative: ω² < 0)",
     );
+    for (k, g) in r.gaps.iter().enumerate() {
+        let label = format!(
+            "gap {}: {:.3}–{:.3} kHz",
+            k + 1,
+            khz(g.lower_hz),
+            khz(g.upper_hz)
+        );
+        axes = axes
+            .with_y_ref(khz(g.upper_hz), label)
+            .with_y_ref(khz(g.lower_hz), "");
+    }
+    // The inner corners (the path's ends are the axis's).
+    for (l, s) in r.ticks.iter().skip(1).take(r.ticks.len().saturating_sub(2)) {
+        axes = axes.with_x_ref(*s, l.clone());
+    }
     dem_viz::line_plot(&dir.staged("figures/bands")?, &axes, &series).map_err(viz)?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! amplitude against distance).
 use crate::analysis::dissipation::{ChainDecay, Compared, DampedSystem};
 use crate::model::error::{AppError, AppResult};
+use crate::report::figures::{log_if_decades, pair_title};
 use crate::report::output::OutDir;
 use crate::run::crystal::CrystalRun;
 use dem_viz::{Axes, Series};
@@ -55,6 +56,15 @@ fn series(
     Series::new(label, xs, ys)
 }
 
+/// `v` to three significant digits (`0.0125`, `0.0346`; `0` as `0`).
+fn three_digits(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
+}
+
 /// Per system: X2 peak ratio and arrival delay against X, X1 peaks against Y (all
 /// restitutions); the chain's peak force against the contact index.
 pub fn dissipation_figures(
@@ -68,12 +78,13 @@ pub fn dissipation_figures(
     for name in names {
         let of: Vec<&DampedSystem> = systems.iter().filter(|s| s.system == name).collect();
         let label = |s: &DampedSystem| format!("e = {}", s.restitution);
+        let title = pair_title(name);
         let ratio: Vec<Series> = of
             .iter()
             .map(|s| series(label(s), &s.lines[1], |c| c.x as f64, |c| c.peak_ratio))
             .collect();
         let axes = Axes::new(
-            format!("{name}: leading-pulse peak along X2 (mid row), damped / elastic"),
+            format!("{title}: leading-pulse peak along X2 (mid row), damped / elastic"),
             "column X along X2",
             "peak |a| / elastic peak",
         );
@@ -96,7 +107,7 @@ pub fn dissipation_figures(
             })
             .collect();
         let axes = Axes::new(
-            format!("{name}: arrival delay along X2 against the elastic crystal"),
+            format!("{title}: arrival delay along X2 against the elastic crystal"),
             "column X along X2",
             "arrival delay (µs)",
         );
@@ -112,11 +123,13 @@ pub fn dissipation_figures(
             .map(|s| series(label(s), &s.lines[0], |c| c.y as f64, |c| c.peak_m_s2))
             .collect();
         let axes = Axes::new(
-            format!("{name}: leading-pulse peak on the X1 line (column X8)"),
+            format!("{title}: leading-pulse peak on the X1 line (column X8)"),
             "row Y on the X1 line (column X8)",
             "peak |a| (m/s²)",
-        )
-        .log_y();
+        );
+        // Log only over a decade: the damped profiles stay within a few times each other.
+        let ys = x1.iter().flat_map(|s| s.y.iter().copied());
+        let axes = log_if_decades(axes, ys);
         dem_viz::profile_plot(
             &out.staged(&format!("figures/{name}_x1_peaks"))?,
             &axes,
@@ -137,8 +150,9 @@ pub fn dissipation_figures(
                 .unzip();
             Series::new(
                 format!(
-                    "e = {} (decay {:.4}/contact)",
-                    c.restitution, c.decay_per_contact
+                    "e = {} (decay λ = {} per contact)",
+                    c.restitution,
+                    three_digits(c.decay_per_contact)
                 ),
                 x,
                 y,
