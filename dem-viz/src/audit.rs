@@ -50,6 +50,9 @@ pub struct Drawn {
     /// Data drawn: line vertices, markers, ends of error bars (not grid lines, reference
     /// lines or annotations).
     pub points: Vec<(i32, i32)>,
+    /// The vertices of each series drawn as a line, one list per series (not members, not
+    /// marker-only series).
+    pub lines: Vec<Vec<(i32, i32)>>,
 }
 
 /// The figures finished while a [`record`] runs, from every thread (`None`: not recording).
@@ -143,6 +146,11 @@ pub(crate) fn plot_area(b: PxBox) {
 /// Notes data points, in absolute backend pixels.
 pub(crate) fn points(p: impl IntoIterator<Item = (i32, i32)>) {
     with(|d| d.points.extend(p));
+}
+
+/// Notes the vertices of one series drawn as a line, in absolute backend pixels.
+pub(crate) fn line(p: impl IntoIterator<Item = (i32, i32)>) {
+    with(|d| d.lines.push(p.into_iter().collect()));
 }
 
 /// Whether a figure is being recorded (to skip collecting points otherwise).
@@ -299,6 +307,11 @@ pub fn faults(d: &Drawn, rules: &Rules) -> Vec<String> {
         }
         text_faults(&format!("{name}: axis label"), l, rules, &mut out);
     }
+    for l in &d.lines {
+        if let Some(f) = reference_as_data(l, &d.plot_areas) {
+            out.push(format!("{name}: {f}"));
+        }
+    }
     let c = rules.legend_clearance;
     for b in &d.legends {
         if let Some(p) = d
@@ -312,6 +325,27 @@ pub fn faults(d: &Drawn, rules: &Rules) -> Vec<String> {
         }
     }
     out
+}
+
+/// A series of two vertices on one horizontal or vertical line across (90 % or more of) its
+/// plot area: a threshold or a corner drawn as data, which belongs in a reference line
+/// (`Axes::with_x_ref`, `Axes::with_y_ref`), out of the legend.
+fn reference_as_data(l: &[(i32, i32)], areas: &[PxBox]) -> Option<String> {
+    let [a, b] = l else { return None };
+    let area = areas.iter().find(|r| {
+        [a, b]
+            .iter()
+            .all(|p| p.0 >= r.0 - 2 && p.0 <= r.2 + 2 && p.1 >= r.1 - 2 && p.1 <= r.3 + 2)
+    })?;
+    let across = |d: i32, extent: i32| d as f64 >= 0.9 * extent as f64;
+    let horizontal = a.1 == b.1 && across((a.0 - b.0).abs(), area.2 - area.0);
+    let vertical = a.0 == b.0 && across((a.1 - b.1).abs(), area.3 - area.1);
+    (horizontal || vertical).then(|| {
+        format!(
+            "a {} line across the plot from {a:?} to {b:?} drawn as data (a reference line?)",
+            if horizontal { "horizontal" } else { "vertical" }
+        )
+    })
 }
 
 #[cfg(test)]

@@ -322,6 +322,9 @@ struct LineFigure<'a> {
     x_range: Option<(f64, f64)>,
     /// Whether the x axis label is drawn (stacked panels label only the bottom one).
     x_label: bool,
+    /// Width reserved for the y tick labels at least (base pixels): stacked panels take their
+    /// widest, so that their plot areas line up.
+    min_tick_w: u32,
 }
 
 impl<'a> LineFigure<'a> {
@@ -332,7 +335,19 @@ impl<'a> LineFigure<'a> {
             kind,
             x_range: None,
             x_label: true,
+            min_tick_w: 0,
         }
+    }
+
+    /// Width of the widest y tick label (base pixels).
+    fn y_tick_width(&self) -> u32 {
+        let (_, (ylo, yhi)) = self.ranges();
+        let yc = AxisCoord::new(self.axes.y_scale, ylo, yhi, Y_TICKS);
+        let yf = yc.formatter();
+        (yc.labelled().iter().map(&yf))
+            .map(|s| text_width(&s, TICK_PX))
+            .max()
+            .unwrap_or(0)
     }
 
     fn shift(&self, k: usize) -> f64 {
@@ -593,7 +608,7 @@ impl Figure for LineFigure<'_> {
             Scale::Linear => 8,
             Scale::Log => 7,
         };
-        let ny = 8;
+        let ny = Y_TICKS;
         let xc = AxisCoord::new(self.axes.x_scale, xlo, xhi, nx);
         let yc = AxisCoord::new(self.axes.y_scale, ylo, yhi, ny);
         let (xt, yt) = (xc.tick_format(), yc.tick_format());
@@ -601,12 +616,7 @@ impl Figure for LineFigure<'_> {
         let yf = yc.formatter();
 
         // Reserve room for the widest y tick label plus the rotated axis title.
-        let y_ticks: Vec<String> = yc.labelled().iter().map(&yf).collect();
-        let widest = y_ticks
-            .iter()
-            .map(|s| text_width(s, TICK_PX))
-            .max()
-            .unwrap_or(0);
+        let widest = self.y_tick_width().max(self.min_tick_w);
         let y_area = widest + LABEL_PX + 30;
         let x_area = LABEL_PX + TICK_PX + 36;
         let offset = matches!(self.kind, Kind::Offset { .. });
@@ -705,6 +715,9 @@ impl Figure for LineFigure<'_> {
             }
             if crate::audit::active() {
                 crate::audit::points(pts.iter().map(|p| chart.backend_coord(p)));
+                if !s.markers_only {
+                    crate::audit::line(pts.iter().map(|p| chart.backend_coord(p)));
+                }
             }
             drawn.push((pts, pieces));
         }
@@ -1040,6 +1053,9 @@ pub struct Panel {
     pub errors: Vec<Option<ErrorBand>>,
 }
 
+/// Labelled ticks asked for on a chart's y axis.
+const Y_TICKS: usize = 8;
+
 /// Height (base pixels) of one stacked panel.
 const PANEL_H: u32 = 470;
 
@@ -1130,6 +1146,15 @@ pub fn profile_panels(
     for (i, c) in charts.iter_mut().enumerate() {
         c.x_range = Some((lo, hi));
         c.x_label = i + 1 == n;
+    }
+    // One left edge for every panel's plot area, so that the shared x axis lines up.
+    let w = charts
+        .iter()
+        .map(LineFigure::y_tick_width)
+        .max()
+        .unwrap_or(0);
+    for c in &mut charts {
+        c.min_tick_w = w;
     }
     render(stem, &PanelsFigure { title, charts })
 }

@@ -96,7 +96,8 @@ fn every_figure_reads_as_a_journal_figure() {
             ),
             // The accuracy study's charts (work–precision, stability with its threshold line,
             // the two order charts), scaling and speed-up (34: the smallest even size run on
-            // more than one thread), the damped crystals and chain, two band structures (the
+            // more than one thread; three sizes, so that no two-point series on one thread
+            // count can pass for a reference line), the damped crystals and chain, two band structures (the
             // diatomic chain has a gap: its edges are reference lines).
             run(
                 d,
@@ -109,7 +110,7 @@ fn every_figure_reads_as_a_journal_figure() {
                 &[
                     "scaling",
                     "--sizes",
-                    "4,34",
+                    "4,10,34",
                     "--threads",
                     "1,2",
                     "--steps",
@@ -223,6 +224,7 @@ fn the_audit_finds_each_old_fault() {
         plot_areas: vec![(100, 40, 960, 600)],
         points: vec![(200, 300), (650, 120)],
         wrapped: vec![],
+        lines: vec![vec![(200, 300), (650, 120)]],
     };
     let r = Rules::default();
     assert!(
@@ -257,4 +259,13 @@ fn the_audit_finds_each_old_fault() {
     plant(&|d| d.axis_labels[1] = "error".into(), "no unit");
     plant(&|d| d.axis_labels[1] = String::new(), "no label");
     plant(&|d| d.axis_labels.clear(), "no axis labels");
+    // The old stability chart's "run stopped (1 %)" series and the bands' corner lines.
+    plant(
+        &|d| d.lines.push(vec![(100, 500), (960, 500)]),
+        "horizontal line across the plot",
+    );
+    plant(
+        &|d| d.lines.push(vec![(400, 40), (400, 600)]),
+        "vertical line across the plot",
+    );
 }
