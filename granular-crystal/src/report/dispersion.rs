@@ -73,9 +73,11 @@ pub fn bands_figure(r: &DispersionRecord, dir: &OutDir) -> AppResult<()> {
             khz(g.lower_hz),
             khz(g.upper_hz)
         );
+        // The label on the lower edge: it is written above its line, inside the gap, where
+        // no band runs.
         axes = axes
-            .with_y_ref(khz(g.upper_hz), label)
-            .with_y_ref(khz(g.lower_hz), "");
+            .with_y_ref(khz(g.upper_hz), "")
+            .with_y_ref(khz(g.lower_hz), label);
     }
     // The inner corners (the path's ends are the axis's).
     for (l, s) in r.ticks.iter().skip(1).take(r.ticks.len().saturating_sub(2)) {
