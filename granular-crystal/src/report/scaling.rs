@@ -41,11 +41,10 @@ fn thread_counts(rows: &[ScalingRow]) -> Vec<usize> {
     t
 }
 
-/// The chart's series (for log axes): ns per particle-step against particles, one per thread count,
-/// and the "linear" reference (constant time per particle: a horizontal line) through the first
-/// thread count's smallest size.
+/// The chart's series (for log axes): ns per particle-step against particles, one per thread
+/// count.
 pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
-    let mut series: Vec<Series> = thread_counts(rows)
+    thread_counts(rows)
         .into_iter()
         .map(|t| {
             let (x, y) = rows
@@ -60,29 +59,18 @@ pub fn chart_series(rows: &[ScalingRow]) -> Vec<Series> {
             };
             Series::new(label, x, y)
         })
-        .collect();
-    if let Some(first) = series.first().filter(|s| !s.x.is_empty()).cloned() {
-        let (i0, _) = first
-            .x
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .expect("non-empty");
-        let x_lo = rows
-            .iter()
-            .map(|r| r.particles as f64)
-            .fold(f64::INFINITY, f64::min);
-        let x_hi = rows
-            .iter()
-            .map(|r| r.particles as f64)
-            .fold(f64::NEG_INFINITY, f64::max);
-        series.push(Series::new(
-            format!("linear in N (from {})", first.label),
-            vec![x_lo, x_hi],
-            vec![first.y[i0]; 2],
-        ));
-    }
-    series
+        .collect()
+}
+
+/// The "linear in N" reference (constant time per particle: a horizontal line on these axes)
+/// through the first series' smallest size, as its height and label: a line to read the
+/// measurements against, not a measurement.
+pub fn linear_reference(series: &[Series]) -> Option<(f64, String)> {
+    let first = series.first().filter(|s| !s.x.is_empty())?;
+    let (i0, _) = (first.x.iter().enumerate())
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .expect("non-empty");
+    Some((first.y[i0], format!("linear in N (from {})", first.label)))
 }
 
 /// `amdahl.csv`: per size, the measured speed-ups, the fitted serial fraction and the speed-up
@@ -186,20 +174,19 @@ pub fn write_scaling(
         .map_err(|e| AppError::Write(e.to_string()))?;
     }
     if figures {
-        let axes = Axes::new(
+        let series = chart_series(rows);
+        let mut axes = Axes::new(
             "extended crystal, steel-steel, velocity Verlet, all particles moving",
             "particles",
             "wall time per particle-step (ns)",
         )
         .log_x()
         .log_y();
-        profile_plot(
-            &dir.staged("figures/scaling")?,
-            &axes,
-            &chart_series(rows),
-            true,
-        )
-        .map_err(|e| AppError::Write(e.to_string()))?;
+        if let Some((y, label)) = linear_reference(&series) {
+            axes = axes.with_y_ref(y, label);
+        }
+        profile_plot(&dir.staged("figures/scaling")?, &axes, &series, true)
+            .map_err(|e| AppError::Write(e.to_string()))?;
     }
     dir.commit()?;
     Ok(())
