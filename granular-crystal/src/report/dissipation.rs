@@ -56,10 +56,14 @@ fn series(
     Series::new(label, xs, ys)
 }
 
-/// `v` to three significant digits (`0.0125`, `0.0346`; `0` as `0`).
+/// `v` to three significant digits (`0.0125`, `0.0346`; `0` as `0`; below 10⁻³, as the elastic
+/// chain's round-off decay, in powers of ten: `2.88e-8`).
 fn three_digits(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
+    }
+    if v.abs() < 1e-3 {
+        return format!("{v:.2e}");
     }
     let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
     format!("{v:.digits$}")
