@@ -50,6 +50,9 @@ pub struct Drawn {
     /// Data drawn: line vertices, markers, ends of error bars (not grid lines, reference
     /// lines or annotations).
     pub points: Vec<(i32, i32)>,
+    /// The vertices of each series drawn as a line, one list per series (not members, not
+    /// marker-only series).
+    pub lines: Vec<Vec<(i32, i32)>>,
 }
 
 /// The figures finished while a [`record`] runs, from every thread (`None`: not recording).
@@ -143,6 +146,11 @@ pub(crate) fn plot_area(b: PxBox) {
 /// Notes data points, in absolute backend pixels.
 pub(crate) fn points(p: impl IntoIterator<Item = (i32, i32)>) {
     with(|d| d.points.extend(p));
+}
+
+/// Notes the vertices of one series drawn as a line, in absolute backend pixels.
+pub(crate) fn line(p: impl IntoIterator<Item = (i32, i32)>) {
+    with(|d| d.lines.push(p.into_iter().collect()));
 }
 
 /// Whether a figure is being recorded (to skip collecting points otherwise).
@@ -242,10 +250,14 @@ const DIMENSIONLESS: [&str; 13] = [
     "speed-up",
 ];
 
+/// Counts: a one-word label of these says what it counts (`threads`, `particles`).
+const COUNTS: [&str; 5] = ["threads", "particles", "members", "evaluations", "count"];
+
 /// Whether an axis label states its unit: a parenthesised unit at its end (`time (µs)`), a
 /// quotient of like quantities (`peak |a| / peak at X8Y10`, `m_c/m_s`), or a quantity
 /// dimensionless by what it is ([`DIMENSIONLESS`]: `force evaluations`, `relative energy
-/// error`). A bare `ratio` (of what?) is none of these.
+/// error`), named: a lone `error` or `fraction` (of what?) is not, a lone count ([`COUNTS`])
+/// is. A bare `ratio` (of what?) is none of these.
 fn has_unit(label: &str) -> bool {
     let t = label.trim();
     let parenthesised = t.ends_with(')')
@@ -254,11 +266,12 @@ fn has_unit(label: &str) -> bool {
             !inner.is_empty()
         });
     let lower = t.to_lowercase();
-    parenthesised
-        || t.contains('/')
-        || lower
-            .split(|c: char| !(c.is_alphanumeric() || c == '-'))
-            .any(|w| DIMENSIONLESS.contains(&w))
+    let words: Vec<&str> = lower
+        .split(|c: char| !(c.is_alphanumeric() || c == '-'))
+        .filter(|w| !w.is_empty())
+        .collect();
+    let named = words.len() > 1 || words.first().is_some_and(|w| COUNTS.contains(w));
+    parenthesised || t.contains('/') || (named && words.iter().any(|w| DIMENSIONLESS.contains(w)))
 }
 
 /// The faults of one figure, each a sentence naming the figure and what is wrong; empty when
@@ -294,6 +307,11 @@ pub fn faults(d: &Drawn, rules: &Rules) -> Vec<String> {
         }
         text_faults(&format!("{name}: axis label"), l, rules, &mut out);
     }
+    for l in &d.lines {
+        if let Some(f) = reference_as_data(l, &d.plot_areas) {
+            out.push(format!("{name}: {f}"));
+        }
+    }
     let c = rules.legend_clearance;
     for b in &d.legends {
         if let Some(p) = d
@@ -307,6 +325,27 @@ pub fn faults(d: &Drawn, rules: &Rules) -> Vec<String> {
         }
     }
     out
+}
+
+/// A series of two vertices on one horizontal or vertical line across (90 % or more of) its
+/// plot area: a threshold or a corner drawn as data, which belongs in a reference line
+/// (`Axes::with_x_ref`, `Axes::with_y_ref`), out of the legend.
+fn reference_as_data(l: &[(i32, i32)], areas: &[PxBox]) -> Option<String> {
+    let [a, b] = l else { return None };
+    let area = areas.iter().find(|r| {
+        [a, b]
+            .iter()
+            .all(|p| p.0 >= r.0 - 2 && p.0 <= r.2 + 2 && p.1 >= r.1 - 2 && p.1 <= r.3 + 2)
+    })?;
+    let across = |d: i32, extent: i32| d as f64 >= 0.9 * extent as f64;
+    let horizontal = a.1 == b.1 && across((a.0 - b.0).abs(), area.2 - area.0);
+    let vertical = a.0 == b.0 && across((a.1 - b.1).abs(), area.3 - area.1);
+    (horizontal || vertical).then(|| {
+        format!(
+            "a {} line across the plot from {a:?} to {b:?} drawn as data (a reference line?)",
+            if horizontal { "horizontal" } else { "vertical" }
+        )
+    })
 }
 
 #[cfg(test)]
@@ -337,7 +376,10 @@ mod tests {
         assert!(has_unit("peak |a| / peak at X8Y10"));
         assert!(has_unit("force evaluations"));
         assert!(has_unit("column X along X2"));
+        assert!(has_unit("threads"));
         assert!(!has_unit("ratio"));
+        assert!(!has_unit("error"));
+        assert!(!has_unit("fraction"));
         assert!(!has_unit("force ()"));
         assert!(!has_unit(""));
     }
