@@ -32,6 +32,15 @@ pub struct CrystalArgs {
     /// Striker speed, m/s (default 0.73 for steel spheres, 0.92 for delrin).
     #[arg(long, value_name = "M_PER_S", allow_hyphen_values = true)]
     pub striker_velocity: Option<f64>,
+    /// Striker material, a built-in name (default: the spheres'; needs --striker-velocity).
+    #[arg(long, value_name = "NAME")]
+    pub striker_material: Option<String>,
+    /// Striker radius, m (default: the spheres'; needs --striker-velocity).
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub striker_radius: Option<f64>,
+    /// Striker mass, kg (default: density x volume; needs --striker-velocity).
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    pub striker_mass: Option<f64>,
     /// Columns of spheres (default 20).
     #[arg(long)]
     pub nx: Option<usize>,
@@ -81,6 +90,31 @@ pub struct CrystalArgs {
     pub lead: crate::cli::lead_pulse::LeadPulseArgs,
 }
 
+/// The striker as built from `--striker-material/-radius/-mass` (each checked with its flag's name).
+fn striker_flags(a: &CrystalArgs, s: &mut Scene) -> AppResult<()> {
+    let e = &mut s.excitation;
+    if let Some(n) = &a.striker_material {
+        MaterialTable::default().get("--striker-material", n)?;
+        e.striker_material = Some(n.clone());
+    }
+    if let Some(r) = a.striker_radius {
+        e.striker_radius = Some(positive("--striker-radius", r, "m")?);
+    }
+    if let Some(m) = a.striker_mass {
+        e.striker_mass = Some(positive("--striker-mass", m, "kg")?);
+    }
+    let own = e.striker_material.is_some() || e.striker_radius.is_some() || e.striker_mass.is_some();
+    if own && e.striker_velocity.is_none() {
+        return Err(AppError::invalid(
+            "--striker-velocity",
+            "(missing)",
+            "a finite number > 0 m/s; required with --striker-material/-radius/-mass (the \
+             paper's speeds are those of its striker, a copy of a crystal sphere)",
+        ));
+    }
+    Ok(())
+}
+
 /// The scene the `crystal` flags describe (validated with the flags' names).
 pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     let mut s = Scene::for_system(&a.system)?;
@@ -100,6 +134,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     if let Some(v) = a.striker_velocity {
         s.excitation.striker_velocity = Some(positive("--striker-velocity", v, "m/s")?);
     }
+    striker_flags(a, &mut s)?;
     if let Some(nx) = a.nx {
         if !(2..=2000).contains(&nx) {
             return Err(AppError::invalid("--nx", nx, "an integer in 2..=2000"));

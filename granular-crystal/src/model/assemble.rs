@@ -5,8 +5,9 @@
 //! Geometry: the mirror line of the crystal is exactly `y = 0`. Sphere `(X, Y)` sits at
 //! `x = 2(X−1)R`, `y = (2Y − ny − 1)R`, computed as an integer times `R`, so that the mirror image
 //! `Y ↔ ny + 1 − Y` of every position is its exact negative (the symmetry test relies on it).
-//! The striker's centre is at `(−√3 R, 0)`: it touches the two middle edge spheres with zero overlap,
-//! so time zero is the moment of impact.
+//! The striker's centre is at `(−√3 R, 0)` (for a striker of its own radius `R_s`,
+//! `(−√((R + R_s)² − R²), 0)`, see [`crate::model::striker`]): it touches the two middle edge
+//! spheres with zero overlap, so time zero is the moment of impact.
 use crate::model::error::{AppError, AppResult};
 use crate::model::realization::Realization;
 use crate::model::scene::Resolved;
@@ -143,7 +144,6 @@ pub fn assemble_with(
             ),
         ));
     }
-    let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
     let mut b = SystemBuilder::new();
     // Same particle order as `CenteredSquare` (and the LAMMPS peer): spheres column by column,
     // then cylinders, so the lattice's contact list applies unchanged.
@@ -177,8 +177,8 @@ pub fn assemble_with(
     debug_assert_eq!(b.len(), lattice.n_spheres() + lattice.n_cylinders());
     let striker = b
         .add_particle(
-            sphere,
-            Vec2::new(-3f64.sqrt() * r, 0.0),
+            s.striker.body()?,
+            s.striker.centre(r),
             Vec2::new(s.striker_velocity, 0.0),
             STRIKER,
         )

@@ -21,4 +21,5 @@ pub mod regime_map;
 pub mod scene;
 pub mod sense;
 pub mod settling;
+pub mod striker;
 pub mod timestep;

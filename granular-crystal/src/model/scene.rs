@@ -8,7 +8,7 @@ use crate::model::lead::{LeadChoice, PulseSpec};
 use crate::model::materials::{MaterialSpec, MaterialTable, default_striker_speed};
 pub use crate::model::precision::Precision;
 use crate::model::settling::{Settling, SettlingSpec};
-use dem_core::Material;
+use dem_core::{Body, Material};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -118,12 +118,34 @@ fn yes() -> bool {
     true
 }
 
-/// The striker: a sphere identical to the crystal's spheres, touching the two mid-line edge spheres.
+/// The striker, touching the two mid-line edge spheres: by default a sphere identical to the
+/// crystal's (the paper's), or as built (see [`crate::model::striker`]).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExcitationSpec {
-    /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin spheres).
+    /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin spheres; required for a
+    /// striker other than the paper's).
     pub striker_velocity: Option<f64>,
+    /// Striker material (a built-in name or a key of `[materials]`; default: the sphere's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub striker_material: Option<String>,
+    /// Striker radius, m (default: the sphere's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub striker_radius: Option<f64>,
+    /// Striker mass, kg (default: its material's density × its volume).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub striker_mass: Option<f64>,
+}
+
+impl ExcitationSpec {
+    /// The striker fields, for [`crate::model::striker::Striker::resolve`].
+    pub fn striker_fields(&self) -> crate::model::striker::StrikerFields<'_> {
+        crate::model::striker::StrikerFields {
+            material: self.striker_material.as_deref(),
+            radius: self.striker_radius,
+            mass: self.striker_mass,
+        }
+    }
 }
 
 /// Boundaries: free edges (default) or a confining box of flat walls.
@@ -382,6 +404,8 @@ pub struct Resolved {
     pub cylinder: Material,
     /// Striker speed, m/s.
     pub striker_velocity: f64,
+    /// The striker as built (default: a copy of a crystal sphere).
+    pub striker: crate::model::striker::Striker,
     /// Confining box: wall material and gap, if any.
     pub walls: Option<(Material, f64)>,
     /// Integrator.
@@ -536,6 +560,18 @@ impl Scene {
             );
         }
         if no_sensors {
+            let e = &self.excitation;
+            if e.striker_material.is_some() || e.striker_radius.is_some() || e.striker_mass.is_some()
+            {
+                return refuse(
+                    "excitation",
+                    &format!(
+                        "striker_material = {:?}, striker_radius = {:?}, striker_mass = {:?}",
+                        e.striker_material, e.striker_radius, e.striker_mass
+                    ),
+                    "excites spheres at its own speed and has no striker",
+                );
+            }
             let s = &self.sensors;
             if !s.paper || !s.extra.is_empty() {
                 return refuse(
@@ -600,8 +636,23 @@ impl Scene {
         let sphere = table.get("lattice.sphere_material", &l.sphere_material)?;
         let cylinder = table.get("lattice.cylinder_material", &l.cylinder_material)?;
         let sphere_name = table.canonical_name(&l.sphere_material);
+        let striker = crate::model::striker::Striker::resolve(
+            self.excitation.striker_fields(),
+            &table,
+            radius,
+            sphere,
+            &sphere_name,
+        )?;
         let striker_velocity = match self.excitation.striker_velocity {
             Some(v) => positive("excitation.striker_velocity", v, "m/s")?,
+            None if !striker.paper => {
+                return Err(AppError::invalid(
+                    "excitation.striker_velocity",
+                    "(missing)",
+                    "a finite number > 0 m/s; required for a striker of its own \
+                     (the paper's speeds are those of its striker, a copy of a crystal sphere)",
+                ));
+            }
             None => default_striker_speed(&sphere_name).ok_or_else(|| {
                 AppError::invalid(
                     "excitation.striker_velocity",
@@ -745,7 +796,7 @@ impl Scene {
                 "f64 with contact damping (the f32 displacement form is elastic only)",
             ));
         }
-        let warnings = self.review(radius, striker_velocity, sphere, cylinder, walls)?;
+        let warnings = self.review(radius, striker_velocity, sphere, cylinder, walls, &striker)?;
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -755,6 +806,7 @@ impl Scene {
             sphere,
             cylinder,
             striker_velocity,
+            striker,
             walls,
             integrator,
             precision,
@@ -792,6 +844,7 @@ impl Scene {
         sphere: Material,
         cylinder: Material,
         walls: Option<(Material, f64)>,
+        striker: &crate::model::striker::Striker,
     ) -> AppResult<Vec<String>> {
         let user: Vec<(String, Material)> = self
             .materials
@@ -802,12 +855,20 @@ impl Scene {
                 Ok((format!("materials.{n}"), m))
             })
             .collect::<AppResult<_>>()?;
-        let kinds = crate::model::sense::crystal_kinds(
+        let mut kinds = crate::model::sense::crystal_kinds(
             radius,
             sphere,
             self.lattice.intruders.then_some(cylinder),
             walls.map(|w| w.0),
         )?;
+        if !striker.paper {
+            // Its own contact: the striker's speed strains it, not the sphere–sphere one.
+            kinds.push(crate::model::sense::ContactKind {
+                name: "striker-sphere",
+                a: Body::sphere(radius, sphere).map_err(AppError::Model)?,
+                b: striker.body()?,
+            });
+        }
         crate::model::sense::review(
             ["lattice.sphere_radius", "excitation.striker_velocity"],
             radius,

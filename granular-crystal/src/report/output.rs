@@ -404,6 +404,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         "stop_reason": r.stop_reason,
         "warnings": r.warnings(),
         "striker_velocity_m_s": s.striker_velocity,
+        "excitation": s.striker.json(s.striker_velocity),
         "lattice": {"kind": "centered-square", "nx": s.nx, "ny": s.ny, "sphere_radius_m": s.radius, "intruders": s.intruders},
         "materials": {"sphere": mat(&s.sphere), "cylinder": mat(&s.cylinder)},
         "boundaries": if s.walls.is_some() { "box" } else { "free" },

@@ -79,7 +79,7 @@ pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
             "cylinder": material(&n.cylinder, &r.cylinder),
         },
         "lattice": {"kind": "centered-square", "nx": r.nx, "ny": r.ny, "sphere_radius_m": r.radius, "intruders": r.intruders},
-        "excitation": {"striker_velocity_m_s": r.striker_velocity},
+        "excitation": {"striker_velocity_m_s": r.striker_velocity, "striker": r.striker.json(r.striker_velocity)},
         "boundaries": match walls {
             None => json!({"kind": "free"}),
             Some(w) => {

@@ -462,7 +462,7 @@ fn settle(
         *time = 0.0;
         vel.fill(Vec2::zeros());
     }
-    let ideal = Vec2::new(-3f64.sqrt() * scene.radius, 0.0);
+    let ideal = scene.striker.centre(scene.radius);
     let p = striker_position(&a, scene.ny);
     {
         let (_, pos, vel, _) = a.state.kinematics_mut();

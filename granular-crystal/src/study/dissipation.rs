@@ -60,7 +60,7 @@ fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
         })
         .collect();
     let striker_energy = {
-        let m = dem_core::Body::sphere(r.scene.radius, r.scene.sphere).map_or(0.0, |b| b.mass);
+        let m = r.scene.striker.mass;
         0.5 * m * r.scene.striker_velocity * r.scene.striker_velocity
     };
     DampedSystem {
