@@ -149,8 +149,12 @@ pub fn assemble_with(
     // then cylinders, so the lattice's contact list applies unchanged.
     for (site_index, &ri) in realization.sphere_radii.iter().enumerate() {
         let (x, y) = (site_index / s.ny + 1, site_index % s.ny + 1);
+        let body = match &s.sensor_body {
+            Some(sb) if s.sensors.iter().any(|p| (p.x, p.y) == (x, y)) => sb.body(ri),
+            _ => Body::sphere(ri, s.sphere).map_err(AppError::Model),
+        }?;
         b.add_particle(
-            Body::sphere(ri, s.sphere).map_err(AppError::Model)?,
+            body,
             sphere_position(x, y, s.ny, r),
             Vec2::zeros(),
             SPHERE,
@@ -238,6 +242,10 @@ fn add_box(
     let wall_body = Body::wall(w.material).map_err(AppError::Model)?;
     let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
     scales.push(scale(&TensionCutoff(HertzSphereWall), &sphere, &wall_body)?);
+    if let Some(sb) = &s.sensor_body {
+        // A sensor particle may sit on the edge: its own wall contact's time scale.
+        scales.push(scale(&TensionCutoff(HertzSphereWall), &sb.body(r)?, &wall_body)?);
+    }
     // The wall contacts take each sphere's own radius from its body (a bigger sphere is stiffer).
     let damping = s.damping;
     let law = TensionCutoff(HertzSphereWall);

@@ -234,6 +234,13 @@ pub struct SensorSpec {
     /// More sensors, named `X<col>Y<row>`.
     #[serde(default)]
     pub extra: Vec<String>,
+    /// Every sensor particle's mass, kg (default: a crystal sphere's; see
+    /// [`crate::model::striker::SensorBody`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// The sensor particles' material (default: the spheres').
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<String>,
 }
 
 impl Default for SensorSpec {
@@ -241,6 +248,8 @@ impl Default for SensorSpec {
         SensorSpec {
             paper: true,
             extra: Vec::new(),
+            mass: None,
+            material: None,
         }
     }
 }
@@ -423,6 +432,8 @@ pub struct Resolved {
     pub sensor_interval: u64,
     /// Sensors, in output order.
     pub sensors: Vec<SensorPos>,
+    /// The sensor particles as built (`None`: crystal spheres, the paper's model).
+    pub sensor_body: Option<crate::model::striker::SensorBody>,
     /// Figures on/off.
     pub figures: bool,
     /// Explicit force-field times.
@@ -573,10 +584,13 @@ impl Scene {
                 );
             }
             let s = &self.sensors;
-            if !s.paper || !s.extra.is_empty() {
+            if !s.paper || !s.extra.is_empty() || s.mass.is_some() || s.material.is_some() {
                 return refuse(
                     "sensors",
-                    &format!("paper = {}, extra = {:?}", s.paper, s.extra),
+                    &format!(
+                        "paper = {}, extra = {:?}, mass = {:?}, material = {:?}",
+                        s.paper, s.extra, s.mass, s.material
+                    ),
                     "has no acceleration sensors",
                 );
             }
@@ -742,6 +756,13 @@ impl Scene {
                 "at least one sensor (or paper = true)",
             ));
         }
+        let sensor_body = crate::model::striker::SensorBody::resolve(
+            self.sensors.material.as_deref(),
+            self.sensors.mass,
+            &table,
+            sphere,
+            &sphere_name,
+        )?;
         let o = &self.output;
         let field_times = match &o.force_field_times {
             Some(ts) => {
@@ -796,7 +817,33 @@ impl Scene {
                 "f64 with contact damping (the f32 displacement form is elastic only)",
             ));
         }
-        let warnings = self.review(radius, striker_velocity, sphere, cylinder, walls, &striker)?;
+        let mut warnings =
+            self.review(radius, striker_velocity, sphere, cylinder, walls, &striker)?;
+        if let Some(b) = &sensor_body {
+            let sensor = b.body(radius)?;
+            // Their own contact with a crystal sphere, at the striker's speed at most.
+            let kinds = [crate::model::sense::ContactKind {
+                name: "sensor-sphere",
+                a: Body::sphere(radius, sphere).map_err(AppError::Model)?,
+                b: sensor,
+            }];
+            crate::model::sense::check_overlaps(
+                "excitation.striker_velocity",
+                striker_velocity,
+                &kinds,
+                &warnings,
+            )?;
+            let m0 = Body::sphere(radius, sphere).map_err(AppError::Model)?.mass;
+            if !(0.1..=10.0).contains(&(sensor.mass / m0)) {
+                warnings.push(format!(
+                    "sensors.mass: {} kg is {:.3} x a crystal sphere's {:.4e} kg (implausible for \
+                     a sensor particle; check the unit, kg)",
+                    crate::model::error::num(sensor.mass),
+                    sensor.mass / m0,
+                    m0
+                ));
+            }
+        }
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -815,6 +862,7 @@ impl Scene {
             t_end,
             sensor_interval: r.sensor_interval,
             sensors,
+            sensor_body,
             figures: o.figures,
             field_times,
             field_every_s,
