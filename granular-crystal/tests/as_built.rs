@@ -7,6 +7,8 @@ use dem_integrators::VelocityVerlet;
 use granular_crystal::model::assemble::assemble;
 use granular_crystal::model::scene::{Resolved, SYSTEMS, Scene};
 
+mod common;
+
 const R: f64 = 19.05e-3 / 2.0;
 
 fn scene(system: &str, excitation: &str) -> Resolved {
@@ -192,8 +194,9 @@ fn two_body_hertz_collision_of_unequal_masses() {
 /// `M/(2 cos²θ)` and approaches at `V cos θ`; each sphere is taken free (mass `m`). The force on
 /// the striker is `2 F cos θ`. The lattice behind the struck spheres stiffens them, so the
 /// crystal's peak lies above the free estimate, the more so the heavier the striker (the longer
-/// the contact lets the lattice respond): measured +1.5 % (M = m/4) to +24 % (M = 4m) on
-/// steel–PTFE; the test asks for 0 ≤ excess ≤ 30 % and an excess that grows with M.
+/// the contact lets the lattice respond): measured +0.01 % (M = m/4), +0.35 % (M = m), +1.8 %
+/// (M = 4m) on steel–PTFE with a brass striker; the test asks for 0 ≤ excess ≤ 3 % and an
+/// excess that grows with M.
 #[test]
 fn crystal_first_contact_peak_against_two_body() {
     let m = Body::sphere(R, dem_core::Material::new(8000.0, 193e9, 0.3).unwrap())
@@ -227,7 +230,7 @@ fn crystal_first_contact_peak_against_two_body() {
         sim.run(400, &mut peak).unwrap();
         let excess = peak.max_force_x / expect - 1.0;
         eprintln!("M/m = {ratio}: crystal {} N, two-body {expect} N, excess {excess:+.4}", peak.max_force_x);
-        assert!((0.0..=0.30).contains(&excess), "M/m = {ratio}: excess {excess}");
+        assert!((0.0..=0.03).contains(&excess), "M/m = {ratio}: excess {excess}");
         assert!(excess > last, "M/m = {ratio}: excess {excess} not above {last}");
         last = excess;
     }
@@ -281,8 +284,9 @@ fn sensor_particles_get_their_own_body() {
 /// the striker's first force peak follows the two-body formula with the sphere mass replaced by
 /// the sensor's (the same reduction as `crystal_first_contact_peak_against_two_body`, paper
 /// striker). The heavier the struck sensor, the higher the peak, by the closed form's ratio to
-/// within 5 % (the lattice behind it stiffens it less when it is heavy: measured in the test's
-/// output), and each peak within 0..30 % above the free estimate.
+/// within 1 % (measured 0.4 % and 0.2 %), and each peak 0..1 % above the free estimate (measured
+/// +0.65 %, +0.24 %, +0.05 % for M = m/2, m, 2m: a heavier struck sphere feels the lattice
+/// behind it less).
 #[test]
 fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
     let m = Body::sphere(R, dem_core::Material::new(8000.0, 193e9, 0.3).unwrap())
@@ -322,11 +326,53 @@ fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
         runs.push((peak.max_force_x, expect));
     }
     for &(f, e) in &runs {
-        assert!((0.0..=0.30).contains(&(f / e - 1.0)), "{f} vs {e}");
+        assert!((0.0..=0.01).contains(&(f / e - 1.0)), "{f} vs {e}");
     }
     for w in runs.windows(2) {
         let (measured, closed) = (w[1].0 / w[0].0, w[1].1 / w[0].1);
         assert!(measured > 1.0, "heavier struck sensor, lower peak: {measured}");
-        assert!((measured / closed - 1.0).abs() < 0.05, "{measured} vs {closed}");
+        assert!((measured / closed - 1.0).abs() < 0.01, "{measured} vs {closed}");
     }
+}
+
+/// `crystal --striker-material/-radius/-mass`: without `--striker-velocity`, or with a bad value,
+/// one line naming the flag, exit 2, nothing written; with them, `summary.json` says what struck.
+#[test]
+fn crystal_flags_for_the_striker() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = [
+        "crystal", "--system", "steel-steel", "--nx", "4", "--ny", "4", "--sensor", "X3Y2", "--no-figures",
+    ];
+    for (extra, field) in [
+        (vec!["--striker-mass", "0.1"], "--striker-velocity"),
+        (vec!["--striker-mass", "-0.1", "--striker-velocity", "1"], "--striker-mass"),
+        (vec!["--striker-radius", "nan", "--striker-velocity", "1"], "--striker-radius"),
+        (vec!["--striker-material", "brass", "--striker-velocity", "1"], "--striker-material"),
+    ] {
+        let out = tmp.path().join("bad");
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(&extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = common::gc(&args, tmp.path());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(field), "{extra:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!out.exists());
+    }
+    let out = tmp.path().join("ok");
+    let mut args: Vec<&str> = base.to_vec();
+    args.extend(["--striker-material", "delrin", "--striker-radius", "0.005"]);
+    args.extend(["--striker-mass", "0.01", "--striker-velocity", "0.5"]);
+    args.extend(["--out", out.to_str().unwrap()]);
+    let o = common::gc(&args, tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = common::read_json(&out.join("summary.json"));
+    let e = &v["excitation"];
+    assert_eq!(e["mass_kg"], 0.01);
+    assert_eq!(e["radius_m"], 0.005);
+    assert_eq!(e["speed_m_s"], 0.5);
+    assert_eq!(e["material"]["name"], "delrin");
+    assert_eq!(v["scene_as_run"]["excitation"]["striker"], *e);
+    assert_eq!(v["sensor_bodies"]["as_built"], "the paper's: crystal spheres");
 }
