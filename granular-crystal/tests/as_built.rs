@@ -148,7 +148,8 @@ fn two_body_hertz_collision_of_unequal_masses() {
         );
         let striker = s.striker.body().unwrap();
         let sphere = Body::sphere(R, s.sphere).unwrap();
-        let (m1, m2) = (striker.mass, sphere.mass);
+        // The closed form takes the masses as given, not as the code built them.
+        let (m1, m2) = (ratio * m, m);
         let d = striker.radius + sphere.radius;
         let mut b = SystemBuilder::new();
         b.add_particle(striker, Vec2::new(-d, 0.0), Vec2::new(v, 0.0), 2)
@@ -214,7 +215,7 @@ fn crystal_first_contact_peak_against_two_body() {
         let sphere = Body::sphere(R, s.sphere).unwrap();
         let d = R + striker.radius;
         let cos = (d * d - R * R).sqrt() / d;
-        let m_eff = striker.mass / (2.0 * cos * cos);
+        let m_eff = ratio * m / (2.0 * cos * cos);
         let mu = m_eff * sphere.mass / (m_eff + sphere.mass);
         let k = hertz_k(&striker, &sphere);
         let expect = 2.0 * cos * two_body_peak_force(k, mu, v * cos);
@@ -305,7 +306,7 @@ fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
         assert_eq!(struck.mass, ratio * m);
         let cos = 3f64.sqrt() / 2.0;
         let m_eff = striker.mass / (2.0 * cos * cos);
-        let mu = m_eff * struck.mass / (m_eff + struck.mass);
+        let mu = m_eff * ratio * m / (m_eff + ratio * m);
         let k = hertz_k(&striker, &struck);
         let expect = 2.0 * cos * two_body_peak_force(k, mu, v * cos);
         let t_c = 2.9433 * (5.0 * mu * (v * cos).powi(2) / (4.0 * k)).powf(0.4) / (v * cos);
