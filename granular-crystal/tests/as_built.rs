@@ -64,7 +64,10 @@ fn striker_of_its_own_is_assembled_as_given() {
     assert!(!s.striker.paper);
     let a = assemble(&s).unwrap();
     let b = a.bodies[a.striker];
-    assert_eq!((b.mass, b.radius, b.material.density), (0.2, 0.0125, 8500.0));
+    assert_eq!(
+        (b.mass, b.radius, b.material.density),
+        (0.2, 0.0125, 8500.0)
+    );
     let sphere = Body::sphere(R, s.sphere).unwrap();
     let k = hertz_k(&b, &sphere);
     assert!((a.striker_contact.k - k).abs() <= 1e-12 * k);
@@ -84,7 +87,8 @@ fn striker_of_its_own_is_assembled_as_given() {
     let m = 1400.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
     assert!((s.striker.mass - m).abs() <= 1e-12 * m);
     // Without a speed: refused, naming the field.
-    let text = "name = \"t\"\n[lattice]\nsphere_material = \"steel\"\n[excitation]\nstriker_mass = 0.1\n";
+    let text =
+        "name = \"t\"\n[lattice]\nsphere_material = \"steel\"\n[excitation]\nstriker_mass = 0.1\n";
     let e = Scene::from_toml(text, "t")
         .unwrap()
         .resolve()
@@ -137,7 +141,12 @@ fn two_body_hertz_collision_of_unequal_masses() {
     let m = Body::sphere(R, dem_core::Material::new(8000.0, 193e9, 0.3).unwrap())
         .unwrap()
         .mass;
-    for (ratio, material) in [(0.25, "steel"), (0.5, "brass"), (2.0, "brass"), (4.0, "delrin")] {
+    for (ratio, material) in [
+        (0.25, "steel"),
+        (0.5, "brass"),
+        (2.0, "brass"),
+        (4.0, "delrin"),
+    ] {
         let v = 0.73;
         let s = scene(
             "steel-ptfe",
@@ -174,7 +183,10 @@ fn two_body_hertz_collision_of_unequal_masses() {
         let vel = sim.state().vel();
         let (v1, v2) = (vel[0].x, vel[1].x);
         let p = m1 * v1 + m2 * v2;
-        assert!((p - m1 * v).abs() <= 1e-12 * m1 * v, "{ratio}: momentum {p}");
+        assert!(
+            (p - m1 * v).abs() <= 1e-12 * m1 * v,
+            "{ratio}: momentum {p}"
+        );
         let e = 0.5 * m1 * v1 * v1 + 0.5 * m2 * v2 * v2;
         assert!((e - e0).abs() <= 1e-9 * e0, "{ratio}: energy {e} vs {e0}");
         let (w1, w2) = ((m1 - m2) / (m1 + m2) * v, 2.0 * m1 / (m1 + m2) * v);
@@ -208,7 +220,10 @@ fn crystal_first_contact_peak_against_two_body() {
         let v = 0.73;
         let s = scene(
             "steel-ptfe",
-            &format!("striker_velocity = {v}\nstriker_material = \"brass\"\nstriker_mass = {}", ratio * m),
+            &format!(
+                "striker_velocity = {v}\nstriker_material = \"brass\"\nstriker_mass = {}",
+                ratio * m
+            ),
         );
         let a = assemble(&s).unwrap();
         let striker = a.bodies[a.striker];
@@ -230,9 +245,18 @@ fn crystal_first_contact_peak_against_two_body() {
         };
         sim.run(400, &mut peak).unwrap();
         let excess = peak.max_force_x / expect - 1.0;
-        eprintln!("M/m = {ratio}: crystal {} N, two-body {expect} N, excess {excess:+.4}", peak.max_force_x);
-        assert!((0.0..=0.03).contains(&excess), "M/m = {ratio}: excess {excess}");
-        assert!(excess > last, "M/m = {ratio}: excess {excess} not above {last}");
+        eprintln!(
+            "M/m = {ratio}: crystal {} N, two-body {expect} N, excess {excess:+.4}",
+            peak.max_force_x
+        );
+        assert!(
+            (0.0..=0.03).contains(&excess),
+            "M/m = {ratio}: excess {excess}"
+        );
+        assert!(
+            excess > last,
+            "M/m = {ratio}: excess {excess} not above {last}"
+        );
         last = excess;
     }
 }
@@ -250,7 +274,9 @@ fn sensor_scene(sensors: &str) -> Resolved {
 fn sensor_particles_get_their_own_body() {
     let plain = sensor_scene("");
     assert!(plain.sensor_body.is_none());
-    let s = sensor_scene("paper = false\nextra = [\"X8Y10\", \"X4Y11\"]\nmass = 0.05\nmaterial = \"delrin\"");
+    let s = sensor_scene(
+        "paper = false\nextra = [\"X8Y10\", \"X4Y11\"]\nmass = 0.05\nmaterial = \"delrin\"",
+    );
     let a = assemble(&s).unwrap();
     let sphere = Body::sphere(R, s.sphere).unwrap();
     let lattice_spheres = s.nx * s.ny;
@@ -258,7 +284,11 @@ fn sensor_particles_get_their_own_body() {
         let (x, y) = (i / s.ny + 1, i % s.ny + 1);
         let b = a.bodies[i];
         if (x, y) == (8, 10) || (x, y) == (4, 11) {
-            assert_eq!((b.mass, b.material.youngs_modulus), (0.05, 3.1e9), "X{x}Y{y}");
+            assert_eq!(
+                (b.mass, b.material.youngs_modulus),
+                (0.05, 3.1e9),
+                "X{x}Y{y}"
+            );
             assert_eq!(a.state.inv_mass()[i], 1.0 / 0.05);
         } else {
             assert_eq!(b, sphere, "X{x}Y{y}");
@@ -278,7 +308,11 @@ fn sensor_particles_get_their_own_body() {
     }
     // A mass far from a sphere's (a unit slip, g for kg) is warned about.
     let s = sensor_scene("mass = 30.5");
-    assert!(s.warnings.iter().any(|w| w.contains("sensors.mass")), "{:?}", s.warnings);
+    assert!(
+        s.warnings.iter().any(|w| w.contains("sensors.mass")),
+        "{:?}",
+        s.warnings
+    );
 }
 
 /// Sensors on the two struck spheres (X1Y10, X1Y11), heavier and lighter than a crystal sphere:
@@ -331,8 +365,14 @@ fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
     }
     for w in runs.windows(2) {
         let (measured, closed) = (w[1].0 / w[0].0, w[1].1 / w[0].1);
-        assert!(measured > 1.0, "heavier struck sensor, lower peak: {measured}");
-        assert!((measured / closed - 1.0).abs() < 0.01, "{measured} vs {closed}");
+        assert!(
+            measured > 1.0,
+            "heavier struck sensor, lower peak: {measured}"
+        );
+        assert!(
+            (measured / closed - 1.0).abs() < 0.01,
+            "{measured} vs {closed}"
+        );
     }
 }
 
@@ -342,13 +382,31 @@ fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
 fn crystal_flags_for_the_striker() {
     let tmp = tempfile::tempdir().unwrap();
     let base = [
-        "crystal", "--system", "steel-steel", "--nx", "4", "--ny", "4", "--sensor", "X3Y2", "--no-figures",
+        "crystal",
+        "--system",
+        "steel-steel",
+        "--nx",
+        "4",
+        "--ny",
+        "4",
+        "--sensor",
+        "X3Y2",
+        "--no-figures",
     ];
     for (extra, field) in [
         (vec!["--striker-mass", "0.1"], "--striker-velocity"),
-        (vec!["--striker-mass", "-0.1", "--striker-velocity", "1"], "--striker-mass"),
-        (vec!["--striker-radius", "nan", "--striker-velocity", "1"], "--striker-radius"),
-        (vec!["--striker-material", "brass", "--striker-velocity", "1"], "--striker-material"),
+        (
+            vec!["--striker-mass", "-0.1", "--striker-velocity", "1"],
+            "--striker-mass",
+        ),
+        (
+            vec!["--striker-radius", "nan", "--striker-velocity", "1"],
+            "--striker-radius",
+        ),
+        (
+            vec!["--striker-material", "brass", "--striker-velocity", "1"],
+            "--striker-material",
+        ),
     ] {
         let out = tmp.path().join("bad");
         let mut args: Vec<&str> = base.to_vec();
@@ -375,5 +433,8 @@ fn crystal_flags_for_the_striker() {
     assert_eq!(e["speed_m_s"], 0.5);
     assert_eq!(e["material"]["name"], "delrin");
     assert_eq!(v["scene_as_run"]["excitation"]["striker"], *e);
-    assert_eq!(v["sensor_bodies"]["as_built"], "the paper's: crystal spheres");
+    assert_eq!(
+        v["sensor_bodies"]["as_built"],
+        "the paper's: crystal spheres"
+    );
 }

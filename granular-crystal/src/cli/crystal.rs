@@ -103,7 +103,8 @@ fn striker_flags(a: &CrystalArgs, s: &mut Scene) -> AppResult<()> {
     if let Some(m) = a.striker_mass {
         e.striker_mass = Some(positive("--striker-mass", m, "kg")?);
     }
-    let own = e.striker_material.is_some() || e.striker_radius.is_some() || e.striker_mass.is_some();
+    let own =
+        e.striker_material.is_some() || e.striker_radius.is_some() || e.striker_mass.is_some();
     if own && e.striker_velocity.is_none() {
         return Err(AppError::invalid(
             "--striker-velocity",

@@ -153,13 +153,8 @@ pub fn assemble_with(
             Some(sb) if s.sensors.iter().any(|p| (p.x, p.y) == (x, y)) => sb.body(ri),
             _ => Body::sphere(ri, s.sphere).map_err(AppError::Model),
         }?;
-        b.add_particle(
-            body,
-            sphere_position(x, y, s.ny, r),
-            Vec2::zeros(),
-            SPHERE,
-        )
-        .map_err(AppError::Model)?;
+        b.add_particle(body, sphere_position(x, y, s.ny, r), Vec2::zeros(), SPHERE)
+            .map_err(AppError::Model)?;
     }
     if s.intruders {
         let mut radii = realization.cylinder_radii.iter();
@@ -244,7 +239,11 @@ fn add_box(
     scales.push(scale(&TensionCutoff(HertzSphereWall), &sphere, &wall_body)?);
     if let Some(sb) = &s.sensor_body {
         // A sensor particle may sit on the edge: its own wall contact's time scale.
-        scales.push(scale(&TensionCutoff(HertzSphereWall), &sb.body(r)?, &wall_body)?);
+        scales.push(scale(
+            &TensionCutoff(HertzSphereWall),
+            &sb.body(r)?,
+            &wall_body,
+        )?);
     }
     // The wall contacts take each sphere's own radius from its body (a bigger sphere is stiffer).
     let damping = s.damping;

@@ -572,7 +572,9 @@ impl Scene {
         }
         if no_sensors {
             let e = &self.excitation;
-            if e.striker_material.is_some() || e.striker_radius.is_some() || e.striker_mass.is_some()
+            if e.striker_material.is_some()
+                || e.striker_radius.is_some()
+                || e.striker_mass.is_some()
             {
                 return refuse(
                     "excitation",

@@ -173,7 +173,9 @@ impl SensorBody {
             Some(n) => (table.get("sensors.material", n)?, table.canonical_name(n)),
             None => (sphere, sphere_name.to_string()),
         };
-        let mass = mass.map(|m| positive("sensors.mass", m, "kg")).transpose()?;
+        let mass = mass
+            .map(|m| positive("sensors.mass", m, "kg"))
+            .transpose()?;
         Ok(Some(SensorBody {
             material,
             material_name,
