@@ -438,3 +438,22 @@ fn crystal_flags_for_the_striker() {
         "the paper's: crystal spheres"
     );
 }
+
+/// The extended crystal has no striker and no sensor particles: a striker or sensors of their
+/// own are refused there, naming the table.
+#[test]
+fn extended_refuses_a_striker_or_sensors_as_built() {
+    for (table, line) in [
+        ("excitation", "striker_mass = 0.1"),
+        ("sensors", "mass = 0.03"),
+    ] {
+        let text =
+            format!("name = \"t\"\n[lattice]\nsphere_material = \"steel\"\n[{table}]\n{line}\n");
+        let scene = Scene::from_toml(&text, "t").unwrap();
+        let e = scene
+            .refuse_unrun("extended", true)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(table) && e.contains("extended"), "{e}");
+    }
+}

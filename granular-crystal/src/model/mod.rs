@@ -20,6 +20,7 @@ pub mod realization;
 pub mod regime_map;
 pub mod scene;
 pub mod sense;
+pub mod sensor_body;
 pub mod settling;
 pub mod striker;
 pub mod timestep;

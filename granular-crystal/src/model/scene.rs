@@ -235,7 +235,7 @@ pub struct SensorSpec {
     #[serde(default)]
     pub extra: Vec<String>,
     /// Every sensor particle's mass, kg (default: a crystal sphere's; see
-    /// [`crate::model::striker::SensorBody`]).
+    /// [`crate::model::sensor_body::SensorBody`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
     /// The sensor particles' material (default: the spheres').
@@ -433,7 +433,7 @@ pub struct Resolved {
     /// Sensors, in output order.
     pub sensors: Vec<SensorPos>,
     /// The sensor particles as built (`None`: crystal spheres, the paper's model).
-    pub sensor_body: Option<crate::model::striker::SensorBody>,
+    pub sensor_body: Option<crate::model::sensor_body::SensorBody>,
     /// Figures on/off.
     pub figures: bool,
     /// Explicit force-field times.
@@ -758,7 +758,7 @@ impl Scene {
                 "at least one sensor (or paper = true)",
             ));
         }
-        let sensor_body = crate::model::striker::SensorBody::resolve(
+        let sensor_body = crate::model::sensor_body::SensorBody::resolve(
             self.sensors.material.as_deref(),
             self.sensors.mass,
             &table,

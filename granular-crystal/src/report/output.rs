@@ -426,7 +426,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         "lead_pulse": s.lead.to_json(),
         "sensors_passed_over": passed_over,
         "sensors": sensors,
-        "sensor_bodies": crate::model::striker::SensorBody::json(s.sensor_body.as_ref(), s.radius),
+        "sensor_bodies": crate::model::sensor_body::SensorBody::json(s.sensor_body.as_ref(), s.radius),
         "profiles": {"x1_column": x1, "x2_row": x2, "x3_diagonal": x3},
         "force_field_times_s": r.fields.iter().map(|f| f.t).collect::<Vec<_>>(),
         "definitions": {

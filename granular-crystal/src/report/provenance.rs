@@ -80,7 +80,7 @@ pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
         },
         "lattice": {"kind": "centered-square", "nx": r.nx, "ny": r.ny, "sphere_radius_m": r.radius, "intruders": r.intruders},
         "excitation": {"striker_velocity_m_s": r.striker_velocity, "striker": r.striker.json(r.striker_velocity)},
-        "sensor_bodies": crate::model::striker::SensorBody::json(r.sensor_body.as_ref(), r.radius),
+        "sensor_bodies": crate::model::sensor_body::SensorBody::json(r.sensor_body.as_ref(), r.radius),
         "boundaries": match walls {
             None => json!({"kind": "free"}),
             Some(w) => {
