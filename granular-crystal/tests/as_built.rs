@@ -95,6 +95,16 @@ fn striker_of_its_own_is_assembled_as_given() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("excitation.striker_velocity"), "{e}");
+    // A mass far from a sphere's (g for kg) is warned about; a plausible one is not.
+    let heavy = scene("steel-ptfe", "striker_velocity = 0.5\nstriker_mass = 290.0");
+    assert!(
+        heavy
+            .warnings
+            .iter()
+            .any(|w| w.contains("excitation.striker_mass"))
+    );
+    let fine = scene("steel-ptfe", "striker_velocity = 0.5\nstriker_mass = 0.29");
+    assert!(fine.warnings.is_empty(), "{:?}", fine.warnings);
     for (field, bad) in [
         ("striker_mass", "0.0"),
         ("striker_radius", "-1e-3"),

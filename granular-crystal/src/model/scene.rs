@@ -821,6 +821,18 @@ impl Scene {
         }
         let mut warnings =
             self.review(radius, striker_velocity, sphere, cylinder, walls, &striker)?;
+        if striker.mass_given {
+            let m0 = Body::sphere(radius, sphere).map_err(AppError::Model)?.mass;
+            if !(0.01..=100.0).contains(&(striker.mass / m0)) {
+                warnings.push(format!(
+                    "excitation.striker_mass: {} kg is {:.3} x a crystal sphere's {:.4e} kg \
+                     (implausible for a striker; check the unit, kg)",
+                    crate::model::error::num(striker.mass),
+                    striker.mass / m0,
+                    m0
+                ));
+            }
+        }
         if let Some(b) = &sensor_body {
             let sensor = b.body(radius)?;
             // Their own contact with a crystal sphere, at the striker's speed at most.
