@@ -8,7 +8,7 @@ use crate::model::lead::{LeadChoice, PulseSpec};
 use crate::model::materials::{MaterialSpec, MaterialTable, default_striker_speed};
 pub use crate::model::precision::Precision;
 use crate::model::settling::{Settling, SettlingSpec};
-use dem_core::Material;
+use dem_core::{Body, Material};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -118,12 +118,34 @@ fn yes() -> bool {
     true
 }
 
-/// The striker: a sphere identical to the crystal's spheres, touching the two mid-line edge spheres.
+/// The striker, touching the two mid-line edge spheres: by default a sphere identical to the
+/// crystal's (the paper's), or as built (see [`crate::model::striker`]).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExcitationSpec {
-    /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin spheres).
+    /// Striker speed, m/s (default 0.73 for steel, 0.92 for delrin spheres; required for a
+    /// striker other than the paper's).
     pub striker_velocity: Option<f64>,
+    /// Striker material (a built-in name or a key of `[materials]`; default: the sphere's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub striker_material: Option<String>,
+    /// Striker radius, m (default: the sphere's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub striker_radius: Option<f64>,
+    /// Striker mass, kg (default: its material's density × its volume).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub striker_mass: Option<f64>,
+}
+
+impl ExcitationSpec {
+    /// The striker fields, for [`crate::model::striker::Striker::resolve`].
+    pub fn striker_fields(&self) -> crate::model::striker::StrikerFields<'_> {
+        crate::model::striker::StrikerFields {
+            material: self.striker_material.as_deref(),
+            radius: self.striker_radius,
+            mass: self.striker_mass,
+        }
+    }
 }
 
 /// Boundaries: free edges (default) or a confining box of flat walls.
@@ -212,6 +234,13 @@ pub struct SensorSpec {
     /// More sensors, named `X<col>Y<row>`.
     #[serde(default)]
     pub extra: Vec<String>,
+    /// Every sensor particle's mass, kg (default: a crystal sphere's; see
+    /// [`crate::model::sensor_body::SensorBody`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// The sensor particles' material (default: the spheres').
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<String>,
 }
 
 impl Default for SensorSpec {
@@ -219,6 +248,8 @@ impl Default for SensorSpec {
         SensorSpec {
             paper: true,
             extra: Vec::new(),
+            mass: None,
+            material: None,
         }
     }
 }
@@ -388,6 +419,8 @@ pub struct Resolved {
     pub cylinder: Material,
     /// Striker speed, m/s.
     pub striker_velocity: f64,
+    /// The striker as built (default: a copy of a crystal sphere).
+    pub striker: crate::model::striker::Striker,
     /// Confining box: wall material and gap, if any.
     pub walls: Option<(Material, f64)>,
     /// Integrator.
@@ -405,6 +438,8 @@ pub struct Resolved {
     pub sensor_interval: u64,
     /// Sensors, in output order.
     pub sensors: Vec<SensorPos>,
+    /// The sensor particles as built (`None`: crystal spheres, the paper's model).
+    pub sensor_body: Option<crate::model::sensor_body::SensorBody>,
     /// Figures on/off.
     pub figures: bool,
     /// Explicit force-field times.
@@ -547,11 +582,28 @@ impl Scene {
             );
         }
         if no_sensors {
+            let e = &self.excitation;
+            if e.striker_material.is_some()
+                || e.striker_radius.is_some()
+                || e.striker_mass.is_some()
+            {
+                return refuse(
+                    "excitation",
+                    &format!(
+                        "striker_material = {:?}, striker_radius = {:?}, striker_mass = {:?}",
+                        e.striker_material, e.striker_radius, e.striker_mass
+                    ),
+                    "excites spheres at its own speed and has no striker",
+                );
+            }
             let s = &self.sensors;
-            if !s.paper || !s.extra.is_empty() {
+            if !s.paper || !s.extra.is_empty() || s.mass.is_some() || s.material.is_some() {
                 return refuse(
                     "sensors",
-                    &format!("paper = {}, extra = {:?}", s.paper, s.extra),
+                    &format!(
+                        "paper = {}, extra = {:?}, mass = {:?}, material = {:?}",
+                        s.paper, s.extra, s.mass, s.material
+                    ),
                     "has no acceleration sensors",
                 );
             }
@@ -611,8 +663,23 @@ impl Scene {
         let sphere = table.get("lattice.sphere_material", &l.sphere_material)?;
         let cylinder = table.get("lattice.cylinder_material", &l.cylinder_material)?;
         let sphere_name = table.canonical_name(&l.sphere_material);
+        let striker = crate::model::striker::Striker::resolve(
+            self.excitation.striker_fields(),
+            &table,
+            radius,
+            sphere,
+            &sphere_name,
+        )?;
         let striker_velocity = match self.excitation.striker_velocity {
             Some(v) => positive("excitation.striker_velocity", v, "m/s")?,
+            None if !striker.paper => {
+                return Err(AppError::invalid(
+                    "excitation.striker_velocity",
+                    "(missing)",
+                    "a finite number > 0 m/s; required for a striker of its own \
+                     (the paper's speeds are those of its striker, a copy of a crystal sphere)",
+                ));
+            }
             None => default_striker_speed(&sphere_name).ok_or_else(|| {
                 AppError::invalid(
                     "excitation.striker_velocity",
@@ -702,6 +769,13 @@ impl Scene {
                 "at least one sensor (or paper = true)",
             ));
         }
+        let sensor_body = crate::model::sensor_body::SensorBody::resolve(
+            self.sensors.material.as_deref(),
+            self.sensors.mass,
+            &table,
+            sphere,
+            &sphere_name,
+        )?;
         let o = &self.output;
         let field_times = match &o.force_field_times {
             Some(ts) => {
@@ -756,7 +830,45 @@ impl Scene {
                 "f64 with contact damping (the f32 displacement form is elastic only)",
             ));
         }
-        let warnings = self.review(radius, striker_velocity, sphere, cylinder, walls)?;
+        let mut warnings =
+            self.review(radius, striker_velocity, sphere, cylinder, walls, &striker)?;
+        if striker.mass_given {
+            let m0 = Body::sphere(radius, sphere).map_err(AppError::Model)?.mass;
+            if !(0.01..=100.0).contains(&(striker.mass / m0)) {
+                warnings.push(format!(
+                    "excitation.striker_mass: {} kg is {:.3} x a crystal sphere's {:.4e} kg \
+                     (implausible for a striker; check the unit, kg)",
+                    crate::model::error::num(striker.mass),
+                    striker.mass / m0,
+                    m0
+                ));
+            }
+        }
+        if let Some(b) = &sensor_body {
+            let sensor = b.body(radius)?;
+            // Their own contact with a crystal sphere, at the striker's speed at most.
+            let kinds = [crate::model::sense::ContactKind {
+                name: "sensor-sphere",
+                a: Body::sphere(radius, sphere).map_err(AppError::Model)?,
+                b: sensor,
+            }];
+            crate::model::sense::check_overlaps(
+                "excitation.striker_velocity",
+                striker_velocity,
+                &kinds,
+                &warnings,
+            )?;
+            let m0 = Body::sphere(radius, sphere).map_err(AppError::Model)?.mass;
+            if !(0.1..=10.0).contains(&(sensor.mass / m0)) {
+                warnings.push(format!(
+                    "sensors.mass: {} kg is {:.3} x a crystal sphere's {:.4e} kg (implausible for \
+                     a sensor particle; check the unit, kg)",
+                    crate::model::error::num(sensor.mass),
+                    sensor.mass / m0,
+                    m0
+                ));
+            }
+        }
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -766,6 +878,7 @@ impl Scene {
             sphere,
             cylinder,
             striker_velocity,
+            striker,
             walls,
             integrator,
             precision,
@@ -774,6 +887,7 @@ impl Scene {
             t_end,
             sensor_interval: r.sensor_interval,
             sensors,
+            sensor_body,
             figures: o.figures,
             field_times,
             field_every_s,
@@ -804,6 +918,7 @@ impl Scene {
         sphere: Material,
         cylinder: Material,
         walls: Option<(Material, f64)>,
+        striker: &crate::model::striker::Striker,
     ) -> AppResult<Vec<String>> {
         let user: Vec<(String, Material)> = self
             .materials
@@ -814,12 +929,20 @@ impl Scene {
                 Ok((format!("materials.{n}"), m))
             })
             .collect::<AppResult<_>>()?;
-        let kinds = crate::model::sense::crystal_kinds(
+        let mut kinds = crate::model::sense::crystal_kinds(
             radius,
             sphere,
             self.lattice.intruders.then_some(cylinder),
             walls.map(|w| w.0),
         )?;
+        if !striker.paper {
+            // Its own contact: the striker's speed strains it, not the sphere–sphere one.
+            kinds.push(crate::model::sense::ContactKind {
+                name: "striker-sphere",
+                a: Body::sphere(radius, sphere).map_err(AppError::Model)?,
+                b: striker.body()?,
+            });
+        }
         crate::model::sense::review(
             ["lattice.sphere_radius", "excitation.striker_velocity"],
             radius,

@@ -404,6 +404,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         "stop_reason": r.stop_reason,
         "warnings": r.warnings(),
         "striker_velocity_m_s": s.striker_velocity,
+        "excitation": s.striker.json(s.striker_velocity),
         "lattice": {"kind": "centered-square", "nx": s.nx, "ny": s.ny, "sphere_radius_m": s.radius, "intruders": s.intruders},
         "materials": {"sphere": mat(&s.sphere), "cylinder": mat(&s.cylinder)},
         "boundaries": if s.walls.is_some() { "box" } else { "free" },
@@ -425,6 +426,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         "lead_pulse": s.lead.to_json(),
         "sensors_passed_over": passed_over,
         "sensors": sensors,
+        "sensor_bodies": crate::model::sensor_body::SensorBody::json(s.sensor_body.as_ref(), s.radius),
         "profiles": {"x1_column": x1, "x2_row": x2, "x3_diagonal": x3},
         "force_field_times_s": r.fields.iter().map(|f| f.t).collect::<Vec<_>>(),
         "definitions": {
