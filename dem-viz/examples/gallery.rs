@@ -280,6 +280,8 @@ fn write_trajectories(dir: &Path, c: &Crystal) -> Result<Vec<PathBuf>, dem_viz::
             radius: &c.r,
             force: &force,
             bounds: None,
+            lattice: None,
+            accel: None,
         };
         xyz.write_frame(&frame)?;
         dump.write_frame(&frame)?;

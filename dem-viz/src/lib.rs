@@ -50,6 +50,7 @@
 //! w.write_frame(&Frame {
 //!     step: 0, time: 0.0, species: &[0, 0, 1], species_names: &["sphere", "cylinder"],
 //!     x: &x, y: &y, vx: &zeros, vy: &zeros, radius: &r, force: &f, bounds: None,
+//!     lattice: None, accel: None,
 //! })?;
 //! w.finish()?;
 //! # std::fs::remove_dir_all(&dir)?;

@@ -43,6 +43,12 @@ pub struct Frame<'a> {
     pub force: &'a [f64],
     /// Simulation box `[xlo, xhi, ylo, yhi]` (m); `None` uses the bounding box of the discs.
     pub bounds: Option<[f64; 4]>,
+    /// Per-particle integer indices `[X, Y]` (e.g. a crystal's lattice labels), written as the
+    /// columns `lattice_X`, `lattice_Y` when given; `None` leaves the file as without them.
+    pub lattice: Option<&'a [[i32; 2]]>,
+    /// Per-particle acceleration `[ax, ay]` (m/s²), written as the columns `ax`, `ay`, `az`
+    /// (= 0) after the lattice indices when given; `None` leaves the file as without them.
+    pub accel: Option<[&'a [f64]; 2]>,
 }
 
 impl Frame<'_> {
@@ -54,6 +60,15 @@ impl Frame<'_> {
         check_len("frame.radius", self.radius.len(), n, "frame.x")?;
         check_len("frame.force", self.force.len(), n, "frame.x")?;
         check_len("frame.species", self.species.len(), n, "frame.x")?;
+        if let Some(l) = self.lattice {
+            check_len("frame.lattice", l.len(), n, "frame.x")?;
+        }
+        if let Some([ax, ay]) = self.accel {
+            check_len("frame.accel[0]", ax.len(), n, "frame.x")?;
+            check_len("frame.accel[1]", ay.len(), n, "frame.x")?;
+            check_finite("frame.accel[0]", ax)?;
+            check_finite("frame.accel[1]", ay)?;
+        }
         check_finite("frame.time", &[self.time])?;
         for (name, v) in [
             ("frame.x", self.x),
@@ -129,6 +144,43 @@ impl Frame<'_> {
         });
         [xlo, xhi, ylo, yhi, -rz, rz]
     }
+
+    /// The optional columns of particle `i` (lattice indices, then acceleration), each with a
+    /// leading space; empty when the frame has neither.
+    fn extra_columns(&self, i: usize, s: &mut String) {
+        use std::fmt::Write as _;
+        if let Some(l) = self.lattice {
+            let _ = write!(s, " {} {}", l[i][0], l[i][1]);
+        }
+        if let Some([ax, ay]) = self.accel {
+            let _ = write!(s, " {:e} {:e} 0", ax[i], ay[i]);
+        }
+    }
+
+    /// The `Properties=` value of this frame: [`EXT_XYZ_PROPERTIES`], then
+    /// [`EXT_XYZ_LATTICE`] and [`EXT_XYZ_ACCEL`] where the frame has them.
+    fn ext_xyz_properties(&self) -> String {
+        let mut p = EXT_XYZ_PROPERTIES.to_string();
+        if self.lattice.is_some() {
+            p = format!("{p}:{EXT_XYZ_LATTICE}");
+        }
+        if self.accel.is_some() {
+            p = format!("{p}:{EXT_XYZ_ACCEL}");
+        }
+        p
+    }
+
+    /// The `ITEM: ATOMS` column names of this frame (the optional ones where it has them).
+    fn dump_columns(&self) -> String {
+        let mut c = String::from("id type x y z vx vy vz radius compressive_force");
+        if self.lattice.is_some() {
+            c.push_str(" lattice_X lattice_Y");
+        }
+        if self.accel.is_some() {
+            c.push_str(" ax ay az");
+        }
+        c
+    }
 }
 
 /// Extended XYZ (OVITO reads it): per frame, N, a comment line with
@@ -140,9 +192,15 @@ pub struct ExtXyzWriter {
     frames: usize,
 }
 
-/// The `Properties=` value the writer emits and the reader expects.
+/// The `Properties=` value the writer emits for a frame without the optional columns, and
+/// the columns every file has.
 pub const EXT_XYZ_PROPERTIES: &str =
     "species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1";
+/// The optional lattice-index columns (two integers, [`Frame::lattice`]), after
+/// [`EXT_XYZ_PROPERTIES`].
+pub const EXT_XYZ_LATTICE: &str = "lattice_X:I:1:lattice_Y:I:1";
+/// The optional acceleration columns (three reals, z = 0, [`Frame::accel`]), last.
+pub const EXT_XYZ_ACCEL: &str = "ax:R:1:ay:R:1:az:R:1";
 
 impl ExtXyzWriter {
     /// Starts a trajectory that will become `path` on [`finish`](Self::finish).
@@ -169,12 +227,12 @@ impl ExtXyzWriter {
             b[0],
             b[2],
             b[4],
-            EXT_XYZ_PROPERTIES,
+            frame.ext_xyz_properties(),
             frame.time,
             frame.step
         );
         for i in 0..frame.x.len() {
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "{} {:e} {:e} 0 {:e} {:e} 0 {:e} {:e}",
                 frame.species_names[frame.species[i]],
@@ -185,6 +243,8 @@ impl ExtXyzWriter {
                 frame.radius[i],
                 frame.force[i]
             );
+            frame.extra_columns(i, &mut s);
+            s.push('\n');
         }
         self.file.write_str(&s)?;
         self.frames += 1;
@@ -234,12 +294,9 @@ impl LammpsDumpWriter {
         for k in 0..3 {
             let _ = writeln!(s, "{:e} {:e}", b[2 * k], b[2 * k + 1]);
         }
-        let _ = writeln!(
-            s,
-            "ITEM: ATOMS id type x y z vx vy vz radius compressive_force"
-        );
+        let _ = writeln!(s, "ITEM: ATOMS {}", frame.dump_columns());
         for i in 0..frame.x.len() {
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "{} {} {:e} {:e} 0 {:e} {:e} 0 {:e} {:e}",
                 i + 1,
@@ -251,6 +308,8 @@ impl LammpsDumpWriter {
                 frame.radius[i],
                 frame.force[i]
             );
+            frame.extra_columns(i, &mut s);
+            s.push('\n');
         }
         self.file.write_str(&s)?;
         self.frames += 1;
@@ -294,6 +353,14 @@ pub struct TrajFrame {
     pub radius: Vec<f64>,
     /// Compressive force.
     pub force: Vec<f64>,
+    /// Lattice indices `[X, Y]` (empty when the file has no `lattice_X`, `lattice_Y` columns).
+    pub lattice: Vec<[i32; 2]>,
+    /// Accelerations (empty when the file has no `ax`, `ay`, `az` columns).
+    pub ax: Vec<f64>,
+    /// Accelerations.
+    pub ay: Vec<f64>,
+    /// Accelerations.
+    pub az: Vec<f64>,
     /// `[xlo, xhi, ylo, yhi, zlo, zhi]`.
     pub bounds: [f64; 6],
 }
@@ -377,6 +444,24 @@ fn ext_xyz_pairs(line: &str) -> Vec<(String, String)> {
     out
 }
 
+/// Which optional columns (lattice indices, acceleration) a `Properties=` value holds, `None`
+/// if it is not one the writer emits.
+fn ext_xyz_optional(v: &str) -> Option<(bool, bool)> {
+    let rest = v.strip_prefix(EXT_XYZ_PROPERTIES)?;
+    let (lattice, rest) = match rest
+        .strip_prefix(':')
+        .and_then(|r| r.strip_prefix(EXT_XYZ_LATTICE))
+    {
+        Some(r) => (true, r),
+        None => (false, rest),
+    };
+    match rest {
+        "" => Some((lattice, false)),
+        _ if rest.strip_prefix(':') == Some(EXT_XYZ_ACCEL) => Some((lattice, true)),
+        _ => None,
+    }
+}
+
 /// Reads an extended XYZ file written by [`ExtXyzWriter`] (columns as in
 /// [`EXT_XYZ_PROPERTIES`]).
 pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> {
@@ -390,12 +475,16 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
         let comment = lines.need("comment line")?;
         let mut fr = TrajFrame::default();
         let (mut lattice, mut origin) = (None, None);
+        let mut columns = (false, false);
         for (k, v) in ext_xyz_pairs(&comment) {
             match k.as_str() {
-                "Properties" if v != EXT_XYZ_PROPERTIES => {
-                    return Err(lines.err(format!(
-                        "Properties={v} is not the supported {EXT_XYZ_PROPERTIES}"
-                    )));
+                "Properties" => {
+                    columns = ext_xyz_optional(&v).ok_or_else(|| {
+                        lines.err(format!(
+                            "Properties={v} is not the supported {EXT_XYZ_PROPERTIES}, \
+                             optionally followed by :{EXT_XYZ_LATTICE} and :{EXT_XYZ_ACCEL}"
+                        ))
+                    })?;
                 }
                 "Time" => fr.time = lines.num(Some(&v), "Time")?,
                 "Step" => fr.step = lines.num(Some(&v), "Step")?,
@@ -446,6 +535,15 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
             ] {
                 v.push(lines.num(t.next(), "particle column")?);
             }
+            if columns.0 {
+                let x = lines.num(t.next(), "lattice_X")?;
+                fr.lattice.push([x, lines.num(t.next(), "lattice_Y")?]);
+            }
+            if columns.1 {
+                for v in [&mut fr.ax, &mut fr.ay, &mut fr.az] {
+                    v.push(lines.num(t.next(), "acceleration column")?);
+                }
+            }
             if t.next().is_some() {
                 return Err(lines.err("too many columns".into()));
             }
@@ -455,9 +553,14 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
     Ok(frames)
 }
 
+/// One atom line of a dump: id, type, the eight required reals, the optional lattice indices
+/// and acceleration.
+type Row = (usize, String, [f64; 8], Option<[i32; 2]>, Option<[f64; 3]>);
+
 /// Reads a LAMMPS text dump with at least the columns `id type x y z vx vy vz radius
-/// compressive_force` (in any order; `fcomp`, the name before 0.2, is read as well); atoms are
-/// returned sorted by `id`, types as written (names, or numbers in older files).
+/// compressive_force` (in any order; `fcomp`, the name before 0.2, is read as well) and, where
+/// the header names them, `lattice_X lattice_Y` and `ax ay az`; atoms are returned sorted by
+/// `id`, types as written (names, or numbers in older files).
 pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> {
     let mut lines = Lines::open(path.as_ref())?;
     let mut frames = Vec::new();
@@ -502,8 +605,12 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
                     col("compressive_force").or_else(|_| col("fcomp"))?,
                 ];
                 let (id_col, type_col) = (col("id")?, col("type")?);
+                let has = |name: &str| cols.iter().position(|c| *c == name);
+                let lattice_cols = has("lattice_X").zip(has("lattice_Y"));
+                let accel_cols = [has("ax"), has("ay"), has("az")];
+                let accel_cols: Option<Vec<usize>> = accel_cols.iter().copied().collect();
                 let n = fr.species.len();
-                let mut rows: Vec<(usize, String, [f64; 8])> = Vec::with_capacity(n);
+                let mut rows: Vec<Row> = Vec::with_capacity(n);
                 for _ in 0..n {
                     let row = lines.need("an atom line")?;
                     let t: Vec<&str> = row.split_whitespace().collect();
@@ -519,13 +626,34 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
                     for (v, &c) in vals.iter_mut().zip(&idx) {
                         *v = lines.num(Some(t[c]), cols[c])?;
                     }
-                    rows.push((id, t[type_col].to_string(), vals));
+                    let lattice = match lattice_cols {
+                        Some((a, b)) => Some([
+                            lines.num(Some(t[a]), "lattice_X")?,
+                            lines.num(Some(t[b]), "lattice_Y")?,
+                        ]),
+                        None => None,
+                    };
+                    let accel = match &accel_cols {
+                        Some(c) => Some([
+                            lines.num(Some(t[c[0]]), "ax")?,
+                            lines.num(Some(t[c[1]]), "ay")?,
+                            lines.num(Some(t[c[2]]), "az")?,
+                        ]),
+                        None => None,
+                    };
+                    rows.push((id, t[type_col].to_string(), vals, lattice, accel));
                 }
                 rows.sort_by_key(|r| r.0);
                 let mut done = std::mem::take(&mut fr);
                 done.species.clear();
-                for (_, ty, v) in rows {
+                for (_, ty, v, lattice, accel) in rows {
                     done.species.push(ty);
+                    done.lattice.extend(lattice);
+                    if let Some([ax, ay, az]) = accel {
+                        done.ax.push(ax);
+                        done.ay.push(ay);
+                        done.az.push(az);
+                    }
                     for (dst, val) in [
                         &mut done.x,
                         &mut done.y,

@@ -49,6 +49,8 @@ fn frame<'a>(d: &'a Data, step: u64, time: f64, bounds: Option<[f64; 4]>) -> Fra
         radius: &d.r,
         force: &d.f,
         bounds,
+        lattice: None,
+        accel: None,
     }
 }
 
@@ -304,4 +306,121 @@ fn readers_report_malformed_files_with_line_numbers() {
     let p = dir.join("bad.lammpstrj");
     std::fs::write(&p, "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z\n1 1 0 0 0\n").unwrap();
     assert!(matches!(read_lammps_dump(&p), Err(VizError::Parse { .. })));
+}
+
+/// Lattice indices (negative ones too) and accelerations, per particle.
+fn extras(n: usize) -> (Vec<[i32; 2]>, Vec<f64>, Vec<f64>) {
+    let lattice = (0..n as i32).map(|i| [i % 7 - 1, 3 * i + 1]).collect();
+    let ax = (0..n)
+        .map(|i| 1.0e4 * (i as f64 * 0.37).sin() + 1e-300)
+        .collect();
+    let ay = (0..n).map(|i| -3.3e-7 * (i as f64 + 0.5)).collect();
+    (lattice, ax, ay)
+}
+
+/// The optional columns go through both formats bit for bit, with the column names OVITO
+/// sees (`bench/ovito-check.py` checks that OVITO reads them).
+#[test]
+fn lattice_indices_and_acceleration_round_trip_in_both_formats() {
+    let dir = fresh_dir("extras");
+    let d = data(23, 0.4);
+    let (lattice, ax, ay) = extras(23);
+    let f = Frame {
+        lattice: Some(&lattice),
+        accel: Some([&ax, &ay]),
+        ..frame(&d, 7, 3e-6, None)
+    };
+    let (xyz, dump) = (dir.join("e.xyz"), dir.join("e.dump"));
+    let mut w = ExtXyzWriter::new(&xyz).unwrap();
+    w.write_frame(&f).unwrap();
+    w.finish().unwrap();
+    let mut w = LammpsDumpWriter::new(&dump).unwrap();
+    w.write_frame(&f).unwrap();
+    w.finish().unwrap();
+    for frames in [
+        read_ext_xyz(&xyz).unwrap(),
+        read_lammps_dump(&dump).unwrap(),
+    ] {
+        assert_same(&frames[0], &d, 7, 3e-6, |s| NAMES[s].to_string());
+        assert_eq!(frames[0].lattice, lattice);
+        assert_eq!(frames[0].ax, ax);
+        assert_eq!(frames[0].ay, ay);
+        assert!(frames[0].az.iter().all(|&a| a == 0.0) && frames[0].az.len() == 23);
+    }
+    let text = std::fs::read_to_string(&xyz).unwrap();
+    assert!(text.contains(&format!(
+        "Properties={EXT_XYZ_PROPERTIES}:lattice_X:I:1:lattice_Y:I:1:ax:R:1:ay:R:1:az:R:1 "
+    )));
+    let text = std::fs::read_to_string(&dump).unwrap();
+    assert!(text.contains(
+        "ITEM: ATOMS id type x y z vx vy vz radius compressive_force lattice_X lattice_Y ax ay az\n"
+    ));
+    // Only one of the two: the other's columns are absent, and read back empty.
+    let only = Frame { accel: None, ..f };
+    let mut w = ExtXyzWriter::new(&xyz).unwrap();
+    w.write_frame(&only).unwrap();
+    w.finish().unwrap();
+    let r = read_ext_xyz(&xyz).unwrap();
+    assert_eq!(r[0].lattice, lattice);
+    assert!(r[0].ax.is_empty());
+    // A length mismatch is a named error, nothing written.
+    let short = Frame {
+        accel: Some([&ax[..3], &ay]),
+        ..f
+    };
+    let mut w = LammpsDumpWriter::new(dir.join("bad.dump")).unwrap();
+    let e = w.write_frame(&short).unwrap_err().to_string();
+    assert!(e.contains("frame.accel[0]"), "{e}");
+}
+
+/// A frame without the optional columns writes exactly the bytes it wrote before they
+/// existed (both formats, a hand-written expectation).
+#[test]
+fn files_without_the_optional_columns_are_unchanged() {
+    let dir = fresh_dir("bytes");
+    let (x, y, v, r, f) = (
+        [0.0, 0.02],
+        [0.0, -0.01],
+        [0.5, 0.0],
+        [0.01, 0.005],
+        [1.5, 0.0],
+    );
+    let fr = Frame {
+        step: 3,
+        time: 1e-6,
+        species: &[0, 1],
+        species_names: &["sphere", "cylinder"],
+        x: &x,
+        y: &y,
+        vx: &v,
+        vy: &v,
+        radius: &r,
+        force: &f,
+        bounds: None,
+        lattice: None,
+        accel: None,
+    };
+    let (xyz, dump) = (dir.join("b.xyz"), dir.join("b.dump"));
+    let mut w = ExtXyzWriter::new(&xyz).unwrap();
+    w.write_frame(&fr).unwrap();
+    w.finish().unwrap();
+    let mut w = LammpsDumpWriter::new(&dump).unwrap();
+    w.write_frame(&fr).unwrap();
+    w.finish().unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&xyz).unwrap(),
+        "2\nLattice=\"3.5e-2 0 0 0 2.5e-2 0 0 0 2e-2\" Origin=\"-1e-2 -1.5e-2 -1e-2\" \
+         Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1 Time=1e-6 \
+         Step=3 pbc=\"F F F\"\n\
+         sphere 0e0 0e0 0 5e-1 5e-1 0 1e-2 1.5e0\n\
+         cylinder 2e-2 -1e-2 0 0e0 0e0 0 5e-3 0e0\n"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&dump).unwrap(),
+        "ITEM: TIME\n1e-6\nITEM: TIMESTEP\n3\nITEM: NUMBER OF ATOMS\n2\n\
+         ITEM: BOX BOUNDS ff ff ff\n-1e-2 2.5e-2\n-1.5e-2 1e-2\n-1e-2 1e-2\n\
+         ITEM: ATOMS id type x y z vx vy vz radius compressive_force\n\
+         1 sphere 0e0 0e0 0 5e-1 5e-1 0 1e-2 1.5e0\n\
+         2 cylinder 2e-2 -1e-2 0 0e0 0e0 0 5e-3 0e0\n"
+    );
 }
