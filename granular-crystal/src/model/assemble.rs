@@ -54,6 +54,31 @@ impl Assembled {
     }
 }
 
+impl Assembled {
+    /// Each particle's lattice indices `[X, Y]`, as the trajectories carry them: a sphere its
+    /// own (1-based, X from the struck edge, as the paper numbers them), a cylinder those of its
+    /// cell (the cell between columns `X`, `X+1` and rows `Y`, `Y+1`, i.e. of the sphere at its
+    /// lower left corner), the striker `[0, 0]` (it is no lattice site). Walls are not particles.
+    pub fn lattice_indices(&self) -> Vec<[i32; 2]> {
+        let (nx, ny) = (self.lattice.nx, self.lattice.ny);
+        let mut ix = vec![[0, 0]; self.state.len()];
+        for x in 1..=nx {
+            for y in 1..=ny {
+                ix[self.sphere(x, y)] = [x as i32, y as i32];
+            }
+        }
+        for i in 1..nx {
+            for j in 1..ny {
+                if let Some(c) = self.lattice.cylinder_index(i, j) {
+                    ix[c] = [i as i32, j as i32];
+                }
+            }
+        }
+        ix[self.striker] = [0, 0];
+        ix
+    }
+}
+
 /// Position of sphere `(X, Y)` (1-based) with the mirror line at `y = 0`.
 pub fn sphere_position(x: usize, y: usize, ny: usize, r: f64) -> Vec2 {
     Vec2::new(

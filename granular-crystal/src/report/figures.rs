@@ -14,7 +14,7 @@ use crate::model::error::{AppError, AppResult};
 use crate::model::scene::TrajectoryFormat;
 use crate::report::output::OutDir;
 use crate::run::crystal::{CrystalRun, FrameSink};
-use dem_core::State;
+use dem_core::{State, Vec2};
 use dem_viz::trajectory::{ExtXyzWriter, Frame, LammpsDumpWriter};
 use dem_viz::{Axes, ParticleField, Series, VizError};
 use std::path::PathBuf;
@@ -321,6 +321,7 @@ pub struct TrajectorySink {
     every: u64,
     species: Vec<usize>,
     radius: Vec<f64>,
+    lattice: Vec<[i32; 2]>,
     error: Option<VizError>,
 }
 
@@ -333,13 +334,15 @@ enum Writer {
 pub const SPECIES_NAMES: [&str; 3] = ["sphere", "cylinder", "striker"];
 
 impl TrajectorySink {
-    /// Opens `trajectory.xyz` or `trajectory.dump` in `out`'s staging area.
+    /// Opens `trajectory.xyz` or `trajectory.dump` in `out`'s staging area; `lattice` holds
+    /// each particle's lattice indices (written with its acceleration, see docs/files.md).
     pub fn new(
         out: &OutDir,
         format: TrajectoryFormat,
         every: u64,
         species: &[u32],
         radius: &[f64],
+        lattice: Vec<[i32; 2]>,
     ) -> AppResult<Self> {
         let writer = match format {
             TrajectoryFormat::ExtXyz => {
@@ -354,6 +357,7 @@ impl TrajectorySink {
             every,
             species: species.iter().map(|&s| s as usize).collect(),
             radius: radius.to_vec(),
+            lattice,
             error: None,
         })
     }
@@ -375,10 +379,11 @@ impl FrameSink for TrajectorySink {
     fn every(&self) -> u64 {
         self.every
     }
-    fn frame(&mut self, step: u64, state: &State, force: &[f64]) {
+    fn frame(&mut self, step: u64, state: &State, force: &[f64], accel: &[Vec2]) {
         if self.error.is_some() {
             return;
         }
+        let (ax, ay): (Vec<f64>, Vec<f64>) = accel.iter().map(|a| (a.x, a.y)).unzip();
         let (x, y): (Vec<f64>, Vec<f64>) = state.pos().iter().map(|p| (p.x, p.y)).unzip();
         let (vx, vy): (Vec<f64>, Vec<f64>) = state.vel().iter().map(|v| (v.x, v.y)).unzip();
         let f = Frame {
@@ -393,6 +398,8 @@ impl FrameSink for TrajectorySink {
             radius: &self.radius,
             force,
             bounds: None,
+            lattice: Some(&self.lattice),
+            accel: Some([&ax, &ay]),
         };
         let r = match &mut self.writer {
             Writer::Xyz(w) => w.write_frame(&f),

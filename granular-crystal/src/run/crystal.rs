@@ -36,8 +36,9 @@ pub const T_CAP: f64 = 0.05;
 pub trait FrameSink {
     /// Steps between frames.
     fn every(&self) -> u64;
-    /// Writes one frame (step number, state, total compressive force per particle in N).
-    fn frame(&mut self, step: u64, state: &State, compressive_force: &[f64]);
+    /// Writes one frame: step number, state, total compressive force per particle (N) and each
+    /// particle's acceleration (m/s², force / mass, as the sensors record it).
+    fn frame(&mut self, step: u64, state: &State, compressive_force: &[f64], accel: &[Vec2]);
 }
 
 /// One snapshot of the total compressive force field (eq. 3).
@@ -188,9 +189,14 @@ impl Observer for SinkObserver<'_> {
             .as_ref()
             .is_some_and(|s| step.is_multiple_of(s.every()))
     }
-    fn observe(&mut self, step: u64, state: &State, _f: &[Vec2], model: &ForceModel) {
+    fn observe(&mut self, step: u64, state: &State, f: &[Vec2], model: &ForceModel) {
         if let Some(s) = self.sink.as_mut() {
-            s.frame(step, state, &model.compressive_force(state));
+            let accel: Vec<Vec2> = f
+                .iter()
+                .zip(state.inv_mass())
+                .map(|(f, w)| f * *w)
+                .collect();
+            s.frame(step, state, &model.compressive_force(state), &accel);
         }
     }
 }

@@ -24,6 +24,7 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
                 every,
                 a.state.species(),
                 a.state.radius(),
+                a.lattice_indices(),
             )?)
         }
         None => None,
