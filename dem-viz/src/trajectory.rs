@@ -44,7 +44,7 @@ pub struct Frame<'a> {
     /// Simulation box `[xlo, xhi, ylo, yhi]` (m); `None` uses the bounding box of the discs.
     pub bounds: Option<[f64; 4]>,
     /// Per-particle integer indices `[X, Y]` (e.g. a crystal's lattice labels), written as the
-    /// columns `lattice_X`, `lattice_Y` when given; `None` leaves the file as without them.
+    /// columns `lattice_x`, `lattice_y` when given; `None` leaves the file as without them.
     pub lattice: Option<&'a [[i32; 2]]>,
     /// Per-particle acceleration `[ax, ay]` (m/s²), written as the columns `ax`, `ay`, `az`
     /// (= 0) after the lattice indices when given; `None` leaves the file as without them.
@@ -174,7 +174,7 @@ impl Frame<'_> {
     fn dump_columns(&self) -> String {
         let mut c = String::from("id type x y z vx vy vz radius compressive_force");
         if self.lattice.is_some() {
-            c.push_str(" lattice_X lattice_Y");
+            c.push_str(" lattice_x lattice_y");
         }
         if self.accel.is_some() {
             c.push_str(" ax ay az");
@@ -198,7 +198,7 @@ pub const EXT_XYZ_PROPERTIES: &str =
     "species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1";
 /// The optional lattice-index columns (two integers, [`Frame::lattice`]), after
 /// [`EXT_XYZ_PROPERTIES`].
-pub const EXT_XYZ_LATTICE: &str = "lattice_X:I:1:lattice_Y:I:1";
+pub const EXT_XYZ_LATTICE: &str = "lattice_x:I:1:lattice_y:I:1";
 /// The optional acceleration columns (three reals, z = 0, [`Frame::accel`]), last.
 pub const EXT_XYZ_ACCEL: &str = "ax:R:1:ay:R:1:az:R:1";
 
@@ -353,7 +353,7 @@ pub struct TrajFrame {
     pub radius: Vec<f64>,
     /// Compressive force.
     pub force: Vec<f64>,
-    /// Lattice indices `[X, Y]` (empty when the file has no `lattice_X`, `lattice_Y` columns).
+    /// Lattice indices `[X, Y]` (empty when the file has no `lattice_x`, `lattice_y` columns).
     pub lattice: Vec<[i32; 2]>,
     /// Accelerations (empty when the file has no `ax`, `ay`, `az` columns).
     pub ax: Vec<f64>,
@@ -536,8 +536,8 @@ pub fn read_ext_xyz(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> 
                 v.push(lines.num(t.next(), "particle column")?);
             }
             if columns.0 {
-                let x = lines.num(t.next(), "lattice_X")?;
-                fr.lattice.push([x, lines.num(t.next(), "lattice_Y")?]);
+                let x = lines.num(t.next(), "lattice_x")?;
+                fr.lattice.push([x, lines.num(t.next(), "lattice_y")?]);
             }
             if columns.1 {
                 for v in [&mut fr.ax, &mut fr.ay, &mut fr.az] {
@@ -559,7 +559,7 @@ type Row = (usize, String, [f64; 8], Option<[i32; 2]>, Option<[f64; 3]>);
 
 /// Reads a LAMMPS text dump with at least the columns `id type x y z vx vy vz radius
 /// compressive_force` (in any order; `fcomp`, the name before 0.2, is read as well) and, where
-/// the header names them, `lattice_X lattice_Y` and `ax ay az`; atoms are returned sorted by
+/// the header names them, `lattice_x lattice_y` and `ax ay az`; atoms are returned sorted by
 /// `id`, types as written (names, or numbers in older files).
 pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizError> {
     let mut lines = Lines::open(path.as_ref())?;
@@ -606,7 +606,7 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
                 ];
                 let (id_col, type_col) = (col("id")?, col("type")?);
                 let has = |name: &str| cols.iter().position(|c| *c == name);
-                let lattice_cols = has("lattice_X").zip(has("lattice_Y"));
+                let lattice_cols = has("lattice_x").zip(has("lattice_y"));
                 let accel_cols = [has("ax"), has("ay"), has("az")];
                 let accel_cols: Option<Vec<usize>> = accel_cols.iter().copied().collect();
                 let n = fr.species.len();
@@ -628,8 +628,8 @@ pub fn read_lammps_dump(path: impl AsRef<Path>) -> Result<Vec<TrajFrame>, VizErr
                     }
                     let lattice = match lattice_cols {
                         Some((a, b)) => Some([
-                            lines.num(Some(t[a]), "lattice_X")?,
-                            lines.num(Some(t[b]), "lattice_Y")?,
+                            lines.num(Some(t[a]), "lattice_x")?,
+                            lines.num(Some(t[b]), "lattice_y")?,
                         ]),
                         None => None,
                     };

@@ -349,11 +349,11 @@ fn lattice_indices_and_acceleration_round_trip_in_both_formats() {
     }
     let text = std::fs::read_to_string(&xyz).unwrap();
     assert!(text.contains(&format!(
-        "Properties={EXT_XYZ_PROPERTIES}:lattice_X:I:1:lattice_Y:I:1:ax:R:1:ay:R:1:az:R:1 "
+        "Properties={EXT_XYZ_PROPERTIES}:lattice_x:I:1:lattice_y:I:1:ax:R:1:ay:R:1:az:R:1 "
     )));
     let text = std::fs::read_to_string(&dump).unwrap();
     assert!(text.contains(
-        "ITEM: ATOMS id type x y z vx vy vz radius compressive_force lattice_X lattice_Y ax ay az\n"
+        "ITEM: ATOMS id type x y z vx vy vz radius compressive_force lattice_x lattice_y ax ay az\n"
     ));
     // Only one of the two: the other's columns are absent, and read back empty.
     let only = Frame { accel: None, ..f };

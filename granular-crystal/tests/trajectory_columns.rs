@@ -76,14 +76,14 @@ fn both_formats_carry_lattice_indices_and_acceleration() {
             assert!(
                 comment.contains(
                     " Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:compressive_force:R:1:\
-                     lattice_X:I:1:lattice_Y:I:1:ax:R:1:ay:R:1:az:R:1 "
+                     lattice_x:I:1:lattice_y:I:1:ax:R:1:ay:R:1:az:R:1 "
                 ),
                 "{comment}"
             );
         } else {
             assert!(text.contains(
-                "\nITEM: ATOMS id type x y z vx vy vz radius compressive_force lattice_X \
-                 lattice_Y ax ay az\n"
+                "\nITEM: ATOMS id type x y z vx vy vz radius compressive_force lattice_x \
+                 lattice_y ax ay az\n"
             ));
         }
         // Every particle line has the header's 15 (dump) or 14 (extxyz) fields.
