@@ -5,7 +5,7 @@ use crate::model::regime_map::Shard;
 use crate::model::scene::Scene;
 use crate::report::progress::members_bar;
 use crate::report::tables::print_ensemble_table;
-use crate::study::ensemble::{Ensemble, run_ensemble};
+use crate::study::ensemble::{Ensemble, TraceSet, run_ensemble};
 use crate::study::ensemble_merge::{merge, run_shard};
 use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
@@ -76,6 +76,10 @@ pub struct EnsembleArgs {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Traces per member: config1 (traces_config1.csv) or all (also traces_config2.csv,
+    /// traces_config3.csv; for delrin-steel traces_config2_delrin_steel.csv).
+    #[arg(long, default_value = "config1")]
+    pub traces: String,
     /// Contact damping.
     #[command(flatten)]
     pub damping: crate::cli::damping::DampingArgs,
@@ -190,8 +194,10 @@ pub fn ensemble_of(a: &EnsembleArgs) -> AppResult<Ensemble> {
         };
         Path::new("results").join(format!("{}-{}{tail}", scene.name, mode.name()))
     });
+    let traces = TraceSet::parse("--traces", &a.traces)?;
     Ensemble::new(scene, out, &|f| format!("--{}", f.replace('_', "-")))?
         .with_shard(shard, "--shard")
+        .map(|e| e.with_traces(traces))
 }
 
 /// Runs (or resumes) the ensemble `e` and reports it.

@@ -108,6 +108,7 @@ pub fn run_sweep(o: &SweepOptions, progress: Option<ProgressBar>) -> AppResult<V
     drop(OutDir::prepare(&o.out)?);
     for e in &list {
         e.open(false)?;
+        e.announce()?;
     }
     if let Some(p) = &progress {
         p.set_length(list.iter().map(Ensemble::pending_units).sum());

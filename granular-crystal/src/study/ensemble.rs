@@ -8,7 +8,8 @@
 //! * **Layout** of an ensemble folder `DIR`: `manifest.json` (the resolved parameters),
 //!   `ideal/` (the free ideal crystal), `ideal-box/` (the ideal reference: zero tolerance, same box
 //!   and settling), `members/NNN/` (`summary.json` = the ideal-crystal summary's keys plus
-//!   `settled`, `realization`, `impact`; `traces_config1.csv`), then `ensemble.json` and `figures/`.
+//!   `settled`, `realization`, `impact`; `traces_config1.csv`, with [`TraceSet::All`] also
+//!   `traces_config2.csv`, `traces_config3.csv`), then `ensemble.json` and `figures/`.
 //! * **Resume**: every member's files are written to temporary names and renamed, the summary
 //!   last, so a member is finished exactly when its `summary.json` exists. Re-running the same
 //!   command skips finished members; the statistics are always computed from the files, so a
@@ -52,10 +53,72 @@ pub const MR_SET: usize = DEFAULT_COUNT;
 /// rest of a large ensemble contributes its summaries only, so that memory grows with the count
 /// by a summary per member, not by its traces.
 pub const TRACES_SHOWN: usize = DEFAULT_COUNT;
-/// Largest number of rows kept in a member's `traces_config1.csv` (every k-th recorded step).
+/// Largest number of rows kept in a member's `traces_<config>.csv` (every k-th recorded step).
 pub const TRACE_ROWS: usize = 3000;
 /// The manifest's format version (a change of it is a change of parameters).
 const FORMAT: u32 = 1;
+
+/// Which sensor configurations' traces each member writes (`--traces`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TraceSet {
+    /// `traces_config1.csv` only (the figures' configuration; the default).
+    #[default]
+    Config1,
+    /// Every configuration the crystal's figures draw: `traces_config1.csv`,
+    /// `traces_config2.csv`, `traces_config3.csv` (and, for delrin–steel,
+    /// `traces_config2_delrin_steel.csv`).
+    All,
+}
+
+impl TraceSet {
+    /// `"config1"` or `"all"` (`field` names the flag in the message).
+    pub fn parse(field: &str, s: &str) -> AppResult<TraceSet> {
+        match s.trim() {
+            "config1" => Ok(TraceSet::Config1),
+            "all" => Ok(TraceSet::All),
+            _ => Err(AppError::invalid(
+                field,
+                s,
+                "config1 (configuration 1's traces per member) or all (every sensor \
+                 configuration's)",
+            )),
+        }
+    }
+
+    /// The set a `manifest.json` records (a manifest without the key: configuration 1).
+    pub fn of_manifest(m: &Value) -> TraceSet {
+        match m[TRACES_KEY].as_str() {
+            Some("all") => TraceSet::All,
+            _ => TraceSet::Config1,
+        }
+    }
+
+    /// The name `parse` reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            TraceSet::Config1 => "config1",
+            TraceSet::All => "all",
+        }
+    }
+
+    /// The configurations (of [`CONFIGS`]) a member of the pair `system` writes.
+    pub fn configs(self, system: &str) -> Vec<(&'static str, &'static [&'static str])> {
+        match self {
+            TraceSet::Config1 => vec![CONFIGS[0]],
+            TraceSet::All => CONFIGS
+                .into_iter()
+                .filter(|(c, _)| *c != "config2_delrin_steel" || system == "delrin-steel")
+                .collect(),
+        }
+    }
+}
+
+/// What the last run of a folder found and set out to do ([`Ensemble::announce`]).
+pub const LAST_RUN: &str = "last_run.json";
+
+/// The manifest key of a [`TraceSet::All`] ensemble (absent for the default, so folders
+/// written before it resume).
+const TRACES_KEY: &str = "traces";
 
 /// One ensemble: a scene with a `[disorder]` section, and its folder.
 #[derive(Debug, Clone)]
@@ -71,6 +134,8 @@ pub struct Ensemble {
     /// The members this folder holds: all ([`Shard::ALL`]) or every N-th (MR-SI only; see
     /// [`crate::study::ensemble_merge`]).
     pub shard: Shard,
+    /// Which configurations' traces each member writes.
+    pub traces: TraceSet,
 }
 
 /// A unit of work.
@@ -203,7 +268,14 @@ impl Ensemble {
             spec,
             dir,
             shard: Shard::ALL,
+            traces: TraceSet::Config1,
         })
+    }
+
+    /// This ensemble writing the traces of `traces` per member.
+    pub fn with_traces(mut self, traces: TraceSet) -> Ensemble {
+        self.traces = traces;
+        self
     }
 
     /// This ensemble restricted to shard `shard` (`field` names the flag in messages): members
@@ -242,6 +314,10 @@ impl Ensemble {
         });
         if self.shard != Shard::ALL {
             m["shard"] = json!(self.shard);
+        }
+        // A member's files depend on it: a folder is resumed with the same set only.
+        if self.traces != TraceSet::Config1 {
+            m[TRACES_KEY] = json!(self.traces.name());
         }
         // The scene's `boundaries` are those of its free ideal crystal (`ideal/`); the members
         // and `ideal-box/` are settled and struck in this box. Derived from the scene, so not
@@ -298,6 +374,20 @@ impl Ensemble {
                     "a folder of this ensemble, a new folder, or --restart to start over",
                 )
             })?;
+            let traces_of = |m: &Value| TraceSet::of_manifest(m).name();
+            if traces_of(&old) != traces_of(&new) {
+                return Err(AppError::invalid(
+                    "--traces",
+                    self.traces.name(),
+                    format!(
+                        "{} (the members in {} hold the traces of --traces {}: the same to \
+                         resume or grow it, --restart to start over, or another folder)",
+                        traces_of(&old),
+                        self.dir.display(),
+                        traces_of(&old)
+                    ),
+                ));
+            }
             // The count is not a parameter of the members: member k is the same in an ensemble
             // of any size, so a larger count grows the ensemble in place (a smaller one reports
             // on the first members).
@@ -337,13 +427,43 @@ impl Ensemble {
                 std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
             }
         }
-        for f in ["manifest.json", "ensemble.json"] {
+        for f in ["manifest.json", "ensemble.json", LAST_RUN] {
             let p = self.dir.join(f);
             if p.exists() {
                 std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
             }
         }
         Ok(())
+    }
+
+    /// Says what this run finds and does: `"N of M members found, K to run"` on stderr (when it
+    /// found any: a resumed or grown run) and in `DIR/last_run.json` (always; kept apart from
+    /// `ensemble.json`, which stays byte-identical to an uninterrupted run's). Call after
+    /// [`Ensemble::open`].
+    pub fn announce(&self) -> AppResult<()> {
+        let (found, of) = (self.finished_members(), self.shard_count());
+        let line = format!("{found} of {of} members found, {} to run", of - found);
+        if found > 0 {
+            eprintln!("{}: {line} ({})", self.resolved.name, self.dir.display());
+        }
+        let ideal_to_run = [Job::IdealFree, Job::IdealBox]
+            .into_iter()
+            .filter(|&j| !Self::finished(&self.job_dir(j)))
+            .count();
+        let v = json!({
+            "members_found": found,
+            "members_of": of,
+            "members_to_run": of - found,
+            "ideal_runs_to_run": ideal_to_run,
+            "line": line,
+            "definitions": "at the start of the last run of this folder: members (of this shard, if one) finished before it (their summary.json read), of the count asked for, and those it set out to run; the ideal runs (ideal/, ideal-box/) are not members",
+        });
+        write_atomic(
+            &self.dir.join(LAST_RUN),
+            serde_json::to_string_pretty(&v)
+                .expect("serialisable")
+                .as_bytes(),
+        )
     }
 
     /// Members `0..count` finished (their `summary.json` is there).
@@ -504,7 +624,12 @@ impl Ensemble {
         if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
             s.extend(e);
         }
-        write_atomic(&dir.join("traces_config1.csv"), traces_csv(r).as_bytes())?;
+        for (cfg, names) in self.traces.configs(&self.resolved.name) {
+            write_atomic(
+                &dir.join(format!("traces_{cfg}.csv")),
+                traces_csv(r, names).as_bytes(),
+            )?;
+        }
         // The summary last: its presence marks the member finished.
         write_atomic(
             &dir.join("summary.json"),
@@ -578,9 +703,10 @@ impl Ensemble {
     }
 }
 
-/// Sensor traces of configuration 1 (Fig. 7), thinned to at most [`TRACE_ROWS`] rows.
-fn traces_csv(r: &CrystalRun) -> String {
-    let ks: Vec<usize> = CONFIGS[0].1.iter().filter_map(|n| r.sensor(n)).collect();
+/// Sensor traces of one configuration (`names`, Fig. 7), thinned to at most [`TRACE_ROWS`]
+/// rows.
+fn traces_csv(r: &CrystalRun, names: &[&str]) -> String {
+    let ks: Vec<usize> = names.iter().filter_map(|n| r.sensor(n)).collect();
     let mut s = String::from("t_s");
     for &k in &ks {
         let _ = write!(s, ",{0}_ax,{0}_ay", r.scene.sensors[k].name);
@@ -768,6 +894,7 @@ pub fn run_ensemble(
     progress: Option<ProgressBar>,
 ) -> AppResult<EnsembleStats> {
     e.open(restart)?;
+    e.announce()?;
     if let Some(p) = &progress {
         p.set_length(e.pending_units());
     }

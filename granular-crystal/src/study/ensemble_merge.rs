@@ -26,6 +26,7 @@ use std::path::{Path, PathBuf};
 /// Opens and runs (or resumes) a shard's members; returns how many it holds.
 pub fn run_shard(e: &Ensemble, restart: bool, progress: Option<ProgressBar>) -> AppResult<usize> {
     e.open(restart)?;
+    e.announce()?;
     if let Some(p) = &progress {
         p.set_length(e.pending_units());
     }
@@ -191,7 +192,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, figures: bool) -> AppResult<(Ensemble
             SHARDS,
         )
     })?;
-    let e = Ensemble::new(scene, out.to_path_buf(), &|f| format!("manifest.json {f}"))?;
+    let e = Ensemble::new(scene, out.to_path_buf(), &|f| format!("manifest.json {f}"))?
+        .with_traces(crate::study::ensemble::TraceSet::of_manifest(&params));
     if let Some(diff) = first_difference(&params, &without_shard(&e.manifest()), "") {
         return Err(bad(
             format!(

@@ -178,6 +178,7 @@ fn run_planned(
     for list in ensembles {
         for e in list {
             e.open(o.restart)?;
+            e.announce()?;
         }
     }
     let mut work: Vec<(usize, Work)> = Vec::new();
