@@ -204,6 +204,26 @@ pub struct EnsembleStats {
     pub ci: Intervals,
     /// The convergence rows, computed on first use ([`EnsembleStats::convergence`]).
     pub convergence_rows: std::sync::OnceLock<Vec<ConvergenceRow>>,
+    /// Set for the statistics of an unfinished ensemble (`ensemble report`): which members
+    /// they are of how many; `None` for a finished ensemble's own.
+    pub partial: Option<Partial>,
+}
+
+/// The members an unfinished ensemble's statistics are of.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Partial {
+    /// The finished members' indices, in order (`members[i]` of the statistics is member
+    /// `indices[i]` of the ensemble).
+    pub indices: Vec<usize>,
+    /// The members the ensemble (or its shard) is to have.
+    pub of: usize,
+}
+
+impl Partial {
+    /// `"partial: N of M members"`, as every title and caption of a partial report says.
+    pub fn label(&self) -> String {
+        format!("partial: {} of {} members", self.indices.len(), self.of)
+    }
 }
 
 /// The settled-state figures whose statistics `ensemble.json` carries.
@@ -400,6 +420,7 @@ impl EnsembleStats {
             members,
             ci: Intervals::default(),
             convergence_rows: std::sync::OnceLock::new(),
+            partial: None,
         };
         let cols = e.columns();
         let (ideal, ideal_box) = e.x1_refs();
@@ -600,8 +621,27 @@ impl EnsembleStats {
         x1_from(&mean, &std, &ideal, &ideal_box)
     }
 
-    /// `ensemble.json`.
+    /// The ensemble's index of the statistics' member `k` (they differ in a partial report).
+    pub fn member_index(&self, k: usize) -> usize {
+        self.partial.as_ref().map_or(k, |p| p.indices[k])
+    }
+
+    /// `ensemble.json` (with a `partial` key for a partial report; see [`Partial`]).
     pub fn to_json(&self) -> Value {
+        let mut v = self.to_json_whole();
+        if let Some(p) = &self.partial {
+            v["partial"] = json!({
+                "label": p.label(),
+                "members_finished": p.indices.len(),
+                "members_of": p.of,
+                "members": p.indices,
+                "definitions": "statistics of the members finished when the report was made (their summary.json read), not of the ensemble asked for: `count` is the members used; the convergence rows take the first N of these in member order; an unfinished ensemble's own ensemble.json is written only when it finishes",
+            });
+        }
+        v
+    }
+
+    fn to_json_whole(&self) -> Value {
         let line = |i: usize| -> Vec<Value> {
             self.lines[i]
                 .iter()
@@ -644,7 +684,7 @@ impl EnsembleStats {
             "pulse_matching": {
                 "rule": crate::analysis::pulse::MATCH_RULE,
                 "reference": "each member's pulses at each position are paired by time with the box ideal's (ideal-box/) leading pulse there; the statistics keep each member's own leading pulse (disorder moves pulses by more than a rise time), and list the positions where the pairing does not confirm it",
-                "unconfirmed": self.members.iter().enumerate().filter(|(_, m)| !m.unconfirmed.is_empty()).map(|(k, m)| json!({"member": k, "positions": m.unconfirmed})).collect::<Vec<_>>(),
+                "unconfirmed": self.members.iter().enumerate().filter(|(_, m)| !m.unconfirmed.is_empty()).map(|(k, m)| json!({"member": self.member_index(k), "positions": m.unconfirmed})).collect::<Vec<_>>(),
             },
             "sensors": self.sensors.iter().enumerate().map(|(i, p)| self.point_json(p, 2 * i)).collect::<Vec<_>>(),
             "profiles": {"x1_column": line(0), "x2_row": line(1), "x3_diagonal": line(2)},

@@ -7,6 +7,7 @@ use crate::report::progress::members_bar;
 use crate::report::tables::print_ensemble_table;
 use crate::study::ensemble::{Ensemble, TraceSet, run_ensemble};
 use crate::study::ensemble_merge::{merge, run_shard};
+use crate::study::ensemble_report::partial_report;
 use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
 
@@ -27,6 +28,11 @@ cleanly (exit 130/143), keeping the finished members.
 
 Shards (mr-si): --shard K/N runs members K-1, K-1+N, ... into its own DIR; `ensemble merge DIR... \
 --out DIR` joins them into the unsharded run's results.
+
+Partial statistics: `ensemble report DIR` reports the members finished so far of an interrupted \
+or running ensemble into DIR/partial/ (ensemble.json with `partial`, convergence.csv, figures \
+titled \"partial: N of M members\"); DIR's own ensemble.json is written only when it finishes. \
+--traces all writes every sensor configuration's traces per member.
 
 Exit codes: 0 success, 2 bad input (one-line message naming the field), 1 failure during a run.";
 
@@ -104,6 +110,22 @@ pub enum EnsembleAction {
     /// convergence.csv and figures equal the unsharded run's); refuses repeated, missing,
     /// unfinished and foreign shards.
     Merge(EnsembleMergeArgs),
+    /// The statistics and figures of the members finished so far of an interrupted or running
+    /// ensemble, marked "partial: N of M members", into DIR/partial/ (never over DIR's own).
+    Report(EnsembleReportArgs),
+}
+
+/// Options of `ensemble report`.
+#[derive(Debug, Args)]
+pub struct EnsembleReportArgs {
+    /// The ensemble's folder.
+    pub dir: PathBuf,
+    /// Output folder of the report (default DIR/partial).
+    #[arg(long, value_name = "OUT")]
+    pub out: Option<PathBuf>,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Options of `ensemble merge`.
@@ -230,6 +252,20 @@ pub fn run(a: &EnsembleArgs, quiet: bool) -> AppResult<()> {
                 start.elapsed().as_secs_f64(),
                 e.dir.display()
             );
+        }
+        return Ok(());
+    }
+    if let Some(EnsembleAction::Report(r)) = &a.action {
+        let p = partial_report(&r.dir, r.out.as_deref(), !r.no_figures)?;
+        if !quiet {
+            print_ensemble_table(&p.stats);
+            let label = p
+                .stats
+                .partial
+                .as_ref()
+                .map(|x| x.label())
+                .unwrap_or_default();
+            println!("{label} of {} -> {}/", r.dir.display(), p.out.display());
         }
         return Ok(());
     }

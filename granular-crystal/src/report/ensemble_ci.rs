@@ -24,6 +24,15 @@ fn triple(s: &mut String, (v, ci): (Option<f64>, Option<Interval>)) {
     );
 }
 
+/// The pair's name as the titles print it, with `(partial: N of M members)` for a partial
+/// report's statistics.
+pub fn system_title(e: &EnsembleStats) -> String {
+    match &e.partial {
+        Some(p) => format!("{} ({})", pair_title(&e.system), p.label()),
+        None => pair_title(&e.system),
+    }
+}
+
 /// `convergence.csv`: `members`, then for the X1 line mean / ideal, the mean relative std and the
 /// uniformity CV the value and its 95 % interval (empty where there is none, e.g. the std of one
 /// member).
@@ -96,7 +105,7 @@ pub fn convergence_figure(
     }
     let title = format!(
         "{}: X1 line over the first N members (95 % bootstrap intervals)",
-        pair_title(&first.system)
+        system_title(first)
     );
     let p = out.staged(stem)?;
     dem_viz::profile_panels(&p, &title, &panels, ErrorStyle::Bars, true)
@@ -151,7 +160,7 @@ pub fn peaks_x1_ci95(
     let axes = Axes::new(
         format!(
             "{}: peak on the X1 line (column X8), means with 95 % intervals",
-            pair_title(&first.system)
+            system_title(first)
         ),
         "row Y on the X1 line (column X8)",
         "peak |a| (m/s²)",

@@ -11,7 +11,7 @@
 use crate::analysis::ensemble::{EnsembleStats, PointStats, Stats, Traces};
 use crate::model::disorder::EnsembleMode;
 use crate::model::error::{AppError, AppResult};
-use crate::report::figures::{COMPONENTS, log_if_decades, pair_title};
+use crate::report::figures::{COMPONENTS, log_if_decades};
 use crate::report::output::OutDir;
 use dem_viz::{Axes, ErrorBand, ErrorStyle, Series, VizError};
 use std::path::PathBuf;
@@ -260,7 +260,7 @@ pub fn study_figures(
     let Some(first) = ensembles.first() else {
         return Ok(Vec::new());
     };
-    let sys = pair_title(&first.system);
+    let sys = crate::report::ensemble_ci::system_title(first);
     let mut files = Vec::new();
     // One band per mode in the profiles: the first ensemble of each mode.
     let mut bands: Vec<(String, &EnsembleStats)> = Vec::new();

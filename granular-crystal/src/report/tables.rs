@@ -117,13 +117,16 @@ pub fn print_differences(systems: &[(&str, Option<&EnsembleStats>, Option<&Ensem
 /// Prints one ensemble's statistics per sensor beside the ideal values.
 pub fn print_ensemble_table(e: &EnsembleStats) {
     println!(
-        "{} {}, {} members, seed {}, {} distribution, tolerance x{}",
+        "{} {}, {} members, seed {}, {} distribution, tolerance x{}{}",
         e.system,
         e.spec.mode.name(),
         e.spec.count,
         e.spec.seed,
         e.spec.distribution.name(),
-        e.spec.tolerance_scale
+        e.spec.tolerance_scale,
+        e.partial
+            .as_ref()
+            .map_or(String::new(), |p| format!(" ({})", p.label()))
     );
     println!(
         "{:<7} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10} {:>11} {:>9}",

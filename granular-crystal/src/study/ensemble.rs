@@ -421,7 +421,7 @@ impl Ensemble {
 
     /// Removes what an earlier run of an ensemble wrote here (and nothing else).
     fn remove_results(&self) -> AppResult<()> {
-        for d in ["members", "ideal", "ideal-box", "figures"] {
+        for d in ["members", "ideal", "ideal-box", "figures", "partial"] {
             let p = self.dir.join(d);
             if p.exists() {
                 std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
@@ -641,6 +641,12 @@ impl Ensemble {
 
     /// Reads every member back and computes the statistics.
     pub fn collect(&self) -> AppResult<EnsembleStats> {
+        self.collect_members(&(0..self.spec.count).collect::<Vec<_>>())
+    }
+
+    /// Reads members `ks` (finished ones) back and computes their statistics (`spec.count` as
+    /// given: the caller sets it for a subset).
+    pub fn collect_members(&self, ks: &[usize]) -> AppResult<EnsembleStats> {
         let read = |dir: &Path| -> AppResult<Value> {
             let p = dir.join("summary.json");
             read_json(&p)
@@ -660,8 +666,9 @@ impl Ensemble {
         let box_summary = read(&self.job_dir(Job::IdealBox))?;
         let ideal_box = load(self.job_dir(Job::IdealBox), true, None)?;
         // Each member's pulses checked against the box ideal's by time (same box, same settling).
-        let members = (0..self.spec.count)
-            .map(|k| load(self.member_dir(k), k < TRACES_SHOWN, Some(&box_summary)))
+        let members = ks
+            .iter()
+            .map(|&k| load(self.member_dir(k), k < TRACES_SHOWN, Some(&box_summary)))
             .collect::<AppResult<Vec<_>>>()?;
         Ok(EnsembleStats::new(
             self.resolved.name.clone(),
@@ -674,7 +681,13 @@ impl Ensemble {
 
     /// Writes `ensemble.json` (and the figures, unless `figures` is false).
     pub fn write_report(&self, stats: &EnsembleStats, figures: bool) -> AppResult<()> {
-        let out = crate::report::output::OutDir::prepare(&self.dir)?;
+        Self::write_report_to(&self.dir, stats, figures)
+    }
+
+    /// Writes `ensemble.json`, `convergence.csv` (and the figures, unless `figures` is false)
+    /// of `stats` into `dir`.
+    pub fn write_report_to(dir: &Path, stats: &EnsembleStats, figures: bool) -> AppResult<()> {
+        let out = crate::report::output::OutDir::prepare(dir)?;
         let rows = stats.convergence();
         let mut report = stats.to_json();
         report["convergence"] = json!({

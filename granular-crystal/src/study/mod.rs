@@ -11,6 +11,7 @@ pub mod dissipation;
 pub mod dt_check;
 pub mod ensemble;
 pub mod ensemble_merge;
+pub mod ensemble_report;
 pub mod extended;
 pub mod paper;
 pub mod regime_map;
