@@ -11,13 +11,15 @@ lattice_y, ax, ay, az: every particle's value equal to the file's (Radius: OVITO
 32-bit float, so to float32 rounding; lattice indices: the integers exactly; the reals within
 2 ulp, 4.5e-16 relative: OVITO 3.17's number parser is not correctly rounded, it reads
 0.11430000000000001, the shortest round-trip form of that double, as 0.1143, 1 ulp off), and
-the Time / Step (Timestep) attributes. Exits 1 naming the first mismatch, 0 with one line per
+the Time / Step (Timestep) attributes; then selects sphere X8Y10 by an expression on
+ParticleType, lattice_x and lattice_y (exactly one particle). Exits 1 naming the first mismatch, 0 with one line per
 file. `bench/ovito-check.sh` installs OVITO in a venv and runs this on a fresh crystal run.
 """
 import sys
 
 import numpy as np
 from ovito.io import import_file
+from ovito.modifiers import ExpressionSelectionModifier
 
 REAL = ["x", "y", "z", "vx", "vy", "vz", "radius", "compressive_force", "ax", "ay", "az"]
 CUSTOM = ["compressive_force", "lattice_x", "lattice_y", "ax", "ay", "az"]
@@ -125,10 +127,19 @@ def check(path):
         step = d.attributes.get("Step", d.attributes.get("Timestep"))
         if time is None or float(time) != want["time"] or int(step) != want["step"]:
             fail(path, f, f"Time/Step {time}/{step}, the file {want['time']}/{want['step']}")
+    # A sensor picked as a user would: the sphere X8Y10 by its lattice indices, exactly one.
+    d = pipeline.compute(0)
+    sphere = [t.id for t in d.particles.particle_types.types if t.name == "sphere"][0]
+    pipeline.modifiers.append(ExpressionSelectionModifier(
+        expression=f"ParticleType == {sphere} && lattice_x == 8 && lattice_y == 10"))
+    picked = pipeline.compute(0).attributes["ExpressionSelection.count"]
+    if picked != 1:
+        fail(path, 0, f"selecting sphere X8Y10 by lattice_x, lattice_y picks {picked} particles")
     kinds = sorted(set(text[0]["type"]))
     print(
         f"ok {path}: {len(text)} frames x {len(text[0]['x'])} particles ({', '.join(kinds)}); "
-        f"Particle Type, Position, Velocity, Radius (float32), {', '.join(CUSTOM)}, Time, Step"
+        f"Particle Type, Position, Velocity, Radius (float32), {', '.join(CUSTOM)}, Time, Step; "
+        f"sphere X8Y10 selected by its indices"
     )
 
 
