@@ -27,7 +27,16 @@ extern "C" fn on_signal(signal: libc::c_int) {
 
 /// Installs the handlers of SIGINT and SIGTERM and starts the watchdog. Called once by the
 /// binary's `main` (a library user keeps the default dispositions).
+///
+/// SIGPIPE goes back to its default (end the process quietly), as for any Unix filter: Rust's
+/// runtime ignores it, so `granular-crystal … | head -1` made every `println!` after the reader
+/// left panic with a backtrace. Results are written to files through staging directories, never
+/// to a pipe, so a run ended this way leaves no half-written result.
 pub fn install() {
+    // SAFETY: restoring a default disposition touches no handler of ours.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     for s in [libc::SIGINT, libc::SIGTERM] {
         // SAFETY: `on_signal` only touches atomics and calls `_exit`, both async-signal-safe;
         // the sigaction struct is fully initialised (zeroed, then the fields set).
