@@ -12,7 +12,8 @@
 #
 #   integrators  dem-integrators/src/lib.rs         energy_order, stability, exact_constants,
 #                                                   conservation, grid_contacts (the staged
-#                                                   Verlet path; dem-tests, rebuilds the app)
+#                                                   Verlet path), dissipation (the predictor
+#                                                   of a damped law; dem-tests, rebuilds the app)
 #   contacts     dem-contacts/src/*.rs              dem-contacts' own unit tests, and dem-tests'
 #                (contacts:hertz,stiffness for some  contact_laws, hertz_collision, dissipation,
 #                of its files, named without .rs)    conservation, grid_contacts, linearisation
@@ -56,8 +57,9 @@ scope=(--test-workspace true)
 case "$target" in
   integrators)
     files=(dem-integrators/src/lib.rs)
+    # dissipation: Verlet's velocity predictor (`predict`) runs only under a damped law.
     tests=(--test energy_order --test stability --test exact_constants --test conservation
-           --test grid_contacts) ;;
+           --test grid_contacts --test dissipation) ;;
   contacts | contacts:*)
     if [ "$target" = contacts ]; then
       for f in dem-contacts/src/*.rs; do [ "$f" = dem-contacts/src/lib.rs ] || files+=("$f"); done
@@ -98,7 +100,8 @@ if [[ " $* " == *" --list "* ]]; then
   exec cargo mutants "${fargs[@]}" "${scope[@]}" --shard "$cargo_shard" "$@"
 fi
 name=${target/:/-}
-out="$root/results/mutants/${name//,/-}-${shard/\//-of-}"
+# MUTANTS_TAG names a partial rerun (e.g. with -F REGEX) apart from the shard's full run.
+out="$root/results/mutants/${name//,/-}-${shard/\//-of-}${MUTANTS_TAG:+-$MUTANTS_TAG}"
 mkdir -p "$out"
 tree=${MUTANTS_TREE:-${TMPDIR:-/tmp}/dem-mutants-tree}
 if [ ! -f "$tree/Cargo.toml" ]; then
