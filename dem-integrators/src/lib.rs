@@ -560,6 +560,23 @@ mod tests {
         v.iter().map(|p| [p.x.to_bits(), p.y.to_bits()]).collect()
     }
 
+    /// Every name `from_name` accepts gives an integrator that reports that name (run records
+    /// and summaries carry it), the aliases the canonical one; an unknown name gives none.
+    #[test]
+    fn names_round_trip() {
+        for name in AnyIntegrator::NAMES {
+            let i = AnyIntegrator::from_name(name).expect(name);
+            assert_eq!(i.name(), name);
+        }
+        for (alias, name) in [("velocity-verlet", "verlet"), ("forest-ruth", "yoshida4")] {
+            assert_eq!(AnyIntegrator::from_name(alias).expect(alias).name(), name);
+        }
+        assert_eq!(VelocityVerlet::new().name(), "verlet");
+        assert_eq!(RungeKutta4::new().name(), "rk4");
+        assert_eq!(Yoshida4::new().name(), "yoshida4");
+        assert!(AnyIntegrator::from_name("xyzzy").is_none());
+    }
+
     /// The dispatched updates (hand-written on AVX2 machines) give the plain loops' bits, for
     /// every length modulo four.
     #[test]

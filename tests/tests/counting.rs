@@ -10,7 +10,7 @@
 mod common;
 
 use dem_core::{CountingForces, Integrator, Vec2};
-use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet};
+use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet, Yoshida4};
 
 fn struck_crystal() -> (dem_core::State, dem_core::ForceModel) {
     let lat = dem_lattices::CenteredSquare::new(4, 4, common::R);
@@ -58,6 +58,17 @@ fn verlet_one_evaluation_per_step() {
         count(VelocityVerlet::new(), 200, false) - count(VelocityVerlet::new(), 100, false),
         100
     );
+}
+
+/// Yoshida4 is three Verlet substeps, each ending on forces the next one starts from: three
+/// evaluations per step after the initial one.
+#[test]
+fn yoshida4_three_evaluations_per_step() {
+    assert_eq!(Yoshida4::new().evaluations_per_step(), 3);
+    for n in [1, 2, 10, 137] {
+        assert_eq!(count(Yoshida4::new(), n, false), 3 * n + 1);
+        assert_eq!(count(Yoshida4::new(), n, true), 3 * n + 1);
+    }
 }
 
 #[test]

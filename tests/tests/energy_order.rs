@@ -236,15 +236,21 @@ fn spring_orders_against_the_exact_solution() {
     println!("  RK4      {e4_s}: orders {p4:.3?}");
     let ey_s = sci(&ey);
     println!("  Yoshida4 {ey_s}: orders {py:.3?}");
-    // Theory ± 0.3 (the tolerance); each pair of steps is checked, not only a fit.
-    for p in &pv {
-        assert!((1.7..=2.3).contains(p), "Verlet order {p}");
-    }
-    for p in &p4 {
-        assert!((3.7..=4.3).contains(p), "RK4 order {p}");
-    }
-    for p in &py {
-        assert!((3.7..=4.3).contains(p), "Yoshida4 order {p}");
+    // Theory ± 0.3 (the tolerance); each pair of steps is checked, not only a fit. The
+    // theory is each integrator's declared `order()` (2, 4, 4), which callers read.
+    let declared = [
+        ("Verlet", &pv, VelocityVerlet::new().order()),
+        ("RK4", &p4, RungeKutta4::new().order()),
+        ("Yoshida4", &py, Yoshida4::new().order()),
+    ];
+    for (name, measured, theory) in declared {
+        assert!([2, 4].contains(&theory), "{name} declares order {theory}");
+        for p in measured {
+            assert!(
+                (p - f64::from(theory)).abs() <= 0.3,
+                "{name} order {p}, declared {theory}"
+            );
+        }
     }
 }
 
