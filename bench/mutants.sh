@@ -10,10 +10,11 @@
 # go to results/mutants/TARGET-K-of-N/mutants.out/ (caught.txt, missed.txt, timeout.txt,
 # unviable.txt). `--list` as an extra option prints the shard's mutants without running them.
 #
-#   integrators  dem-integrators/src/lib.rs         energy_order, stability, exact_constants,
-#                                                   conservation, grid_contacts (the staged
-#                                                   Verlet path), dissipation (the predictor
-#                                                   of a damped law; dem-tests, rebuilds the app)
+#   integrators  dem-integrators/src/lib.rs         its unit tests, exact_constants; dem-tests'
+#                                                   energy_order, stability, conservation,
+#                                                   grid_contacts (the staged Verlet path),
+#                                                   dissipation (the predictor of a damped
+#                                                   law), counting (evaluations per step)
 #   contacts     dem-contacts/src/*.rs              dem-contacts' own unit tests, and dem-tests'
 #                (contacts:hertz,stiffness for some  contact_laws, hertz_collision, dissipation,
 #                of its files, named without .rs)    conservation, grid_contacts, linearisation
@@ -57,9 +58,12 @@ scope=(--test-workspace true)
 case "$target" in
   integrators)
     files=(dem-integrators/src/lib.rs)
-    # dissipation: Verlet's velocity predictor (`predict`) runs only under a damped law.
-    tests=(--test energy_order --test stability --test exact_constants --test conservation
-           --test grid_contacts --test dissipation) ;;
+    # dissipation: Verlet's velocity predictor (`predict`) runs only under a damped law. The
+    # crate's own unit tests (--lib: the AVX2 loops against the plain ones, the names) and
+    # dem-tests' targets, without the other packages' unit tests that --workspace would add.
+    scope=(--test-workspace false)
+    tests=(--lib --test exact_constants -p dem-tests --test energy_order --test stability
+           --test conservation --test grid_contacts --test dissipation --test counting) ;;
   contacts | contacts:*)
     if [ "$target" = contacts ]; then
       for f in dem-contacts/src/*.rs; do [ "$f" = dem-contacts/src/lib.rs ] || files+=("$f"); done
