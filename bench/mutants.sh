@@ -10,7 +10,7 @@
 # go to results/mutants/TARGET-K-of-N/mutants.out/ (caught.txt, missed.txt, timeout.txt,
 # unviable.txt). `--list` as an extra option prints the shard's mutants without running them.
 #
-#   integrators  dem-integrators/src/lib.rs         its unit tests, exact_constants; dem-tests'
+#   integrators  dem-integrators/src/lib.rs         its unit tests, exact_constants, driven; dem-tests'
 #                                                   energy_order, stability, conservation,
 #                                                   grid_contacts (the staged Verlet path),
 #                                                   dissipation (the predictor of a damped
@@ -62,7 +62,7 @@ case "$target" in
     # crate's own unit tests (--lib: the AVX2 loops against the plain ones, the names) and
     # dem-tests' targets, without the other packages' unit tests that --workspace would add.
     scope=(--test-workspace false)
-    tests=(--lib --test exact_constants -p dem-tests --test energy_order --test stability
+    tests=(--lib --test exact_constants --test driven -p dem-tests --test energy_order --test stability
            --test conservation --test grid_contacts --test dissipation --test counting) ;;
   contacts | contacts:*)
     if [ "$target" = contacts ]; then
