@@ -62,8 +62,8 @@ case "$target" in
     # crate's own unit tests (--lib: the AVX2 loops against the plain ones, the names) and
     # dem-tests' targets, without the other packages' unit tests that --workspace would add.
     scope=(--test-workspace false)
-    tests=(--lib --test exact_constants --test driven -p dem-tests --test energy_order --test stability
-           --test conservation --test grid_contacts --test dissipation --test counting) ;;
+    tests=(--lib --test exact_constants --test driven -p dem-tests --test energy_order
+           --test stability --test conservation --test grid_contacts --test dissipation --test counting) ;;
   contacts | contacts:*)
     if [ "$target" = contacts ]; then
       for f in dem-contacts/src/*.rs; do [ "$f" = dem-contacts/src/lib.rs ] || files+=("$f"); done
