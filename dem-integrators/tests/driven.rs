@@ -12,8 +12,10 @@
 //!
 //! A force evaluated at a wrong time (the clock advanced the wrong way, a wrong half step, a
 //! stage at the wrong time) moves these by far more than rounding.
+use std::sync::Mutex;
+
 use dem_core::{Body, ForceEval, Integrator, Material, State, SystemBuilder, Vec2};
-use dem_integrators::{RungeKutta4, VelocityVerlet, Yoshida4};
+use dem_integrators::{AnyIntegrator, RungeKutta4, VelocityVerlet, Yoshida4};
 
 const MASS: f64 = 2.0;
 /// The acceleration's rate, m/s³.
@@ -72,5 +74,32 @@ fn a_force_of_time_is_integrated_as_each_scheme_says() {
         close(name, "x", x, x_exact);
         close(name, "v", v, v_exact);
         close(name, "time", time, t);
+    }
+}
+
+/// The ramp, remembering the positions of its last evaluation.
+struct Recording(Mutex<Vec<Vec2>>);
+
+impl ForceEval for Recording {
+    fn eval_forces(&self, t: f64, pos: &[Vec2], vel: &[Vec2], out: &mut [Vec2]) {
+        Ramp.eval_forces(t, pos, vel, out);
+        *self.0.lock().unwrap() = pos.to_vec();
+    }
+}
+
+/// `forces_at_end` says whether a step's last force evaluation is at the positions the step ends
+/// at (the simulation then takes the dissipated power from that evaluation instead of a pass of
+/// its own): true for Verlet and Yoshida4, false for RK4, whose last stage is a trial state.
+#[test]
+fn forces_at_end_is_where_the_last_evaluation_was() {
+    for name in AnyIntegrator::NAMES {
+        let mut integ = AnyIntegrator::from_name(name).unwrap();
+        let (mut state, f) = (at_rest(), Recording(Mutex::new(Vec::new())));
+        for _ in 0..5 {
+            integ.step(&f, &mut state, 0.01);
+            let at_end = *f.0.lock().unwrap() == state.pos();
+            assert_eq!(integ.forces_at_end(), at_end, "{name}");
+        }
+        assert_eq!(integ.forces_at_end(), name != "rk4", "{name}");
     }
 }
