@@ -269,6 +269,18 @@ mod tests {
     use crate::TensionCutoff;
     use dem_core::Material;
 
+    /// The stiffness check every law's parameters pass: finite and > 0, zero, infinity,
+    /// negative and NaN refused with the law's field named.
+    #[test]
+    fn stiffness_must_be_finite_and_positive() {
+        assert_eq!(checked("law", 2.5).unwrap().k, 2.5);
+        assert!(checked("law", f64::MIN_POSITIVE).is_ok());
+        for k in [0.0, -1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let e = checked("law", k).unwrap_err().to_string();
+            assert!(e.contains("law stiffness k"), "k = {k}: {e}");
+        }
+    }
+
     /// Each law refuses the shapes it does not describe, naming itself as it names itself
     /// elsewhere (summaries, messages).
     #[test]
