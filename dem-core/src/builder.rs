@@ -236,7 +236,18 @@ impl SystemBuilder {
     /// Adds a contact list governed by `law`. Pairs are checked for range, self-contacts and
     /// duplicates, within this list and against every list added before.
     pub fn add_contacts<C: Contact>(&mut self, law: C, pairs: &[[usize; 2]]) -> Result<()> {
-        let list = ContactList::new(law, &self.bodies, pairs)?;
+        self.add_contacts_with(law, pairs, |law, _, a, b| law.pair_params(a, b))
+    }
+
+    /// [`SystemBuilder::add_contacts`] with each contact's parameters from
+    /// `params_of(law, c, a, b)` (`c` its index in `pairs`): see [`ContactList::with_params`].
+    pub fn add_contacts_with<C: Contact>(
+        &mut self,
+        law: C,
+        pairs: &[[usize; 2]],
+        params_of: impl FnMut(&C, usize, &Body, &Body) -> Result<C::Params>,
+    ) -> Result<()> {
+        let list = ContactList::with_params(law, &self.bodies, pairs, params_of)?;
         self.refuse_searched(pairs)?;
         // Recorded only once the list is valid, so that a refused list leaves the builder as it
         // was.
@@ -252,8 +263,19 @@ impl SystemBuilder {
         law: C,
         structure: GridStructure,
     ) -> Result<()> {
+        self.add_grid_contacts_with(law, structure, |law, a, b| law.pair_params(a, b))
+    }
+
+    /// [`SystemBuilder::add_grid_contacts`] with each bond's parameters from
+    /// `params_of(law, a, b)`, a function of the two bodies: see [`GridContacts::with_params`].
+    pub fn add_grid_contacts_with<C: Contact>(
+        &mut self,
+        law: C,
+        structure: GridStructure,
+        params_of: impl Fn(&C, &Body, &Body) -> Result<C::Params>,
+    ) -> Result<()> {
         let pairs = structure.contacts();
-        let term = GridContacts::new(law, &self.bodies, structure)?;
+        let term = GridContacts::with_params(law, &self.bodies, structure, params_of)?;
         self.refuse_searched(&pairs)?;
         self.pairs_seen.record(&pairs)?;
         self.model.push(Box::new(term));
@@ -269,10 +291,23 @@ impl SystemBuilder {
         lattice: &L,
         offset: usize,
     ) -> Result<()> {
+        self.add_lattice_contacts_with(law, lattice, offset, |law, a, b| law.pair_params(a, b))
+    }
+
+    /// [`SystemBuilder::add_lattice_contacts`] with each contact's parameters from
+    /// `params_of(law, a, b)`, a function of the two bodies (see
+    /// [`GridContacts::with_params`]).
+    pub fn add_lattice_contacts_with<C: Contact, L: Lattice + ?Sized>(
+        &mut self,
+        law: C,
+        lattice: &L,
+        offset: usize,
+        params_of: impl Fn(&C, &Body, &Body) -> Result<C::Params>,
+    ) -> Result<()> {
         match lattice.grid() {
             Some(mut grid) => {
                 grid.blocks.iter_mut().for_each(|b| b.base += offset);
-                self.add_grid_contacts(law, grid)
+                self.add_grid_contacts_with(law, grid, params_of)
             }
             None => {
                 let pairs: Vec<[usize; 2]> = lattice
@@ -280,7 +315,7 @@ impl SystemBuilder {
                     .iter()
                     .map(|&[a, b]| [a + offset, b + offset])
                     .collect();
-                self.add_contacts(law, &pairs)
+                self.add_contacts_with(law, &pairs, |law, _, a, b| params_of(law, a, b))
             }
         }
     }

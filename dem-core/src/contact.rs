@@ -192,6 +192,20 @@ impl<C: Contact> ContactList<C> {
     /// Builds the list; `bodies[i]` describes particle `i`. Checks indices and self-contacts
     /// (duplicates across lists are checked by [`crate::SystemBuilder`]).
     pub fn new(law: C, bodies: &[Body], pairs: &[[usize; 2]]) -> Result<Self> {
+        Self::with_params(law, bodies, pairs, |law, _, a, b| law.pair_params(a, b))
+    }
+
+    /// [`ContactList::new`] with each contact's parameters from `params_of(law, c, a, b)` (`c`
+    /// the contact's index in `pairs`, `a` and `b` its bodies) instead of
+    /// [`Contact::pair_params`]: one list whose contacts differ in more than their bodies (a
+    /// damping constant per contact kind or material pair, as the stiffness is per pair), one
+    /// loop, the same bits as [`ContactList::new`] when `params_of` gives the law's own.
+    pub fn with_params(
+        law: C,
+        bodies: &[Body],
+        pairs: &[[usize; 2]],
+        mut params_of: impl FnMut(&C, usize, &Body, &Body) -> Result<C::Params>,
+    ) -> Result<Self> {
         let n = bodies.len();
         if n > u32::MAX as usize {
             return Err(DemError::invalid(
@@ -229,7 +243,7 @@ impl<C: Contact> ContactList<C> {
                 return Err(DemError::DuplicateContact { a, b });
             }
             let (ba, bb) = (&bodies[a], &bodies[b]);
-            out.params.push(out.law.pair_params(ba, bb)?);
+            out.params.push(params_of(&out.law, c, ba, bb)?);
             let d = out.law.contact_distance(ba, bb);
             if !(d.is_finite() && d > 0.0) {
                 return Err(DemError::invalid(

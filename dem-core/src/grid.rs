@@ -491,6 +491,19 @@ impl<C: Contact> GridContacts<C> {
     /// The term for `structure` over `bodies` (`bodies[i]` describes particle `i`); per-bond
     /// parameters and contact distances are computed here, once.
     pub fn new(law: C, bodies: &[Body], structure: GridStructure) -> Result<Self> {
+        Self::with_params(law, bodies, structure, |law, a, b| law.pair_params(a, b))
+    }
+
+    /// [`GridContacts::new`] with each bond's parameters from `params_of(law, a, b)` instead of
+    /// [`Contact::pair_params`] (a damping constant per contact kind or material pair). It must
+    /// be a function of the two bodies alone, as `pair_params` is: a family whose bonds all join
+    /// the same two bodies is evaluated once.
+    pub fn with_params(
+        law: C,
+        bodies: &[Body],
+        structure: GridStructure,
+        params_of: impl Fn(&C, &Body, &Body) -> Result<C::Params>,
+    ) -> Result<Self> {
         structure.validate(bodies.len())?;
         let mut families = Vec::with_capacity(structure.families.len());
         for f in &structure.families {
@@ -529,7 +542,7 @@ impl<C: Contact> GridContacts<C> {
                     ));
                 }
                 fam.contact_distance.push(d);
-                fam.params.push(law.pair_params(ba, bb)?);
+                fam.params.push(params_of(&law, ba, bb)?);
             }
             fam.skip_separated = skips_separated(&law, &fam.contact_distance);
             families.push(fam);
