@@ -113,7 +113,7 @@ pub fn scene_of(a: &ExtendedArgs) -> AppResult<crate::model::extended::ExtendedS
     scene.steps = a.steps;
     scene.active_set = !a.no_active_set;
     if a.damping.spec()?.is_some() {
-        scene.damping = a.damping.resolve()?;
+        scene.damping = crate::model::damping::DampingTable::uniform(a.damping.resolve()?);
     }
     for &t in &a.field_times {
         if !(t.is_finite() && t >= 0.0) {

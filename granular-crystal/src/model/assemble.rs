@@ -1,12 +1,14 @@
 //! Scene → system: bodies, positions, one Hertz contact list (sphere–sphere and sphere–cylinder
-//! alike, `k` per contact computed once here, damped when the scene says so), optional box walls,
-//! and the striker.
+//! alike, `k` per contact computed once here, damped when the scene says so, each contact with
+//! its own dashpot constant from the scene's per-pair table), optional box walls, and the
+//! striker.
 //!
 //! Geometry: the mirror line of the crystal is exactly `y = 0`. Sphere `(X, Y)` sits at
 //! `x = 2(X−1)R`, `y = (2Y − ny − 1)R`, computed as an integer times `R`, so that the mirror image
 //! `Y ↔ ny + 1 − Y` of every position is its exact negative (the symmetry test relies on it).
 //! The striker's centre is at `(−√3 R, 0)`: it touches the two middle edge spheres with zero overlap,
 //! so time zero is the moment of impact.
+use crate::model::damping::{Damping, Kind};
 use crate::model::error::{AppError, AppResult};
 use crate::model::realization::Realization;
 use crate::model::scene::Resolved;
@@ -196,7 +198,8 @@ pub fn assemble_with(
         .map(|&[i, j]| scale(&law, &bodies[i], &bodies[j]))
         .collect::<AppResult<Vec<_>>>()?;
     let striker_contact = *scales.last().expect("the striker's two contacts are last");
-    crate::model::damping::add_contacts(&mut b, law, s.damping, &pairs)?;
+    let laws = contact_laws(s, &bodies, &pairs, striker);
+    crate::model::damping::add_contacts_each(&mut b, law, &pairs, &laws)?;
     if let Some(w) = walls {
         add_box(&mut b, s, &lattice, &w, &mut scales)?;
     }
@@ -210,6 +213,27 @@ pub fn assemble_with(
         scales,
         striker_contact,
     })
+}
+
+/// Each contact's damping law by the scene's table: the striker's contacts (those of particle
+/// `striker`) are of kind striker, the others sphere–sphere or sphere–cylinder by their bodies.
+pub fn contact_laws(
+    s: &Resolved,
+    bodies: &[Body],
+    pairs: &[[usize; 2]],
+    striker: usize,
+) -> Vec<Option<Damping>> {
+    pairs
+        .iter()
+        .map(|&[i, j]| {
+            let kind = if i == striker || j == striker {
+                Kind::Striker
+            } else {
+                Kind::of_bodies(&bodies[i], &bodies[j])
+            };
+            s.damping.for_kind(kind)
+        })
+        .collect()
 }
 
 /// Adds the box's walls. Only spheres can touch them (the intruders sit inside the cells); each
@@ -239,7 +263,7 @@ fn add_box(
     let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
     scales.push(scale(&TensionCutoff(HertzSphereWall), &sphere, &wall_body)?);
     // The wall contacts take each sphere's own radius from its body (a bigger sphere is stiffer).
-    let damping = s.damping;
+    let damping = s.damping.for_kind(Kind::Wall);
     let law = TensionCutoff(HertzSphereWall);
     crate::model::damping::add_walls(b, law, damping, walls.clone(), w.material, &edge)?;
     if w.struck_wall {

@@ -112,7 +112,7 @@ pub struct ExtendedScene {
     pub active_set: bool,
     /// Contact damping (none: elastic). The active set is elastic only: a damped run steps
     /// the whole crystal.
-    pub damping: Option<crate::model::damping::Damping>,
+    pub damping: crate::model::damping::DampingTable,
     /// Implausible values of the scene file it came from (its materials, its sphere radius;
     /// [`crate::model::sense`]); the speed's are added by [`ExtendedScene::review`].
     pub warnings: Vec<String>,
@@ -197,7 +197,7 @@ impl ExtendedScene {
             accuracy: None,
             steps: None,
             active_set: true,
-            damping: None,
+            damping: Default::default(),
             warnings: Vec::new(),
         })
     }
@@ -262,7 +262,7 @@ impl ExtendedScene {
             accuracy: None,
             steps: None,
             active_set: true,
-            damping: None,
+            damping: Default::default(),
             warnings: Vec::new(),
         })
     }

@@ -1,7 +1,7 @@
 //! The scene model: what a TOML scene file holds, its defaults, and its validation into a
 //! [`Resolved`] scene that the assembler and the runner use. The `crystal` subcommand builds the
 //! same model from its flags, so that a scene file and the command line give identical runs.
-use crate::model::damping::{Damping, DampingSpec};
+use crate::model::damping::{DampingSpec, DampingTable};
 use crate::model::disorder::{Disorder, DisorderSpec};
 use crate::model::error::{AppError, AppResult, positive};
 use crate::model::lead::{LeadChoice, PulseSpec};
@@ -411,8 +411,8 @@ pub struct Resolved {
     pub disorder: Option<Disorder>,
     /// How members are settled (defaults when the scene has no `[settling]` section).
     pub settling: Settling,
-    /// Contact damping (none: elastic).
-    pub damping: Option<Damping>,
+    /// Contact damping, per contact kind and material pair (no law: elastic).
+    pub damping: DampingTable,
     /// Which pulse is the leading one (default: the paper's rule).
     pub lead: LeadChoice,
     /// The materials' names as resolved (built-in spelling normalised): sphere, cylinder,
@@ -638,11 +638,10 @@ impl Scene {
             .map(|t| crate::model::accuracy_rule::check_accuracy("run.accuracy", t))
             .transpose()?;
         let damping = match &self.damping {
-            Some(d) => d.resolve(false)?,
-            None => None,
+            Some(d) => self.damping_table(d, &table, walls.is_some(), false)?,
+            None => DampingTable::default(),
         };
-        let contacts =
-            crate::model::accuracy_rule::Contacts::of(damping.is_some_and(|d| d.dissipates()));
+        let contacts = crate::model::accuracy_rule::Contacts::of(damping.dissipates());
         let integrator = if r.integrator == "auto" {
             let name = accuracy.map_or("verlet", |t| {
                 crate::model::accuracy_rule::cheapest(t, contacts)
@@ -738,7 +737,7 @@ impl Scene {
             .map(|d| d.resolve(&sphere_name))
             .transpose()?;
         let settling = self.settling.clone().unwrap_or_default().resolve()?;
-        if damping.is_some() && precision != Precision::F64 {
+        if damping.is_damped() && precision != Precision::F64 {
             return Err(AppError::invalid(
                 "run.precision",
                 precision.name(),
@@ -781,6 +780,43 @@ impl Scene {
             },
             warnings,
         })
+    }
+
+    /// The scene's damping table resolved against its contacts: sphere–sphere, sphere–cylinder
+    /// (with intruders), the striker's (a crystal sphere's material), the box's walls (with a
+    /// box). `flags`: the table came from `--damping-pair` (messages name the flags).
+    pub fn damping_table(
+        &self,
+        d: &DampingSpec,
+        table: &MaterialTable,
+        boxed: bool,
+        flags: bool,
+    ) -> AppResult<DampingTable> {
+        use crate::model::damping::{ContactClass, Kind};
+        let l = &self.lattice;
+        let sphere = table.canonical_name(&l.sphere_material);
+        let cylinder = table.canonical_name(&l.cylinder_material);
+        let wall = (self.boundaries.wall_material.as_ref())
+            .map_or(sphere.clone(), |w| table.canonical_name(w));
+        let mut classes = vec![ContactClass::new(Kind::SphereSphere, &sphere, &sphere)];
+        let mut materials = vec![sphere.clone()];
+        if l.intruders {
+            classes.push(ContactClass::new(Kind::SphereCylinder, &sphere, &cylinder));
+            materials.push(cylinder);
+        }
+        classes.push(ContactClass::new(Kind::Striker, &sphere, &sphere));
+        if boxed {
+            classes.push(ContactClass::new(Kind::Wall, &sphere, &wall));
+            materials.push(wall);
+        }
+        materials.dedup();
+        let mut unique: Vec<String> = Vec::new();
+        for m in materials {
+            if !unique.contains(&m) {
+                unique.push(m);
+            }
+        }
+        d.resolve_table(&classes, &unique, &|n| table.canonical_name(n), flags)
     }
 
     /// The physical sense of the resolved numbers ([`crate::model::sense`]): warnings, or the

@@ -1,12 +1,12 @@
 //! The damping entries of a run's `summary.json`: written only for a damped run, so that an
 //! elastic run's summary stays what it was, byte for byte.
-use crate::model::damping::Damping;
+use crate::model::damping::DampingTable;
 
-/// Adds `damping` (the law and its constants) and `dissipated_energy_j` to `summary` when the
-/// run was damped.
-pub fn annotate(summary: &mut serde_json::Value, damping: Option<Damping>, dissipated_j: f64) {
-    if let (Some(d), Some(map)) = (damping, summary.as_object_mut()) {
-        map.insert("damping".into(), d.json());
+/// Adds `damping` (the law and its constants, or the per-pair table as run: see
+/// [`DampingTable::json`]) and `dissipated_energy_j` to `summary` when some contact was damped.
+pub fn annotate(summary: &mut serde_json::Value, damping: &DampingTable, dissipated_j: f64) {
+    if let (true, Some(map)) = (damping.is_damped(), summary.as_object_mut()) {
+        map.insert("damping".into(), damping.json());
         map.insert("dissipated_energy_j".into(), dissipated_j.into());
         map.insert(
             "energy_error_definition".into(),

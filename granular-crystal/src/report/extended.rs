@@ -43,7 +43,7 @@ pub fn extended_summary(r: &ExtendedRun) -> serde_json::Value {
         "definitions": crate::analysis::regime::DEFINITIONS,
         "warnings": r.warnings,
     });
-    crate::report::damping::annotate(&mut v, s.damping, r.dissipated_energy_j);
+    crate::report::damping::annotate(&mut v, &s.damping, r.dissipated_energy_j);
     crate::report::provenance::annotate_extended(&mut v, s);
     v
 }

@@ -416,9 +416,9 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "predicted_errors": crate::model::accuracy_rule::predicted_errors(
                 s.integrator.name(),
                 r.dt / r.scales.dt,
-                crate::model::accuracy_rule::Contacts::of(s.damping.is_some_and(|d| d.dissipates())),
+                crate::model::accuracy_rule::Contacts::of(s.damping.dissipates()),
             ),
-            "error_model_note": s.damping.filter(|d| d.dissipates())
+            "error_model_note": s.damping.worst()
         .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
         },
         "sensor_interval_steps": s.sensor_interval,
@@ -438,7 +438,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "stop_rule": "farthest (largest X) sensors: |a| fell below 0.2 x its running max after exceeding 1e-4 x the striker's peak acceleration, at t_pass; t_end = 2 t_pass (cap 0.05 s)",
         },
     });
-    crate::report::damping::annotate(&mut v, r.scene.damping, r.dissipated_energy_j);
+    crate::report::damping::annotate(&mut v, &r.scene.damping, r.dissipated_energy_j);
     let walls = crate::model::assemble::scene_walls(s);
     crate::report::provenance::annotate_crystal(&mut v, s, walls.as_ref());
     v
@@ -516,7 +516,11 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "nesterov_speed_m_s": r.theory_speed,
         "speed_over_nesterov": r.wave_speed / r.theory_speed,
     });
-    crate::report::damping::annotate(&mut v, r.spec.damping, r.dissipated_energy_j);
+    crate::report::damping::annotate(
+        &mut v,
+        &crate::model::damping::DampingTable::uniform(r.spec.damping),
+        r.dissipated_energy_j,
+    );
     crate::report::provenance::annotate_chain(&mut v, &r.spec);
     v
 }

@@ -88,7 +88,7 @@ pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
                 b
             }
         },
-        "damping": r.damping.map_or(json!("none"), |d| d.json()),
+        "damping": r.damping.json(),
         "disorder": r.disorder,
         // Settling happens only in an ensemble's box (members and the box ideal).
         "settling": if walls.is_some_and(|w| w.struck_wall) { serde_json::to_value(&r.settling).expect("serialisable") } else { json!("none") },
@@ -140,7 +140,7 @@ pub fn annotate_extended(summary: &mut Value, s: &ExtendedScene) {
             "lattice": {"kind": "centered-square", "nx": s.size, "ny": s.size, "sphere_radius_m": s.radius, "intruders": true},
             "boundaries": {"kind": "free"},
             "excitation": {"speed_m_s": s.speed, "direction": s.direction.name(), "spheres": "the four around the central cylinder"},
-            "damping": s.damping.map_or(json!("none"), |d| d.json()),
+            "damping": s.damping.json(),
             "disorder": "none",
             "settling": "none",
             "run": with_step_rule(json!({

@@ -239,9 +239,7 @@ pub fn run_assembled(
             * crate::model::accuracy_rule::factor(
                 scene.integrator.name(),
                 scene.accuracy,
-                crate::model::accuracy_rule::Contacts::of(
-                    scene.damping.is_some_and(|d| d.dissipates()),
-                ),
+                crate::model::accuracy_rule::Contacts::of(scene.damping.dissipates()),
             )
     });
     check_step_budget(dt, scene.t_end.unwrap_or(T_CAP))?;

@@ -89,7 +89,7 @@ pub fn assemble_extended(s: &ExtendedScene) -> AppResult<ExtendedSystem> {
     let pairs = lattice.contacts();
     // Two kinds of contact only; their scales give the automatic step at the excitation speed.
     let scales = [scale(&law, &sphere, &sphere)?, scale(&law, &sphere, &cyl)?];
-    crate::model::damping::add_lattice_contacts(&mut b, law, s.damping, &lattice, 0)?;
+    crate::model::damping::add_lattice_contacts_table(&mut b, law, &s.damping, &lattice, 0)?;
     let bodies = b.bodies().to_vec();
     let (state, model) = b.build();
     Ok(ExtendedSystem {
@@ -241,9 +241,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
             * crate::model::accuracy_rule::factor(
                 "verlet",
                 s.accuracy,
-                crate::model::accuracy_rule::Contacts::of(
-                    s.damping.is_some_and(|d| d.dissipates()),
-                ),
+                crate::model::accuracy_rule::Contacts::of(s.damping.dissipates()),
             )
     });
     check_step_budget(dt, s.steps.map_or(T_CAP_S, |n| n as f64 * dt))?;
@@ -258,7 +256,7 @@ pub fn run_extended(s: &ExtendedScene, snapshots: bool) -> AppResult<ExtendedRun
         snapshot_every: (s.steps.is_none() || snapshots).then_some(every),
         boundary: boundary_region(s, &positions),
         // Moved, not cloned: the crystal's bodies and pairs are not needed again here.
-        active: (s.active_set && s.damping.is_none()).then(|| std::mem::take(&mut sys.active)),
+        active: (s.active_set && !s.damping.is_damped()).then(|| std::mem::take(&mut sys.active)),
     };
     let mut sim = Simulation::new(sys.state, sys.model, VelocityVerlet::new(), dt)
         .and_then(|sim| sim.with_checks(extended_checks()))

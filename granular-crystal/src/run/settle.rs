@@ -140,7 +140,7 @@ pub fn settle_member(scene: &Resolved, realization: u64) -> AppResult<Member> {
 /// run with the scene's damped ones ([`impact`]).
 pub fn elastic(scene: &Resolved) -> Resolved {
     let mut s = scene.clone();
-    s.damping = None;
+    s.damping = Default::default();
     s
 }
 
@@ -158,13 +158,13 @@ pub fn impact(
     progress: Option<&ProgressBar>,
 ) -> AppResult<(CrystalRun, AfterImpact)> {
     let mut a = member.assembled.clone();
-    if scene.damping.is_some() {
+    if scene.damping.is_damped() {
         // The same bodies, box and contacts with the damped law; back to the elastic ones for
         // a resettling afterwards.
         a.model = assemble_with(scene, &member.realization, Some(member_box(scene)))?.model;
     }
     let (run, mut end) = run_assembled(scene, a, progress, None)?;
-    if scene.damping.is_some() {
+    if scene.damping.is_damped() {
         end.model = member.assembled.model.clone();
     }
     Ok((

@@ -52,7 +52,7 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
     }
     if let Some(n) = s
         .damping
-        .filter(|d| d.dissipates())
+        .worst()
         .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution()))
     {
         eprintln!("note: {}: {n}", s.name);

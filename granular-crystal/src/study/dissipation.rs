@@ -27,6 +27,8 @@ fn scene(base: &Scene, e: f64) -> AppResult<crate::model::scene::Resolved> {
             model: "tsuji".into(),
             restitution: Some(e),
             damping_time_s: None,
+            pair: Vec::new(),
+            flags: false,
         });
     }
     s.resolve()
@@ -65,7 +67,7 @@ fn compared(r: &CrystalRun, elastic: &CrystalRun) -> DampedSystem {
     };
     DampedSystem {
         system: r.scene.name.clone(),
-        restitution: match r.scene.damping {
+        restitution: match r.scene.damping.default {
             Some(crate::model::damping::Damping::Tsuji(t)) => t.restitution(),
             _ => 1.0,
         },
