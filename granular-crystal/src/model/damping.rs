@@ -157,7 +157,8 @@ impl PairRule {
 pub struct ClassLaw {
     /// The contacts.
     pub class: ContactClass,
-    /// The index of the `[[damping.pair]]` entry that matched (`None`: the table's default).
+    /// The index (from 0) of the `[[damping.pair]]` entry that matched (`None`: the table's
+    /// default); `summary.json` counts entries from 1, as the messages do.
     pub rule: Option<usize>,
     /// The law (`None`: elastic).
     pub damping: Option<Damping>,
@@ -248,7 +249,7 @@ impl DampingTable {
             .enumerate()
             .map(|(i, r)| {
                 serde_json::json!({
-                    "entry": i,
+                    "entry": i + 1,
                     "kind": r.kind.map(Kind::name),
                     "materials": r.materials,
                     "law": law(&r.damping),
@@ -262,7 +263,7 @@ impl DampingTable {
                 serde_json::json!({
                     "kind": c.class.kind.name(),
                     "materials": c.class.materials,
-                    "matched": c.rule.map_or(serde_json::json!("default"), |i| serde_json::json!(i)),
+                    "matched": c.rule.map_or(serde_json::json!("default"), |i| serde_json::json!(i + 1)),
                     "law": law(&c.damping),
                 })
             })
@@ -832,4 +833,122 @@ where
         dem_core::Contact::pair_params(k, x, y)
     })
     .map_err(AppError::Model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn classes() -> Vec<ContactClass> {
+        vec![
+            ContactClass::new(Kind::SphereSphere, "steel", "steel"),
+            ContactClass::new(Kind::SphereCylinder, "steel", "ptfe"),
+            ContactClass::new(Kind::Striker, "steel", "steel"),
+            ContactClass::new(Kind::Wall, "steel", "delrin"),
+        ]
+    }
+
+    fn pair(kind: Option<&str>, materials: Option<[&str; 2]>, e: f64) -> PairSpec {
+        PairSpec {
+            materials: materials.map(|m| m.iter().map(|x| x.to_string()).collect()),
+            kind: kind.map(str::to_string),
+            model: None,
+            restitution: Some(e),
+            damping_time_s: None,
+        }
+    }
+
+    fn table(pairs: Vec<PairSpec>) -> AppResult<DampingTable> {
+        let spec = DampingSpec {
+            model: "tsuji".into(),
+            restitution: Some(0.9),
+            damping_time_s: None,
+            pair: pairs,
+            flags: false,
+        };
+        let mats = ["steel", "ptfe", "delrin"].map(String::from);
+        spec.resolve_table(&classes(), &mats, &|n: &str| n.to_ascii_lowercase(), false)
+    }
+
+    fn e(t: &DampingTable, k: Kind) -> f64 {
+        t.for_kind(k).and_then(|d| d.restitution()).unwrap_or(1.0)
+    }
+
+    /// Kind and materials over materials over kind over the default, whatever the order of
+    /// the entries.
+    #[test]
+    fn precedence_is_kind_and_materials_then_materials_then_kind() {
+        let entries = vec![
+            pair(Some("striker"), None, 0.8),
+            pair(None, Some(["steel", "steel"]), 0.7),
+            pair(Some("sphere-sphere"), Some(["steel", "steel"]), 0.6),
+            pair(Some("wall"), None, 0.5),
+        ];
+        for order in [[0, 1, 2, 3], [3, 2, 1, 0], [1, 3, 0, 2]] {
+            let t = table(order.iter().map(|&i| entries[i].clone()).collect()).unwrap();
+            // sphere-sphere steel-steel: kind + materials (0.6) beats materials (0.7).
+            assert_eq!(e(&t, Kind::SphereSphere), 0.6, "{order:?}");
+            // striker steel-steel: materials (0.7) beats kind (0.8).
+            assert_eq!(e(&t, Kind::Striker), 0.7, "{order:?}");
+            // wall: kind (0.5) beats the default.
+            assert_eq!(e(&t, Kind::Wall), 0.5, "{order:?}");
+            // sphere-cylinder: nothing matches, the default.
+            assert_eq!(e(&t, Kind::SphereCylinder), 0.9, "{order:?}");
+            let sc = t
+                .classes
+                .iter()
+                .find(|c| c.class.kind == Kind::SphereCylinder)
+                .unwrap();
+            assert_eq!(sc.rule, None);
+        }
+    }
+
+    /// Materials in either order and any spelling the scene's names normalise; a table without
+    /// entries is the one law, and its summary is the law's as before.
+    #[test]
+    fn materials_in_either_order_and_the_one_law_case() {
+        let t = table(vec![pair(None, Some(["PTFE", "steel"]), 0.65)]).unwrap();
+        assert_eq!(e(&t, Kind::SphereCylinder), 0.65);
+        assert_eq!(e(&t, Kind::SphereSphere), 0.9);
+        let one = table(Vec::new()).unwrap();
+        assert!(one.classes.is_empty() && one.rules.is_empty());
+        assert_eq!(one.json(), one.default.unwrap().json());
+        assert_eq!(e(&one, Kind::Wall), 0.9);
+    }
+
+    /// The refusals of the issue, each naming the entry and what is allowed.
+    #[test]
+    fn bad_entries_are_refused_with_the_field() {
+        let msg = |p: Vec<PairSpec>| table(p).unwrap_err().to_string();
+        let m = msg(vec![pair(None, Some(["steel", "brass"]), 0.7)]);
+        assert!(
+            m.contains("damping.pair[1].materials") && m.contains("brass"),
+            "{m}"
+        );
+        let m = msg(vec![
+            pair(None, Some(["steel", "ptfe"]), 0.7),
+            pair(None, Some(["ptfe", "steel"]), 0.6),
+        ]);
+        assert!(
+            m.contains("damping.pair[2]") && m.contains("entry 1"),
+            "{m}"
+        );
+        let m = msg(vec![pair(Some("sphere-sphere"), None, 1.5)]);
+        assert!(
+            m.contains("damping.pair[1].restitution") && m.contains("1.5"),
+            "{m}"
+        );
+        let m = msg(vec![pair(Some("sphere-sphere"), None, 0.0)]);
+        assert!(m.contains("(0, 1]"), "{m}");
+        let m = msg(vec![pair(Some("cylinder-cylinder"), None, 0.5)]);
+        assert!(
+            m.contains("damping.pair[1].kind") && m.contains(KINDS),
+            "{m}"
+        );
+        let m = msg(vec![pair(None, None, 0.5)]);
+        assert!(m.contains("damping.pair[1]") && m.contains("kind"), "{m}");
+        // Materials of the scene that no contact joins (no ptfe-ptfe contact).
+        let m = msg(vec![pair(None, Some(["ptfe", "ptfe"]), 0.5)]);
+        assert!(m.contains("contacts this scene has"), "{m}");
+    }
 }
