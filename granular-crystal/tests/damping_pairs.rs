@@ -100,7 +100,10 @@ fn each_contact_takes_its_kind_and_pairs_constants() {
     );
     let r = boxed_scene(table).resolve().unwrap();
     let a = granular_crystal::model::assemble::assemble(&r).unwrap();
-    let (pos, vel) = perturbed(a.state.pos());
+    let (mut pos, vel) = perturbed(a.state.pos());
+    // The striker pressed 6 µm into the two spheres it strikes (more than the jitter), so that
+    // its contacts carry force.
+    pos[a.striker].x += 6e-6;
     // The contact list(s) come first, the walls' terms after them.
     let walls_from = a.model.terms().len() - 1;
     let (got, got_power) = forces(&a.model, 0..walls_from, &pos, &vel);
@@ -140,6 +143,11 @@ fn each_contact_takes_its_kind_and_pairs_constants() {
     assert!(!ss.is_empty() && !sc.is_empty());
     let (_, reference) = b.build();
     let (want, want_power) = forces(&reference, 0..3, &pos, &vel);
+    let (on_striker, _) = forces(&reference, 2..3, &pos, &vel);
+    assert!(
+        on_striker[a.striker].norm() > 1.0,
+        "the striker's contacts are compressed"
+    );
     let (diff, scale) = largest_difference(&got, &want);
     assert!(
         scale > 1.0,

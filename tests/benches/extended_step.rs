@@ -7,14 +7,16 @@
 //! the wave covers most of the lattice). Throughput is in particles, so criterion prints
 //! particle-steps per second; the table after it gives ns per step and per particle-step.
 //!
-//! The same four with Tsuji contact damping (e = 0.8) beside them: the damped step's cost.
+//! The same two with Tsuji contact damping (e = 0.8) beside them: the damped step's cost; and
+//! with a per-pair table (sphere–sphere 0.8, sphere–cylinder 0.7, each bond its own constant):
+//! per-pair damping against the single-law damped step, in the same run.
 //!
 //! `cargo bench -p dem-tests --bench extended_step` (under two minutes).
 mod common;
 
 use common::time_simulation_steps;
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
-use granular_crystal::model::damping::Damping;
+use granular_crystal::model::damping::{DampingSpec, PairSpec};
 use granular_crystal::model::extended::ExtendedScene;
 use granular_crystal::run::extended::assemble_extended;
 use granular_crystal::study::scaling::extended_simulation;
@@ -64,16 +66,33 @@ fn main() {
         .configure_from_args();
     // The same scene with Tsuji contact damping (e = 0.8): the damped step against the elastic
     // one (its wave state is its own, attenuated, after the same 2,500 steps).
-    let mut damped_scene = scene.clone();
-    damped_scene.damping = Some(Damping::Tsuji(
-        dem_contacts::Tsuji::from_restitution(0.8).expect("valid"),
-    ));
-    let damped_sys = assemble_extended(&damped_scene).expect("assembles");
-    let mut damped_rest = extended_simulation(&damped_sys, DT).expect("valid simulation");
-    damped_rest.current_forces();
-    let mut damped_wave = damped_rest.clone();
-    damped_wave.run(WAVE_STEPS, &mut ()).expect("a stable run");
-    damped_wave.current_forces();
+    let damped = |pair: Vec<PairSpec>| {
+        let mut crystal = granular_crystal::model::scene::Scene::for_system("steel-steel")
+            .expect("a paper system");
+        crystal.damping = Some(DampingSpec {
+            model: "tsuji".into(),
+            restitution: Some(0.8),
+            damping_time_s: None,
+            pair,
+            flags: false,
+        });
+        let s = ExtendedScene::from_scene(&crystal, SIZE).expect("a crystal scene");
+        let damped_sys = assemble_extended(&s).expect("assembles");
+        let mut rest = extended_simulation(&damped_sys, DT).expect("valid simulation");
+        rest.current_forces();
+        let mut wave = rest.clone();
+        wave.run(WAVE_STEPS, &mut ()).expect("a stable run");
+        wave.current_forces();
+        (rest, wave)
+    };
+    let (damped_rest, damped_wave) = damped(Vec::new());
+    let (pairs_rest, pairs_wave) = damped(vec![PairSpec {
+        materials: None,
+        kind: Some("sphere-cylinder".into()),
+        model: None,
+        restitution: Some(0.7),
+        damping_time_s: None,
+    }]);
 
     let mut g = c.benchmark_group("extended_step");
     g.sampling_mode(SamplingMode::Flat);
@@ -81,8 +100,10 @@ fn main() {
     for (label, start) in [
         ("rest", &rest),
         ("tsuji-0.8-rest", &damped_rest),
+        ("tsuji-pairs-rest", &pairs_rest),
         ("wave", &wave),
         ("tsuji-0.8-wave", &damped_wave),
+        ("tsuji-pairs-wave", &pairs_wave),
     ] {
         let id = format!("steel-steel-{SIZE}/{label}");
         g.bench_function(BenchmarkId::from_parameter(&id), |b| {

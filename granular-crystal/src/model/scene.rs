@@ -809,7 +809,6 @@ impl Scene {
             classes.push(ContactClass::new(Kind::Wall, &sphere, &wall));
             materials.push(wall);
         }
-        materials.dedup();
         let mut unique: Vec<String> = Vec::new();
         for m in materials {
             if !unique.contains(&m) {
