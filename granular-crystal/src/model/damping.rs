@@ -878,7 +878,7 @@ mod tests {
     /// the entries.
     #[test]
     fn precedence_is_kind_and_materials_then_materials_then_kind() {
-        let entries = vec![
+        let entries = [
             pair(Some("striker"), None, 0.8),
             pair(None, Some(["steel", "steel"]), 0.7),
             pair(Some("sphere-sphere"), Some(["steel", "steel"]), 0.6),
