@@ -19,7 +19,7 @@ pub struct DampingArgs {
     /// A Tsuji restitution for some contacts of a crystal scene, repeatable: KIND=E,
     /// MAT_A,MAT_B=E or KIND:MAT_A,MAT_B=E (kinds: sphere-sphere, sphere-cylinder, striker,
     /// wall; E in (0, 1], or none for elastic). Other contacts take --damping's law (default
-    /// none). Replaces the scene's [damping] table, as the other flags do.
+    /// none). Replaces the scene's `[damping]` table, as the other flags do.
     #[arg(long, value_name = "CONTACTS=E")]
     pub damping_pair: Vec<String>,
 }
