@@ -13,8 +13,9 @@ use serde::{Deserialize, Serialize};
 /// The damping models by name, for messages.
 pub const MODELS: &str = "none, tsuji, kuwabara-kono";
 
-/// `[damping]` in a scene file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[damping]` in a scene file. Equality ignores `flags` (where the spec came from), so that a
+/// scene made from flags equals itself written and read back (an ensemble's resume check).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DampingSpec {
     /// `"none"`, `"tsuji"` or `"kuwabara-kono"`: the law of every contact no `pair` entry
@@ -30,6 +31,22 @@ pub struct DampingSpec {
     /// Made from the command line's flags (messages name `--damping-pair`, not `damping.pair`).
     #[serde(skip)]
     pub flags: bool,
+}
+
+impl PartialEq for DampingSpec {
+    fn eq(&self, other: &Self) -> bool {
+        (
+            &self.model,
+            self.restitution,
+            self.damping_time_s,
+            &self.pair,
+        ) == (
+            &other.model,
+            other.restitution,
+            other.damping_time_s,
+            &other.pair,
+        )
+    }
 }
 
 /// One `[[damping.pair]]` entry: the contacts it applies to (`kind`, `materials`, or both;
