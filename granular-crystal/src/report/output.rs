@@ -417,9 +417,9 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
             "predicted_errors": crate::model::accuracy_rule::predicted_errors(
                 s.integrator.name(),
                 r.dt / r.scales.dt,
-                crate::model::accuracy_rule::Contacts::of(s.damping.is_some_and(|d| d.dissipates())),
+                crate::model::accuracy_rule::Contacts::of(s.damping.dissipates()),
             ),
-            "error_model_note": s.damping.filter(|d| d.dissipates())
+            "error_model_note": s.damping.worst()
         .and_then(|d| crate::model::accuracy_rule::damped_note(d.restitution())),
         },
         "sensor_interval_steps": s.sensor_interval,
@@ -443,7 +443,7 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
     if let Some(f) = &r.sensor_forces {
         v["sensor_force"] = sensor_force_summary(r, f);
     }
-    crate::report::damping::annotate(&mut v, r.scene.damping, r.dissipated_energy_j);
+    crate::report::damping::annotate(&mut v, &r.scene.damping, r.dissipated_energy_j);
     let walls = crate::model::assemble::scene_walls(s);
     crate::report::provenance::annotate_crystal(&mut v, s, walls.as_ref());
     v
@@ -557,7 +557,11 @@ pub fn chain_summary(r: &ChainRun) -> serde_json::Value {
         "nesterov_speed_m_s": r.theory_speed,
         "speed_over_nesterov": r.wave_speed / r.theory_speed,
     });
-    crate::report::damping::annotate(&mut v, r.spec.damping, r.dissipated_energy_j);
+    crate::report::damping::annotate(
+        &mut v,
+        &crate::model::damping::DampingTable::uniform(r.spec.damping),
+        r.dissipated_energy_j,
+    );
     crate::report::provenance::annotate_chain(&mut v, &r.spec);
     v
 }

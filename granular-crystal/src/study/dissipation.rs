@@ -4,7 +4,7 @@
 //! elastic crystal's, and a 60-sphere steel chain's leading-pulse amplitude against distance.
 use crate::analysis::dissipation::{ChainDecay, DampedSystem, compare, decay_rate};
 use crate::model::collision::law_restitution;
-use crate::model::damping::DampingSpec;
+use crate::model::damping::{DampingSpec, Kind};
 use crate::model::error::AppResult;
 use crate::model::materials::MaterialTable;
 use crate::model::scene::{IntegratorKind, SYSTEMS, Scene};
@@ -100,6 +100,8 @@ impl DissipationPlan {
             model: model.into(),
             restitution,
             damping_time_s,
+            pair: Vec::new(),
+            flags: false,
         };
         let mut out = vec![None];
         for &v in &self.values {
@@ -172,10 +174,10 @@ fn compared(r: &CrystalRun, elastic: &CrystalRun) -> AppResult<DampedSystem> {
         restitution: law_restitution(
             &striker,
             &striker,
-            r.scene.damping,
+            r.scene.damping.for_kind(Kind::SphereSphere),
             r.scene.striker_velocity,
         )?,
-        damping_time_s: damping_time(r.scene.damping),
+        damping_time_s: damping_time(r.scene.damping.for_kind(Kind::SphereSphere)),
         lines: [
             compare(&at[0], &r.records.column, &elastic.column),
             compare(&at[1], &r.records.row, &elastic.row),
