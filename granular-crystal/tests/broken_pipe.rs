@@ -10,7 +10,9 @@ fn a_closed_stdout_ends_the_command_without_a_panic() {
     // the first line is printed: the write meets a closed pipe every time.
     let mut child = Command::new("sh")
         .arg("-c")
-        .arg(format!("sleep 0.3; exec '{bin}' collision --material steel --speed 0.5"))
+        .arg(format!(
+            "sleep 0.3; exec '{bin}' collision --material steel --speed 0.5"
+        ))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()

@@ -302,3 +302,41 @@ fn bad_collision_input_names_the_field() {
         assert!(!out.exists(), "{args:?}: wrote {}", out.display());
     }
 }
+
+/// A scene's per-pair damping table reaches `collision`: each geometry takes the entry its
+/// contact kind and materials match by the table's precedence (steel–PTFE sphere–cylinder
+/// 0.7, the default 0.9 for sphere–sphere), Tsuji giving its restitution at any speed.
+#[test]
+fn scene_per_pair_damping_is_taken_per_geometry() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("pairs.toml");
+    std::fs::write(
+        &scene,
+        "name = \"pairs\"\n[lattice]\nsphere_material = \"steel\"\ncylinder_material = \"ptfe\"\n\
+         [excitation]\nstriker_velocity = 0.73\n[damping]\nmodel = \"tsuji\"\nrestitution = 0.9\n\
+         [[damping.pair]]\nmaterials = [\"ptfe\", \"steel\"]\nrestitution = 0.7\n",
+    )
+    .unwrap();
+    let sc = scene.to_str().unwrap();
+    for (geometry, e) in [("sphere-cylinder", 0.7), ("sphere-sphere", 0.9)] {
+        let out = tmp.path().join(geometry);
+        run_ok(
+            &[
+                "collision",
+                "--scene",
+                sc,
+                "--geometry",
+                geometry,
+                "--speed",
+                "0.5",
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ],
+            tmp.path(),
+        );
+        let s = read_json(&out.join("summary.json"));
+        let got = s["restitution"].as_f64().unwrap();
+        assert!((got - e).abs() < 2e-3, "{geometry}: e = {got}, want {e}");
+    }
+}

@@ -283,13 +283,24 @@ impl PairChoice<'_> {
             (None, Some(r)) => r.radius,
             (None, None) => PAPER_RADIUS,
         };
+        let names = [table.canonical_name(&a), table.canonical_name(&b)];
         let damping = match (self.damping, &resolved) {
             (Some(d), _) => d,
-            (None, Some(r)) => r.damping,
+            // The scene's table by its precedence, for this pair as this geometry's kind.
+            (None, Some(r)) => {
+                use crate::model::damping::{ContactClass, Kind};
+                let kind = match geometry {
+                    Geometry::SphereSphere => Kind::SphereSphere,
+                    Geometry::SphereCylinder => Kind::SphereCylinder,
+                    Geometry::SphereWall => Kind::Wall,
+                };
+                r.damping
+                    .for_class(&ContactClass::new(kind, &names[0], &names[1]))
+            }
             (None, None) => None,
         };
         Ok(CollisionSpec {
-            names: [table.canonical_name(&a), table.canonical_name(&b)],
+            names,
             materials,
             geometry,
             radius,

@@ -169,6 +169,22 @@ impl PairRule {
     }
 }
 
+/// The most specific rule for `class` (its index from 0) and its law, else `default`: the
+/// precedence (kind and materials, materials, kind), the earlier entry on a tie.
+fn law_of(
+    rules: &[PairRule],
+    default: Option<Damping>,
+    class: &ContactClass,
+) -> (Option<usize>, Option<Damping>) {
+    let best = (rules.iter().enumerate())
+        .filter_map(|(i, r)| r.rank(class).map(|k| (k, i)))
+        .max_by_key(|&(k, i)| (k, std::cmp::Reverse(i)));
+    (
+        best.map(|(_, i)| i),
+        best.map_or(default, |(_, i)| rules[i].damping),
+    )
+}
+
 /// A scene's class of contact with the law it runs under.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClassLaw {
@@ -210,6 +226,12 @@ impl DampingTable {
             .iter()
             .find(|c| c.class.kind == kind)
             .map_or(self.default, |c| c.damping)
+    }
+
+    /// The law of contacts of `class` by the table's precedence, whether or not the scene it
+    /// was resolved with has such contacts (`collision --scene` asks for any pair).
+    pub fn for_class(&self, class: &ContactClass) -> Option<Damping> {
+        law_of(&self.rules, self.default, class).1
     }
 
     /// Every law some contact runs under (the default when there are no entries).
@@ -480,13 +502,11 @@ impl DampingSpec {
             classes
                 .iter()
                 .map(|c| {
-                    let best = (rules.iter().enumerate())
-                        .filter_map(|(i, r)| r.rank(c).map(|k| (k, i)))
-                        .max_by_key(|&(k, i)| (k, std::cmp::Reverse(i)));
+                    let (rule, damping) = law_of(&rules, default, c);
                     ClassLaw {
                         class: c.clone(),
-                        rule: best.map(|(_, i)| i),
-                        damping: best.map_or(default, |(_, i)| rules[i].damping),
+                        rule,
+                        damping,
                     }
                 })
                 .collect()
