@@ -407,3 +407,28 @@ fn bad_pair_tables_are_refused() {
         assert!(!out.exists());
     }
 }
+
+/// A striker of its own material is its own material pair in the table: an entry for
+/// delrin–steel reaches the striker's contacts (and only them) of a steel crystal struck by a
+/// delrin striker.
+#[test]
+fn a_striker_of_its_own_material_takes_its_pair_entry() {
+    use granular_crystal::model::damping::{Damping, Kind};
+    let mut s = Scene::for_system("steel-ptfe").unwrap();
+    s.excitation.striker_material = Some("delrin".into());
+    s.excitation.striker_velocity = Some(0.5);
+    s.damping = Some(tsuji(
+        0.9,
+        vec![entry(None, Some(["delrin", "steel"]), 0.5)],
+    ));
+    let r = s
+        .resolve()
+        .expect("the delrin-steel entry names the striker's contacts");
+    let e = |k: Kind| match r.damping.for_kind(k) {
+        Some(Damping::Tsuji(t)) => t.restitution(),
+        other => panic!("{k:?}: {other:?}"),
+    };
+    assert_eq!(e(Kind::Striker), 0.5);
+    assert_eq!(e(Kind::SphereSphere), 0.9);
+    assert_eq!(e(Kind::SphereCylinder), 0.9);
+}

@@ -930,7 +930,11 @@ impl Scene {
             classes.push(ContactClass::new(Kind::SphereCylinder, &sphere, &cylinder));
             materials.push(cylinder);
         }
-        classes.push(ContactClass::new(Kind::Striker, &sphere, &sphere));
+        // A striker of its own material (`[excitation] striker_material`) is its own pair.
+        let striker = (self.excitation.striker_material.as_ref())
+            .map_or(sphere.clone(), |m| table.canonical_name(m));
+        classes.push(ContactClass::new(Kind::Striker, &striker, &sphere));
+        materials.push(striker);
         if boxed {
             classes.push(ContactClass::new(Kind::Wall, &sphere, &wall));
             materials.push(wall);
