@@ -185,6 +185,18 @@ pub enum DemError {
         /// The force term's name.
         term: String,
     },
+    /// A static equilibrium ([`crate::statics::solve`]) was not reached to its tolerance.
+    #[error(
+        "no static equilibrium: the largest net force is still {residual} N after {steps} Newton steps ({reason})"
+    )]
+    NoEquilibrium {
+        /// The largest net force on a particle or wall reached, N.
+        residual: f64,
+        /// Newton steps taken.
+        steps: usize,
+        /// Why the solver stopped.
+        reason: &'static str,
+    },
 }
 
 impl DemError {

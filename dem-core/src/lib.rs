@@ -58,6 +58,7 @@ mod observe;
 pub mod pulse;
 mod sim;
 mod state;
+pub mod statics;
 mod stop;
 mod timestep;
 
@@ -94,6 +95,7 @@ pub use pulse::{
 };
 pub use sim::{Checks, EnergyBalance, RunEnd, RunStats, Simulation, StopReason, suggested_dt};
 pub use state::State;
+pub use statics::{Equilibrium, PressedWalls, StaticOptions, WallLoad, WallPair};
 pub use stop::{PulsePassed, StopCondition};
 pub use timestep::{ImpactScale, StepRule, TimeScales, reduced_mass};
 
