@@ -253,14 +253,15 @@ fn centered_square_equilibrium_balanced_and_unique() {
     for (ha, hb) in ea.half_widths.iter().zip(&eb.half_widths) {
         assert!((ha - hb).abs() <= 1e-9 * dss);
     }
-    // And it is not the uniform squeeze: the edges let the contact forces vary by more than 1 %.
+    // And it is not the uniform squeeze: the edges make the overlaps vary (by 0.13 % here), far
+    // beyond what the residual allows (an overlap error of about 1e-9 of the overlap).
     let x = ea.state.pos();
     let overlaps: Vec<f64> = (a.lattice.contacts().iter())
         .filter(|[i, j]| a.state.species()[*i] != CYLINDER && a.state.species()[*j] != CYLINDER)
         .map(|&[i, j]| 2.0 * R - (x[j] - x[i]).norm())
         .collect();
     let (lo, hi) = overlaps.iter().fold((f64::MAX, 0.0f64), |(l, h), &o| (l.min(o), h.max(o)));
-    assert!(hi > 1.01 * lo, "sphere–sphere overlaps {lo} .. {hi}");
+    assert!(hi > (1.0 + 1e-4) * lo, "sphere–sphere overlaps {lo} .. {hi}");
 }
 
 #[test]

@@ -44,6 +44,10 @@ pub struct CrystalArgs {
     /// Wall material of the box (default: the sphere material).
     #[arg(long)]
     pub wall_material: Option<String>,
+    /// With --box: the four walls push with this force per row or column of spheres, N, and
+    /// the struck crystal starts at its static equilibrium (docs/precompression.md).
+    #[arg(long, value_name = "F_N", allow_hyphen_values = true)]
+    pub precompression: Option<f64>,
     /// Extra sensor(s), e.g. --sensor X10Y10 (repeatable).
     #[arg(long = "sensor", value_name = "XnYm")]
     pub sensors: Vec<String>,
@@ -150,6 +154,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
             "use together with --box",
         ));
     }
+    s.boundaries.precompression_n = a.precompression;
     if a.sensor_interval == 0 {
         return Err(AppError::invalid(
             "--sensor-interval",

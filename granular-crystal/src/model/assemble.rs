@@ -121,6 +121,29 @@ pub fn assemble_with(
     realization: &Realization,
     walls: Option<BoxWalls>,
 ) -> AppResult<Assembled> {
+    assemble_inner(s, realization, walls, None)
+}
+
+/// [`assemble_with`] with the box's four walls (bottom, top, far, struck) placed where given
+/// instead of at the nominal outline plus the gap (a precompressed crystal's walls where they
+/// came to rest: [`crate::model::pressed`]); `None`: no walls.
+pub fn assemble_with_placed(
+    s: &Resolved,
+    realization: &Realization,
+    walls: Option<(BoxWalls, [Wall; 4])>,
+) -> AppResult<Assembled> {
+    match walls {
+        Some((w, placed)) => assemble_inner(s, realization, Some(w), Some(placed)),
+        None => assemble_inner(s, realization, None, None),
+    }
+}
+
+fn assemble_inner(
+    s: &Resolved,
+    realization: &Realization,
+    walls: Option<BoxWalls>,
+    placed: Option<[Wall; 4]>,
+) -> AppResult<Assembled> {
     let r = s.radius;
     let lattice = CenteredSquare {
         intruders: s.intruders,
@@ -198,7 +221,7 @@ pub fn assemble_with(
     let striker_contact = *scales.last().expect("the striker's two contacts are last");
     crate::model::damping::add_contacts(&mut b, law, s.damping, &pairs)?;
     if let Some(w) = walls {
-        add_box(&mut b, s, &lattice, &w, &mut scales)?;
+        add_box(&mut b, s, &lattice, &w, placed, &mut scales)?;
     }
     let (state, model) = b.build();
     Ok(Assembled {
@@ -219,6 +242,7 @@ fn add_box(
     s: &Resolved,
     lattice: &CenteredSquare,
     w: &BoxWalls,
+    placed: Option<[Wall; 4]>,
     scales: &mut Vec<ContactScale>,
 ) -> AppResult<()> {
     let r = s.radius;
@@ -230,6 +254,9 @@ fn add_box(
         Wall::new(Vec2::new(0.0, ext), Vec2::new(0.0, -1.0)).map_err(AppError::Model)?,
         Wall::new(Vec2::new(far, 0.0), Vec2::new(-1.0, 0.0)).map_err(AppError::Model)?,
     ];
+    if let Some(p) = placed {
+        walls.copy_from_slice(&p[..3]);
+    }
     let edge: Vec<usize> = (1..=s.nx)
         .flat_map(|x| (1..=s.ny).map(move |y| (x, y)))
         .filter(|&(x, y)| x == s.nx || y == 1 || y == s.ny)
@@ -244,9 +271,12 @@ fn add_box(
     crate::model::damping::add_walls(b, law, damping, walls.clone(), w.material, &edge)?;
     if w.struck_wall {
         walls.clear();
-        walls.push(
-            Wall::new(Vec2::new(-r - gap, 0.0), Vec2::new(1.0, 0.0)).map_err(AppError::Model)?,
-        );
+        walls.push(match placed {
+            Some(p) => p[3],
+            None => {
+                Wall::new(Vec2::new(-r - gap, 0.0), Vec2::new(1.0, 0.0)).map_err(AppError::Model)?
+            }
+        });
         let struck: Vec<usize> = (1..=s.ny)
             .map(|y| lattice.sphere_index(1, y).expect("inside"))
             .collect();

@@ -15,6 +15,7 @@ pub mod lead;
 pub mod materials;
 pub mod precision;
 pub mod precompression;
+pub mod pressed;
 pub mod ratios;
 pub mod realization;
 pub mod regime_map;

@@ -138,6 +138,11 @@ pub struct BoundarySpec {
     /// Gap between the walls and the outer spheres, m (0: just touching).
     #[serde(default)]
     pub gap: f64,
+    /// Precompression: the box's four walls push with this force per row or column of spheres
+    /// they touch, N, and the crystal starts at its static equilibrium (docs/precompression.md).
+    /// Only with `kind = "box"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precompression_n: Option<f64>,
 }
 
 impl Default for BoundarySpec {
@@ -146,6 +151,7 @@ impl Default for BoundarySpec {
             kind: default_free(),
             wall_material: None,
             gap: 0.0,
+            precompression_n: None,
         }
     }
 }
@@ -384,6 +390,9 @@ pub struct Resolved {
     pub striker_velocity: f64,
     /// Confining box: wall material and gap, if any.
     pub walls: Option<(Material, f64)>,
+    /// Precompression per row or column of the box's walls, N (the crystal starts at its static
+    /// equilibrium under it: [`crate::model::pressed`]), if any.
+    pub precompression: Option<f64>,
     /// Integrator.
     pub integrator: IntegratorKind,
     /// Float type of the contact forces.
@@ -652,6 +661,7 @@ impl Scene {
             IntegratorKind::parse("run.integrator", &r.integrator)?
         };
         let precision = Precision::parse("run.precision", &r.precision)?;
+        let precompression = self.resolve_precompression(walls.is_some(), precision)?;
         let dt = r.dt.map(|v| positive("run.dt", v, "s")).transpose()?;
         let t_end = r.t_end.map(|v| positive("run.t_end", v, "s")).transpose()?;
         if r.sensor_interval == 0 {
@@ -756,6 +766,7 @@ impl Scene {
             cylinder,
             striker_velocity,
             walls,
+            precompression,
             integrator,
             precision,
             dt,
@@ -781,6 +792,45 @@ impl Scene {
             },
             warnings,
         })
+    }
+
+    /// `[boundaries] precompression_n`: finite and > 0 N, and only where it can be solved: in a
+    /// box (walls to push), without `[disorder]` (the members' settling knows no load yet), in
+    /// f64 (the equilibrium is solved to 1e-9 of the load, below f32's resolution).
+    fn resolve_precompression(&self, box_walls: bool, precision: Precision) -> AppResult<Option<f64>> {
+        let Some(f) = self.boundaries.precompression_n else {
+            return Ok(None);
+        };
+        let field = "boundaries.precompression_n (--precompression)";
+        if !(f.is_finite() && f > 0.0) {
+            return Err(AppError::invalid(
+                field,
+                crate::model::error::num(f),
+                "a finite number > 0 N (the force of each wall per row or column of spheres)",
+            ));
+        }
+        if !box_walls {
+            return Err(AppError::invalid(
+                field,
+                crate::model::error::num(f),
+                "only with boundaries.kind = \"box\" (walls to push; --box on the command line)",
+            ));
+        }
+        if self.disorder.is_some() {
+            return Err(AppError::invalid(
+                field,
+                crate::model::error::num(f),
+                "only without [disorder] (a disordered member's settling under load is not built yet)",
+            ));
+        }
+        if precision != Precision::F64 {
+            return Err(AppError::invalid(
+                field,
+                crate::model::error::num(f),
+                "only with run.precision = \"f64\" (the equilibrium is solved to 1e-9 of the load)",
+            ));
+        }
+        Ok(Some(f))
     }
 
     /// The physical sense of the resolved numbers ([`crate::model::sense`]): warnings, or the

@@ -15,7 +15,8 @@
 use crate::analysis::pulse::{
     FrontMetric, LEAD_FLOOR, Leading, Pulse, PulseRecord, PulseRecords, front_shape,
 };
-use crate::model::assemble::{Assembled, assemble};
+use crate::model::assemble::Assembled;
+use crate::model::pressed::assemble_scene;
 use crate::model::error::{AppError, AppResult};
 use crate::model::scene::Resolved;
 use crate::model::timestep::{TimeScales, auto_dt, check_step_budget, peak_overlap};
@@ -220,7 +221,7 @@ pub fn run_crystal(
     progress: Option<&ProgressBar>,
     sink: Option<&mut dyn FrameSink>,
 ) -> AppResult<CrystalRun> {
-    run_assembled(scene, assemble(scene)?, progress, sink).map(|(run, _)| run)
+    run_assembled(scene, assemble_scene(scene)?, progress, sink).map(|(run, _)| run)
 }
 
 /// Runs an impact from an assembled system (as [`run_crystal`] does from the scene's ideal
