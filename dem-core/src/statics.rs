@@ -160,8 +160,9 @@ impl<C: Contact> PressedWalls<C> {
         h: &[f64],
         mut visit: impl FnMut(usize, usize, usize, Vec2, f64, &C::Params),
     ) {
-        for ((&(p, k, side), &dc), prm) in
-            (self.contacts.iter()).zip(&self.contact_distance).zip(&self.params)
+        for ((&(p, k, side), &dc), prm) in (self.contacts.iter())
+            .zip(&self.contact_distance)
+            .zip(&self.params)
         {
             let pair = &self.pairs[k as usize];
             let n = if side == 0 { pair.normal } else { -pair.normal };
@@ -258,12 +259,13 @@ impl<C: Contact> Problem<'_, C> {
         let mut energy = self.model.potential_energy(&s);
         let mut wall_forces = vec![[0.0; 2]; self.walls.pairs.len()];
         let law = &self.walls.law;
-        self.walls.for_each(s.pos(), &h, |p, k, side, nrm, overlap, prm| {
-            let fc = law.force(prm, overlap);
-            energy += law.energy(prm, overlap);
-            f[p] += nrm * fc;
-            wall_forces[k][side] += fc;
-        });
+        self.walls
+            .for_each(s.pos(), &h, |p, k, side, nrm, overlap, prm| {
+                let fc = law.force(prm, overlap);
+                energy += law.energy(prm, overlap);
+                f[p] += nrm * fc;
+                wall_forces[k][side] += fc;
+            });
         let mut grad: Vec<f64> = self.free.iter().map(|&d| -f[d / 2][d % 2]).collect();
         let mut wall_residual: f64 = 0.0;
         for &(k, load) in &self.pressed {
@@ -297,14 +299,15 @@ impl<C: Contact> Problem<'_, C> {
         let mut hh = vec![0.0; np];
         let mut couple: Vec<(usize, usize, Vec2)> = Vec::new();
         let law = &self.walls.law;
-        self.walls.for_each(s.pos(), &h, |p, k, _, nrm, overlap, prm| {
-            let kn = law.stiffness(prm, overlap);
-            if kn != 0.0 {
-                hm.add_diagonal(p, nrm * nrm.transpose() * kn);
-                hh[k] += kn;
-                couple.push((p, k, nrm * kn));
-            }
-        });
+        self.walls
+            .for_each(s.pos(), &h, |p, k, _, nrm, overlap, prm| {
+                let kn = law.stiffness(prm, overlap);
+                if kn != 0.0 {
+                    hm.add_diagonal(p, nrm * nrm.transpose() * kn);
+                    hh[k] += kn;
+                    couple.push((p, k, nrm * kn));
+                }
+            });
         let mut slot = vec![usize::MAX; 2 * s.len()];
         for (j, &d) in self.free.iter().enumerate() {
             slot[d] = j;
@@ -326,7 +329,9 @@ impl<C: Contact> Problem<'_, C> {
             slot,
             free: self.free.clone(),
             couple,
-            wall_slots: (self.pressed.iter()).map(|&(k, _)| (wall_slot[k], hh[k])).collect(),
+            wall_slots: (self.pressed.iter())
+                .map(|&(k, _)| (wall_slot[k], hh[k]))
+                .collect(),
             diag,
         })
     }
@@ -504,7 +509,11 @@ pub fn solve<C: Contact>(
         }
     }
     let (mut state, half_widths) = problem.unpack(&z);
-    state.kinematics_mut().2.iter_mut().for_each(|v| *v = Vec2::zeros());
+    state
+        .kinematics_mut()
+        .2
+        .iter_mut()
+        .for_each(|v| *v = Vec2::zeros());
     Ok(Equilibrium {
         state,
         walls: (walls.pairs.iter().zip(&half_widths))

@@ -41,7 +41,10 @@ fn precompressed_crystal_starts_at_rest() {
         let pos = a.state.pos();
         for y in [s.ny / 2, s.ny / 2 + 1] {
             let d = (pos[a.striker] - pos[a.sphere(1, y)]).norm();
-            assert!((d - 2.0 * s.radius).abs() <= 1e-12 * s.radius, "{system}: {d}");
+            assert!(
+                (d - 2.0 * s.radius).abs() <= 1e-12 * s.radius,
+                "{system}: {d}"
+            );
         }
         let v0 = s.striker_velocity;
         let dt = 1e-8;
@@ -54,7 +57,9 @@ fn precompressed_crystal_starts_at_rest() {
             for _ in 0..100 {
                 sim.step().unwrap();
                 let v = sim.state().vel();
-                let m = (0..v.len()).filter(|&i| i != a.striker).map(|i| v[i].norm());
+                let m = (0..v.len())
+                    .filter(|&i| i != a.striker)
+                    .map(|i| v[i].norm());
                 top = top.max(m.fold(0.0, f64::max));
             }
             top
@@ -63,7 +68,10 @@ fn precompressed_crystal_starts_at_rest() {
         assert!(still <= 1e-9 * v0, "{system}: {still} m/s against {v0}");
         let struck = fastest(v0);
         // After 1 µs of contact the struck spheres move at about 1e-4 of the striker.
-        assert!(struck > 1e-6 * v0, "{system}: the striker moved nothing ({struck})");
+        assert!(
+            struck > 1e-6 * v0,
+            "{system}: the striker moved nothing ({struck})"
+        );
     }
 }
 
@@ -122,7 +130,10 @@ fn crystal_precompression_summary_and_bad_input() {
         let o = run(&["--box", "--precompression", bad]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{bad}: {err}");
-        assert!(err.contains("precompression") && err.contains("> 0 N"), "{err}");
+        assert!(
+            err.contains("precompression") && err.contains("> 0 N"),
+            "{err}"
+        );
     }
     let o = run(&["--precompression", "10"]);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -99,7 +99,10 @@ fn chain_between_pressing_walls_closed_form() {
         let o0 = R - (x[0] - w0.point).dot(&w0.normal);
         let o1 = R - (x[n - 1] - w1.point).dot(&w1.normal);
         for o in [o0, o1] {
-            assert!((o - dsw).abs() <= 1e-9 * dsw, "wall overlap {o} against {dsw}");
+            assert!(
+                (o - dsw).abs() <= 1e-9 * dsw,
+                "wall overlap {o} against {dsw}"
+            );
         }
         for w in eq.wall_forces[0] {
             assert!((w - f).abs() <= 1e-9 * f, "{w}");
@@ -129,8 +132,12 @@ fn pressed(nx: usize, ny: usize, intruders: bool, f: f64, guess: f64, jitter: f6
     let dss = (guess / kss).powf(2.0 / 3.0);
     let dsw = (guess / ksw).powf(2.0 / 3.0);
     let sites = lattice.sites();
-    let lo = sites.iter().fold(Vec2::repeat(f64::MAX), |m, s| m.inf(&s.position));
-    let hi = sites.iter().fold(Vec2::repeat(f64::MIN), |m, s| m.sup(&s.position));
+    let lo = sites
+        .iter()
+        .fold(Vec2::repeat(f64::MAX), |m, s| m.inf(&s.position));
+    let hi = sites
+        .iter()
+        .fold(Vec2::repeat(f64::MIN), |m, s| m.sup(&s.position));
     let centre = (lo + hi) / 2.0;
     let squeeze = (2.0 * R - dss) / (2.0 * R);
     let mut b = SystemBuilder::new();
@@ -220,7 +227,10 @@ fn square_packing_under_walls_is_the_uniform_squeeze() {
     let x = eq.state.pos();
     for [a, b] in p.lattice.contacts() {
         let overlap = 2.0 * R - (x[b] - x[a]).norm();
-        assert!((overlap - dss).abs() <= 1e-8 * dss, "{a}-{b}: {overlap} vs {dss}");
+        assert!(
+            (overlap - dss).abs() <= 1e-8 * dss,
+            "{a}-{b}: {overlap} vs {dss}"
+        );
     }
     for (k, rows) in [ny, nx].into_iter().enumerate() {
         for w in eq.wall_forces[k] {
@@ -260,8 +270,13 @@ fn centered_square_equilibrium_balanced_and_unique() {
         .filter(|[i, j]| a.state.species()[*i] != CYLINDER && a.state.species()[*j] != CYLINDER)
         .map(|&[i, j]| 2.0 * R - (x[j] - x[i]).norm())
         .collect();
-    let (lo, hi) = overlaps.iter().fold((f64::MAX, 0.0f64), |(l, h), &o| (l.min(o), h.max(o)));
-    assert!(hi > (1.0 + 1e-4) * lo, "sphere–sphere overlaps {lo} .. {hi}");
+    let (lo, hi) = overlaps
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(l, h), &o| (l.min(o), h.max(o)));
+    assert!(
+        hi > (1.0 + 1e-4) * lo,
+        "sphere–sphere overlaps {lo} .. {hi}"
+    );
 }
 
 #[test]

@@ -149,7 +149,10 @@ fn solve(
     let r = s.radius;
     let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
     let wall_body = Body::wall(w.material).map_err(AppError::Model)?;
-    let kss = Hertz.pair_params(&sphere, &sphere).map_err(AppError::Model)?.k;
+    let kss = Hertz
+        .pair_params(&sphere, &sphere)
+        .map_err(AppError::Model)?
+        .k;
     let ksw = (HertzSphereWall.pair_params(&sphere, &wall_body))
         .map_err(AppError::Model)?
         .k;
@@ -167,8 +170,8 @@ fn solve(
             };
         }
     }
-    let half = Vec2::new((s.nx - 1) as f64 * r, (s.ny - 1) as f64 * r) * squeeze
-        + Vec2::repeat(r - dsw);
+    let half =
+        Vec2::new((s.nx - 1) as f64 * r, (s.ny - 1) as f64 * r) * squeeze + Vec2::repeat(r - dsw);
     let edges = edge_spheres(s, a);
     let mut touching: Vec<usize> = edges.iter().flatten().copied().collect();
     touching.sort_unstable();
@@ -188,8 +191,8 @@ fn solve(
         },
     ];
     let law = TensionCutoff(HertzSphereWall);
-    let pressed = PressedWalls::new(law, &a.bodies, pairs, &wall_body, &touching)
-        .map_err(AppError::Model)?;
+    let pressed =
+        PressedWalls::new(law, &a.bodies, pairs, &wall_body, &touching).map_err(AppError::Model)?;
     let free: Vec<bool> = (0..2 * start.len()).map(|d| d / 2 != a.striker).collect();
     let options = StaticOptions {
         tolerance: TOLERANCE * f,
@@ -251,11 +254,14 @@ fn families(
         }
     }
     let wl = TensionCutoff(HertzSphereWall);
-    let wall_body = Body::wall(s.walls.map(|w| w.0).unwrap_or(s.sphere)).map_err(AppError::Model)?;
+    let wall_body =
+        Body::wall(s.walls.map(|w| w.0).unwrap_or(s.sphere)).map_err(AppError::Model)?;
     let mut wall = Vec::new();
     for (wall_k, spheres) in walls.iter().zip(edges) {
         for &i in spheres {
-            let p = wl.pair_params(&a.bodies[i], &wall_body).map_err(AppError::Model)?;
+            let p = wl
+                .pair_params(&a.bodies[i], &wall_body)
+                .map_err(AppError::Model)?;
             let overlap = a.bodies[i].radius - (pos[i] - wall_k.point).dot(&wall_k.normal);
             if overlap > 0.0 {
                 wall.push((overlap, wl.force(&p, overlap)));

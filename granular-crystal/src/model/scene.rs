@@ -797,7 +797,11 @@ impl Scene {
     /// `[boundaries] precompression_n`: finite and > 0 N, and only where it can be solved: in a
     /// box (walls to push), without `[disorder]` (the members' settling knows no load yet), in
     /// f64 (the equilibrium is solved to 1e-9 of the load, below f32's resolution).
-    fn resolve_precompression(&self, box_walls: bool, precision: Precision) -> AppResult<Option<f64>> {
+    fn resolve_precompression(
+        &self,
+        box_walls: bool,
+        precision: Precision,
+    ) -> AppResult<Option<f64>> {
         let Some(f) = self.boundaries.precompression_n else {
             return Ok(None);
         };

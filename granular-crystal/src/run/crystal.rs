@@ -16,8 +16,8 @@ use crate::analysis::pulse::{
     FrontMetric, LEAD_FLOOR, Leading, Pulse, PulseRecord, PulseRecords, front_shape,
 };
 use crate::model::assemble::Assembled;
-use crate::model::pressed::assemble_scene;
 use crate::model::error::{AppError, AppResult};
+use crate::model::pressed::assemble_scene;
 use crate::model::scene::Resolved;
 use crate::model::timestep::{TimeScales, auto_dt, check_step_budget, peak_overlap};
 use dem_core::{AccelerationSensors, Checks, ForceModel, Observer, Simulation, State, Vec2};
