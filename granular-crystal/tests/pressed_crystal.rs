@@ -140,3 +140,45 @@ fn crystal_precompression_summary_and_bad_input() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("box"), "{err}");
 }
+
+/// In a scene file: `[boundaries] precompression_n` runs (`run FILE`, the summary's block) and
+/// is refused with free boundaries (exit 2, naming the field).
+#[test]
+fn scene_precompression_runs_and_refuses_free_edges() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = |kind: &str| {
+        format!(
+            "name = \"pressed\"\n\
+             [lattice]\nsphere_material = \"steel\"\ncylinder_material = \"ptfe\"\nnx = 8\nny = 8\n\
+             [sensors]\npaper = false\nextra = [\"X4Y4\"]\n\
+             [run]\nt_end = 2e-5\n\
+             [output]\nfigures = false\n\
+             [boundaries]\nkind = \"{kind}\"\nprecompression_n = 5.0\n"
+        )
+    };
+    let good = tmp.path().join("pressed.toml");
+    std::fs::write(&good, scene("box")).unwrap();
+    let out = tmp.path().join("out");
+    let o = gc(
+        &[
+            "run",
+            good.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&out.join("summary.json"));
+    assert_eq!(v["precompression"]["force_per_row_n"], 5.0);
+    let bad = tmp.path().join("free.toml");
+    std::fs::write(&bad, scene("free")).unwrap();
+    let o = gc(&["run", bad.to_str().unwrap(), "--quiet"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("boundaries.precompression_n") && err.contains("box"),
+        "{err}"
+    );
+}
