@@ -172,6 +172,10 @@ fn scene_precompression_runs_and_refuses_free_edges() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v = read_json(&out.join("summary.json"));
     assert_eq!(v["precompression"]["force_per_row_n"], 5.0);
+    // The scene as run says so (it reproduces the run), and the box has its four walls.
+    let b = &v["scene_as_run"]["boundaries"];
+    assert_eq!(b["precompression_n"], 5.0, "{b}");
+    assert_eq!(v["box"]["struck_edge_wall"], true);
     let bad = tmp.path().join("free.toml");
     std::fs::write(&bad, scene("free")).unwrap();
     let o = gc(&["run", bad.to_str().unwrap(), "--quiet"], tmp.path());

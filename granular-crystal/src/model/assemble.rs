@@ -99,12 +99,13 @@ pub struct BoxWalls {
     pub struck_wall: bool,
 }
 
-/// The scene's own box (three walls), if it has one.
+/// The scene's own box, if it has one: three walls, or four (the struck edge closed too) for a
+/// precompressed crystal ([`crate::model::pressed`], whose walls then sit where they came to rest).
 pub fn scene_walls(s: &Resolved) -> Option<BoxWalls> {
     s.walls.map(|(material, gap)| BoxWalls {
         material,
         gap,
-        struck_wall: false,
+        struck_wall: s.precompression.is_some(),
     })
 }
 

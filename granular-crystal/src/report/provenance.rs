@@ -85,13 +85,17 @@ pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
             Some(w) => {
                 let mut b = boxed(r, w);
                 b["kind"] = json!("box");
+                if let Some(f) = r.precompression {
+                    b["precompression_n"] = json!(f);
+                }
                 b
             }
         },
         "damping": r.damping.map_or(json!("none"), |d| d.json()),
         "disorder": r.disorder,
-        // Settling happens only in an ensemble's box (members and the box ideal).
-        "settling": if walls.is_some_and(|w| w.struck_wall) { serde_json::to_value(&r.settling).expect("serialisable") } else { json!("none") },
+        // Settling happens only in an ensemble's box (members and the box ideal); a
+        // precompressed crystal is solved to equilibrium instead.
+        "settling": if walls.is_some_and(|w| w.struck_wall) && r.precompression.is_none() { serde_json::to_value(&r.settling).expect("serialisable") } else { json!("none") },
         "run": with_step_rule(json!({
             "integrator": r.integrator.name(),
             "precision": r.precision.name(),
