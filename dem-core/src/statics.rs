@@ -435,9 +435,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 ///
 /// Stops when the largest net force on a particle and the largest `|force − load|` of a pressed
 /// wall are both at most `options.tolerance`; fails with [`DemError::NoEquilibrium`] (giving
-/// the residual reached) when `options.max_steps` Newton steps do not get there, or a step
-/// cannot lower the residual any more (the floating-point floor of the positions: about
-/// `K · ulp(x)` per contact).
+/// the residual reached) when `options.max_steps` Newton steps do not get there, a step cannot
+/// lower the residual, or the residual stops falling (by 10 % over 4 steps: the floating-point
+/// floor of the positions, about `K · ulp(x)` per contact, is above the tolerance).
 pub fn solve<C: Contact>(
     model: &ForceModel,
     start: &State,
@@ -475,10 +475,27 @@ pub fn solve<C: Contact>(
     let mut z = problem.pack(start, &h0);
     let mut e = problem.eval(&z);
     let mut steps = 0;
+    // Newton converges quadratically; a residual that no longer falls (by 10 % in 4 steps) has
+    // reached the rounding of the positions.
+    let (mut best, mut stalled) = (f64::INFINITY, 0);
     let converged = |e: &Eval| e.particle_residual.max(e.wall_residual) <= options.tolerance;
     while !converged(&e) {
         if steps == options.max_steps {
             return Err(no_equilibrium(&e, steps, "too many Newton steps"));
+        }
+        let res_now = e.particle_residual.max(e.wall_residual);
+        if res_now < 0.9 * best {
+            (best, stalled) = (res_now, 0);
+        } else {
+            stalled += 1;
+            if stalled == 4 {
+                return Err(no_equilibrium(
+                    &e,
+                    steps,
+                    "the residual stalled: the tolerance is below the rounding of the positions, \
+                     about K·ulp(x) per contact; a larger tolerance, or coordinates nearer the origin",
+                ));
+            }
         }
         steps += 1;
         let op = problem.hessian(&z)?;

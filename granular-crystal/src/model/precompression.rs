@@ -243,3 +243,34 @@ fn uniform(cell: Option<UnitCell>, bodies: Vec<Body>, r: f64, delta: f64) -> Squ
         sphere_overlaps: vec![delta],
     }
 }
+
+/// The tolerance of a finite crystal's static equilibrium under walls pushing `force` per row
+/// (N): `1e-9 F`, unless the rounding of the positions is larger — `6 K ulp(x)`, with `K` the
+/// stiffest contact's tangent stiffness at that load (a sphere against the wall or another
+/// sphere) and `x` the farthest coordinate from the origin (the crystal spans `0 .. 2(nx − 1)R`
+/// in x, `±(ny − 1)R` in y). Returns the tolerance (N) and whether the rounding set it.
+pub fn pressed_tolerance(
+    radius: f64,
+    sphere: Material,
+    wall: Material,
+    force: f64,
+    nx: usize,
+    ny: usize,
+) -> AppResult<(f64, bool)> {
+    let s = Body::sphere(radius, sphere).map_err(AppError::Model)?;
+    let w = Body::wall(wall).map_err(AppError::Model)?;
+    let kss = (Hertz.pair_params(&s, &s)).map_err(AppError::Model)?.k;
+    let ksw = (dem_contacts::HertzSphereWall.pair_params(&s, &w))
+        .map_err(AppError::Model)?
+        .k;
+    let tangent = |k: f64| 1.5 * k * (force / k).powf(1.0 / 3.0);
+    let stiffest = tangent(kss).max(tangent(ksw));
+    let reach = (2.0 * (nx.max(1) - 1) as f64 * radius + radius).max(ny as f64 * radius);
+    let floor = 6.0 * stiffest * reach * f64::EPSILON;
+    let rule = 1e-9 * force;
+    Ok(if floor > rule {
+        (floor, true)
+    } else {
+        (rule, false)
+    })
+}

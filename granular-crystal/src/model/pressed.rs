@@ -21,7 +21,9 @@ use dem_core::{
 };
 use dem_lattices::CYLINDER;
 
-/// Largest net force on any particle or wall at equilibrium, as a fraction of `F`.
+/// Largest net force on any particle or wall at equilibrium, as a fraction of `F` (unless the
+/// rounding of the positions is larger: [`crate::model::precompression::pressed_tolerance`],
+/// warned about at resolve time).
 pub const TOLERANCE: f64 = 1e-9;
 
 /// The overlaps and forces of one family of contacts at equilibrium (closed contacts only).
@@ -54,6 +56,8 @@ pub struct PressedCrystal {
     pub wall_residual: f64,
     /// Newton steps.
     pub steps: usize,
+    /// The largest net force allowed, N.
+    pub tolerance: f64,
     /// Per family, its overlaps and forces.
     pub families: Vec<FamilyStats>,
 }
@@ -93,7 +97,7 @@ pub fn assemble_pressed(s: &Resolved) -> AppResult<PressedCrystal> {
     let w = pressed_box(s)?;
     let realization = Realization::nominal(s);
     let free_crystal = assemble_with_placed(s, &realization, None)?;
-    let (eq, edge_walls) = solve(s, &free_crystal, &w, f)?;
+    let (eq, edge_walls, tolerance) = solve(s, &free_crystal, &w, f)?;
     let placed = [
         eq.walls[1][0],
         eq.walls[1][1],
@@ -127,6 +131,7 @@ pub fn assemble_pressed(s: &Resolved) -> AppResult<PressedCrystal> {
         particle_residual: eq.particle_residual,
         wall_residual: eq.wall_residual,
         steps: eq.steps,
+        tolerance,
         families,
     })
 }
@@ -145,7 +150,7 @@ fn solve(
     a: &Assembled,
     w: &BoxWalls,
     f: f64,
-) -> AppResult<(Equilibrium, [Vec<usize>; 4])> {
+) -> AppResult<(Equilibrium, [Vec<usize>; 4], f64)> {
     let r = s.radius;
     let sphere = Body::sphere(r, s.sphere).map_err(AppError::Model)?;
     let wall_body = Body::wall(w.material).map_err(AppError::Model)?;
@@ -194,12 +199,14 @@ fn solve(
     let pressed =
         PressedWalls::new(law, &a.bodies, pairs, &wall_body, &touching).map_err(AppError::Model)?;
     let free: Vec<bool> = (0..2 * start.len()).map(|d| d / 2 != a.striker).collect();
+    let (tolerance, _) =
+        crate::model::precompression::pressed_tolerance(r, s.sphere, w.material, f, s.nx, s.ny)?;
     let options = StaticOptions {
-        tolerance: TOLERANCE * f,
+        tolerance,
         max_steps: 60,
     };
     let eq = statics::solve(&a.model, &start, &free, &pressed, options).map_err(AppError::Model)?;
-    Ok((eq, edges))
+    Ok((eq, edges, tolerance))
 }
 
 /// The striker's centre touching both middle edge spheres (`ny/2`, `ny/2 + 1` of column 1) with
@@ -295,6 +302,8 @@ impl PressedCrystal {
             "walls": ["bottom", "top", "far", "struck"],
             "wall_forces_n": self.wall_forces,
             "wall_positions_m": self.walls.iter().map(|w| [w.point.x, w.point.y]).collect::<Vec<_>>(),
+            "tolerance_n": self.tolerance,
+            "tolerance_rule": "1e-9 x force_per_row_n, or 6 K ulp(x) (the rounding of the positions, K the stiffest contact's tangent stiffness) where that is larger (then warned)",
             "largest_net_force_n": self.particle_residual,
             "largest_wall_force_error_n": self.wall_residual,
             "newton_steps": self.steps,

@@ -755,7 +755,18 @@ impl Scene {
                 "f64 with contact damping (the f32 displacement form is elastic only)",
             ));
         }
-        let warnings = self.review(radius, striker_velocity, sphere, cylinder, walls)?;
+        let mut warnings = self.review(radius, striker_velocity, sphere, cylinder, walls)?;
+        if let (Some(f), Some((wall, _))) = (precompression, walls) {
+            let (tol, rounding) = crate::model::precompression::pressed_tolerance(
+                radius, sphere, wall, f, l.nx, l.ny,
+            )?;
+            if rounding {
+                warnings.push(format!(
+                    "precompression: the equilibrium is solved to {tol:.1e} N, not 1e-9 x {f} N: \
+                     the rounding of the positions (6 K ulp(x)) is larger in a crystal this size"
+                ));
+            }
+        }
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
