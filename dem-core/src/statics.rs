@@ -475,8 +475,8 @@ pub fn solve<C: Contact>(
     let mut z = problem.pack(start, &h0);
     let mut e = problem.eval(&z);
     let mut steps = 0;
-    // Newton converges quadratically; a residual that no longer falls (by 10 % in 4 steps) has
-    // reached the rounding of the positions.
+    // Newton converges quadratically; a residual within 1e3 of the tolerance that no longer
+    // falls (by 10 % in 4 steps) has reached the rounding of the positions.
     let (mut best, mut stalled) = (f64::INFINITY, 0);
     let converged = |e: &Eval| e.particle_residual.max(e.wall_residual) <= options.tolerance;
     while !converged(&e) {
@@ -484,8 +484,9 @@ pub fn solve<C: Contact>(
             return Err(no_equilibrium(&e, steps, "too many Newton steps"));
         }
         let res_now = e.particle_residual.max(e.wall_residual);
-        if res_now < 0.9 * best {
-            (best, stalled) = (res_now, 0);
+        if res_now < 0.9 * best || res_now > 1e3 * options.tolerance {
+            // Far from the solution the damped steps may raise the residual while Π falls.
+            (best, stalled) = (best.min(res_now), 0);
         } else {
             stalled += 1;
             if stalled == 4 {

@@ -29,7 +29,8 @@ fn main() {
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(10));
-    for n in [20] {
+    {
+        let n = 20;
         let s = scene(n);
         let p = assemble_pressed(&s).expect("solves");
         eprintln!(
