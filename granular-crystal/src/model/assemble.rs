@@ -127,12 +127,13 @@ pub struct BoxWalls {
     pub struck_wall: bool,
 }
 
-/// The scene's own box (three walls), if it has one.
+/// The scene's own box, if it has one: three walls, or four (the struck edge closed too) for a
+/// precompressed crystal ([`crate::model::pressed`], whose walls then sit where they came to rest).
 pub fn scene_walls(s: &Resolved) -> Option<BoxWalls> {
     s.walls.map(|(material, gap)| BoxWalls {
         material,
         gap,
-        struck_wall: false,
+        struck_wall: s.precompression.is_some(),
     })
 }
 
@@ -148,6 +149,29 @@ pub fn assemble_with(
     s: &Resolved,
     realization: &Realization,
     walls: Option<BoxWalls>,
+) -> AppResult<Assembled> {
+    assemble_inner(s, realization, walls, None)
+}
+
+/// [`assemble_with`] with the box's four walls (bottom, top, far, struck) placed where given
+/// instead of at the nominal outline plus the gap (a precompressed crystal's walls where they
+/// came to rest: [`crate::model::pressed`]); `None`: no walls.
+pub fn assemble_with_placed(
+    s: &Resolved,
+    realization: &Realization,
+    walls: Option<(BoxWalls, [Wall; 4])>,
+) -> AppResult<Assembled> {
+    match walls {
+        Some((w, placed)) => assemble_inner(s, realization, Some(w), Some(placed)),
+        None => assemble_inner(s, realization, None, None),
+    }
+}
+
+fn assemble_inner(
+    s: &Resolved,
+    realization: &Realization,
+    walls: Option<BoxWalls>,
+    placed: Option<[Wall; 4]>,
 ) -> AppResult<Assembled> {
     let r = s.radius;
     let lattice = CenteredSquare {
@@ -225,7 +249,7 @@ pub fn assemble_with(
     let laws = contact_laws(s, &bodies, &pairs, striker);
     crate::model::damping::add_contacts_each(&mut b, law, &pairs, &laws)?;
     if let Some(w) = walls {
-        add_box(&mut b, s, &lattice, &w, &mut scales)?;
+        add_box(&mut b, s, &lattice, &w, placed, &mut scales)?;
     }
     let (state, model) = b.build();
     Ok(Assembled {
@@ -267,6 +291,7 @@ fn add_box(
     s: &Resolved,
     lattice: &CenteredSquare,
     w: &BoxWalls,
+    placed: Option<[Wall; 4]>,
     scales: &mut Vec<ContactScale>,
 ) -> AppResult<()> {
     let r = s.radius;
@@ -278,6 +303,9 @@ fn add_box(
         Wall::new(Vec2::new(0.0, ext), Vec2::new(0.0, -1.0)).map_err(AppError::Model)?,
         Wall::new(Vec2::new(far, 0.0), Vec2::new(-1.0, 0.0)).map_err(AppError::Model)?,
     ];
+    if let Some(p) = placed {
+        walls.copy_from_slice(&p[..3]);
+    }
     let edge: Vec<usize> = (1..=s.nx)
         .flat_map(|x| (1..=s.ny).map(move |y| (x, y)))
         .filter(|&(x, y)| x == s.nx || y == 1 || y == s.ny)
@@ -300,9 +328,12 @@ fn add_box(
     crate::model::damping::add_walls(b, law, damping, walls.clone(), w.material, &edge)?;
     if w.struck_wall {
         walls.clear();
-        walls.push(
-            Wall::new(Vec2::new(-r - gap, 0.0), Vec2::new(1.0, 0.0)).map_err(AppError::Model)?,
-        );
+        walls.push(match placed {
+            Some(p) => p[3],
+            None => {
+                Wall::new(Vec2::new(-r - gap, 0.0), Vec2::new(1.0, 0.0)).map_err(AppError::Model)?
+            }
+        });
         let struck: Vec<usize> = (1..=s.ny)
             .map(|y| lattice.sphere_index(1, y).expect("inside"))
             .collect();
