@@ -186,3 +186,32 @@ fn scene_precompression_runs_and_refuses_free_edges() {
         "{err}"
     );
 }
+
+/// A striker of its own radius (`[excitation] striker_radius`) is placed touching the pressed
+/// crystal's two middle edge spheres at `R + R_s`, not `2R`.
+#[test]
+fn a_striker_of_its_own_radius_touches_the_pressed_crystal() {
+    let mut sc = Scene::for_system("steel-ptfe").unwrap();
+    sc.output.figures = false;
+    sc.lattice.nx = 8;
+    sc.lattice.ny = 8;
+    sc.sensors.paper = false;
+    sc.sensors.extra = vec!["X4Y4".into()];
+    sc.boundaries.kind = "box".into();
+    sc.boundaries.precompression_n = Some(F);
+    let rs = 1.5 * sc.lattice.sphere_radius;
+    sc.excitation.striker_radius = Some(rs);
+    sc.excitation.striker_velocity = Some(0.5);
+    let s = sc.resolve().unwrap();
+    let p = assemble_pressed(&s).unwrap();
+    let a = &p.assembled;
+    let pos = a.state.pos();
+    for y in [s.ny / 2, s.ny / 2 + 1] {
+        let d = (pos[a.striker] - pos[a.sphere(1, y)]).norm();
+        assert!(
+            (d - (s.radius + rs)).abs() <= 1e-12 * s.radius,
+            "striker at {d} m from X1Y{y}, want {}",
+            s.radius + rs
+        );
+    }
+}

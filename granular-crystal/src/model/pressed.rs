@@ -120,7 +120,8 @@ pub fn assemble_pressed(s: &Resolved) -> AppResult<PressedCrystal> {
                 *p = eq.state.pos()[i];
             }
         }
-        pos[striker] = striker_position(s.radius, pos[touched.0], pos[touched.1]);
+        pos[striker] =
+            striker_position(s.radius + s.striker.radius, pos[touched.0], pos[touched.1]);
     }
     let families = families(s, &a, &edge_walls, &placed)?;
     Ok(PressedCrystal {
@@ -210,8 +211,9 @@ fn solve(
 }
 
 /// The striker's centre touching both middle edge spheres (`ny/2`, `ny/2 + 1` of column 1) with
-/// zero overlap, on the far side from the crystal.
-fn striker_position(radius: f64, p: Vec2, q: Vec2) -> Vec2 {
+/// zero overlap, on the far side from the crystal: `contact` is the centre distance of a touch,
+/// the sphere's radius plus the striker's (a striker of its own radius, [`crate::model::striker`]).
+fn striker_position(contact: f64, p: Vec2, q: Vec2) -> Vec2 {
     let mid = (p + q) / 2.0;
     let half = (q - p).norm() / 2.0;
     let along = (q - p) / (2.0 * half);
@@ -220,8 +222,7 @@ fn striker_position(radius: f64, p: Vec2, q: Vec2) -> Vec2 {
     if out.x > 0.0 {
         out = -out;
     }
-    let d = 2.0 * radius;
-    mid + out * (d * d - half * half).sqrt()
+    mid + out * (contact * contact - half * half).sqrt()
 }
 
 fn stats(family: &'static str, pairs: &[(f64, f64)]) -> FamilyStats {
