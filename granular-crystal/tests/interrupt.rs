@@ -277,7 +277,12 @@ fn paper_interrupted_twice_leaves_no_staging() {
         let o = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(130), "{err}");
-        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        // One line for the interruption; a resumed ensemble also says what it found ("N of M
+        // members found, K to run", one line per ensemble it opens).
+        let other: Vec<&str> = (err.trim().lines())
+            .filter(|l| !l.contains(" members found, "))
+            .collect();
+        assert_eq!(other.len(), 1, "{err}");
         assert!(err.contains("ensemble members kept"), "{err}");
         let mut found = vec![];
         staging_anywhere(&out, &mut found);
