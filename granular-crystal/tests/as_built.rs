@@ -41,8 +41,8 @@ fn default_striker_is_a_copy_of_a_crystal_sphere() {
         assert!(s.striker.paper, "{system}");
         let a = assemble(&s).unwrap();
         let sphere = Body::sphere(R, s.sphere).unwrap();
-        assert_eq!(a.bodies[a.striker], sphere, "{system}");
-        assert_eq!(a.state.pos()[a.striker], Vec2::new(-3f64.sqrt() * R, 0.0));
+        assert_eq!(a.bodies[a.striker.expect("a striker")], sphere, "{system}");
+        assert_eq!(a.state.pos()[a.striker.expect("a striker")], Vec2::new(-3f64.sqrt() * R, 0.0));
         // Naming the sphere's own material and radius is still the paper's striker.
         let m = &s.material_names.sphere;
         let same = scene(
@@ -63,7 +63,7 @@ fn striker_of_its_own_is_assembled_as_given() {
     );
     assert!(!s.striker.paper);
     let a = assemble(&s).unwrap();
-    let b = a.bodies[a.striker];
+    let b = a.bodies[a.striker.expect("a striker")];
     assert_eq!(
         (b.mass, b.radius, b.material.density),
         (0.2, 0.0125, 8500.0)
@@ -75,10 +75,10 @@ fn striker_of_its_own_is_assembled_as_given() {
     assert!((a.striker_contact.mu - mu).abs() <= 1e-12 * mu);
     let p = a.state.pos();
     for y in [s.ny / 2, s.ny / 2 + 1] {
-        let gap = (p[a.striker] - p[a.sphere(1, y)]).norm() - (R + 0.0125);
+        let gap = (p[a.striker.expect("a striker")] - p[a.sphere(1, y)]).norm() - (R + 0.0125);
         assert!(gap.abs() < 1e-15, "gap {gap}");
     }
-    assert_eq!(a.state.vel()[a.striker], Vec2::new(0.5, 0.0));
+    assert_eq!(a.state.vel()[a.striker.expect("a striker")], Vec2::new(0.5, 0.0));
     // Its mass from its material when not given.
     let s = scene(
         "steel-ptfe",
@@ -236,7 +236,7 @@ fn crystal_first_contact_peak_against_two_body() {
             ),
         );
         let a = assemble(&s).unwrap();
-        let striker = a.bodies[a.striker];
+        let striker = a.bodies[a.striker.expect("a striker")];
         let sphere = Body::sphere(R, s.sphere).unwrap();
         let d = R + striker.radius;
         let cos = (d * d - R * R).sqrt() / d;
@@ -248,7 +248,7 @@ fn crystal_first_contact_peak_against_two_body() {
         let dt = t_c / 400.0;
         let mut sim = Simulation::new(a.state, a.model, VelocityVerlet::new(), dt).unwrap();
         let mut peak = Peak {
-            particle: a.striker,
+            particle: a.striker.expect("a striker"),
             max_force_x: 0.0,
             max_overlap: 0.0,
             pair: None,
@@ -345,7 +345,7 @@ fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
             ratio * m
         ));
         let a = assemble(&s).unwrap();
-        let striker = a.bodies[a.striker];
+        let striker = a.bodies[a.striker.expect("a striker")];
         let struck = a.bodies[a.sphere(1, 10)];
         assert_eq!(struck.mass, ratio * m);
         let cos = 3f64.sqrt() / 2.0;
@@ -357,7 +357,7 @@ fn struck_sensor_mass_shifts_the_first_peak_as_two_body() {
         let dt = t_c / 400.0;
         let mut sim = Simulation::new(a.state, a.model, VelocityVerlet::new(), dt).unwrap();
         let mut peak = Peak {
-            particle: a.striker,
+            particle: a.striker.expect("a striker"),
             max_force_x: 0.0,
             max_overlap: 0.0,
             pair: None,

@@ -172,7 +172,7 @@ fn ideal_reference_settles_without_gaps_or_load() {
 fn striker_overlaps(s: &Resolved, m: &Member) -> [f64; 2] {
     let a = &m.assembled;
     let p = a.state.pos();
-    let st = a.striker;
+    let st = a.striker.expect("a striker");
     [s.ny / 2, s.ny / 2 + 1].map(|y| {
         let i = a.sphere(1, y);
         a.bodies[st].radius + a.bodies[i].radius - (p[st] - p[i]).norm()
@@ -189,11 +189,11 @@ fn striker_touches_the_settled_edge_spheres() {
         assert!(d.abs() < 1e-12, "{d}");
     }
     let v = m.assembled.state.vel();
-    assert_eq!(v[m.assembled.striker].x, s.striker_velocity);
+    assert_eq!(v[m.assembled.striker.expect("a striker")].x, s.striker_velocity);
     assert!(
         v.iter()
             .enumerate()
-            .all(|(i, v)| i == m.assembled.striker || v.norm() == 0.0)
+            .all(|(i, v)| i == m.assembled.striker.expect("a striker") || v.norm() == 0.0)
     );
     assert_eq!(m.assembled.state.time(), 0.0);
 }

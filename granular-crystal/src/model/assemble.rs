@@ -36,8 +36,8 @@ pub struct Assembled {
     pub model: ForceModel,
     /// Topology and indexing.
     pub lattice: CenteredSquare,
-    /// Index of the striker.
-    pub striker: usize,
+    /// Index of the striker (`None` with a force history: no striker body).
+    pub striker: Option<usize>,
     /// Bodies, indexed like particles.
     pub bodies: Vec<Body>,
     /// Per contact (walls included): `k` and reduced mass.
@@ -174,27 +174,52 @@ pub fn assemble_with(
         }
     }
     debug_assert_eq!(b.len(), lattice.n_spheres() + lattice.n_cylinders());
-    let striker = b
-        .add_particle(
-            s.striker.body()?,
-            s.striker.centre(r),
-            Vec2::new(s.striker_velocity, 0.0),
-            STRIKER,
-        )
-        .map_err(AppError::Model)?;
     let mut pairs = lattice.contacts();
-    pairs.push([striker, lattice.sphere_index(1, s.ny / 2).expect("ny >= 2")]);
-    pairs.push([
-        striker,
+    let struck = [
+        lattice.sphere_index(1, s.ny / 2).expect("ny >= 2"),
         lattice.sphere_index(1, s.ny / 2 + 1).expect("ny >= 2"),
-    ]);
+    ];
     let law = TensionCutoff(Hertz);
+    let striker = match &s.force_history {
+        // No striker body: the record's force on the two spheres it would hit.
+        Some(record) => {
+            let from = s.striker.centre(r);
+            let targets = struck
+                .iter()
+                .map(|&i| {
+                    let n = (b.positions()[i] - from).normalize();
+                    (i, n * (0.5 / n.x))
+                })
+                .collect();
+            b.add_term(Box::new(crate::model::force_history::ForceHistoryTerm {
+                record: record.clone(),
+                targets,
+            }));
+            None
+        }
+        None => {
+            let i = b
+                .add_particle(
+                    s.striker.body()?,
+                    s.striker.centre(r),
+                    Vec2::new(s.striker_velocity, 0.0),
+                    STRIKER,
+                )
+                .map_err(AppError::Model)?;
+            pairs.extend(struck.map(|j| [i, j]));
+            Some(i)
+        }
+    };
     let bodies = b.bodies().to_vec();
     let mut scales = pairs
         .iter()
         .map(|&[i, j]| scale(&law, &bodies[i], &bodies[j]))
         .collect::<AppResult<Vec<_>>>()?;
-    let striker_contact = *scales.last().expect("the striker's two contacts are last");
+    // The striker's contact (with a force history, the paper's striker's: the scales' reference).
+    let striker_contact = match striker {
+        Some(_) => *scales.last().expect("the striker's two contacts are last"),
+        None => scale(&law, &s.striker.body()?, &bodies[struck[0]])?,
+    };
     crate::model::damping::add_contacts(&mut b, law, s.damping, &pairs)?;
     if let Some(w) = walls {
         add_box(&mut b, s, &lattice, &w, &mut scales)?;

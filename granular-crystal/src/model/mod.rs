@@ -22,5 +22,6 @@ pub mod scene;
 pub mod sense;
 pub mod sensor_body;
 pub mod settling;
+pub mod force_history;
 pub mod striker;
 pub mod timestep;

@@ -135,6 +135,13 @@ pub struct ExcitationSpec {
     /// Striker mass, kg (default: its material's density × its volume).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub striker_mass: Option<f64>,
+    /// `"striker"` (the default) or `"force-history"` (a measured force instead of a striker,
+    /// see [`crate::model::force_history`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
+    /// The force history's CSV (with `kind = "force-history"`), relative to the scene file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
 }
 
 impl ExcitationSpec {
@@ -419,8 +426,11 @@ pub struct Resolved {
     pub cylinder: Material,
     /// Striker speed, m/s.
     pub striker_velocity: f64,
-    /// The striker as built (default: a copy of a crystal sphere).
+    /// The striker as built (default: a copy of a crystal sphere). With a force history, the
+    /// paper's striker whose equivalent speed sets the scales (it is not assembled).
     pub striker: crate::model::striker::Striker,
+    /// A measured force history instead of a striker (`[excitation] kind = "force-history"`).
+    pub force_history: Option<crate::model::force_history::ForceRecord>,
     /// Confining box: wall material and gap, if any.
     pub walls: Option<(Material, f64)>,
     /// Integrator.
@@ -514,7 +524,14 @@ impl Scene {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;
-        Scene::from_toml(&text, &path.display().to_string())
+        let mut scene = Scene::from_toml(&text, &path.display().to_string())?;
+        // A force history's file is relative to the scene file.
+        if let (Some(f), Some(dir)) = (&scene.excitation.file, path.parent())
+            && Path::new(f).is_relative()
+        {
+            scene.excitation.file = Some(dir.join(f).display().to_string());
+        }
+        Ok(scene)
     }
 
     /// Parses scene text (`origin` names it in messages).
@@ -670,7 +687,9 @@ impl Scene {
             sphere,
             &sphere_name,
         )?;
+        let force_history = self.force_history(&striker, radius, sphere)?;
         let striker_velocity = match self.excitation.striker_velocity {
+            _ if force_history.is_some() => force_history.as_ref().map_or(0.0, |(_, v)| *v),
             Some(v) => positive("excitation.striker_velocity", v, "m/s")?,
             None if !striker.paper => {
                 return Err(AppError::invalid(
@@ -879,6 +898,7 @@ impl Scene {
             cylinder,
             striker_velocity,
             striker,
+            force_history: force_history.map(|(r, _)| r),
             walls,
             integrator,
             precision,
@@ -907,6 +927,57 @@ impl Scene {
             },
             warnings,
         })
+    }
+
+    /// The force history of `[excitation] kind = "force-history"` and its equivalent speed
+    /// (against the paper's `striker`), or `None` for a striker; refuses striker fields beside
+    /// a force history, and an unknown kind.
+    fn force_history(
+        &self,
+        striker: &crate::model::striker::Striker,
+        radius: f64,
+        sphere: Material,
+    ) -> AppResult<Option<(crate::model::force_history::ForceRecord, f64)>> {
+        let e = &self.excitation;
+        match e.kind.as_deref() {
+            None | Some("striker") => {
+                if let Some(f) = &e.file {
+                    return Err(AppError::invalid(
+                        "excitation.file",
+                        f,
+                        "nothing with a striker (a file needs kind = \"force-history\")",
+                    ));
+                }
+                Ok(None)
+            }
+            Some("force-history") => {
+                if e.striker_velocity.is_some() || !striker.paper {
+                    return Err(AppError::invalid(
+                        "excitation",
+                        "striker_velocity/striker_material/striker_radius/striker_mass",
+                        "none of them with kind = \"force-history\" (there is no striker)",
+                    ));
+                }
+                let Some(f) = &e.file else {
+                    return Err(AppError::invalid(
+                        "excitation.file",
+                        "(missing)",
+                        "a CSV of time and force (t [us],F [N]) with kind = \"force-history\"",
+                    ));
+                };
+                let record = crate::model::force_history::ForceRecord::read(Path::new(f))?;
+                let body = Body::sphere(radius, sphere).map_err(AppError::Model)?;
+                let law = dem_contacts::TensionCutoff(dem_contacts::Hertz);
+                let c = crate::model::assemble::scale(&law, &striker.body()?, &body)?;
+                let v = record.equivalent_speed(c.k, c.mu);
+                Ok(Some((record, v)))
+            }
+            Some(other) => Err(AppError::invalid(
+                "excitation.kind",
+                other,
+                "\"striker\" or \"force-history\"",
+            )),
+        }
     }
 
     /// The physical sense of the resolved numbers ([`crate::model::sense`]): warnings, or the
@@ -950,5 +1021,15 @@ impl Scene {
             &user,
             &kinds,
         )
+    }
+}
+
+impl Resolved {
+    /// `summary.json`'s `excitation`: the striker as built, or the force history.
+    pub fn excitation_json(&self) -> serde_json::Value {
+        match &self.force_history {
+            Some(r) => r.json(self.striker_velocity),
+            None => self.striker.json(self.striker_velocity),
+        }
     }
 }

@@ -79,7 +79,10 @@ pub fn crystal_scene(r: &Resolved, walls: Option<&BoxWalls>) -> Value {
             "cylinder": material(&n.cylinder, &r.cylinder),
         },
         "lattice": {"kind": "centered-square", "nx": r.nx, "ny": r.ny, "sphere_radius_m": r.radius, "intruders": r.intruders},
-        "excitation": {"striker_velocity_m_s": r.striker_velocity, "striker": r.striker.json(r.striker_velocity)},
+        "excitation": match &r.force_history {
+            None => json!({"striker_velocity_m_s": r.striker_velocity, "striker": r.striker.json(r.striker_velocity)}),
+            Some(_) => json!({"force_history": r.excitation_json()}),
+        },
         "sensor_bodies": crate::model::sensor_body::SensorBody::json(r.sensor_body.as_ref(), r.radius),
         "boundaries": match walls {
             None => json!({"kind": "free"}),

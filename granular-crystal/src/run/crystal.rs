@@ -320,7 +320,7 @@ pub fn run_assembled(
     // The striker's peak acceleration in a binary collision with one edge sphere: the scale of
     // the signals, against which the silence floor is set.
     let k_ss = a.striker_contact.k;
-    let m_s = a.bodies[a.striker].mass;
+    let m_s = scene.striker.mass;
     let d_max = peak_overlap(k_ss, a.striker_contact.mu, scene.striker_velocity);
     let a0 = k_ss * d_max.powf(1.5) / m_s;
     let watch = PulseWatch {
@@ -443,7 +443,14 @@ pub fn run_assembled(
     // record-relative definition (the two differ at a few profile positions of delrin–steel
     // and delrin–PTFE, none of the paper's sensors). The same floor makes the distinct pulses
     // of both (what a choice passed over, what comparisons pair by time).
-    let leading = scene.lead.leading(LEAD_FLOOR * a0, a.model.has_external());
+    // A force history is external but no wall: the free crystal's rule still applies.
+    let boxed = a.model.terms().iter().any(|t| {
+        t.external()
+            && t.as_any()
+                .downcast_ref::<crate::model::force_history::ForceHistoryTerm>()
+                .is_none()
+    });
+    let leading = scene.lead.leading(LEAD_FLOOR * a0, boxed);
     let sensor_records = records_of(&sensors, &leading);
     let mut pulses: Vec<Option<Pulse>> = sensor_records.iter().map(PulseRecord::pulse).collect();
     let mut notes = silent_sensors(scene, &sensors, &mut pulses, a0, t_end, stop_reason);

@@ -130,6 +130,13 @@ pub fn member_box(scene: &Resolved) -> BoxWalls {
 /// Realization `realization` of the scene, settled in its box, striker placed (zero tolerance,
 /// or a scene without `[disorder]`, gives the ideal reference under the same conditions).
 pub fn settle_member(scene: &Resolved, realization: u64) -> AppResult<Member> {
+    if scene.force_history.is_some() {
+        return Err(AppError::invalid(
+            "excitation.kind",
+            "force-history",
+            "\"striker\" for a settled member (an ensemble's impacts are a striker's)",
+        ));
+    }
     let radii = realize(scene, realization)?;
     let a = assemble_with(&elastic(scene), &radii, Some(member_box(scene)))?;
     settle(scene, a, radii, 0)
@@ -188,17 +195,25 @@ fn striker_scales(scene: &Resolved, a: &Assembled) -> (f64, f64) {
     let c = a.striker_contact;
     let v = scene.striker_velocity;
     let f0 = c.k * peak_overlap(c.k, c.mu, v).powf(1.5);
-    let m = a.bodies[a.striker].mass;
+    let m = a.bodies[striker_of(&a)].mass;
     (f0, 0.5 * m * v * v)
 }
 
+/// The striker's index. Settling refuses a force history first ([`settle_member`]), so every
+/// assembly that reaches here has a striker body.
+fn striker_of(a: &Assembled) -> usize {
+    a.striker
+        .expect("settle_member refuses a force history: a settled member has a striker")
+}
+
 fn park_striker(a: &mut Assembled) {
-    let r = a.bodies[a.striker].radius;
+    let si = striker_of(a);
+    let r = a.bodies[si].radius;
     let (time, pos, vel, _) = a.state.kinematics_mut();
     *time = 0.0;
     // Far from the crystal: no contact with the edge spheres while settling.
-    pos[a.striker] = Vec2::new(-20.0 * r, 0.0);
-    vel[a.striker] = Vec2::zeros();
+    pos[si] = Vec2::new(-20.0 * r, 0.0);
+    vel[si] = Vec2::zeros();
 }
 
 /// The striker's centre touching the two middle edge spheres with zero overlap, on the impact side.
@@ -207,7 +222,7 @@ fn striker_position(a: &Assembled, ny: usize) -> Vec2 {
     let i2 = a.sphere(1, ny / 2 + 1);
     let pos = a.state.pos();
     let (c1, c2) = (pos[i1], pos[i2]);
-    let rs = a.bodies[a.striker].radius;
+    let rs = a.bodies[striker_of(&a)].radius;
     let (d1, d2) = (rs + a.bodies[i1].radius, rs + a.bodies[i2].radius);
     let u = c2 - c1;
     let d = u.norm();
@@ -249,7 +264,7 @@ fn stable_dt(
     let mut row = vec![0.0f64; pos.len()];
     for (c, (&[i, j], p)) in list.pairs().iter().zip(list.params()).enumerate() {
         let (i, j) = (i as usize, j as usize);
-        if i == a.striker || j == a.striker {
+        if i == striker_of(&a) || j == striker_of(&a) {
             continue;
         }
         let kc = k_lin(p.k, list.overlap(c, pos), force_floor);
@@ -331,7 +346,7 @@ fn settle(
     let (f0, e0) = striker_scales(scene, &a);
     let masses: Vec<f64> = a.bodies.iter().map(|b| b.mass).collect();
     let mut on_crystal = masses.clone();
-    on_crystal[a.striker] = 0.0;
+    on_crystal[striker_of(&a)] = 0.0;
     let walls = WallGeometry::new(scene, &a);
     let mut model = a.model.clone();
     model.push(Box::new(UniformAcceleration {
@@ -464,10 +479,11 @@ fn settle(
     }
     let ideal = scene.striker.centre(scene.radius);
     let p = striker_position(&a, scene.ny);
+    let si = striker_of(&a);
     {
         let (_, pos, vel, _) = a.state.kinematics_mut();
-        pos[a.striker] = p;
-        vel[a.striker] = Vec2::new(scene.striker_velocity, 0.0);
+        pos[si] = p;
+        vel[si] = Vec2::new(scene.striker_velocity, 0.0);
     }
     let settling_wall_time_s = start.elapsed().as_secs_f64();
     let report = measure(
@@ -508,7 +524,7 @@ struct MeasureInput {
 fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
     let list = hertz_list(a);
     let pos = a.state.pos();
-    let striker = a.striker as u32;
+    let striker = striker_of(&a) as u32;
     let c = a.striker_contact;
     let threshold = CONTACT_THRESHOLD * peak_overlap(c.k, c.mu, scene.striker_velocity);
     let (mut open, mut gap, mut loaded, mut overlap) = (0, 0.0f64, 0, 0.0f64);
@@ -536,7 +552,7 @@ fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
     let largest_contact_force_n = f
         .iter()
         .enumerate()
-        .filter(|&(i, _)| i != a.striker)
+        .filter(|&(i, _)| i != striker_of(&a))
         .map(|(_, &f)| f)
         .fold(0.0, f64::max);
     let ideal = crate::model::assemble::assemble_with(scene, &Realization::nominal(scene), None)
@@ -546,7 +562,7 @@ fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
         .iter()
         .zip(pos)
         .enumerate()
-        .filter(|&(i, _)| i != a.striker)
+        .filter(|&(i, _)| i != striker_of(&a))
         .map(|(_, (p0, p))| (p - p0).norm())
         .fold(0.0, f64::max);
     SettledReport {
