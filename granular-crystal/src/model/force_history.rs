@@ -16,7 +16,12 @@
 //! **Scales**: the step rule, the small-strain bound and the silence floor take an *equivalent
 //! striker speed* `V_eq`: the speed at which the paper's striker's first contact (two spheres at
 //! `cos θ = √3/2`, as in `tests/as_built.rs`) has the record's peak force along `x`,
-//! `2 cos θ · k δ_max^{3/2} = F_peak` with `δ_max = (5 μ (V cos θ)² / (4k))^{2/5}`.
+//! `2 cos θ · k δ_max^{3/2} = F_peak` with `δ_max = (5 μ (V cos θ)² / (4k))^{2/5}`, `μ` the
+//! reduced mass of a crystal sphere and the striker's mass seen along one normal, `M/(2 cos²θ)`.
+//! The step rule and the silence floor are then exactly those of the paper's striker at `V_eq`.
+//!
+//! **Energy**: the record's work on the crystal is not accounted, so the energy check does not
+//! apply; `summary.json` says so (`energy_error: null`, `energy_check`) rather than report 0.
 use crate::model::error::{AppError, AppResult, num};
 use dem_core::{ForceTerm, Vec2};
 use serde_json::{Value, json};

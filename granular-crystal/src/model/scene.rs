@@ -969,7 +969,10 @@ impl Scene {
                 let body = Body::sphere(radius, sphere).map_err(AppError::Model)?;
                 let law = dem_contacts::TensionCutoff(dem_contacts::Hertz);
                 let c = crate::model::assemble::scale(&law, &striker.body()?, &body)?;
-                let v = record.equivalent_speed(c.k, c.mu);
+                // The striker's mass seen along one contact normal, as in tests/as_built.rs.
+                let m_eff = striker.mass / (2.0 * 0.75);
+                let mu = m_eff * body.mass / (m_eff + body.mass);
+                let v = record.equivalent_speed(c.k, mu);
                 Ok(Some((record, v)))
             }
             Some(other) => Err(AppError::invalid(
