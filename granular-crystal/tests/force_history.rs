@@ -1,7 +1,8 @@
 //! A measured force history instead of a striker (`[excitation] kind = "force-history"`): the
 //! momentum it gives is its impulse, a half-sine shaped as the striker's own Hertz collision
 //! drives the same first pulse, and bad records are refused (exit 2, nothing written).
-use dem_core::Body;
+use dem_core::{Body, ForceModel, Observer, Simulation, State, Vec2};
+use dem_integrators::VelocityVerlet;
 use granular_crystal::model::assemble::assemble;
 use granular_crystal::model::scene::{Resolved, Scene};
 use granular_crystal::run::crystal::run_assembled;
@@ -93,9 +94,12 @@ fn hertz_k_equal(m: &dem_core::Material) -> f64 {
 /// The paper's striker on steel–steel at 0.73 m/s, against a half-sine force with the
 /// closed-form duration and peak of its first contact (the two-body Hertz collision along each
 /// normal, `cos θ = √3/2`, the striker's mass seen along one normal `M/(2cos²θ)`, as in
-/// tests/as_built.rs): the first pulse at X2Y10 and X4Y10 agrees in peak |a| within 5 % and in
-/// arrival within 3 µs. (Hertz's force is close to, not exactly, a half-sine, and in the
-/// crystal the struck spheres are not free: hence a tolerance, not round-off.)
+/// tests/as_built.rs): the first pulse at X2Y10 and X4Y10 is higher, by less than 12 %, and
+/// arrives earlier, by less than 3 µs (measured: +8.2 % and −2.4 µs at X2Y10, +10.5 % and
+/// −2.7 µs at X4Y10). A half-sine is not Hertz's force: with the same peak and duration it
+/// carries `(2/π) / (1.6/2.9433) = 1.17 ×` the Hertz impulse `2μu`, and rises linearly where
+/// Hertz's rises as `t^{3/2}`; hence higher and earlier, and a tolerance, not round-off. (The
+/// striker's own force played back matches to 1e-3: the next test.)
 #[test]
 fn half_sine_of_the_striker_collision_drives_the_same_first_pulse() {
     let dir = tempfile::tempdir().unwrap();
@@ -138,8 +142,11 @@ fn half_sine_of_the_striker_collision_drives_the_same_first_pulse() {
             pb.arrival_time * 1e6,
             dt_arr * 1e6
         );
-        assert!((ratio - 1.0).abs() < 0.05, "{name}: peak ratio {ratio}");
-        assert!(dt_arr.abs() < 3e-6, "{name}: arrival differs by {dt_arr} s");
+        assert!((1.0..1.12).contains(&ratio), "{name}: peak ratio {ratio}");
+        assert!(
+            (-3e-6..0.0).contains(&dt_arr),
+            "{name}: arrival differs by {dt_arr} s"
+        );
     }
 }
 
@@ -167,7 +174,7 @@ fn bad_records_are_refused_and_nothing_is_written() {
             None => "kind = \"force-history\"\nfile = \"f.csv\"".to_string(),
         };
         let text = format!(
-            "name = \"fh\"\n[lattice]\nnx = 4\nny = 4\n[excitation]\n{excitation}\n[run]\nt_end = 1e-6\n"
+            "name = \"fh\"\n[lattice]\nsphere_material = \"steel\"\nnx = 4\nny = 4\n[excitation]\n{excitation}\n[run]\nt_end = 1e-6\n"
         );
         std::fs::write(dir.path().join("scene.toml"), text).unwrap();
         let out = dir.path().join("out");
@@ -203,7 +210,7 @@ fn summary_states_the_record() {
         "# a triangle\nt [ms],F [kN]\n0,0\n0.01,0.2\n0.02,0\n",
     )
     .unwrap();
-    let text = "name = \"fh\"\n[lattice]\nnx = 6\nny = 6\n[excitation]\nkind = \"force-history\"\n\
+    let text = "name = \"fh\"\n[lattice]\nsphere_material = \"steel\"\nnx = 6\nny = 6\n[excitation]\nkind = \"force-history\"\n\
                 file = \"f.csv\"\n[run]\nt_end = 5e-5\n[sensors]\npaper = false\nextra = [\"X3Y3\"]\n\
                 [output]\nfigures = false\n";
     std::fs::write(dir.path().join("scene.toml"), text).unwrap();
@@ -223,4 +230,62 @@ fn summary_states_the_record() {
     assert!((e["impulse_n_s"].as_f64().unwrap() - 2e-3).abs() < 1e-15);
     assert!(j["energy_error"].is_null());
     assert!(j["energy_check"].as_str().unwrap().starts_with("not applicable"));
+}
+
+/// Records the x force on one particle at every step, s and N.
+struct ForceOn {
+    particle: usize,
+    dt: f64,
+    rows: Vec<(f64, f64)>,
+}
+
+impl Observer for ForceOn {
+    fn wants(&self, _: u64) -> bool {
+        true
+    }
+    fn observe(&mut self, step: u64, _: &State, f: &[Vec2], _: &ForceModel) {
+        self.rows.push((step as f64 * self.dt, f[self.particle].x));
+    }
+}
+
+/// The striker's own force on the crystal, recorded at every step of a striker run and played
+/// back as a force history on the same step grid, drives the same first pulse at X2Y10 and
+/// X4Y10: peak |a| within 1e-3 (measured 2.5e-5, 4.6e-5), arrival within 0.01 µs (a tenth of
+/// the step; measured 1e-4 µs) (the split along the striker's contact
+/// normals is then the striker's own, up to the struck spheres' small sideways motion).
+#[test]
+fn the_striker_force_played_back_drives_the_same_pulse() {
+    let dir = tempfile::tempdir().unwrap();
+    let dt = 1e-7;
+    let run_line = format!("integrator = \"verlet\"\ndt = {dt}\nt_end = 1.5e-4");
+    let striker = scene_in(dir.path(), "striker_velocity = 0.73", &run_line);
+    let a = assemble(&striker).unwrap();
+    let mut rec = ForceOn {
+        particle: a.striker.unwrap(),
+        dt,
+        rows: Vec::new(),
+    };
+    let mut sim = Simulation::new(a.state.clone(), a.model.clone(), VelocityVerlet::new(), dt).unwrap();
+    sim.run(1500, &mut rec).unwrap();
+    let mut csv = String::from("t [s],F [N]\n");
+    for (t, f) in &rec.rows {
+        // The force on the crystal is minus the force on the striker.
+        csv.push_str(&format!("{t:e},{:e}\n", -f));
+    }
+    std::fs::write(dir.path().join("striker.csv"), &csv).unwrap();
+    let forced = scene_in(
+        dir.path(),
+        "kind = \"force-history\"\nfile = \"striker.csv\"",
+        &run_line,
+    );
+    let (ra, _) = run_assembled(&striker, assemble(&striker).unwrap(), None, None).unwrap();
+    let (rb, _) = run_assembled(&forced, assemble(&forced).unwrap(), None, None).unwrap();
+    for (k, name) in ["X2Y10", "X4Y10"].iter().enumerate() {
+        let (pa, pb) = (ra.pulses[k].unwrap(), rb.pulses[k].unwrap());
+        let ratio = pb.peak / pa.peak;
+        let d = pb.arrival_time - pa.arrival_time;
+        eprintln!("{name}: played back / striker peak {ratio:.6}, d_arrival {:.4} us", d * 1e6);
+        assert!((ratio - 1.0).abs() < 1e-3, "{name}: peak ratio {ratio}");
+        assert!(d.abs() < 1e-8, "{name}: arrival differs by {d} s");
+    }
 }
