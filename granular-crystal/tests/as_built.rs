@@ -42,7 +42,10 @@ fn default_striker_is_a_copy_of_a_crystal_sphere() {
         let a = assemble(&s).unwrap();
         let sphere = Body::sphere(R, s.sphere).unwrap();
         assert_eq!(a.bodies[a.striker.expect("a striker")], sphere, "{system}");
-        assert_eq!(a.state.pos()[a.striker.expect("a striker")], Vec2::new(-3f64.sqrt() * R, 0.0));
+        assert_eq!(
+            a.state.pos()[a.striker.expect("a striker")],
+            Vec2::new(-3f64.sqrt() * R, 0.0)
+        );
         // Naming the sphere's own material and radius is still the paper's striker.
         let m = &s.material_names.sphere;
         let same = scene(
@@ -78,7 +81,10 @@ fn striker_of_its_own_is_assembled_as_given() {
         let gap = (p[a.striker.expect("a striker")] - p[a.sphere(1, y)]).norm() - (R + 0.0125);
         assert!(gap.abs() < 1e-15, "gap {gap}");
     }
-    assert_eq!(a.state.vel()[a.striker.expect("a striker")], Vec2::new(0.5, 0.0));
+    assert_eq!(
+        a.state.vel()[a.striker.expect("a striker")],
+        Vec2::new(0.5, 0.0)
+    );
     // Its mass from its material when not given.
     let s = scene(
         "steel-ptfe",

@@ -189,7 +189,10 @@ fn striker_touches_the_settled_edge_spheres() {
         assert!(d.abs() < 1e-12, "{d}");
     }
     let v = m.assembled.state.vel();
-    assert_eq!(v[m.assembled.striker.expect("a striker")].x, s.striker_velocity);
+    assert_eq!(
+        v[m.assembled.striker.expect("a striker")].x,
+        s.striker_velocity
+    );
     assert!(
         v.iter()
             .enumerate()

@@ -163,7 +163,11 @@ fn bad_records_are_refused_and_nothing_is_written() {
         ("t [min],F [N]\n0,0\n1,1\n", None, "t [s], t [ms], t [us]"),
         ("t [us],F [lbf]\n0,0\n1,1\n", None, "F [N], F [kN]"),
         ("", Some("missing.csv"), "a readable CSV"),
-        ("t [us],F [N]\n0,0\n1,1\n", Some("striker_velocity = 1.0"), "there is no striker"),
+        (
+            "t [us],F [N]\n0,0\n1,1\n",
+            Some("striker_velocity = 1.0"),
+            "there is no striker",
+        ),
     ];
     for (csv, special, allowed) in cases {
         let dir = tempfile::tempdir().unwrap();
@@ -216,7 +220,13 @@ fn summary_states_the_record() {
     std::fs::write(dir.path().join("scene.toml"), text).unwrap();
     let out = dir.path().join("out");
     let o = common::gc(
-        &["run", "scene.toml", "--out", out.to_str().unwrap(), "--quiet"],
+        &[
+            "run",
+            "scene.toml",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -229,7 +239,12 @@ fn summary_states_the_record() {
     assert!((e["duration_s"].as_f64().unwrap() - 2e-5).abs() < 1e-18);
     assert!((e["impulse_n_s"].as_f64().unwrap() - 2e-3).abs() < 1e-15);
     assert!(j["energy_error"].is_null());
-    assert!(j["energy_check"].as_str().unwrap().starts_with("not applicable"));
+    assert!(
+        j["energy_check"]
+            .as_str()
+            .unwrap()
+            .starts_with("not applicable")
+    );
 }
 
 /// Records the x force on one particle at every step, s and N.
@@ -265,7 +280,8 @@ fn the_striker_force_played_back_drives_the_same_pulse() {
         dt,
         rows: Vec::new(),
     };
-    let mut sim = Simulation::new(a.state.clone(), a.model.clone(), VelocityVerlet::new(), dt).unwrap();
+    let mut sim =
+        Simulation::new(a.state.clone(), a.model.clone(), VelocityVerlet::new(), dt).unwrap();
     sim.run(1500, &mut rec).unwrap();
     let mut csv = String::from("t [s],F [N]\n");
     for (t, f) in &rec.rows {
@@ -284,7 +300,10 @@ fn the_striker_force_played_back_drives_the_same_pulse() {
         let (pa, pb) = (ra.pulses[k].unwrap(), rb.pulses[k].unwrap());
         let ratio = pb.peak / pa.peak;
         let d = pb.arrival_time - pa.arrival_time;
-        eprintln!("{name}: played back / striker peak {ratio:.6}, d_arrival {:.4} us", d * 1e6);
+        eprintln!(
+            "{name}: played back / striker peak {ratio:.6}, d_arrival {:.4} us",
+            d * 1e6
+        );
         assert!((ratio - 1.0).abs() < 1e-3, "{name}: peak ratio {ratio}");
         assert!(d.abs() < 1e-8, "{name}: arrival differs by {d} s");
     }

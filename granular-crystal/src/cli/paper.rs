@@ -99,6 +99,9 @@ pub fn run(a: &PaperArgs, quiet: bool) -> AppResult<()> {
     };
     for s in &o.scenes {
         let r = s.resolve()?;
+        if r.disorder.is_some() {
+            r.striker_only("a scene with [disorder] (its ensembles are struck by a striker)")?;
+        }
         a.sense.review(&r.name, &r.warnings)?;
     }
     let multi = MultiProgress::new();

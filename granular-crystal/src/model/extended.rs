@@ -126,6 +126,9 @@ fn resolve_materials(scene: &Scene) -> AppResult<crate::model::scene::Resolved> 
     // The crystal's striker is not the extended crystal's excitation (checked at its own
     // `--speed` by `ExtendedScene::review`): probe at a speed that raises nothing.
     probe.excitation.striker_velocity = Some(PROBE_SPEED);
+    // Nor is a force history (read only by crystal runs).
+    probe.excitation.kind = None;
+    probe.excitation.file = None;
     probe.resolve()
 }
 

@@ -49,7 +49,10 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 
 fn unit(field: &str, head: &str, quantity: &str, units: &[(&str, f64)]) -> AppResult<f64> {
     let allowed = || {
-        let names: Vec<String> = units.iter().map(|(u, _)| format!("{quantity} [{u}]")).collect();
+        let names: Vec<String> = units
+            .iter()
+            .map(|(u, _)| format!("{quantity} [{u}]"))
+            .collect();
         names.join(", ")
     };
     let h = head.trim();
@@ -111,7 +114,12 @@ impl ForceRecord {
             "t",
             &[("s", 1.0), ("ms", 1e-3), ("us", 1e-6)],
         )?;
-        let fs = unit(&field("force column"), cols[1], "F", &[("N", 1.0), ("kN", 1e3)])?;
+        let fs = unit(
+            &field("force column"),
+            cols[1],
+            "F",
+            &[("N", 1.0), ("kN", 1e3)],
+        )?;
         let (mut times, mut forces) = (Vec::new(), Vec::new());
         for (i, line) in lines {
             let row = i + 1;

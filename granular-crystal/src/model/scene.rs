@@ -968,11 +968,13 @@ impl Scene {
                 let record = crate::model::force_history::ForceRecord::read(Path::new(f))?;
                 let body = Body::sphere(radius, sphere).map_err(AppError::Model)?;
                 let law = dem_contacts::TensionCutoff(dem_contacts::Hertz);
-                let c = crate::model::assemble::scale(&law, &striker.body()?, &body)?;
+                let k = dem_core::Contact::pair_params(&law, &striker.body()?, &body)
+                    .map_err(AppError::Model)?
+                    .k;
                 // The striker's mass seen along one contact normal, as in tests/as_built.rs.
                 let m_eff = striker.mass / (2.0 * 0.75);
                 let mu = m_eff * body.mass / (m_eff + body.mass);
-                let v = record.equivalent_speed(c.k, mu);
+                let v = record.equivalent_speed(k, mu);
                 Ok(Some((record, v)))
             }
             Some(other) => Err(AppError::invalid(
@@ -1028,6 +1030,18 @@ impl Scene {
 }
 
 impl Resolved {
+    /// Refuses a force history where a striker is needed (`what`: the study, for the message).
+    pub fn striker_only(&self, what: &str) -> AppResult<()> {
+        match self.force_history {
+            Some(_) => Err(AppError::invalid(
+                "excitation.kind",
+                "force-history",
+                format!("\"striker\" for {what}"),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// `summary.json`'s `excitation`: the striker as built, or the force history.
     pub fn excitation_json(&self) -> serde_json::Value {
         match &self.force_history {

@@ -91,6 +91,8 @@ pub fn plan(o: &SweepOptions) -> AppResult<Vec<Ensemble>> {
     if o.damping.is_some() {
         base.damping = o.damping.clone();
     }
+    base.resolve()?
+        .striker_only("disorder-sweep (its members are settled and struck by a striker)")?;
     let mut list = Vec::new();
     for (i, &scale) in o.scales.iter().enumerate() {
         for &mode in &o.modes {

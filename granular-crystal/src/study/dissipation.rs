@@ -24,7 +24,9 @@ fn scene(base: &Scene, damping: Option<&DampingSpec>) -> AppResult<crate::model:
     let mut s = base.clone();
     s.output.figures = false;
     s.damping = damping.cloned();
-    s.resolve()
+    let r = s.resolve()?;
+    r.striker_only("dissipation (its fractions are of the striker's energy)")?;
+    Ok(r)
 }
 
 /// The damping model of the study's damped crystals.

@@ -184,6 +184,7 @@ impl Ensemble {
         };
         validate_spec(d, field)?;
         let resolved = scene.resolve()?;
+        resolved.striker_only("an ensemble (its settled members are struck by a striker)")?;
         let spec = resolved
             .disorder
             .clone()
