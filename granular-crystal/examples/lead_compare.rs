@@ -26,8 +26,7 @@ fn main() {
         let s = sc.resolve().unwrap();
         let a = assemble(&s).unwrap();
         let c = a.striker_contact;
-        let a0 =
-            c.k * peak_overlap(c.k, c.mu, s.striker_velocity).powf(1.5) / a.bodies[a.striker].mass;
+        let a0 = c.k * peak_overlap(c.k, c.mu, s.striker_velocity).powf(1.5) / s.striker.mass;
         let run = run_crystal(&s, None, None).unwrap();
         for f in [1e-4, granular_crystal::analysis::pulse::LEAD_FLOOR] {
             let mut same = 0;

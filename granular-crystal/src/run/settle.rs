@@ -195,7 +195,7 @@ fn striker_scales(scene: &Resolved, a: &Assembled) -> (f64, f64) {
     let c = a.striker_contact;
     let v = scene.striker_velocity;
     let f0 = c.k * peak_overlap(c.k, c.mu, v).powf(1.5);
-    let m = a.bodies[striker_of(&a)].mass;
+    let m = a.bodies[striker_of(a)].mass;
     (f0, 0.5 * m * v * v)
 }
 
@@ -222,7 +222,7 @@ fn striker_position(a: &Assembled, ny: usize) -> Vec2 {
     let i2 = a.sphere(1, ny / 2 + 1);
     let pos = a.state.pos();
     let (c1, c2) = (pos[i1], pos[i2]);
-    let rs = a.bodies[striker_of(&a)].radius;
+    let rs = a.bodies[striker_of(a)].radius;
     let (d1, d2) = (rs + a.bodies[i1].radius, rs + a.bodies[i2].radius);
     let u = c2 - c1;
     let d = u.norm();
@@ -264,7 +264,7 @@ fn stable_dt(
     let mut row = vec![0.0f64; pos.len()];
     for (c, (&[i, j], p)) in list.pairs().iter().zip(list.params()).enumerate() {
         let (i, j) = (i as usize, j as usize);
-        if i == striker_of(&a) || j == striker_of(&a) {
+        if i == striker_of(a) || j == striker_of(a) {
             continue;
         }
         let kc = k_lin(p.k, list.overlap(c, pos), force_floor);
@@ -524,7 +524,7 @@ struct MeasureInput {
 fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
     let list = hertz_list(a);
     let pos = a.state.pos();
-    let striker = striker_of(&a) as u32;
+    let striker = striker_of(a) as u32;
     let c = a.striker_contact;
     let threshold = CONTACT_THRESHOLD * peak_overlap(c.k, c.mu, scene.striker_velocity);
     let (mut open, mut gap, mut loaded, mut overlap) = (0, 0.0f64, 0, 0.0f64);
@@ -552,7 +552,7 @@ fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
     let largest_contact_force_n = f
         .iter()
         .enumerate()
-        .filter(|&(i, _)| i != striker_of(&a))
+        .filter(|&(i, _)| i != striker_of(a))
         .map(|(_, &f)| f)
         .fold(0.0, f64::max);
     let ideal = crate::model::assemble::assemble_with(scene, &Realization::nominal(scene), None)
@@ -562,7 +562,7 @@ fn measure(scene: &Resolved, a: &Assembled, m: MeasureInput) -> SettledReport {
         .iter()
         .zip(pos)
         .enumerate()
-        .filter(|&(i, _)| i != striker_of(&a))
+        .filter(|&(i, _)| i != striker_of(a))
         .map(|(_, (p0, p))| (p - p0).norm())
         .fold(0.0, f64::max);
     SettledReport {
