@@ -308,3 +308,41 @@ fn the_striker_force_played_back_drives_the_same_pulse() {
         assert!(d.abs() < 1e-8, "{name}: arrival differs by {d} s");
     }
 }
+
+/// An ensemble's settled members are struck by a striker: a force history is refused there
+/// (exit 2, the field named, nothing written), not run as something else.
+#[test]
+fn ensemble_refuses_a_force_history() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("f.csv"),
+        "t [us],F [N]\n0,0\n20,150\n40,0\n",
+    )
+    .unwrap();
+    let text = "name = \"fh\"\n[lattice]\nsphere_material = \"steel\"\ncylinder_material = \"steel\"\n\
+                [excitation]\nkind = \"force-history\"\nfile = \"f.csv\"\n[disorder]\ncount = 2\n";
+    std::fs::write(dir.path().join("scene.toml"), text).unwrap();
+    let out = dir.path().join("e");
+    let o = common::gc(
+        &[
+            "ensemble",
+            "--scene",
+            "scene.toml",
+            "--mode",
+            "mr-si",
+            "--count",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("excitation.kind") && err.contains("force-history"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
