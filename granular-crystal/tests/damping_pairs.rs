@@ -100,10 +100,11 @@ fn each_contact_takes_its_kind_and_pairs_constants() {
     );
     let r = boxed_scene(table).resolve().unwrap();
     let a = granular_crystal::model::assemble::assemble(&r).unwrap();
+    let striker_ix = a.striker.expect("a striker");
     let (mut pos, vel) = perturbed(a.state.pos());
     // The striker pressed 6 µm into the two spheres it strikes (more than the jitter), so that
     // its contacts carry force.
-    pos[a.striker].x += 6e-6;
+    pos[striker_ix].x += 6e-6;
     // The contact list(s) come first, the walls' terms after them.
     let walls_from = a.model.terms().len() - 1;
     let (got, got_power) = forces(&a.model, 0..walls_from, &pos, &vel);
@@ -117,15 +118,15 @@ fn each_contact_takes_its_kind_and_pairs_constants() {
     pairs.extend(
         (0..a.bodies.len())
             .filter(|&i| {
-                i != a.striker
-                    && [i, a.striker]
+                i != striker_ix
+                    && [i, striker_ix]
                         .iter()
                         .all(|&k| a.bodies[k].shape == Shape::Sphere)
             })
             .filter(|&i| {
-                (a.state.pos()[i] - a.state.pos()[a.striker]).norm() < 2.0 * r.radius * 1.000001
+                (a.state.pos()[i] - a.state.pos()[striker_ix]).norm() < 2.0 * r.radius * 1.000001
             })
-            .map(|i| [a.striker, i]),
+            .map(|i| [striker_ix, i]),
     );
     assert_eq!(
         pairs.len(),
@@ -133,7 +134,7 @@ fn each_contact_takes_its_kind_and_pairs_constants() {
     );
     let sphere = |i: usize| a.bodies[i].shape == Shape::Sphere;
     let (striker, rest): (Vec<[usize; 2]>, Vec<[usize; 2]>) =
-        pairs.into_iter().partition(|p| p.contains(&a.striker));
+        pairs.into_iter().partition(|p| p.contains(&striker_ix));
     let (ss, sc): (Vec<[usize; 2]>, Vec<[usize; 2]>) =
         rest.into_iter().partition(|&[i, j]| sphere(i) && sphere(j));
     let law = |e: f64| Damped::new(TensionCutoff(Hertz), Tsuji::from_restitution(e).unwrap());
@@ -145,7 +146,7 @@ fn each_contact_takes_its_kind_and_pairs_constants() {
     let (want, want_power) = forces(&reference, 0..3, &pos, &vel);
     let (on_striker, _) = forces(&reference, 2..3, &pos, &vel);
     assert!(
-        on_striker[a.striker].norm() > 1.0,
+        on_striker[striker_ix].norm() > 1.0,
         "the striker's contacts are compressed"
     );
     let (diff, scale) = largest_difference(&got, &want);

@@ -38,9 +38,10 @@ fn precompressed_crystal_starts_at_rest() {
             assert!((w - F * rows as f64).abs() <= 1e-9 * F, "wall {k}: {w} N");
         }
         let a = &p.assembled;
+        let striker = a.striker.expect("a striker");
         let pos = a.state.pos();
         for y in [s.ny / 2, s.ny / 2 + 1] {
-            let d = (pos[a.striker] - pos[a.sphere(1, y)]).norm();
+            let d = (pos[striker] - pos[a.sphere(1, y)]).norm();
             assert!(
                 (d - 2.0 * s.radius).abs() <= 1e-12 * s.radius,
                 "{system}: {d}"
@@ -50,16 +51,14 @@ fn precompressed_crystal_starts_at_rest() {
         let dt = 1e-8;
         let fastest = |striker_speed: f64| {
             let mut state = a.state.clone();
-            state.kinematics_mut().2[a.striker].x = striker_speed;
+            state.kinematics_mut().2[striker].x = striker_speed;
             let mut sim =
                 Simulation::new(state, a.model.clone(), VelocityVerlet::new(), dt).unwrap();
             let mut top: f64 = 0.0;
             for _ in 0..100 {
                 sim.step().unwrap();
                 let v = sim.state().vel();
-                let m = (0..v.len())
-                    .filter(|&i| i != a.striker)
-                    .map(|i| v[i].norm());
+                let m = (0..v.len()).filter(|&i| i != striker).map(|i| v[i].norm());
                 top = top.max(m.fold(0.0, f64::max));
             }
             top
@@ -205,9 +204,10 @@ fn a_striker_of_its_own_radius_touches_the_pressed_crystal() {
     let s = sc.resolve().unwrap();
     let p = assemble_pressed(&s).unwrap();
     let a = &p.assembled;
+    let striker = a.striker.expect("a striker");
     let pos = a.state.pos();
     for y in [s.ny / 2, s.ny / 2 + 1] {
-        let d = (pos[a.striker] - pos[a.sphere(1, y)]).norm();
+        let d = (pos[striker] - pos[a.sphere(1, y)]).norm();
         assert!(
             (d - (s.radius + rs)).abs() <= 1e-12 * s.radius,
             "striker at {d} m from X1Y{y}, want {}",

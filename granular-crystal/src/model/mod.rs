@@ -10,6 +10,7 @@ pub mod disorder;
 pub mod error;
 pub mod extended;
 pub mod fire;
+pub mod force_history;
 pub mod interrupt;
 pub mod lead;
 pub mod materials;

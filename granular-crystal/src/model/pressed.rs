@@ -116,12 +116,14 @@ pub fn assemble_pressed(s: &Resolved) -> AppResult<PressedCrystal> {
     {
         let (_, pos, _, _) = a.state.kinematics_mut();
         for (i, p) in pos.iter_mut().enumerate() {
-            if i != striker {
+            if Some(i) != striker {
                 *p = eq.state.pos()[i];
             }
         }
-        pos[striker] =
-            striker_position(s.radius + s.striker.radius, pos[touched.0], pos[touched.1]);
+        // With a force history there is no striker body to place.
+        if let Some(k) = striker {
+            pos[k] = striker_position(s.radius + s.striker.radius, pos[touched.0], pos[touched.1]);
+        }
     }
     let families = families(s, &a, &edge_walls, &placed)?;
     Ok(PressedCrystal {
@@ -169,7 +171,7 @@ fn solve(
     {
         let (_, pos, _, _) = start.kinematics_mut();
         for (i, p) in pos.iter_mut().enumerate() {
-            *p = if i == a.striker {
+            *p = if Some(i) == a.striker {
                 Vec2::new(-10.0 * r, 0.0)
             } else {
                 centre + (*p - centre) * squeeze
@@ -199,7 +201,9 @@ fn solve(
     let law = TensionCutoff(HertzSphereWall);
     let pressed =
         PressedWalls::new(law, &a.bodies, pairs, &wall_body, &touching).map_err(AppError::Model)?;
-    let free: Vec<bool> = (0..2 * start.len()).map(|d| d / 2 != a.striker).collect();
+    let free: Vec<bool> = (0..2 * start.len())
+        .map(|d| Some(d / 2) != a.striker)
+        .collect();
     let (tolerance, _) =
         crate::model::precompression::pressed_tolerance(r, s.sphere, w.material, f, s.nx, s.ny)?;
     let options = StaticOptions {
