@@ -92,6 +92,9 @@ pub struct CrystalArgs {
     /// Which pulse is the leading one.
     #[command(flatten)]
     pub lead: crate::cli::lead_pulse::LeadPulseArgs,
+    /// The acquisition chain over the run's records.
+    #[command(flatten)]
+    pub acquisition: crate::cli::acquisition::AcquisitionArgs,
 }
 
 /// The striker as built from `--striker-material/-radius/-mass` (each checked with its flag's name).
@@ -230,6 +233,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     s.output.sensor_force = a.sensor_force;
     s.damping = a.damping.spec()?;
     a.lead.apply(&mut s)?;
+    a.acquisition.apply(&mut s)?;
     Ok(s)
 }
 

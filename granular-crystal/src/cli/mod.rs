@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand, each declaring its flags and calling one library
 //! function of [`crate::study`] (or a run and a report); this file only parses and dispatches.
 mod accuracy;
+pub mod acquisition;
 mod chain;
 mod collision;
 mod compare;

@@ -3,6 +3,7 @@
 //! step, precision, and the one error type. Imports no other layer of this crate.
 
 pub mod accuracy_rule;
+pub mod acquisition;
 pub mod assemble;
 pub mod collision;
 pub mod damping;

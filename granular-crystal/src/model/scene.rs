@@ -70,6 +70,10 @@ pub struct Scene {
     /// Which pulse is the leading one (see [`crate::model::lead`]); none: the paper's rule.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pulse: Option<PulseSpec>,
+    /// A lab's acquisition chain over the run's own sensor records (see
+    /// [`crate::model::acquisition`]); none: no chain, the records as they are.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acquisition: Option<crate::model::acquisition::AcquisitionSpec>,
 }
 
 fn default_name() -> String {
@@ -458,6 +462,8 @@ pub struct Resolved {
     pub damping: Option<Damping>,
     /// Which pulse is the leading one (default: the paper's rule).
     pub lead: LeadChoice,
+    /// The acquisition chain over the run's records (`[acquisition]`; none: no chain).
+    pub acquisition: Option<crate::model::acquisition::AcquisitionChoice>,
     /// The materials' names as resolved (built-in spelling normalised): sphere, cylinder,
     /// and the box's walls when the scene names one (for the summaries' provenance).
     pub material_names: MaterialNames,
@@ -505,6 +511,7 @@ impl Scene {
             settling: None,
             damping: None,
             pulse: None,
+            acquisition: None,
         })
     }
 
@@ -573,6 +580,13 @@ impl Scene {
         }
         if o.sensor_force {
             return refuse("output.sensor_force", "true", "writes no sensor forces");
+        }
+        if self.acquisition.is_some() {
+            return refuse(
+                "acquisition",
+                "(a section)",
+                "writes no acquired sensor records",
+            );
         }
         if o.force_field_every_s != default_field_every() {
             return refuse(
@@ -869,6 +883,14 @@ impl Scene {
                 ));
             }
         }
+        let acquisition = match &self.acquisition {
+            None => None,
+            Some(a) => Some(a.resolve(
+                "acquisition.",
+                &sensors.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
+                o.sensor_force,
+            )?),
+        };
         Ok(Resolved {
             name: self.name.clone(),
             nx: l.nx,
@@ -893,6 +915,7 @@ impl Scene {
             field_every_s,
             trajectory,
             sensor_force: o.sensor_force,
+            acquisition,
             disorder,
             settling,
             damping,

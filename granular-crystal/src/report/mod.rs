@@ -2,6 +2,7 @@
 //! and their atomic writes, JSON summaries and CSV files. Presents records; runs nothing.
 
 pub mod accuracy;
+pub mod acquired;
 pub mod collision;
 pub mod compare;
 pub mod compare_csv;

@@ -57,7 +57,15 @@ pub fn run_and_write(s: &Resolved, out: &Path, pb: Option<ProgressBar>) -> AppRe
     {
         eprintln!("note: {}: {n}", s.name);
     }
-    let summary = crystal_summary(&r);
+    let mut summary = crystal_summary(&r);
+    if let Some(c) = &s.acquisition {
+        let a = crate::report::acquired::write_acquired(&r, c, &dir, s.figures)?;
+        if let (Some(w), Some(all)) = (a["warnings"].as_array(), summary["warnings"].as_array_mut())
+        {
+            all.extend(w.iter().cloned());
+        }
+        summary["acquisition"] = a;
+    }
     dir.write(
         "summary.json",
         serde_json::to_string_pretty(&summary)
