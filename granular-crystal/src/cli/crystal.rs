@@ -249,7 +249,11 @@ pub fn run_one(resolved: &Resolved, out: Option<PathBuf>, quiet: bool) -> AppRes
 
 /// Runs `crystal` with these flags.
 pub fn run(a: &CrystalArgs, quiet: bool) -> AppResult<()> {
-    let r = crystal_scene(a)?.resolve()?;
+    let mut r = crystal_scene(a)?.resolve()?;
+    if let Some(c) = r.acquisition.as_mut() {
+        // The chain came from the flags: name them in what is checked after the run.
+        c.prefix = "--".into();
+    }
     a.sense.review(&r.name, &r.warnings)?;
     run_one(&r, a.out.clone(), quiet)
 }
