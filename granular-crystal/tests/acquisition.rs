@@ -259,3 +259,136 @@ fn bad_acquisition_input_is_refused_naming_the_field() {
     assert!(err.contains("acquisition.lowpass_hz") && err.contains("Nyquist"), "{err}");
     assert!(!d.path().join("bad").exists());
 }
+
+/// The members' own `traces_config1.csv` of an ensemble as measured impacts (long format, a_x
+/// and a_y in m/s²), times × `stretch` plus `shift` s.
+fn members_as_experiment(ens: &Path, count: usize, stretch: f64, shift: f64) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    for k in 0..count {
+        let text = std::fs::read_to_string(ens.join(format!("members/{k:03}/traces_config1.csv")))
+            .unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        if k == 0 {
+            s.push_str("impact,t [s]");
+            for h in &head[1..] {
+                let (name, q) = h.rsplit_once('_').unwrap();
+                let _ = write!(s, ",{name} {q} [m/s^2]");
+            }
+            s.push('\n');
+        }
+        for l in lines {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            let _ = write!(s, "{k},{:e}", v[0] * stretch + shift);
+            for x in &v[1..] {
+                let _ = write!(s, ",{x:e}");
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// `compare ENSEMBLES --experiment`: the arrivals of the measured impacts (relative to each
+/// impact's arrival at X8Y10, the ensembles' reference) against the MR-SI and SR-MI ranges of
+/// relative arrival. An MR-SI ensemble's own members as impacts: the measured mean and std of
+/// each sensor's relative arrival equal the ensemble's own (`ensemble.json`, within 20 ns, 5 % of
+/// the ~0.4 µs step: the same records, the box rule's 10 % level against the paper rule's
+/// parabola-refined peak), inside its range; shifted by 5 µs (another
+/// trigger), the same; the clock stretched × 2, twice the ensemble's mean and std (most
+/// sensors outside the range). The interval
+/// figures (peaks, arrivals) pass `dem_viz::audit`.
+#[test]
+fn ensemble_arrivals_against_the_ranges_and_the_interval_figures() {
+    use dem_viz::audit::{self, Rules};
+    let d = tempfile::tempdir().unwrap();
+    for mode in ["mr-si", "sr-mi"] {
+        ok(&gc(
+            &[
+                "ensemble", "--quiet", "--no-figures", "--out", mode, "--system", "steel-steel",
+                "--mode", mode, "--count", "3", "--seed", "7",
+            ],
+            d.path(),
+        ));
+    }
+    let mr = d.path().join("mr-si");
+    let sr = d.path().join("sr-mi");
+    let ens = read_json(&mr.join("ensemble.json"));
+    let own = |s: &str, k: &str| -> f64 {
+        ens["sensors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["name"] == s)
+            .unwrap()[k]
+            .as_f64()
+            .unwrap()
+    };
+    for (stretch, shift) in [(1.0, 0.0), (1.0, 5e-6), (2.0, 0.0)] {
+        let f = d.path().join(format!("lab{stretch}_{shift}.csv"));
+        std::fs::write(&f, members_as_experiment(&mr, 3, stretch, shift)).unwrap();
+        let out = d.path().join(format!("out{stretch}_{shift}"));
+        let args = [
+            "granular-crystal",
+            "--quiet",
+            "compare",
+            "--out",
+            out.to_str().unwrap(),
+            mr.to_str().unwrap(),
+            sr.to_str().unwrap(),
+            "--experiment",
+            f.to_str().unwrap(),
+        ];
+        let (code, drawn) = audit::record(|| granular_crystal::cli::main_with(args));
+        assert_eq!(code, 0);
+        let j = read_json(&out.join("compare.json"));
+        let iv = j["arrival_intervals"].as_array().unwrap();
+        assert_eq!(iv.len(), 4, "config 1's four sensors: {iv:?}");
+        for i in iv {
+            let s = i["sensor"].as_str().unwrap();
+            assert_eq!(i["n"], 3, "{i}");
+            assert_eq!(i["against"].as_array().unwrap().len(), 2, "MR-SI and SR-MI: {i}");
+            let a = &i["against"][0];
+            assert_eq!(a["ensemble"], "mr-si");
+            let m = i["measured_arrival_rel_mean_s"].as_f64().unwrap();
+            // The measured relative arrivals are the members' own, stretched.
+            let want = stretch * own(s, "arrival_rel_mean_s");
+            assert!((m - want).abs() < 2e-8 * stretch, "{i}");
+            let sd = i["measured_arrival_rel_std_s"].as_f64().unwrap();
+            assert!((sd - stretch * own(s, "arrival_rel_std_s")).abs() < 2e-8 * stretch, "{i}");
+            let (lo, hi) = (own(s, "arrival_rel_min_s"), own(s, "arrival_rel_max_s"));
+            assert_eq!(a["mean_inside_range"], want >= lo && want <= hi, "{i}");
+            if stretch == 1.0 {
+                assert_eq!(a["mean_inside_range"], true, "{i}");
+            }
+        }
+        if stretch == 2.0 {
+            let outside = iv
+                .iter()
+                .filter(|i| i["against"][0]["mean_inside_range"] == false)
+                .count();
+            assert!(outside >= 2, "stretched × 2, most sensors outside: {iv:?}");
+        }
+        for stem in ["intervals_peak", "intervals_arrival"] {
+            let dr = drawn
+                .iter()
+                .find(|dr| dr.file.file_name().unwrap().to_string_lossy() == format!("{stem}.svg"))
+                .unwrap_or_else(|| panic!("{stem} not drawn"));
+            let faults = audit::faults(dr, &Rules::default());
+            assert!(faults.is_empty(), "{stem}: {faults:?}");
+            assert!(out.join("figures").join(format!("{stem}.png")).is_file());
+        }
+        if stretch == 1.0 && shift == 0.0 {
+            let keep = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("acq_intervals");
+            let _ = std::fs::remove_dir_all(&keep);
+            std::fs::create_dir_all(&keep).unwrap();
+            for stem in ["intervals_peak", "intervals_arrival"] {
+                let _ = std::fs::copy(
+                    out.join("figures").join(format!("{stem}.png")),
+                    keep.join(format!("{stem}.png")),
+                );
+            }
+        }
+    }
+}

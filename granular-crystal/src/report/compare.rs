@@ -60,10 +60,9 @@ pub fn compare_csv(rows: &[Row], q: Quantity) -> String {
 /// `compare.json`.
 pub fn compare_json(
     rows: &[Row],
-    intervals: &[IntervalCheck],
+    (intervals, arrivals): (&[IntervalCheck], &[IntervalCheck]),
     q: Quantity,
-    chain: &Acquisition,
-    zero: &TimeZero,
+    (chain, zero): (&Acquisition, &TimeZero),
     warnings: &[String],
 ) -> Value {
     json!({
@@ -83,6 +82,13 @@ pub fn compare_json(
                 "mean_inside_range": inside, "mean_pm_std_overlaps_range": overlap,
             })).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
+        "arrival_intervals": arrivals.iter().map(|i| json!({
+            "sensor": i.sensor, "n": i.n, "measured_arrival_rel_mean_s": i.mean, "measured_arrival_rel_std_s": i.std,
+            "against": i.against.iter().map(|(r, inside, overlap)| json!({
+                "ensemble": r.label, "mean_s": r.mean, "std_s": r.std, "min_s": r.min, "max_s": r.max,
+                "mean_inside_range": inside, "mean_pm_std_overlaps_range": overlap,
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
         "warnings": warnings,
         "definitions": {
             "leading_pulse": format!("dem_core::pulse::leading_pulse_in_box of |y| after the acquisition chain, floor {FLOOR_FRACTION} x the record's largest |y|: the first local maximum above the floor reaching half of every sample up to 1.25 x its time from the record's start and falling to half before anything exceeds it; arrival where the rising edge crosses 10 % of the peak"),
@@ -93,6 +99,7 @@ pub fn compare_json(
             "xcorr": format!("largest over lags up to half the window of sum a(t) b(t+lag) / sqrt(sum a^2 sum b(t+lag)^2), signed traces on {GRID} + 1 points of the window; xcorr_lag_s > 0: B later"),
             "rms_diff": "sqrt(mean (b - a)^2) over the window at zero lag; rms_diff_rel = rms_diff / peak_a",
             "intervals": "the measured impacts' mean peak (and sample std) per sensor against each simulated ensemble's [min, max] of member peaks (ensemble.json, unfiltered |a|)",
+            "arrival_intervals": "per sensor, the measured impacts' arrival minus the same impact's arrival at X8Y10 (location 1A; after the chain, whatever the time zero), mean and sample std, against each simulated ensemble's [min, max] of member arrivals relative to X8Y10 (ensemble.json arrival_rel, unfiltered |a|)",
         },
     })
 }
@@ -188,6 +195,89 @@ pub fn overlay_figures(
         let stem = out.staged(&format!("figures/{stem_prefix}{cfg}_{}", q.name()))?;
         files.extend(
             dem_viz::offset_ensemble_traces(&stem, &axes, &means, &members, offset)
+                .map_err(|e| AppError::Write(e.to_string()))?,
+        );
+    }
+    Ok(files)
+}
+
+/// The paper's Figs. 4, 6, 8, 9 for a measured ensemble: per sensor (numbered in the order of
+/// `compare.json`'s `intervals`), each simulated ensemble's `[min, max]` as a bar about its mean
+/// and the measured mean ± sample std as points; one figure of peaks, one of arrivals relative
+/// to X8Y10.
+pub fn interval_figures(
+    peaks: &[IntervalCheck],
+    arrivals: &[IntervalCheck],
+    chain: &Acquisition,
+    out: &OutDir,
+) -> AppResult<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let measured = if chain.is_identity() {
+        "measured".to_string()
+    } else {
+        format!("measured ({})", chain.short())
+    };
+    for (checks, stem, what, unit, scale) in [
+        (peaks, "figures/intervals_peak", "leading peak |a|", "m/s²", 1.0),
+        (
+            arrivals,
+            "figures/intervals_arrival",
+            "arrival − arrival at X8Y10",
+            "µs",
+            1e6,
+        ),
+    ] {
+        if checks.is_empty() {
+            continue;
+        }
+        let order: Vec<&str> = peaks.iter().map(|c| c.sensor.as_str()).collect();
+        let k_of = |s: &str| order.iter().position(|n| *n == s).unwrap_or(order.len()) as f64 + 1.0;
+        let mut labels: Vec<String> = Vec::new();
+        for c in checks {
+            for (r, _, _) in &c.against {
+                if !labels.contains(&r.label) {
+                    labels.push(r.label.clone());
+                }
+            }
+        }
+        let mut series = Vec::new();
+        let mut errors = Vec::new();
+        let n = labels.len() as f64;
+        for (j, l) in labels.iter().enumerate() {
+            // Side by side about the sensor's number, the measured points at its centre.
+            let dx = 0.12 * (j as f64 + 1.0 - (n + 1.0) / 2.0) - 0.1;
+            let mut s = Series::points(format!("{l}: mean, [min, max]"), vec![], vec![]);
+            let mut b = dem_viz::ErrorBand::default();
+            for c in checks {
+                if let Some((r, _, _)) = c.against.iter().find(|(r, _, _)| &r.label == l) {
+                    s.x.push(k_of(&c.sensor) + dx);
+                    s.y.push(r.mean * scale);
+                    b.lower.push(r.min * scale);
+                    b.upper.push(r.max * scale);
+                }
+            }
+            series.push(s);
+            errors.push(Some(b));
+        }
+        let mut s = Series::points(format!("{measured}: mean ± std"), vec![], vec![]);
+        let mut b = dem_viz::ErrorBand::default();
+        for c in checks {
+            let sd = c.std.unwrap_or(0.0);
+            s.x.push(k_of(&c.sensor) + 0.15);
+            s.y.push(c.mean * scale);
+            b.lower.push((c.mean - sd) * scale);
+            b.upper.push((c.mean + sd) * scale);
+        }
+        series.push(s);
+        errors.push(Some(b));
+        let axes = Axes::new(
+            format!("{what}: measured impacts against the simulated ensembles' ranges"),
+            format!("sensor k (1 = {}, in compare.json's order)", order.first().copied().unwrap_or("")),
+            format!("{what} ({unit})"),
+        );
+        let p = out.staged(stem)?;
+        files.extend(
+            dem_viz::profile_plot_with_errors(&p, &axes, &series, &errors, dem_viz::ErrorStyle::Bars, true)
                 .map_err(|e| AppError::Write(e.to_string()))?,
         );
     }

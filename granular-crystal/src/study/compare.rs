@@ -7,7 +7,7 @@ use crate::analysis::compare::{
 };
 use crate::analysis::signal::Acquisition;
 use crate::model::error::{AppError, AppResult};
-use crate::report::compare::{Row, compare_csv, compare_json, overlay_figures};
+use crate::report::compare::{Row, compare_csv, compare_json, interval_figures, overlay_figures};
 use crate::report::compare_csv::{Record, parse_experiment, parse_run_csv};
 use crate::report::output::OutDir;
 use serde_json::Value;
@@ -41,6 +41,9 @@ pub struct CompareOutcome {
     pub rows: Vec<Row>,
     /// The measured ensemble against the simulated ranges.
     pub intervals: Vec<IntervalCheck>,
+    /// The measured arrivals relative to X8Y10's (the ensembles' reference) against the
+    /// ensembles' ranges of relative arrival.
+    pub arrival_intervals: Vec<IntervalCheck>,
     /// What looks implausible, one line each.
     pub warnings: Vec<String>,
     /// Files written.
@@ -52,8 +55,25 @@ type Ranges = Vec<(String, Vec<EnsembleRange>)>;
 
 enum Source {
     Run(Record),
-    Ensemble(String, Ranges),
+    /// Label, peak ranges, ranges of arrival relative to X8Y10.
+    Ensemble(String, Ranges, Ranges),
 }
+
+/// `ensemble.json`'s keys of the members' peaks and of their arrivals relative to X8Y10.
+const PEAK_KEYS: [&str; 4] = [
+    "peak_accel_mean_m_s2",
+    "peak_accel_std_m_s2",
+    "peak_accel_min_m_s2",
+    "peak_accel_max_m_s2",
+];
+const ARRIVAL_KEYS: [&str; 4] = [
+    "arrival_rel_mean_s",
+    "arrival_rel_std_s",
+    "arrival_rel_min_s",
+    "arrival_rel_max_s",
+];
+/// The reference of the ensembles' relative arrivals (the paper's location 1A).
+const ARRIVAL_REFERENCE: &str = "X8Y10";
 
 fn short(p: &Path) -> String {
     p.file_name().map_or_else(
@@ -82,7 +102,11 @@ fn load_source(p: &Path) -> AppResult<Source> {
                 format!("an ensemble.json ({e})"),
             )
         })?;
-        return Ok(Source::Ensemble(short(p), ranges_of(&short(p), &v)));
+        return Ok(Source::Ensemble(
+            short(p),
+            ranges_of(&short(p), &v, PEAK_KEYS),
+            ranges_of(&short(p), &v, ARRIVAL_KEYS),
+        ));
     }
     for f in ["sensors.csv", "traces_config1.csv"] {
         let c = p.join(f);
@@ -97,7 +121,7 @@ fn load_source(p: &Path) -> AppResult<Source> {
     ))
 }
 
-fn ranges_of(label: &str, v: &Value) -> Ranges {
+fn ranges_of(label: &str, v: &Value, [mean, std, min, max]: [&str; 4]) -> Ranges {
     let f = |s: &Value, k: &str| s.get(k).and_then(Value::as_f64);
     v.get("sensors")
         .and_then(Value::as_array)
@@ -107,10 +131,10 @@ fn ranges_of(label: &str, v: &Value) -> Ranges {
             let name = s.get("name")?.as_str()?.to_string();
             let r = EnsembleRange {
                 label: label.to_string(),
-                mean: f(s, "peak_accel_mean_m_s2")?,
-                std: f(s, "peak_accel_std_m_s2"),
-                min: f(s, "peak_accel_min_m_s2")?,
-                max: f(s, "peak_accel_max_m_s2")?,
+                mean: f(s, mean)?,
+                std: f(s, std),
+                min: f(s, min)?,
+                max: f(s, max)?,
             };
             Some((name, vec![r]))
         })
@@ -142,11 +166,11 @@ pub fn run_compare(spec: &CompareSpec) -> AppResult<CompareOutcome> {
             }
         })
         .collect();
-    let ensembles: Vec<(String, Ranges)> = sources
+    let ensembles: Vec<(String, Ranges, Ranges)> = sources
         .iter()
         .filter_map(|s| {
-            if let Source::Ensemble(l, r) = s {
-                Some((l.clone(), r.clone()))
+            if let Source::Ensemble(l, r, a) = s {
+                Some((l.clone(), r.clone(), a.clone()))
             } else {
                 None
             }
@@ -207,30 +231,62 @@ pub fn run_compare(spec: &CompareSpec) -> AppResult<CompareOutcome> {
             ));
         }
     }
-    let intervals = if ensembles.is_empty() || measured.is_empty() {
-        Vec::new()
+    let (intervals, arrival_intervals) = if ensembles.is_empty() || measured.is_empty() {
+        (Vec::new(), Vec::new())
     } else {
         if !spec.chain.is_identity() {
             warnings.push("the ensembles' statistics are of the unfiltered records; the acquisition chain was applied to the measured traces only".into());
         }
         let bs: Vec<Acquired> = measured.iter().map(acq).collect::<AppResult<_>>()?;
         let mut peaks: Vec<(String, Vec<f64>)> = Vec::new();
+        let mut arrivals: Vec<(String, Vec<f64>)> = Vec::new();
+        let push = |list: &mut Vec<(String, Vec<f64>)>, s: &str, v: f64| match list
+            .iter_mut()
+            .find(|(n, _)| n == s)
+        {
+            Some((_, l)) => l.push(v),
+            None => list.push((s.to_string(), vec![v])),
+        };
         for b in &bs {
+            // Each impact's arrivals from its own arrival at X8Y10, as the ensembles' are
+            // (whatever the time zero: both times are on the impact's clock).
+            let reference = b
+                .traces
+                .iter()
+                .find(|t| t.0 == ARRIVAL_REFERENCE)
+                .and_then(|t| t.3)
+                .map(|p| p.arrival_time);
             for (s, _, _, p) in &b.traces {
                 if let Some(p) = p {
-                    match peaks.iter_mut().find(|(n, _)| n == s) {
-                        Some((_, v)) => v.push(p.peak),
-                        None => peaks.push((s.clone(), vec![p.peak])),
+                    push(&mut peaks, s, p.peak);
+                    if let Some(r) = reference {
+                        push(&mut arrivals, s, p.arrival_time - r);
                     }
                 }
             }
+            if reference.is_none() {
+                warnings.push(format!(
+                    "{}: {ARRIVAL_REFERENCE} has no leading pulse; its arrivals are left out of the arrival intervals",
+                    b.label
+                ));
+            }
         }
-        let all: Ranges = ensembles.iter().flat_map(|(_, r)| r.clone()).collect();
-        interval_checks(&peaks, &all)
+        let all: Ranges = ensembles.iter().flat_map(|(_, r, _)| r.clone()).collect();
+        let all_arr: Ranges = ensembles.iter().flat_map(|(_, _, a)| a.clone()).collect();
+        (
+            interval_checks(&peaks, &all),
+            interval_checks(&arrivals, &all_arr),
+        )
     };
     let out = OutDir::prepare(&spec.out)?;
     out.write("compare.csv", compare_csv(&rows, q).as_bytes())?;
-    let json = compare_json(&rows, &intervals, q, &spec.chain, &spec.zero, &warnings);
+    let json = compare_json(
+        &rows,
+        (&intervals, &arrival_intervals),
+        q,
+        (&spec.chain, &spec.zero),
+        &warnings,
+    );
     out.write(
         "compare.json",
         serde_json::to_string_pretty(&json)
@@ -246,11 +302,15 @@ pub fn run_compare(spec: &CompareSpec) -> AppResult<CompareOutcome> {
             };
             overlay_figures(a, bs, q, (&spec.chain, &spec.zero), &prefix, &out)?;
         }
+        if !intervals.is_empty() {
+            interval_figures(&intervals, &arrival_intervals, &spec.chain, &out)?;
+        }
     }
     let files = out.commit()?;
     Ok(CompareOutcome {
         rows,
         intervals,
+        arrival_intervals,
         warnings,
         files,
     })
