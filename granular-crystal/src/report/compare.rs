@@ -272,7 +272,7 @@ pub fn interval_figures(
         errors.push(Some(b));
         let axes = Axes::new(
             format!("{what}: measured impacts against the simulated ensembles' ranges"),
-            format!("sensor k (1 = {}, in compare.json's order)", order.first().copied().unwrap_or("")),
+            format!("sensor k ({})", sensor_key(&order)),
             format!("{what} ({unit})"),
         );
         let p = out.staged(stem)?;
@@ -282,4 +282,18 @@ pub fn interval_figures(
         );
     }
     Ok(files)
+}
+
+/// `1 = X8Y10, 2 = X8Y7, …` for an axis label (the first six, then where the rest are listed).
+fn sensor_key(order: &[&str]) -> String {
+    let mut key: Vec<String> = order
+        .iter()
+        .take(6)
+        .enumerate()
+        .map(|(k, n)| format!("{} = {n}", k + 1))
+        .collect();
+    if order.len() > 6 {
+        key.push("… as in compare.json's intervals".into());
+    }
+    key.join(", ")
 }
