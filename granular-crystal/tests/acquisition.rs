@@ -81,7 +81,10 @@ fn a_sine_through_the_scene_chain_has_the_designed_gain_and_phase() {
                 g / 1.5
             );
             let d = (ph - want_ph + PI).rem_euclid(2.0 * PI) - PI;
-            assert!(d.abs() < 2e-3, "order {order} {phase}: phase {ph} vs {want_ph}");
+            assert!(
+                d.abs() < 2e-3,
+                "order {order} {phase}: phase {ph} vs {want_ph}"
+            );
         }
     }
 }
@@ -136,7 +139,10 @@ fn zero_phase_arrivals_converge_to_the_raw_ones_and_raw_records_are_untouched() 
     ));
     let plain = std::fs::read(d.path().join("plain/sensors.csv")).unwrap();
     for run in ["lo", "hi"] {
-        assert_eq!(plain, std::fs::read(d.path().join(run).join("sensors.csv")).unwrap());
+        assert_eq!(
+            plain,
+            std::fs::read(d.path().join(run).join("sensors.csv")).unwrap()
+        );
         assert!(d.path().join(run).join("sensors_acquired.csv").is_file());
     }
     assert!(!d.path().join("plain/sensors_acquired.csv").exists());
@@ -183,7 +189,10 @@ fn the_acquired_file_counts_from_the_time_zero_and_reads_back_through_compare() 
     let v = read_json(&d.path().join("run/summary.json"));
     let a = &v["acquisition"];
     assert_eq!(a["sensors"][0]["name"], "X8Y10");
-    assert_eq!(a["sensors"][0]["acquired"]["arrival_time_s"].as_f64(), Some(0.0));
+    assert_eq!(
+        a["sensors"][0]["acquired"]["arrival_time_s"].as_f64(),
+        Some(0.0)
+    );
     let zero = a["time_zero_s"].as_f64().unwrap();
     assert!(zero > 0.0);
     assert!(a["chain"].as_str().unwrap().contains("order 2"));
@@ -198,7 +207,10 @@ fn the_acquired_file_counts_from_the_time_zero_and_reads_back_through_compare() 
         .unwrap()
         .parse()
         .unwrap();
-    assert!((first + zero).abs() < 1e-6, "first sample {first} vs -{zero}");
+    assert!(
+        (first + zero).abs() < 1e-6,
+        "first sample {first} vs -{zero}"
+    );
     // The acquired file as a measured record, against the raw run through no chain but the
     // same time zero: the peaks agree within the 100 kHz filter's loss (5 %).
     let o = gc(
@@ -231,8 +243,14 @@ fn bad_acquisition_input_is_refused_naming_the_field() {
     for (args, field) in [
         (&["--sample-rate", "0"][..], "--sample-rate"),
         (&["--sample-rate", "-1e6"][..], "--sample-rate"),
-        (&["--sample-rate", "1e6", "--lowpass", "5e5"][..], "--lowpass"),
-        (&["--sample-rate", "1e6", "--lowpass", "7e5"][..], "--lowpass"),
+        (
+            &["--sample-rate", "1e6", "--lowpass", "5e5"][..],
+            "--lowpass",
+        ),
+        (
+            &["--sample-rate", "1e6", "--lowpass", "7e5"][..],
+            "--lowpass",
+        ),
         (&["--lowpass", "1e5", "--order", "9"][..], "--order"),
         (&["--lowpass", "1e5", "--order", "0"][..], "--order"),
         (&["--time-zero", "X99Y99"][..], "--time-zero"),
@@ -256,7 +274,10 @@ fn bad_acquisition_input_is_refused_naming_the_field() {
     let o = gc(&["run", "--quiet", "s.toml", "--out", "bad"], d.path());
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("acquisition.lowpass_hz") && err.contains("Nyquist"), "{err}");
+    assert!(
+        err.contains("acquisition.lowpass_hz") && err.contains("Nyquist"),
+        "{err}"
+    );
     assert!(!d.path().join("bad").exists());
 }
 
@@ -306,8 +327,19 @@ fn ensemble_arrivals_against_the_ranges_and_the_interval_figures() {
     for mode in ["mr-si", "sr-mi"] {
         ok(&gc(
             &[
-                "ensemble", "--quiet", "--no-figures", "--out", mode, "--system", "steel-steel",
-                "--mode", mode, "--count", "3", "--seed", "7",
+                "ensemble",
+                "--quiet",
+                "--no-figures",
+                "--out",
+                mode,
+                "--system",
+                "steel-steel",
+                "--mode",
+                mode,
+                "--count",
+                "3",
+                "--seed",
+                "7",
             ],
             d.path(),
         ));
@@ -348,7 +380,11 @@ fn ensemble_arrivals_against_the_ranges_and_the_interval_figures() {
         for i in iv {
             let s = i["sensor"].as_str().unwrap();
             assert_eq!(i["n"], 3, "{i}");
-            assert_eq!(i["against"].as_array().unwrap().len(), 2, "MR-SI and SR-MI: {i}");
+            assert_eq!(
+                i["against"].as_array().unwrap().len(),
+                2,
+                "MR-SI and SR-MI: {i}"
+            );
             let a = &i["against"][0];
             assert_eq!(a["ensemble"], "mr-si");
             let m = i["measured_arrival_rel_mean_s"].as_f64().unwrap();
@@ -356,7 +392,10 @@ fn ensemble_arrivals_against_the_ranges_and_the_interval_figures() {
             let want = stretch * own(s, "arrival_rel_mean_s");
             assert!((m - want).abs() < 2e-8 * stretch, "{i}");
             let sd = i["measured_arrival_rel_std_s"].as_f64().unwrap();
-            assert!((sd - stretch * own(s, "arrival_rel_std_s")).abs() < 2e-8 * stretch, "{i}");
+            assert!(
+                (sd - stretch * own(s, "arrival_rel_std_s")).abs() < 2e-8 * stretch,
+                "{i}"
+            );
             let (lo, hi) = (own(s, "arrival_rel_min_s"), own(s, "arrival_rel_max_s"));
             assert_eq!(a["mean_inside_range"], want >= lo && want <= hi, "{i}");
             if stretch == 1.0 {

@@ -161,13 +161,20 @@ impl AcquisitionSpec {
                 return Err(AppError::invalid(
                     f("time_zero"),
                     s,
-                    format!("\"impact\" or one of the run's sensors: {}", sensors.join(", ")),
+                    format!(
+                        "\"impact\" or one of the run's sensors: {}",
+                        sensors.join(", ")
+                    ),
                 ));
             }
         };
         let quantity = self.quantity.clone().unwrap_or_else(|| "abs".into());
         if !QUANTITIES.contains(&quantity.as_str()) {
-            return Err(AppError::invalid(f("quantity"), &quantity, "abs, ax, ay, force"));
+            return Err(AppError::invalid(
+                f("quantity"),
+                &quantity,
+                "abs, ax, ay, force",
+            ));
         }
         if quantity == "force" && !sensor_force {
             return Err(AppError::invalid(

@@ -77,7 +77,8 @@ pub fn acquire_run(r: &CrystalRun, c: &AcquisitionChoice) -> AppResult<AcquiredR
     let (chain, mut zero, q) = chain_of(c);
     if let (Some(l), None) = (chain.lowpass, chain.sample_rate_hz) {
         let rate = uniform_rate(&r.times).unwrap_or(0.0);
-        if !(l.cutoff_hz < rate / 2.0) {
+        // A rate of 0 (no uniform record) refuses any cut-off.
+        if l.cutoff_hz >= rate / 2.0 {
             return Err(AppError::invalid(
                 c.field("lowpass_hz"),
                 num(l.cutoff_hz),

@@ -218,7 +218,13 @@ pub fn interval_figures(
         format!("measured ({})", chain.short())
     };
     for (checks, stem, what, unit, scale) in [
-        (peaks, "figures/intervals_peak", "leading peak |a|", "m/s²", 1.0),
+        (
+            peaks,
+            "figures/intervals_peak",
+            "leading peak |a|",
+            "m/s²",
+            1.0,
+        ),
         (
             arrivals,
             "figures/intervals_arrival",
@@ -277,8 +283,15 @@ pub fn interval_figures(
         );
         let p = out.staged(stem)?;
         files.extend(
-            dem_viz::profile_plot_with_errors(&p, &axes, &series, &errors, dem_viz::ErrorStyle::Bars, true)
-                .map_err(|e| AppError::Write(e.to_string()))?,
+            dem_viz::profile_plot_with_errors(
+                &p,
+                &axes,
+                &series,
+                &errors,
+                dem_viz::ErrorStyle::Bars,
+                true,
+            )
+            .map_err(|e| AppError::Write(e.to_string()))?,
         );
     }
     Ok(files)
