@@ -118,8 +118,8 @@ fn arrivals(v: &serde_json::Value, which: &str) -> Vec<(String, f64)> {
 }
 
 /// A zero-phase low-pass has no delay: as its cut-off rises (100 kHz, 1 MHz at the record's own
-/// rate) every sensor's acquired arrival approaches the raw one, within 0.5 µs at 100 kHz and
-/// 0.05 µs at 1 MHz (the leading pulses rise over ~40 µs); the raw arrival is the box rule on
+/// rate) every sensor's acquired arrival approaches the raw one, within 10 ns at 100 kHz and
+/// 1e-11 s at 1 MHz (the leading pulses rise over ~40 µs; measured 1.3 ns and 9e-14 s); the raw arrival is the box rule on
 /// the unfiltered record, and at X8Y10 it agrees with the run's own (paper-rule) arrival within
 /// 1e-9 s. The raw records (`sensors.csv`) are the same bits with and without a chain, and the
 /// summary's other values are the same.
@@ -149,7 +149,7 @@ fn zero_phase_arrivals_converge_to_the_raw_ones_and_raw_records_are_untouched() 
     let p = read_json(&d.path().join("plain/summary.json"));
     assert!(p.get("acquisition").is_none());
     let mut worst = Vec::new();
-    for (run, tol) in [("lo", 0.5e-6), ("hi", 0.05e-6)] {
+    for (run, tol) in [("lo", 1e-8), ("hi", 1e-11)] {
         let v = read_json(&d.path().join(run).join("summary.json"));
         for key in ["sensors", "profiles", "front_metric", "steps", "dt_s"] {
             assert_eq!(v[key], p[key], "{run}: {key}");
@@ -276,6 +276,21 @@ fn bad_acquisition_input_is_refused_naming_the_field() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
         err.contains("acquisition.lowpass_hz") && err.contains("Nyquist"),
+        "{err}"
+    );
+    assert!(!d.path().join("bad").exists());
+    // A subcommand that writes no acquired records refuses the section.
+    let scene = "name = \"e\"\n[lattice]\nsphere_material = \"steel\"\ncylinder_material = \"steel\"\n\
+                 [acquisition]\nlowpass_hz = 1e5\n";
+    std::fs::write(d.path().join("e.toml"), scene).unwrap();
+    let o = gc(
+        &["extended", "--quiet", "--scene", "e.toml", "--out", "bad"],
+        d.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("acquisition") && err.contains("`extended`"),
         "{err}"
     );
     assert!(!d.path().join("bad").exists());
@@ -428,6 +443,33 @@ fn ensemble_arrivals_against_the_ranges_and_the_interval_figures() {
                     keep.join(format!("{stem}.png")),
                 );
             }
+        }
+    }
+}
+
+/// A causal low-pass delays the leading pulse by its group delay: for a Butterworth of order `N`
+/// well below its cut-off the analogue prototype's `τ(0) = 1 / (2π f_c sin(π / 2N))` (6.4 %
+/// of the pulse's ~40 µs rise at 100 kHz, so the pulse sits in the flat-delay band). A steel–steel
+/// run at 100 kHz, order 4: every sensor's acquired arrival and peak time later than the raw by
+/// τ(0) within 2 % (measured 0.991–0.997 τ(0)).
+#[test]
+fn a_causal_lowpass_delays_every_arrival_by_its_group_delay() {
+    let d = tempfile::tempdir().unwrap();
+    ok(&crystal(
+        d.path(),
+        "c",
+        &["--lowpass", "1e5", "--phase", "causal", "--order", "4"],
+    ));
+    let v = read_json(&d.path().join("c/summary.json"));
+    let tau = 1.0 / (2.0 * PI * 1e5 * (PI / 8.0).sin());
+    for s in v["acquisition"]["sensors"].as_array().unwrap() {
+        for k in ["arrival_time_s", "peak_time_s"] {
+            let delay = s["acquired"][k].as_f64().unwrap() - s["raw"][k].as_f64().unwrap();
+            assert!(
+                (delay / tau - 1.0).abs() < 0.02,
+                "{} {k}: delay {delay} vs tau {tau}",
+                s["name"]
+            );
         }
     }
 }
