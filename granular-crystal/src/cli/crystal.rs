@@ -96,6 +96,9 @@ pub struct CrystalArgs {
     /// Which pulse is the leading one.
     #[command(flatten)]
     pub lead: crate::cli::lead_pulse::LeadPulseArgs,
+    /// The acquisition chain over the run's records.
+    #[command(flatten)]
+    pub acquisition: crate::cli::acquisition::AcquisitionArgs,
 }
 
 /// The striker as built from `--striker-material/-radius/-mass` (each checked with its flag's name).
@@ -235,6 +238,7 @@ pub fn crystal_scene(a: &CrystalArgs) -> AppResult<Scene> {
     s.output.sensor_force = a.sensor_force;
     s.damping = a.damping.spec()?;
     a.lead.apply(&mut s)?;
+    a.acquisition.apply(&mut s)?;
     Ok(s)
 }
 
@@ -250,7 +254,11 @@ pub fn run_one(resolved: &Resolved, out: Option<PathBuf>, quiet: bool) -> AppRes
 
 /// Runs `crystal` with these flags.
 pub fn run(a: &CrystalArgs, quiet: bool) -> AppResult<()> {
-    let r = crystal_scene(a)?.resolve()?;
+    let mut r = crystal_scene(a)?.resolve()?;
+    if let Some(c) = r.acquisition.as_mut() {
+        // The chain came from the flags: name them in what is checked after the run.
+        c.prefix = "--".into();
+    }
     a.sense.review(&r.name, &r.warnings)?;
     run_one(&r, a.out.clone(), quiet)
 }
