@@ -62,12 +62,14 @@ pub enum Command {
     Crystal(CrystalArgs),
     /// A straight chain of N spheres struck at one end: the solitary wave.
     Chain(ChainArgs),
-    /// A binary head-on collision of two spheres, elastic or damped: measured restitution,
-    /// contact time and peak overlap (and DIR/summary.json when given an output folder).
+    /// A head-on collision of a sphere with a sphere, an intruder or a wall (`--geometry`),
+    /// elastic or damped: measured restitution, contact time and peak overlap, at one speed or a
+    /// list; `--fit-restitution E --at-speed V` fits the damping to a measured restitution.
     Collision(collision::CollisionArgs),
-    /// What contact damping does to the paper's waves: the four ideal crystals at restitutions
-    /// 1, 0.95, 0.9, 0.8 (Tsuji) against the elastic one along X1/X2/X3, and a chain's
-    /// leading-pulse decay; DIR/dissipation.json and DIR/figures/.
+    /// What contact damping does to the paper's waves: the four ideal crystals (or a scene's) at
+    /// a list of restitutions (default 0.95, 0.9, 0.8; Tsuji, or Kuwabara–Kono fitted or by
+    /// damping time) against the elastic one along X1/X2/X3, and a chain's leading-pulse decay;
+    /// DIR/dissipation.json and DIR/figures/.
     Dissipation(dissipation::DissipationArgs),
     /// Any scene from a TOML file (see granular-crystal/scenes/ for examples).
     #[command(after_long_help = help::run())]
