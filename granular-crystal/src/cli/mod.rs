@@ -62,9 +62,9 @@ pub enum Command {
     Crystal(CrystalArgs),
     /// A straight chain of N spheres struck at one end: the solitary wave.
     Chain(ChainArgs),
-    /// A head-on collision of a sphere with a sphere, an intruder or a wall (`--geometry`),
-    /// elastic or damped: measured restitution, contact time and peak overlap, at one speed or a
-    /// list; `--fit-restitution E --at-speed V` fits the damping to a measured restitution.
+    /// A head-on collision of a sphere with a sphere, an intruder or a wall, elastic or damped:
+    /// measured restitution, contact time and peak overlap, at one speed or a list; or the
+    /// damping fitted to a measured restitution at a speed.
     Collision(collision::CollisionArgs),
     /// What contact damping does to the paper's waves: the four ideal crystals (or a scene's) at
     /// a list of restitutions (default 0.95, 0.9, 0.8; Tsuji, or Kuwabara–Kono fitted or by
