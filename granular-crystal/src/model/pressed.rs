@@ -62,15 +62,6 @@ pub struct PressedCrystal {
     pub families: Vec<FamilyStats>,
 }
 
-/// The scene's system: precompressed ([`assemble_pressed`]) when the scene asks for it, else
-/// [`crate::model::assemble::assemble`]'s ideal crystal.
-pub fn assemble_scene(s: &Resolved) -> AppResult<Assembled> {
-    match s.precompression {
-        Some(_) => Ok(assemble_pressed(s)?.assembled),
-        None => crate::model::assemble::assemble(s),
-    }
-}
-
 /// The box of a precompressed crystal: the scene's wall material, all four sides closed.
 fn pressed_box(s: &Resolved) -> AppResult<BoxWalls> {
     let (material, gap) = s.walls.ok_or_else(|| {

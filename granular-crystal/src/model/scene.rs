@@ -874,24 +874,22 @@ impl Scene {
         }
         let mut warnings =
             self.review(radius, striker_velocity, sphere, cylinder, walls, &striker)?;
+        let crystal_sphere = Body::sphere(radius, sphere).map_err(AppError::Model)?;
         if striker.mass_given {
-            let m0 = Body::sphere(radius, sphere).map_err(AppError::Model)?.mass;
-            if !(0.01..=100.0).contains(&(striker.mass / m0)) {
-                warnings.push(format!(
-                    "excitation.striker_mass: {} kg is {:.3} x a crystal sphere's {:.4e} kg \
-                     (implausible for a striker; check the unit, kg)",
-                    crate::model::error::num(striker.mass),
-                    striker.mass / m0,
-                    m0
-                ));
-            }
+            warnings.extend(mass_warning(
+                "excitation.striker_mass",
+                striker.mass,
+                crystal_sphere.mass,
+                0.01..=100.0,
+                "a striker",
+            ));
         }
         if let Some(b) = &sensor_body {
             let sensor = b.body(radius)?;
             // Their own contact with a crystal sphere, at the striker's speed at most.
             let kinds = [crate::model::sense::ContactKind {
                 name: "sensor-sphere",
-                a: Body::sphere(radius, sphere).map_err(AppError::Model)?,
+                a: crystal_sphere,
                 b: sensor,
             }];
             crate::model::sense::check_overlaps(
@@ -900,16 +898,13 @@ impl Scene {
                 &kinds,
                 &warnings,
             )?;
-            let m0 = Body::sphere(radius, sphere).map_err(AppError::Model)?.mass;
-            if !(0.1..=10.0).contains(&(sensor.mass / m0)) {
-                warnings.push(format!(
-                    "sensors.mass: {} kg is {:.3} x a crystal sphere's {:.4e} kg (implausible for \
-                     a sensor particle; check the unit, kg)",
-                    crate::model::error::num(sensor.mass),
-                    sensor.mass / m0,
-                    m0
-                ));
-            }
+            warnings.extend(mass_warning(
+                "sensors.mass",
+                sensor.mass,
+                crystal_sphere.mass,
+                0.1..=10.0,
+                "a sensor particle",
+            ));
         }
         if let (Some(f), Some((wall, _))) = (precompression, walls) {
             let (tol, rounding) = crate::model::precompression::pressed_tolerance(
@@ -1176,4 +1171,23 @@ impl Resolved {
             None => self.striker.json(self.striker_velocity),
         }
     }
+}
+
+/// A one-line warning when a given `mass` (kg) is outside `plausible` times a crystal sphere's
+/// `sphere_mass`: most likely a unit slip (g for kg).
+fn mass_warning(
+    field: &str,
+    mass: f64,
+    sphere_mass: f64,
+    plausible: std::ops::RangeInclusive<f64>,
+    what: &str,
+) -> Option<String> {
+    let ratio = mass / sphere_mass;
+    (!plausible.contains(&ratio)).then(|| {
+        format!(
+            "{field}: {} kg is {ratio:.3} x a crystal sphere's {sphere_mass:.4e} kg (implausible \
+             for {what}; check the unit, kg)",
+            crate::model::error::num(mass),
+        )
+    })
 }

@@ -446,12 +446,8 @@ pub fn crystal_summary(r: &CrystalRun) -> serde_json::Value {
         v["sensor_force"] = sensor_force_summary(r, f);
     }
     crate::report::damping::annotate(&mut v, &r.scene.damping, r.dissipated_energy_j);
-    if s.precompression.is_some() {
-        // The same deterministic solve as the run's initial state (a few Newton steps).
-        v["precompression"] = match crate::model::pressed::assemble_pressed(s) {
-            Ok(p) => p.to_json(),
-            Err(e) => serde_json::json!({"error": e.to_string()}),
-        };
+    if let Some(p) = &r.precompression {
+        v["precompression"] = p.clone();
     }
     let walls = crate::model::assemble::scene_walls(s);
     crate::report::provenance::annotate_crystal(&mut v, s, walls.as_ref());

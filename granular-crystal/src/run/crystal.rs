@@ -17,7 +17,7 @@ use crate::analysis::pulse::{
 };
 use crate::model::assemble::Assembled;
 use crate::model::error::{AppError, AppResult};
-use crate::model::pressed::assemble_scene;
+use crate::model::pressed::assemble_pressed;
 use crate::model::scene::Resolved;
 use crate::model::timestep::{TimeScales, auto_dt, check_step_budget, peak_overlap};
 use dem_core::{AccelerationSensors, Checks, ForceModel, Observer, Simulation, State, Vec2};
@@ -81,6 +81,9 @@ pub struct CrystalRun {
     /// ([`Resolved::sensor_force`]; [`dem_core::ForceModel::sensor_force`] along x, the
     /// striker's direction), at the times of [`CrystalRun::times`].
     pub sensor_forces: Option<Vec<Vec<f64>>>,
+    /// The summary's `precompression` block, for a crystal started from its static equilibrium
+    /// under pressing walls ([`crate::model::pressed::PressedCrystal::to_json`]).
+    pub precompression: Option<serde_json::Value>,
     /// Per sensor: the leading pulse (by the scene's rule, [`Resolved::lead`]).
     pub pulses: Vec<Option<Pulse>>,
     /// Every pulse record (sensors and profile lines): the taken pulse, what it passed over,
@@ -252,7 +255,19 @@ pub fn run_crystal(
     progress: Option<&ProgressBar>,
     sink: Option<&mut dyn FrameSink>,
 ) -> AppResult<CrystalRun> {
-    run_assembled(scene, assemble_scene(scene)?, progress, sink).map(|(run, _)| run)
+    // A precompressed crystal is solved once: its equilibrium starts the run and its summary
+    // block travels with the run.
+    let (assembled, precompression) = match scene.precompression {
+        Some(_) => {
+            let p = assemble_pressed(scene)?;
+            let block = p.to_json();
+            (p.assembled, Some(block))
+        }
+        None => (crate::model::assemble::assemble(scene)?, None),
+    };
+    let (mut run, _) = run_assembled(scene, assembled, progress, sink)?;
+    run.precompression = precompression;
+    Ok(run)
 }
 
 /// Runs an impact from an assembled system (as [`run_crystal`] does from the scene's ideal
@@ -491,6 +506,7 @@ pub fn run_assembled(
         times,
         traces,
         sensor_forces: scene.sensor_force.then_some(forces.values),
+        precompression: None,
         pulses,
         records,
         leading,
